@@ -1,0 +1,149 @@
+# retimed: one Makefile; every output goes under $(BUILD)/.
+#   make            build the libraries and retimectl
+#   make check      install missing packages, build with -Werror, run every test
+#   make demo       install, build, run the embedded default
+#   make bench      benchmarks, figures written to docs/benchmarks.md
+#   make install    PREFIX/DESTDIR aware
+#   SANITIZE=1      ASan + UBSan build (in build-san/)
+#   V=1             show the commands
+
+PREFIX   ?= /usr/local
+DESTDIR  ?=
+CFLAGS   ?= -O2 -g
+SANITIZE ?= 0
+SHARED   ?= $(abspath ../shared)
+
+ifeq ($(SANITIZE),1)
+BUILD    ?= build-san
+SAN_FLAGS = -fsanitize=address,undefined -fno-omit-frame-pointer \
+	    -fno-sanitize-recover=undefined
+else
+BUILD    ?= build
+SAN_FLAGS =
+endif
+
+ifeq ($(V),1)
+Q =
+else
+Q = @
+endif
+
+CC       ?= cc
+RT_CFLAGS = -std=c17 -D_GNU_SOURCE -Wall -Wextra -Werror -Wshadow \
+	    -Wstrict-prototypes -Wmissing-prototypes -MMD -MP -I. \
+	    $(SAN_FLAGS) $(CFLAGS)
+RT_LDFLAGS = $(SAN_FLAGS) $(LDFLAGS)
+
+pc_cflags = $(shell pkg-config --cflags $(1) 2>/dev/null)
+pc_libs   = $(shell pkg-config --libs $(1) 2>/dev/null)
+
+# ---- sources, by layer (see DEVELOPERS.md for who may include whom) ----
+BASE_SRC    := $(wildcard base/*.c)
+CORE_SRC    := $(wildcard core/*.c)
+FORMATS_SRC := $(wildcard formats/*.c)
+CTL_SRC     := $(wildcard client/retimectl/*.c)
+UNIT_SRC    := $(wildcard tests/unit/test_*.c)
+UNIT_LIB    := $(filter-out tests/unit/test_%.c,$(wildcard tests/unit/*.c))
+BENCH_SRC   := $(wildcard tests/bench/*.c)
+SYNTH_SRC   := $(wildcard tests/synth/*.c)
+
+obj = $(patsubst %.c,$(BUILD)/obj/%.o,$(1))
+
+LIB_CORE    := $(BUILD)/libretime-core.a
+LIB_FORMATS := $(BUILD)/libretime-formats.a
+RETIMECTL   := $(BUILD)/retimectl
+UNIT_BINS   := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(UNIT_SRC))
+BENCH_BIN   := $(BUILD)/tests/bench
+SYNTH_BIN   := $(BUILD)/tests/synth
+
+FORMATS_PKGS := jansson
+CTL_PKGS     := jansson cairo
+TEST_PKGS    := cmocka jansson
+
+.PHONY: all deps check check-unit check-cli check-deps demo bench install \
+	clean accuracy
+all: $(RETIMECTL)
+
+deps:
+	$(Q)sh scripts/install-deps.sh
+
+# ---- compile ----
+$(BUILD)/obj/formats/%.o: formats/%.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC      $<")
+	$(Q)$(CC) $(RT_CFLAGS) $(call pc_cflags,$(FORMATS_PKGS)) -c $< -o $@
+
+$(BUILD)/obj/client/%.o: client/%.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC      $<")
+	$(Q)$(CC) $(RT_CFLAGS) $(call pc_cflags,$(CTL_PKGS)) -c $< -o $@
+
+$(BUILD)/obj/tests/%.o: tests/%.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC      $<")
+	$(Q)$(CC) $(RT_CFLAGS) -Itests $(call pc_cflags,$(TEST_PKGS)) -c $< -o $@
+
+$(BUILD)/obj/%.o: %.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC      $<")
+	$(Q)$(CC) $(RT_CFLAGS) -c $< -o $@
+
+# ---- link ----
+$(LIB_CORE): $(call obj,$(BASE_SRC) $(CORE_SRC))
+	@mkdir -p $(dir $@)
+	$(Q)rm -f $@ && ar rcs $@ $^
+
+$(LIB_FORMATS): $(call obj,$(FORMATS_SRC))
+	@mkdir -p $(dir $@)
+	$(Q)rm -f $@ && ar rcs $@ $^
+
+$(RETIMECTL): $(call obj,$(CTL_SRC)) $(LIB_FORMATS) $(LIB_CORE)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $(RT_LDFLAGS) -o $@ $^ $(call pc_libs,$(CTL_PKGS)) -lm
+
+$(BUILD)/tests/test_%: $(BUILD)/obj/tests/unit/test_%.o \
+		$(call obj,$(UNIT_LIB)) $(LIB_FORMATS) $(LIB_CORE)
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $(RT_LDFLAGS) -o $@ $^ $(call pc_libs,$(TEST_PKGS)) -lm
+
+$(BENCH_BIN): $(call obj,$(BENCH_SRC)) $(LIB_FORMATS) $(LIB_CORE)
+	@mkdir -p $(dir $@)
+	$(Q)$(CC) $(RT_LDFLAGS) -o $@ $^ $(call pc_libs,jansson) -lm
+
+$(SYNTH_BIN): $(call obj,$(SYNTH_SRC)) $(LIB_FORMATS) $(LIB_CORE)
+	@mkdir -p $(dir $@)
+	$(Q)$(CC) $(RT_LDFLAGS) -o $@ $^ $(call pc_libs,jansson) -lm
+
+# ---- checks ----
+check: deps
+	$(Q)$(MAKE) --no-print-directory check-deps
+	$(Q)$(MAKE) --no-print-directory all $(UNIT_BINS) $(SYNTH_BIN)
+	$(Q)RT_SHARED=$(SHARED) RT_BUILD=$(BUILD) sh tests/run.sh $(UNIT_BINS)
+
+check-unit: $(UNIT_BINS)
+	$(Q)RT_SHARED=$(SHARED) RT_BUILD=$(BUILD) sh tests/run.sh --unit-only $(UNIT_BINS)
+
+# Includes only point down the layers; see DEVELOPERS.md.
+check-deps:
+	$(Q)sh scripts/check-deps.sh
+
+accuracy: $(SYNTH_BIN)
+	$(Q)$(SYNTH_BIN) --report docs/accuracy.md
+
+bench: deps
+	$(Q)$(MAKE) --no-print-directory $(BENCH_BIN)
+	$(Q)RT_SHARED=$(SHARED) $(BENCH_BIN) --out docs/benchmarks.md
+
+demo: deps
+	$(Q)$(MAKE) --no-print-directory all
+	$(Q)RT_SHARED=$(SHARED) RT_BUILD=$(BUILD) sh scripts/demo.sh
+
+install: all
+	install -Dm755 $(RETIMECTL) $(DESTDIR)$(PREFIX)/bin/retimectl
+	install -Dm644 docs/man/retimectl.1 $(DESTDIR)$(PREFIX)/share/man/man1/retimectl.1
+
+clean:
+	rm -rf build build-san
+
+-include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)

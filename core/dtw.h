@@ -1,0 +1,66 @@
+/* dtw.h: DTW between two normalized series on a banded grid, with forward
+ * and backward accumulated costs and exact alternative-path costs.
+ *
+ * Grid: x indexes the reference (na samples), y the new take (nb). Column x
+ * holds rows [lo[x], hi[x]], lo and hi non-decreasing, lo[0] = 0 and
+ * hi[na-1] = nb-1; the full grid is the band lo = 0, hi = nb-1. Cells
+ * outside the band cost +inf. Cost C(x, y) = |a[x] - b[y]|, computed on the
+ * fly, never stored. Memory: two doubles per band cell (F and B) plus the
+ * band's offsets: O(na + band cells).
+ *
+ * F(x, y): cheapest path (0,0) -> (x,y), C counted once per cell, both ends
+ * included. B(x, y): cheapest (x,y) -> (na-1, nb-1), inclusive.
+ * Path: backtracked from the end on F, ties broken diagonal first, then a
+ * step in the new take only (y-1), then in the reference only (x-1). */
+#ifndef RT_CORE_DTW_H
+#define RT_CORE_DTW_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+struct rt_cell {
+	uint32_t x;	/* reference index */
+	uint32_t y;	/* new-take index */
+};
+
+typedef struct rt_dtw rt_dtw;
+
+/* Builds the grid over band [lo, hi] (NULL, NULL = full grid), fills F and
+ * B and the optimal path. a and b are borrowed for the object's lifetime.
+ * 0, -EINVAL (bad band), -ENOMEM, RT_ESHORT (na or nb < 2). */
+int rt_dtw_new(const double *a, size_t na, const double *b, size_t nb,
+	       const uint32_t *lo, const uint32_t *hi, rt_dtw **ret);
+void rt_dtw_free(rt_dtw *d);
+
+size_t rt_dtw_path(const rt_dtw *d, const struct rt_cell **ret_path);
+double rt_dtw_cost(const rt_dtw *d);		/* E(P) = F(na-1, nb-1) */
+size_t rt_dtw_cells(const rt_dtw *d);		/* cells in the band */
+double rt_dtw_F(const rt_dtw *d, size_t x, size_t y);	/* +inf outside */
+double rt_dtw_B(const rt_dtw *d, size_t x, size_t y);
+
+/* ΔE(k) = E(P_k) - E(P) for every path cell, P_k the best path avoiding
+ * cell k; O(band cells) in total (method.md §4). +inf where no path avoids
+ * the cell (the end points). Tiny negative rounding clamps to 0. */
+int rt_dtw_delta_e(const rt_dtw *d, double *ret_delta_e);
+
+/* Rebuilds P_k for path cell k (the path avoiding it) into *ret (malloc'd,
+ * *ret_n cells). -ENOENT when no path avoids it. */
+int rt_dtw_detour(const rt_dtw *d, size_t k, struct rt_cell **ret,
+		  size_t *ret_n);
+
+/* Area between two monotone paths from (0,0) to (na-1, nb-1), as polylines
+ * through cell centres, in cells²; divide by (na-1)(nb-1) for a ratio. */
+double rt_path_area(const struct rt_cell *p, size_t np,
+		    const struct rt_cell *q, size_t nq);
+
+/* Reference for tests and benchmarks: one plain full-grid forward pass
+ * (two rolling columns, no path), returning F(na-1, nb-1). */
+double rt_dtw_plain_cost(const double *a, size_t na, const double *b,
+			 size_t nb);
+
+/* Naive ΔE for path cell k: recompute the whole DTW with that cell blocked.
+ * O(na*nb) per call; for tests and the naive benchmark only. */
+double rt_dtw_naive_blocked_cost(const double *a, size_t na, const double *b,
+				 size_t nb, struct rt_cell blocked);
+
+#endif

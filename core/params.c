@@ -1,0 +1,31 @@
+/* params.c: the method's default parameters (method.md §4-§6). */
+#include <math.h>
+
+#include "core/params.h"
+
+void rt_params_default(struct rt_params *p)
+{
+	*p = (struct rt_params){
+		.delta_e_min = 2.0,
+		.area_max_pct = 0.1,
+		.area_use_neighbours = 1,
+		.suppress_s = 0.25,
+		.local_max_rel_eps = 1e-9,
+		.fix_counts = 1,
+		.bar_cost = 7.0,
+		.bar_window_cells = 10,
+		.max_rounds = 3,
+		.blend_samples = 4,
+		.full_max_cells = (size_t)16 << 20,
+		.band_radius = 96,
+		.coarse_factor = 0,
+		.regularization = 1.0,
+		.w_aligned = 1.0,
+		.w_broken = 0.2,
+		.w_neighbour = 0.2,
+		.handle_mode = RT_HANDLES_KEEP_ANGLE,
+		.snap_max_frames = INFINITY,
+		.warp_anchors = 1,
+		.ends_unit_scale = 0,
+	};
+}

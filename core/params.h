@@ -1,0 +1,49 @@
+/* params.h: every tunable of the analysis and of the retiming, in one struct.
+ * rt_params_default() gives the method's defaults (../shared/method.md);
+ * callers change fields afterwards. Units are in the field names. */
+#ifndef RT_CORE_PARAMS_H
+#define RT_CORE_PARAMS_H
+
+#include <stddef.h>
+
+enum rt_handle_mode {
+	RT_HANDLES_KEEP_ANGLE = 0,	/* scale the whole handle vector */
+	RT_HANDLES_TIME_ONLY,		/* scale only its time component */
+};
+
+struct rt_params {
+	/* §4 peak correspondences */
+	double	delta_e_min;		/* ΔE must exceed this (std units), 2 */
+	double	area_max_pct;		/* detour area below this, % of rect, 0.1 */
+	int	area_use_neighbours;	/* D = min over k-1, k, k+1; 1 */
+	double	suppress_s;		/* one peak per window on both axes, 0.25 s */
+	double	local_max_rel_eps;	/* ΔE ties within this relative gap, 1e-9 */
+
+	/* §5 different impulse counts */
+	int	fix_counts;		/* detect and handle extras; 1 */
+	double	bar_cost;		/* C above this is a bar (std units), 7 */
+	size_t	bar_window_cells;	/* "far from a peak", path cells, 10 */
+	size_t	max_rounds;		/* edit + rematch rounds at most, 3 */
+	size_t	blend_samples;		/* cross-fade at a signal splice, 4 */
+
+	/* Memory: full tables up to this many cells, else a band around a
+	 * coarse path (see dtw.h). */
+	size_t	full_max_cells;		/* 16 Mi cells = 256 MiB of tables */
+	size_t	band_radius;		/* band half-width, samples, 96 */
+	size_t	coarse_factor;		/* coarse pass decimation, 0 = auto */
+
+	/* §6 retiming */
+	double	regularization;		/* user weight on the smoothness terms, 1 */
+	double	w_aligned;		/* λ- vs λ+ at a smooth key, 1 */
+	double	w_broken;		/* λ- vs λ+ at a broken key, 0.2 */
+	double	w_neighbour;		/* λk+ vs λk+1-, 0.2 */
+	enum rt_handle_mode handle_mode;
+	double	snap_max_frames;	/* snap only within this, INFINITY = any */
+	int	warp_anchors;		/* include the path end points in the warp; 1 */
+	int	ends_unit_scale;	/* target 1 for λ0- and λn-1+ (the authors'),
+					 * else the extrapolated slope; 0 */
+};
+
+void rt_params_default(struct rt_params *p);
+
+#endif

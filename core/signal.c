@@ -1,0 +1,166 @@
+/* signal.c: validation, rate estimate, uniform resampling, derivative and
+ * z-score of impulse signals. All O(n); the rate estimate sorts a copy of
+ * the n-1 intervals (O(n log n)). */
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "base/rt_err.h"
+#include "core/signal.h"
+
+int rt_signal_validate(const double *t_s, const double *v, size_t n,
+		       size_t *ret_index)
+{
+	if (n < 2)
+		return RT_ESHORT;
+	for (size_t i = 0; i < n; i++) {
+		if (!isfinite(t_s[i]) || (v && !isfinite(v[i]))) {
+			if (ret_index)
+				*ret_index = i;
+			return RT_ENONFINITE;
+		}
+		if (i > 0 && !(t_s[i] > t_s[i - 1])) {
+			if (ret_index)
+				*ret_index = i;
+			return RT_EORDER;
+		}
+	}
+	return 0;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+
+	return (x > y) - (x < y);
+}
+
+int rt_signal_rate(const double *t_s, size_t n, double *ret_rate_hz)
+{
+	double *dt;
+	double med;
+
+	if (n < 2)
+		return RT_ESHORT;
+	dt = malloc((n - 1) * sizeof(*dt));
+	if (!dt)
+		return -ENOMEM;
+	for (size_t i = 0; i + 1 < n; i++)
+		dt[i] = t_s[i + 1] - t_s[i];
+	qsort(dt, n - 1, sizeof(*dt), cmp_double);
+	med = dt[(n - 1) / 2];
+	free(dt);
+	if (!(med > 0))
+		return RT_EORDER;
+	*ret_rate_hz = 1.0 / med;
+	return 0;
+}
+
+int rt_signal_resample(const double *t_s, const double *v, size_t n,
+		       double start_s, double stop_s, double rate_hz,
+		       struct rt_series *out)
+{
+	double period = 1.0 / rate_hz;
+	size_t m, j = 0;
+	double *ov;
+	uint8_t *gap;
+
+	if (n < 2)
+		return RT_ESHORT;
+	if (!(rate_hz > 0) || !isfinite(rate_hz))
+		return -EINVAL;
+	if (start_s < t_s[0])
+		start_s = t_s[0];
+	if (stop_s > t_s[n - 1])
+		stop_s = t_s[n - 1];
+	if (!(stop_s > start_s))
+		return RT_ESHORT;
+	/* The small slack keeps a grid point that rounding puts a hair past
+	 * the last sample. */
+	m = (size_t)floor((stop_s - start_s) * rate_hz + 1e-6) + 1;
+	if (m < 2)
+		return RT_ESHORT;
+	ov = malloc(m * sizeof(*ov));
+	gap = calloc(m, 1);
+	if (!ov || !gap) {
+		free(ov);
+		free(gap);
+		return -ENOMEM;
+	}
+	for (size_t i = 0; i < m; i++) {
+		double t = start_s + (double)i * period;
+		double w;
+
+		while (j + 2 < n && t_s[j + 1] <= t)
+			j++;
+		w = (t - t_s[j]) / (t_s[j + 1] - t_s[j]);
+		if (w < 0)
+			w = 0;
+		if (w > 1)
+			w = 1;
+		ov[i] = v[j] + w * (v[j + 1] - v[j]);
+		gap[i] = (t_s[j + 1] - t_s[j]) > 1.5 * period && w > 0 && w < 1;
+	}
+	*out = (struct rt_series){
+		.t0_s = start_s, .rate_hz = rate_hz, .v = ov, .gap = gap, .n = m,
+	};
+	return 0;
+}
+
+int rt_signal_derivative(const double *t_s, const double *v, size_t n,
+			 double *dv)
+{
+	if (n < 2)
+		return RT_ESHORT;
+	dv[0] = (v[1] - v[0]) / (t_s[1] - t_s[0]);
+	for (size_t i = 1; i + 1 < n; i++)
+		dv[i] = (v[i + 1] - v[i - 1]) / (t_s[i + 1] - t_s[i - 1]);
+	dv[n - 1] = (v[n - 1] - v[n - 2]) / (t_s[n - 1] - t_s[n - 2]);
+	return 0;
+}
+
+void rt_signal_zscore(double *v, size_t n)
+{
+	double mean = 0, var = 0, sd;
+
+	if (n == 0)
+		return;
+	for (size_t i = 0; i < n; i++)
+		mean += v[i];
+	mean /= (double)n;
+	for (size_t i = 0; i < n; i++)
+		var += (v[i] - mean) * (v[i] - mean);
+	sd = sqrt(var / (double)n);
+	for (size_t i = 0; i < n; i++)
+		v[i] = sd > 0 ? (v[i] - mean) / sd : 0.0;
+}
+
+int rt_series_copy(const struct rt_series *src, struct rt_series *dst)
+{
+	double *v = malloc((src->n ? src->n : 1) * sizeof(*v));
+	uint8_t *gap = NULL;
+
+	if (!v)
+		return -ENOMEM;
+	if (src->gap) {
+		gap = malloc(src->n ? src->n : 1);
+		if (!gap) {
+			free(v);
+			return -ENOMEM;
+		}
+		memcpy(gap, src->gap, src->n);
+	}
+	memcpy(v, src->v, src->n * sizeof(*v));
+	*dst = *src;
+	dst->v = v;
+	dst->gap = gap;
+	return 0;
+}
+
+void rt_series_clear(struct rt_series *s)
+{
+	free(s->v);
+	free(s->gap);
+	*s = (struct rt_series){ 0 };
+}

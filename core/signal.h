@@ -1,0 +1,52 @@
+/* signal.h: impulse signals, from timestamped samples to the normalized
+ * uniform series the matcher takes. Pure computation, no I/O.
+ *
+ * A take's raw samples carry their own timestamps (seconds, CLOCK_MONOTONIC
+ * origin or take-relative). Matching works on a uniform grid: samples are
+ * cropped to [start, stop], resampled linearly at the nominal rate, and any
+ * grid point whose nearest raw samples are more than 1.5 periods apart is
+ * flagged as interpolated (a dropped frame), never silently shifted. */
+#ifndef RT_CORE_SIGNAL_H
+#define RT_CORE_SIGNAL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+/* A uniform series: v[i] at t0_s + i / rate_hz. */
+struct rt_series {
+	double	t0_s;		/* time of v[0], seconds */
+	double	rate_hz;	/* samples per second, > 0 */
+	double	*v;		/* n values, owned */
+	uint8_t	*gap;		/* n flags, 1 = interpolated over a drop; may be NULL */
+	size_t	n;
+};
+
+/* Checks t strictly increasing and t, v finite. 0, RT_ESHORT (n < 2),
+ * RT_EORDER (*ret_index = first offending sample) or RT_ENONFINITE. */
+int rt_signal_validate(const double *t_s, const double *v, size_t n,
+		       size_t *ret_index);
+
+/* Estimates the nominal rate from timestamps: the median sample interval,
+ * robust to drops. 0 or RT_ESHORT. */
+int rt_signal_rate(const double *t_s, size_t n, double *ret_rate_hz);
+
+/* Resamples (t_s, v) onto a grid at rate_hz over [start_s, stop_s]
+ * (clamped to the data's span). On success *out owns fresh arrays. */
+int rt_signal_resample(const double *t_s, const double *v, size_t n,
+		       double start_s, double stop_s, double rate_hz,
+		       struct rt_series *out);
+
+/* Central-difference derivative on timestamps (one-sided at the ends):
+ * dv[i] = (v[i+1] - v[i-1]) / (t[i+1] - t[i-1]). dv may not alias v. */
+int rt_signal_derivative(const double *t_s, const double *v, size_t n,
+			 double *dv);
+
+/* In place: zero mean, unit population std. A constant signal becomes all
+ * zeros (std 0 is not an error: it simply carries no impulse). */
+void rt_signal_zscore(double *v, size_t n);
+
+/* Copies src into a fresh series (v and gap duplicated). */
+int rt_series_copy(const struct rt_series *src, struct rt_series *dst);
+void rt_series_clear(struct rt_series *s);
+
+#endif

@@ -1,0 +1,35 @@
+#!/bin/sh
+# install-deps.sh: installs the Debian 12 packages retimed builds and tests
+# with, only those missing. Idempotent and quick when nothing is missing.
+# Usage: scripts/install-deps.sh [--check]   (--check: list missing, exit 1)
+set -eu
+
+PKGS="
+build-essential pkg-config
+libcmocka-dev
+libjansson-dev
+libcairo2-dev
+"
+
+missing=""
+for p in $PKGS; do
+	if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed"; then
+		missing="$missing $p"
+	fi
+done
+
+[ -z "$missing" ] && exit 0
+if [ "${1:-}" = "--check" ]; then
+	echo "missing:$missing"
+	exit 1
+fi
+
+SUDO=""
+[ "$(id -u)" -ne 0 ] && SUDO="sudo"
+echo "install-deps: installing$missing" >&2
+export DEBIAN_FRONTEND=noninteractive
+# A fresh machine has no package lists yet; refresh them once.
+if ! $SUDO apt-get install -y --no-install-recommends $missing; then
+	$SUDO apt-get update
+	$SUDO apt-get install -y --no-install-recommends $missing
+fi
