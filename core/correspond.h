@@ -73,7 +73,8 @@ struct rt_corr {
 	size_t		n_path;
 };
 
-/* ref and new must share the same rate (resample first); n >= 2 each.
+/* ref and new must share one rate within 1e-4 relative (resample first;
+ * the reference's rate is used for both); n >= 2 each.
  * 0, RT_ESHORT, -EINVAL (rates differ), -ENOMEM. *ret owned by caller. */
 int rt_correspond(const struct rt_series *ref, const struct rt_series *new_,
 		  const struct rt_params *p, struct rt_corr **ret);

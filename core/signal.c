@@ -39,7 +39,8 @@ static int cmp_double(const void *a, const void *b)
 int rt_signal_rate(const double *t_s, size_t n, double *ret_rate_hz)
 {
 	double *dt;
-	double med;
+	double med, sum = 0;
+	size_t cnt = 0;
 
 	if (n < 2)
 		return RT_ESHORT;
@@ -53,7 +54,18 @@ int rt_signal_rate(const double *t_s, size_t n, double *ret_rate_hz)
 	free(dt);
 	if (!(med > 0))
 		return RT_EORDER;
-	*ret_rate_hz = 1.0 / med;
+	/* The median is quantized by the timestamps' printed precision; the
+	 * mean of the intervals near it is not, and drops (intervals of two
+	 * periods or more) stay out of it. */
+	for (size_t i = 0; i + 1 < n; i++) {
+		double d = t_s[i + 1] - t_s[i];
+
+		if (d > 0.75 * med && d < 1.25 * med) {
+			sum += d;
+			cnt++;
+		}
+	}
+	*ret_rate_hz = (double)cnt / sum;
 	return 0;
 }
 

@@ -1,0 +1,578 @@
+/* correspond.c: robust impulse correspondence (method.md §2-§5).
+ *
+ * One pass: z-scored inputs, DTW on the full grid or, past
+ * params.full_max_cells, on a band around the path of a coarse (decimated)
+ * pass; exact ΔE along the path; candidates are cells with ΔE above the
+ * threshold that are local maxima; their detour areas (the minimum over the
+ * cell and its two path neighbours) must stay under the area threshold;
+ * then one candidate per suppression window on both axes, largest ΔE first.
+ * End points are anchors: always kept, never suppressing nor suppressed.
+ *
+ * Around the passes (rt_correspond): high-cost bars far from any accepted
+ * peak mean one take has an impulse the other lacks; the Sobel gradient of
+ * the cost map there says which. The reference is edited (segment repeated,
+ * removed, or cropped) and matched again, at most params.max_rounds times.
+ *
+ * Costs: a pass is O(band cells) time and memory (see dtw.h) plus
+ * O(candidates * (na + nb)) for detours. */
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "base/rt_cleanup.h"
+#include "base/rt_err.h"
+#include "core/correspond.h"
+#include "correspond_int.h"
+
+const char *rt_edit_kind_name(enum rt_edit_kind k)
+{
+	switch (k) {
+	case RT_EDIT_CROP_AFTER:
+		return "crop-after";
+	case RT_EDIT_CROP_BEFORE:
+		return "crop-before";
+	case RT_EDIT_REPEAT:
+		return "repeat";
+	case RT_EDIT_REMOVE:
+		return "remove";
+	}
+	return "unknown";
+}
+
+void rt_corr_free(struct rt_corr *c)
+{
+	if (!c)
+		return;
+	free(c->pairs);
+	free(c->unmatched);
+	free(c->edits);
+	rt_series_clear(&c->ref_norm);
+	rt_series_clear(&c->new_norm);
+	free(c->path);
+	free(c->path_delta_e);
+	free(c);
+}
+
+/* ---- band from a coarse pass ---- */
+
+static size_t coarse_factor(size_t na, size_t nb, const struct rt_params *p)
+{
+	size_t f = p->coarse_factor;
+	double budget = (double)p->full_max_cells / 4;
+
+	if (f >= 2)
+		return f;
+	f = 2;
+	while ((double)(na / f + 1) * (double)(nb / f + 1) > budget)
+		f++;
+	return f;
+}
+
+/* Mean over blocks of f samples, then z-scored again. */
+static double *decimate(const double *v, size_t n, size_t f, size_t *ret_n)
+{
+	size_t m = (n + f - 1) / f;
+	double *out = malloc(m * sizeof(*out));
+
+	if (!out)
+		return NULL;
+	for (size_t i = 0; i < m; i++) {
+		size_t e = (i + 1) * f < n ? (i + 1) * f : n;
+		double s = 0;
+
+		for (size_t j = i * f; j < e; j++)
+			s += v[j];
+		out[i] = s / (double)(e - i * f);
+	}
+	rt_signal_zscore(out, m);
+	*ret_n = m;
+	return out;
+}
+
+/* Projects the coarse path to fine columns, widened by r on both axes,
+ * then made monotone and connected (only ever widening). */
+static void band_from_path(const struct rt_cell *cp, size_t ncp, size_t f,
+			   size_t r, size_t na, size_t nb, uint32_t *lo,
+			   uint32_t *hi)
+{
+	for (size_t x = 0; x < na; x++) {
+		lo[x] = UINT32_MAX;
+		hi[x] = 0;
+	}
+	for (size_t k = 0; k < ncp; k++) {
+		size_t x0 = cp[k].x * f, x1 = x0 + f - 1;
+		size_t y0 = cp[k].y * f, y1 = y0 + f - 1;
+		size_t xa = x0 > r ? x0 - r : 0, xb = x1 + r < na ? x1 + r : na - 1;
+		uint32_t ya = (uint32_t)(y0 > r ? y0 - r : 0);
+		uint32_t yb = (uint32_t)(y1 + r < nb ? y1 + r : nb - 1);
+
+		for (size_t x = xa; x <= xb; x++) {
+			if (ya < lo[x])
+				lo[x] = ya;
+			if (yb > hi[x])
+				hi[x] = yb;
+		}
+	}
+	lo[0] = 0;
+	hi[na - 1] = (uint32_t)(nb - 1);
+	for (size_t x = na - 1; x-- > 0;)
+		if (lo[x + 1] < lo[x])
+			lo[x] = lo[x + 1];
+	for (size_t x = 1; x < na; x++) {
+		if (hi[x] < hi[x - 1])
+			hi[x] = hi[x - 1];
+		if (lo[x] > hi[x - 1] + 1)
+			lo[x] = hi[x - 1] + 1;
+	}
+}
+
+static int make_band(const double *a, size_t na, const double *b, size_t nb,
+		     const struct rt_params *p, uint32_t **ret_lo,
+		     uint32_t **ret_hi)
+{
+	size_t f = coarse_factor(na, nb, p), nca, ncb, ncp;
+	RT_CLEANUP(rt_freep) double *ca = decimate(a, na, f, &nca);
+	RT_CLEANUP(rt_freep) double *cb = decimate(b, nb, f, &ncb);
+	RT_CLEANUP(rt_freep) uint32_t *lo = malloc(na * sizeof(*lo));
+	RT_CLEANUP(rt_freep) uint32_t *hi = malloc(na * sizeof(*hi));
+	const struct rt_cell *cp;
+	rt_dtw *cd = NULL;
+	int r;
+
+	if (!ca || !cb || !lo || !hi)
+		return -ENOMEM;
+	r = rt_dtw_new(ca, nca, cb, ncb, NULL, NULL, &cd);
+	if (r < 0)
+		return r;
+	ncp = rt_dtw_path(cd, &cp);
+	band_from_path(cp, ncp, f, p->band_radius, na, nb, lo, hi);
+	rt_dtw_free(cd);
+	*ret_lo = RT_TAKE_PTR(lo);
+	*ret_hi = RT_TAKE_PTR(hi);
+	return 0;
+}
+
+/* ---- peaks ---- */
+
+struct pass {
+	rt_dtw			*dtw;
+	const struct rt_cell	*path;
+	size_t			n_path;
+	double			*de;	/* ΔE per path cell */
+	double			*area;	/* detour area %, NAN = not computed */
+	double			rect;	/* (na-1)(nb-1) */
+};
+
+static int is_local_max(const struct pass *ps, size_t k,
+			const struct rt_params *p)
+{
+	/* The end points' ΔE is infinite; for their neighbours' test they
+	 * count as 0, as nothing competes with an anchor. */
+	double prev = k > 1 ? ps->de[k - 1] : 0;
+	double next = k + 2 < ps->n_path ? ps->de[k + 1] : 0;
+	double tol = p->local_max_rel_eps * fmax(1.0, ps->de[k]);
+
+	return ps->de[k] >= prev - tol && ps->de[k] >= next - tol;
+}
+
+static double area_at(struct pass *ps, size_t k)
+{
+	struct rt_cell *det = NULL;
+	size_t nd;
+
+	if (k == 0 || k + 1 >= ps->n_path)
+		return INFINITY;
+	if (!isnan(ps->area[k]))
+		return ps->area[k];
+	if (rt_dtw_detour(ps->dtw, k, &det, &nd) < 0) {
+		ps->area[k] = INFINITY;
+		return INFINITY;
+	}
+	ps->area[k] = 100.0 * rt_path_area(ps->path, ps->n_path, det, nd) /
+		      ps->rect;
+	free(det);
+	return ps->area[k];
+}
+
+/* The per-cell area test is too strict on two-cell passages (blocking one
+ * twin can push the detour far while blocking the other does not): take
+ * the smallest area over the cell and its path neighbours (method.md §4). */
+static double candidate_area(struct pass *ps, size_t k,
+			     const struct rt_params *p)
+{
+	double a = area_at(ps, k);
+
+	if (p->area_use_neighbours) {
+		a = fmin(a, area_at(ps, k - 1));
+		a = fmin(a, area_at(ps, k + 1));
+	}
+	return a;
+}
+
+static int cmp_delta_desc(const void *pa, const void *pb)
+{
+	const struct rt_match *a = pa, *b = pb;
+
+	if (a->delta_e != b->delta_e)
+		return a->delta_e < b->delta_e ? 1 : -1;
+	return (a->path_index > b->path_index) - (a->path_index < b->path_index);
+}
+
+static int cmp_path(const void *pa, const void *pb)
+{
+	const struct rt_match *a = pa, *b = pb;
+
+	return (a->path_index > b->path_index) - (a->path_index < b->path_index);
+}
+
+static size_t dist(size_t u, size_t v)
+{
+	return u > v ? u - v : v - u;
+}
+
+/* Keeps, largest ΔE first, candidates with no kept one within w samples on
+ * both axes; returns the new count, sorted along the path. */
+static size_t suppress(struct rt_match *m, size_t n, size_t w)
+{
+	size_t kept = 0;
+
+	qsort(m, n, sizeof(*m), cmp_delta_desc);
+	for (size_t i = 0; i < n; i++) {
+		int clash = 0;
+
+		for (size_t j = 0; j < kept && !clash; j++)
+			clash = dist(m[i].ref_index, m[j].ref_index) <= w &&
+				dist(m[i].new_index, m[j].new_index) <= w;
+		if (!clash)
+			m[kept++] = m[i];
+	}
+	qsort(m, kept, sizeof(*m), cmp_path);
+	return kept;
+}
+
+static struct rt_match match_at(const struct pass *ps, size_t k,
+				double rate_hz)
+{
+	return (struct rt_match){
+		.ref_index = ps->path[k].x,
+		.new_index = ps->path[k].y,
+		.ref_t_s = ps->path[k].x / rate_hz,
+		.new_t_s = ps->path[k].y / rate_hz,
+		.delta_e = ps->de[k],
+		.path_index = k,
+	};
+}
+
+static int find_peaks(struct pass *ps, double rate_hz,
+		      const struct rt_params *p, struct rt_match **ret,
+		      size_t *ret_n)
+{
+	size_t n = 0, cap = 16;
+	struct rt_match *m = malloc(cap * sizeof(*m));
+
+	if (!m)
+		return -ENOMEM;
+	for (size_t k = 1; k + 1 < ps->n_path; k++) {
+		double a;
+
+		if (!(ps->de[k] > p->delta_e_min) || !is_local_max(ps, k, p))
+			continue;
+		a = candidate_area(ps, k, p);
+		if (!(a < p->area_max_pct))
+			continue;
+		if (n == cap) {
+			struct rt_match *t = realloc(m, 2 * cap * sizeof(*m));
+
+			if (!t) {
+				free(m);
+				return -ENOMEM;
+			}
+			m = t;
+			cap *= 2;
+		}
+		m[n] = match_at(ps, k, rate_hz);
+		m[n++].area_pct = a;
+	}
+	*ret_n = suppress(m, n, (size_t)lround(p->suppress_s * rate_hz));
+	*ret = m;
+	return 0;
+}
+
+static int pass_fill(struct rt_corr *c, struct pass *ps, const double *a,
+		     size_t na, const double *b, size_t nb, double rate_hz,
+		     const struct rt_params *p)
+{
+	int r;
+
+	c->path = malloc(ps->n_path * sizeof(*c->path));
+	c->path_delta_e = malloc(ps->n_path * sizeof(double));
+	ps->area = malloc(ps->n_path * sizeof(double));
+	if (!c->path || !c->path_delta_e || !ps->area)
+		return -ENOMEM;
+	ps->de = c->path_delta_e;
+	for (size_t k = 0; k < ps->n_path; k++)
+		ps->area[k] = NAN;
+	memcpy(c->path, ps->path, ps->n_path * sizeof(*c->path));
+	c->n_path = ps->n_path;
+	r = rt_dtw_delta_e(ps->dtw, ps->de);
+	if (r < 0)
+		return r;
+	r = find_peaks(ps, rate_hz, p, &c->pairs, &c->n_pairs);
+	if (r < 0)
+		return r;
+	c->anchors[0] = match_at(ps, 0, rate_hz);
+	c->anchors[1] = match_at(ps, ps->n_path - 1, rate_hz);
+	c->dtw_cost = rt_dtw_cost(ps->dtw);
+	c->n_ref = na;
+	c->n_new = nb;
+	(void)a;
+	(void)b;
+	return 0;
+}
+
+int rt_correspond_pass(const double *a, size_t na, const double *b,
+		       size_t nb, double rate_hz, const struct rt_params *p,
+		       struct rt_corr **ret)
+{
+	RT_CLEANUP(rt_freep) uint32_t *lo = NULL;
+	RT_CLEANUP(rt_freep) uint32_t *hi = NULL;
+	struct pass ps = { 0 };
+	struct rt_corr *c;
+	int r;
+
+	if (na < 2 || nb < 2)
+		return RT_ESHORT;
+	if (!(rate_hz > 0))
+		return -EINVAL;
+	c = calloc(1, sizeof(*c));
+	if (!c)
+		return -ENOMEM;
+	if ((double)na * (double)nb > (double)p->full_max_cells) {
+		r = make_band(a, na, b, nb, p, &lo, &hi);
+		if (r < 0)
+			goto fail;
+		c->banded = 1;
+	}
+	r = rt_dtw_new(a, na, b, nb, lo, hi, &ps.dtw);
+	if (r < 0)
+		goto fail;
+	ps.n_path = rt_dtw_path(ps.dtw, &ps.path);
+	ps.rect = (double)(na - 1) * (double)(nb - 1);
+	r = pass_fill(c, &ps, a, na, b, nb, rate_hz, p);
+	if (r < 0)
+		goto fail;
+	free(ps.area);
+	rt_dtw_free(ps.dtw);
+	c->rounds = 1;
+	*ret = c;
+	return 0;
+fail:
+	free(ps.area);
+	rt_dtw_free(ps.dtw);
+	rt_corr_free(c);
+	return r;
+}
+
+/* ---- the whole correspondence, with impulse-count handling ---- */
+
+struct session {
+	struct rt_series	ref;	/* raw reference, edited as we go */
+	struct rt_series	newz;	/* z-scored new take */
+	double			*refz;	/* z-scored current reference */
+	struct rt_unmatched	*um;
+	size_t			n_um;
+	struct rt_edit		*edits;
+	size_t			n_edits;
+};
+
+static void session_clear(struct session *s)
+{
+	rt_series_clear(&s->ref);
+	rt_series_clear(&s->newz);
+	free(s->refz);
+	free(s->um);
+	free(s->edits);
+}
+
+static int zscored(const struct rt_series *s, double **ret)
+{
+	double *v = malloc(s->n * sizeof(*v));
+
+	if (!v)
+		return -ENOMEM;
+	memcpy(v, s->v, s->n * sizeof(*v));
+	rt_signal_zscore(v, s->n);
+	free(*ret);
+	*ret = v;
+	return 0;
+}
+
+static void shift_times(struct rt_match *m, double ref_t0, double new_t0)
+{
+	m->ref_t_s += ref_t0;
+	m->new_t_s += new_t0;
+}
+
+static int run_pass(struct session *s, const struct rt_params *p,
+		    struct rt_corr **ret)
+{
+	struct rt_corr *c;
+	int r = zscored(&s->ref, &s->refz);
+
+	if (r < 0)
+		return r;
+	r = rt_correspond_pass(s->refz, s->ref.n, s->newz.v, s->newz.n,
+			       s->ref.rate_hz, p, &c);
+	if (r < 0)
+		return r;
+	for (size_t i = 0; i < c->n_pairs; i++)
+		shift_times(&c->pairs[i], s->ref.t0_s, s->newz.t0_s);
+	shift_times(&c->anchors[0], s->ref.t0_s, s->newz.t0_s);
+	shift_times(&c->anchors[1], s->ref.t0_s, s->newz.t0_s);
+	*ret = c;
+	return 0;
+}
+
+static int note_unmatched(struct session *s, const struct rt_bar *bar,
+			  size_t edit)
+{
+	struct rt_unmatched *t = realloc(s->um, (s->n_um + 1) * sizeof(*t));
+	int is_new = bar->take == RT_TAKE_NEW;
+
+	if (!t)
+		return -ENOMEM;
+	s->um = t;
+	s->um[s->n_um++] = (struct rt_unmatched){
+		.take = bar->take,
+		.index = is_new ? bar->y : bar->x,
+		.t_s = is_new ? s->newz.t0_s + (double)bar->y / s->newz.rate_hz
+			      : s->ref.t0_s + (double)bar->x / s->ref.rate_hz,
+		.cost = bar->cost,
+		.edit = edit,
+	};
+	return 0;
+}
+
+static int add_edit(struct session *s, const struct rt_edit *e)
+{
+	struct rt_edit *t = realloc(s->edits, (s->n_edits + 1) * sizeof(*t));
+
+	if (!t)
+		return -ENOMEM;
+	s->edits = t;
+	s->edits[s->n_edits++] = *e;
+	return 0;
+}
+
+static int cmp_bar_ref_desc(const void *pa, const void *pb)
+{
+	const struct rt_bar *a = pa, *b = pb;
+
+	return (a->x < b->x) - (a->x > b->x);
+}
+
+/* Plans every bar's edit on this pass, then applies them from the latest
+ * reference position back, so each edit's times stay valid for the next.
+ * Returns the number of edits applied, or a negative code. */
+static int balance(struct session *s, const struct rt_corr *c,
+		   const struct rt_params *p, int may_edit)
+{
+	struct rt_bar *bars = NULL;
+	size_t nb = 0;
+	int r, applied = 0;
+
+	r = rt_find_bars(c, s->refz, s->ref.n, s->newz.v, s->newz.n, p, &bars,
+			 &nb);
+	if (r < 0)
+		return r;
+	qsort(bars, nb, sizeof(*bars), cmp_bar_ref_desc);
+	for (size_t i = 0; i < nb && r >= 0; i++) {
+		struct rt_edit e;
+		size_t idx = SIZE_MAX;
+
+		if (may_edit && rt_plan_edit(c, &bars[i], &s->ref, &e) == 0 &&
+		    rt_series_edit(&s->ref, &e, p->blend_samples) == 0) {
+			r = add_edit(s, &e);
+			idx = s->n_edits - 1;
+			applied++;
+		}
+		if (r >= 0)
+			r = note_unmatched(s, &bars[i], idx);
+	}
+	free(bars);
+	return r < 0 ? r : applied;
+}
+
+static int session_init(struct session *s, const struct rt_series *ref,
+			const struct rt_series *new_)
+{
+	int r = rt_series_copy(ref, &s->ref);
+
+	if (r < 0)
+		return r;
+	r = rt_series_copy(new_, &s->newz);
+	if (r < 0)
+		return r;
+	rt_signal_zscore(s->newz.v, s->newz.n);
+	return 0;
+}
+
+/* Moves what the session found into the final pass's result. */
+static int finish(struct session *s, struct rt_corr *c, size_t rounds,
+		  size_t n_ref, size_t n_new)
+{
+	int r;
+
+	c->unmatched = RT_TAKE_PTR(s->um);
+	c->n_unmatched = s->n_um;
+	c->edits = RT_TAKE_PTR(s->edits);
+	c->n_edits = s->n_edits;
+	c->rounds = rounds;
+	c->n_ref = n_ref;
+	c->n_new = n_new;
+	c->ref_norm = s->ref;
+	c->ref_norm.v = RT_TAKE_PTR(s->refz);
+	free(s->ref.v);
+	s->ref = (struct rt_series){ 0 };
+	r = 0;
+	c->new_norm = s->newz;
+	s->newz = (struct rt_series){ 0 };
+	return r;
+}
+
+int rt_correspond(const struct rt_series *ref, const struct rt_series *new_,
+		  const struct rt_params *p, struct rt_corr **ret)
+{
+	struct session s = { 0 };
+	struct rt_corr *c = NULL;
+	size_t round = 0;
+	int r;
+
+	if (ref->n < 2 || new_->n < 2)
+		return RT_ESHORT;
+	if (!(ref->rate_hz > 0) ||
+	    fabs(ref->rate_hz - new_->rate_hz) > 1e-4 * ref->rate_hz)
+		return -EINVAL;
+	r = session_init(&s, ref, new_);
+	while (r >= 0) {
+		round++;
+		r = run_pass(&s, p, &c);
+		if (r < 0 || !p->fix_counts)
+			break;
+		r = balance(&s, c, p, round < p->max_rounds);
+		if (r <= 0)
+			break;	/* balanced, or nothing could be done */
+		rt_corr_free(c);
+		c = NULL;
+	}
+	if (r >= 0)
+		r = finish(&s, c, round, ref->n, new_->n);
+	session_clear(&s);
+	if (r < 0) {
+		rt_corr_free(c);
+		return r;
+	}
+	*ret = c;
+	return 0;
+}
