@@ -65,12 +65,57 @@ static double path_cost(const struct rt_corr *c, const double *a,
 	return fabs(a[c->path[k].x] - b[c->path[k].y]);
 }
 
+static double peak_height(const double *v, size_t n, size_t at)
+{
+	double h = 0;
+
+	for (size_t i = at > 2 ? at - 2 : 0; i <= at + 2 && i < n; i++)
+		h = fmax(h, fabs(v[i]));
+	return h;
+}
+
+static int cmp_dbl(const void *pa, const void *pb)
+{
+	double x = *(const double *)pa, y = *(const double *)pb;
+
+	return (x > y) - (x < y);
+}
+
+/* The fixed threshold (std units) cannot fire when impulses are dense: k
+ * equal spikes among n samples z-score to about sqrt(n / k), 6.6 at one
+ * a second. A bar pairs an impulse with quiet, so it costs about the
+ * impulse's height: also accept bar_rel times the median matched height,
+ * never below bar_cost_min (real takes' quiet stretches reach 3-4). */
+static double bar_threshold(const struct rt_corr *c, const double *a,
+			    size_t na, const double *b, size_t nb,
+			    const struct rt_params *p)
+{
+	double thr = p->bar_cost, *h;
+	size_t n = c->n_pairs;
+
+	if (!(p->bar_rel > 0) || n == 0)
+		return thr;
+	h = malloc(n * sizeof(*h));
+	if (!h)
+		return thr;
+	for (size_t i = 0; i < n; i++)
+		h[i] = fmax(peak_height(a, na, c->pairs[i].ref_index),
+			    peak_height(b, nb, c->pairs[i].new_index));
+	qsort(h, n, sizeof(*h), cmp_dbl);
+	thr = fmin(thr, fmax(p->bar_cost_min,
+			     p->bar_rel * (n % 2 ? h[n / 2] :
+					   (h[n / 2 - 1] + h[n / 2]) / 2)));
+	free(h);
+	return thr;
+}
+
 int rt_find_bars(const struct rt_corr *c, const double *a, size_t na,
 		 const double *b, size_t nb, const struct rt_params *p,
 		 struct rt_bar **ret, size_t *ret_n)
 {
 	size_t w = p->bar_window_cells, n = 0;
 	struct rt_bar *bars = malloc((c->n_path + 1) * sizeof(*bars));
+	double thr = bar_threshold(c, a, na, b, nb, p);
 
 	if (!bars)
 		return -ENOMEM;
@@ -78,14 +123,14 @@ int rt_find_bars(const struct rt_corr *c, const double *a, size_t na,
 		double ck = path_cost(c, a, b, k);
 		int top = 1;
 
-		if (!(ck > p->bar_cost) || near_peak(c, k, w))
+		if (!(ck > thr) || near_peak(c, k, w))
 			continue;
 		/* Only the costliest flagged cell of a window stands for it;
 		 * the earliest wins a tie so a plateau yields one bar. */
 		for (size_t j = k > w ? k - w : 0; j <= k + w && j < c->n_path && top; j++) {
 			double cj = path_cost(c, a, b, j);
 
-			if (j == k || !(cj > p->bar_cost) || near_peak(c, j, w))
+			if (j == k || !(cj > thr) || near_peak(c, j, w))
 				continue;
 			top = cj < ck || (cj == ck && j > k);
 		}

@@ -13,6 +13,8 @@ void rt_params_default(struct rt_params *p)
 		.local_max_rel_eps = 1e-9,
 		.fix_counts = 1,
 		.bar_cost = 7.0,
+		.bar_rel = 0.6,
+		.bar_cost_min = 5.0,
 		.bar_window_cells = 10,
 		.max_rounds = 3,
 		.blend_samples = 4,

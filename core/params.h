@@ -22,6 +22,9 @@ struct rt_params {
 	/* §5 different impulse counts */
 	int	fix_counts;		/* detect and handle extras; 1 */
 	double	bar_cost;		/* C above this is a bar (std units), 7 */
+	double	bar_rel;		/* ... or above this times the median
+					 * matched impulse height; 0 = off, 0.6 */
+	double	bar_cost_min;		/* ... but never below this, 5 */
 	size_t	bar_window_cells;	/* "far from a peak", path cells, 10 */
 	size_t	max_rounds;		/* edit + rematch rounds at most, 3 */
 	size_t	blend_samples;		/* cross-fade at a signal splice, 4 */
@@ -32,7 +35,9 @@ struct rt_params {
 	size_t	band_radius;		/* band half-width, samples, 96 */
 	size_t	coarse_factor;		/* coarse pass decimation, 0 = auto */
 
-	/* §6 retiming */
+	/* §6 retiming. The w_* and regularization are ROW weights of the
+	 * least-squares system, as in the authors' code: a term's energy
+	 * weight is (regularization * w)^2 (see retime.h). */
 	double	regularization;		/* user weight on the smoothness terms, 1 */
 	double	w_aligned;		/* λ- vs λ+ at a smooth key, 1 */
 	double	w_broken;		/* λ- vs λ+ at a broken key, 0.2 */

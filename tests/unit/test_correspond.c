@@ -1,0 +1,446 @@
+/* test_correspond.c: the whole correspondence on the authors' real pairs
+ * (../shared/data/pairs, compared with their expected.json), on synthetic
+ * pairs with extra or missing impulses, and the band against the full grid. */
+#include <errno.h>
+#include <jansson.h>
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "base/rt_err.h"
+#include "core/correspond.h"
+#include "formats/signal_csv.h"
+#include "rt_test_data.h"
+
+static void load_series(const char *scene, const char *file,
+			struct rt_series *out)
+{
+	struct rt_csv_signal sig = { 0 };
+	struct rt_fmt_err e = { 0 };
+	double rate;
+
+	if (rt_signal_csv_read(rt_test_pair_file(scene, file), NULL, &sig,
+			       &e) != 0)
+		fail_msg("%s", e.msg);
+	assert_int_equal(rt_signal_rate(sig.t_s, sig.n, &rate), 0);
+	assert_int_equal(rt_signal_resample(sig.t_s, sig.v, sig.n, sig.t_s[0],
+					    sig.t_s[sig.n - 1], rate, out),
+			 0);
+	assert_int_equal(out->n, sig.n);
+	rt_csv_signal_clear(&sig);
+}
+
+struct scene_run {
+	struct rt_series ref;
+	struct rt_series new_;
+	struct rt_corr	*c;
+	json_t		*run;	/* expected.json runs[0], borrowed from doc */
+	json_t		*doc;
+};
+
+static void run_scene(const char *scene, const struct rt_params *p,
+		      struct scene_run *s)
+{
+	json_error_t je;
+
+	memset(s, 0, sizeof(*s));
+	load_series(scene, "ref.csv", &s->ref);
+	load_series(scene, "new.csv", &s->new_);
+	s->doc = json_load_file(rt_test_pair_file(scene, "expected.json"), 0,
+				&je);
+	if (!s->doc)
+		fail_msg("expected.json: %s", je.text);
+	s->run = json_array_get(json_object_get(s->doc, "runs"), 0);
+	assert_non_null(s->run);
+	assert_int_equal(rt_correspond(&s->ref, &s->new_, p, &s->c), 0);
+}
+
+static void scene_clear(struct scene_run *s)
+{
+	rt_corr_free(s->c);
+	rt_series_clear(&s->ref);
+	rt_series_clear(&s->new_);
+	json_decref(s->doc);
+}
+
+/* A pair of ours within tol samples of (rt, nt) on both axes, or -1. */
+static long find_pair(const struct rt_corr *c, double rate, double rt,
+		      double nt, double tol)
+{
+	for (size_t i = 0; i < c->n_pairs; i++)
+		if (fabs(c->pairs[i].ref_t_s - rt) * rate <= tol &&
+		    fabs(c->pairs[i].new_t_s - nt) * rate <= tol)
+			return (long)i;
+	return -1;
+}
+
+/* Our impulses that the authors' run did not report, with the reason the
+ * difference is deliberate; every other pair must be theirs within 2
+ * frames on both axes. */
+struct extra {
+	const char	*scene;
+	double		ref_t;
+	double		new_t;
+	const char	*why;
+};
+
+static const struct extra known_extras[] = {
+	{ "bouncing_ball_retiming", 1.0344, 1.0344,
+	  "a real contact: curves.json has the vector (contact) key at frame "
+	  "68 = 1.08 s; the authors' area test read the previous cell's "
+	  "area (0.27 %) instead of the cell's neighbourhood minimum" },
+	{ "semantic_ball", 4.1542, 5.8725,
+	  "the impulse of key 246 (4.10 s), which the authors only reached "
+	  "by snapping their end anchor onto it; same area slip" },
+	{ "bouncing_ball_samenumber", 1.3346, 1.7684,
+	  "rebound lobe 15 samples after the strong impulse at 1.08 s: 16 "
+	  "samples apart in the new take, just outside the 0.25 s window; "
+	  "kept by the spec's neighbourhood area rule (see docs/accuracy.md)" },
+	{ "bouncing_ball_plus1_pretty", 8.3750, 12.4625,
+	  "rebound lobe 16 samples after the impulse at 8.11 s, ΔE 2.004 "
+	  "just over the threshold; same rule" },
+};
+
+static int is_known_extra(const char *scene, const struct rt_match *m,
+			  double rate)
+{
+	for (size_t i = 0; i < sizeof(known_extras) / sizeof(known_extras[0]);
+	     i++) {
+		const struct extra *x = &known_extras[i];
+
+		if (!strcmp(x->scene, scene) &&
+		    fabs(m->ref_t_s - x->ref_t) * rate <= 2 &&
+		    fabs(m->new_t_s - x->new_t) * rate <= 2)
+			return 1;
+	}
+	return 0;
+}
+
+static void check_scene(const char *scene)
+{
+	struct rt_params p;
+	struct scene_run s;
+	json_t *m, *kept;
+	size_t n, first, last;
+	double rate;
+	int *used;
+
+	rt_params_default(&p);
+	run_scene(scene, &p, &s);
+	rate = s.ref.rate_hz;
+	m = json_object_get(s.run, "matches_t_[ref,new]");
+	kept = json_object_get(s.run, "endpoint_matches_kept");
+	n = json_array_size(m);
+	first = json_is_true(json_object_get(kept, "first")) ? 1 : 0;
+	last = json_is_true(json_object_get(kept, "last")) ? n - 1 : n;
+	used = calloc(s.c->n_pairs + 1, sizeof(*used));
+	for (size_t i = first; i < last; i++) {
+		double rt = json_real_value(json_array_get(json_array_get(m, i), 0));
+		double nt = json_real_value(json_array_get(json_array_get(m, i), 1));
+		long k = find_pair(s.c, rate, rt, nt, 2.0);
+
+		if (k < 0)
+			fail_msg("%s: authors' impulse (%.4f, %.4f) not found",
+				 scene, rt, nt);
+		used[k] = 1;
+	}
+	for (size_t k = 0; k < s.c->n_pairs; k++)
+		if (!used[k] && !is_known_extra(scene, &s.c->pairs[k], rate))
+			fail_msg("%s: unexpected impulse (%.4f, %.4f) ΔE %.3f",
+				 scene, s.c->pairs[k].ref_t_s,
+				 s.c->pairs[k].new_t_s, s.c->pairs[k].delta_e);
+	/* anchors are the path's end points, in the files' time base */
+	assert_true(fabs(s.c->anchors[0].ref_t_s - s.ref.t0_s) < 1e-9);
+	assert_true(fabs(s.c->anchors[0].new_t_s - s.new_.t0_s) < 1e-9);
+	free(used);
+	scene_clear(&s);
+}
+
+static void scene_retiming(void **st)
+{
+	(void)st;
+	check_scene("bouncing_ball_retiming");
+}
+
+static void scene_samenumber(void **st)
+{
+	(void)st;
+	check_scene("bouncing_ball_samenumber");
+}
+
+static void scene_semantic(void **st)
+{
+	(void)st;
+	check_scene("semantic_ball");
+}
+
+static void scene_x2(void **st)
+{
+	(void)st;
+	check_scene("bouncing_ball_x2");
+}
+
+static void scene_plus1(void **st)
+{
+	(void)st;
+	check_scene("bouncing_ball_plus1_pretty");
+}
+
+/* The one-more-bounce scene: the bar is found on the new take, the last
+ * reference segment (between its last two matched impulses, as the
+ * authors did) is repeated and reported. */
+static void plus1_repeats_last_segment(void **st)
+{
+	(void)st;
+	struct rt_params p;
+	struct scene_run s;
+
+	rt_params_default(&p);
+	run_scene("bouncing_ball_plus1_pretty", &p, &s);
+	assert_int_equal(s.c->n_edits, 1);
+	assert_int_equal(s.c->edits[0].kind, RT_EDIT_REPEAT);
+	assert_true(fabs(s.c->edits[0].t0_s - 5.6056) < 0.02);
+	assert_true(fabs(s.c->edits[0].t1_s - 8.1248) < 0.02);
+	assert_int_equal(s.c->n_unmatched, 1);
+	assert_int_equal(s.c->unmatched[0].take, RT_TAKE_NEW);
+	assert_int_equal(s.c->unmatched[0].edit, 0);
+	assert_true(s.c->unmatched[0].t_s > 11.5 &&
+		    s.c->unmatched[0].t_s < 12.5);
+	assert_int_equal(s.c->rounds, 2);
+	assert_true(s.c->ref_norm.n > s.ref.n);	/* the reference grew */
+	scene_clear(&s);
+
+	/* without count handling the extra bounce stays unmatched */
+	p.fix_counts = 0;
+	run_scene("bouncing_ball_plus1_pretty", &p, &s);
+	assert_int_equal(s.c->n_edits, 0);
+	assert_int_equal(s.c->rounds, 1);
+	scene_clear(&s);
+}
+
+/* method.md §4: on bouncing_ball_x2 the strict per-cell area test loses a
+ * true impulse (a two-cell passage); the neighbourhood minimum keeps it. */
+static void x2_needs_neighbourhood_area(void **st)
+{
+	(void)st;
+	struct rt_params p;
+	struct scene_run s;
+
+	rt_params_default(&p);
+	run_scene("bouncing_ball_x2", &p, &s);
+	assert_true(find_pair(s.c, s.ref.rate_hz, 2.9029, 1.4681, 2) >= 0);
+	scene_clear(&s);
+	p.area_use_neighbours = 0;
+	run_scene("bouncing_ball_x2", &p, &s);
+	assert_true(find_pair(s.c, s.ref.rate_hz, 2.9029, 1.4681, 2) < 0);
+	scene_clear(&s);
+}
+
+/* ---- synthetic pairs with known ground truth ---- */
+
+#define RATE 60.0
+
+static void make_series(struct rt_series *s, size_t n, const double *at_s,
+			const double *amp, size_t n_imp)
+{
+	*s = (struct rt_series){ .t0_s = 0, .rate_hz = RATE, .n = n };
+	s->v = malloc(n * sizeof(double));
+	rt_test_noise(s->v, n, 0.2);
+	for (size_t i = 0; i < n_imp; i++)
+		rt_test_spike(s->v, n, (size_t)lround(at_s[i] * RATE), amp[i]);
+}
+
+static void check_pairs(const struct rt_corr *c, const double *ref_t,
+			const double *new_t, size_t n)
+{
+	if (c->n_pairs != n) {
+		for (size_t i = 0; i < c->n_pairs; i++)
+			print_message("  got (%.3f, %.3f)\n", c->pairs[i].ref_t_s,
+				      c->pairs[i].new_t_s);
+		fail_msg("%zu pairs, expected %zu", c->n_pairs, n);
+	}
+	for (size_t i = 0; i < n; i++)
+		if (find_pair(c, RATE, ref_t[i], new_t[i], 1.0) < 0)
+			fail_msg("pair (%.3f, %.3f) missing", ref_t[i], new_t[i]);
+}
+
+static const double amp5[] = { 8, 7, 9, 6, 8, 7 };
+
+static void tempo_change_same_count(void **st)
+{
+	(void)st;
+	const double rt[] = { 1.0, 2.2, 3.1, 4.5, 5.4 };
+	const double nt[] = { 0.8, 2.9, 3.6, 6.1, 6.9 };
+	struct rt_series a, b;
+	struct rt_params p;
+	struct rt_corr *c = NULL;
+
+	rt_test_seed(21);
+	rt_params_default(&p);
+	make_series(&a, 360, rt, amp5, 5);
+	make_series(&b, 450, nt, amp5, 5);
+	assert_int_equal(rt_correspond(&a, &b, &p, &c), 0);
+	check_pairs(c, rt, nt, 5);
+	assert_int_equal(c->n_unmatched, 0);
+	rt_corr_free(c);
+	rt_series_clear(&a);
+	rt_series_clear(&b);
+}
+
+static void extra_in_new_middle_repeats(void **st)
+{
+	(void)st;
+	const double rt[] = { 1.0, 2.0, 3.0, 4.0 };
+	const double nt[] = { 1.0, 2.0, 3.0, 4.0, 5.0 };
+	struct rt_series a, b;
+	struct rt_params p;
+	struct rt_corr *c = NULL;
+
+	rt_test_seed(5);
+	rt_params_default(&p);
+	make_series(&a, 300, rt, amp5, 4);
+	make_series(&b, 360, nt, amp5, 5);
+	assert_int_equal(rt_correspond(&a, &b, &p, &c), 0);
+	assert_true(c->n_edits >= 1);
+	assert_int_equal(c->edits[0].kind, RT_EDIT_REPEAT);
+	assert_true(c->n_unmatched >= 1);
+	assert_int_equal(c->unmatched[0].take, RT_TAKE_NEW);
+	assert_int_equal(c->n_pairs, 5);
+	rt_corr_free(c);
+	rt_series_clear(&a);
+	rt_series_clear(&b);
+}
+
+static void extra_in_ref_middle_removes(void **st)
+{
+	(void)st;
+	const double rt[] = { 1.0, 2.0, 2.7, 3.6, 4.6 };
+	const double nt[] = { 1.0, 2.0, 3.6, 4.6 };
+	const double amp[] = { 8, 7, 7, 9, 6 };
+	struct rt_series a, b;
+	struct rt_params p;
+	struct rt_corr *c = NULL;
+
+	rt_test_seed(9);
+	rt_params_default(&p);
+	make_series(&a, 330, rt, amp, 5);
+	make_series(&b, 330, nt, amp5, 4);
+	assert_int_equal(rt_correspond(&a, &b, &p, &c), 0);
+	assert_true(c->n_unmatched >= 1);
+	assert_int_equal(c->unmatched[0].take, RT_TAKE_REF);
+	assert_true(fabs(c->unmatched[0].t_s - 2.7) < 0.1);
+	assert_int_equal(c->edits[0].kind, RT_EDIT_REMOVE);
+	assert_int_equal(c->n_pairs, 4);
+	rt_corr_free(c);
+	rt_series_clear(&a);
+	rt_series_clear(&b);
+}
+
+static void extra_at_ref_end_crops(void **st)
+{
+	(void)st;
+	const double rt[] = { 1.0, 2.0, 3.0, 4.2 };
+	const double nt[] = { 1.2, 2.3, 3.4 };
+	struct rt_series a, b;
+	struct rt_params p;
+	struct rt_corr *c = NULL;
+
+	rt_test_seed(13);
+	rt_params_default(&p);
+	make_series(&a, 300, rt, amp5, 4);
+	make_series(&b, 240, nt, amp5, 3);
+	assert_int_equal(rt_correspond(&a, &b, &p, &c), 0);
+	assert_true(c->n_edits >= 1);
+	assert_int_equal(c->edits[0].kind, RT_EDIT_CROP_AFTER);
+	assert_int_equal(c->unmatched[0].take, RT_TAKE_REF);
+	check_pairs(c, rt, nt, 3);
+	rt_corr_free(c);
+	rt_series_clear(&a);
+	rt_series_clear(&b);
+}
+
+/* 60 s takes: the band around the coarse path gives the same impulses as
+ * the full grid (the banded mode's measured error on this case: none). */
+static void band_matches_full_on_60s(void **st)
+{
+	(void)st;
+	enum { N = 3600, K = 40 };
+	double rt[K], nt[K], amp[K];
+	struct rt_series a, b;
+	struct rt_params p;
+	struct rt_corr *full = NULL, *band = NULL;
+
+	rt_test_seed(17);
+	for (size_t i = 0; i < K; i++) {
+		rt[i] = 1.0 + 1.45 * (double)i + 0.3 * rt_test_urand();
+		/* tempo drifts from 0.8x to 1.1x */
+		nt[i] = rt[i] * (0.8 + 0.3 * rt[i] / 60.0);
+		amp[i] = 5 + 4 * rt_test_urand();
+	}
+	rt_params_default(&p);
+	make_series(&a, N, rt, amp, K);
+	make_series(&b, N, nt, amp, K);
+	assert_int_equal(rt_correspond(&a, &b, &p, &full), 0);
+	assert_int_equal(full->banded, 0);
+	p.full_max_cells = 1 << 20;
+	assert_int_equal(rt_correspond(&a, &b, &p, &band), 0);
+	assert_int_equal(band->banded, 1);
+	assert_int_equal(band->n_pairs, full->n_pairs);
+	for (size_t i = 0; i < full->n_pairs; i++) {
+		assert_int_equal(band->pairs[i].ref_index, full->pairs[i].ref_index);
+		assert_int_equal(band->pairs[i].new_index, full->pairs[i].new_index);
+	}
+	assert_true(fabs(band->dtw_cost - full->dtw_cost) < 1e-6);
+	assert_true(full->n_pairs >= K - 2);
+	rt_corr_free(full);
+	rt_corr_free(band);
+	rt_series_clear(&a);
+	rt_series_clear(&b);
+}
+
+static void bad_input_is_an_error(void **st)
+{
+	(void)st;
+	double v[3] = { 0, 1, 0 };
+	struct rt_series a = { .rate_hz = 60, .v = v, .n = 3 };
+	struct rt_series b = { .rate_hz = 30, .v = v, .n = 3 };
+	struct rt_series one = { .rate_hz = 60, .v = v, .n = 1 };
+	struct rt_params p;
+	struct rt_corr *c = NULL;
+
+	rt_params_default(&p);
+	assert_int_equal(rt_correspond(&a, &b, &p, &c), -EINVAL);
+	assert_int_equal(rt_correspond(&a, &one, &p, &c), RT_ESHORT);
+	assert_null(c);
+	/* a flat signal is not an error: it just has no impulse */
+	v[1] = 0;
+	assert_int_equal(rt_correspond(&a, &a, &p, &c), 0);
+	assert_int_equal(c->n_pairs, 0);
+	rt_corr_free(c);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(scene_retiming),
+		cmocka_unit_test(scene_samenumber),
+		cmocka_unit_test(scene_semantic),
+		cmocka_unit_test(scene_x2),
+		cmocka_unit_test(scene_plus1),
+		cmocka_unit_test(plus1_repeats_last_segment),
+		cmocka_unit_test(x2_needs_neighbourhood_area),
+		cmocka_unit_test(tempo_change_same_count),
+		cmocka_unit_test(extra_in_new_middle_repeats),
+		cmocka_unit_test(extra_in_ref_middle_removes),
+		cmocka_unit_test(extra_at_ref_end_crops),
+		cmocka_unit_test(band_matches_full_on_60s),
+		cmocka_unit_test(bad_input_is_an_error),
+	};
+
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
