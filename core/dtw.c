@@ -104,41 +104,66 @@ static int band_init(rt_dtw *d, const uint32_t *lo, const uint32_t *hi)
 	return d->F && d->B ? 0 : -ENOMEM;
 }
 
+/* Column 0: only steps in y. */
+static void forward_first(rt_dtw *d)
+{
+	double acc = 0;
+
+	for (size_t y = 0; y <= d->hi[0]; y++) {
+		acc += cost(d, 0, y);
+		d->F[y] = acc;
+	}
+}
+
+/* The band's bounds only grow with x, so for column x and its previous
+ * column [plo, phi]: y >= lo >= plo always, the left neighbour exists iff
+ * y <= phi and the diagonal one iff plo < y <= phi + 1. */
 static void forward(rt_dtw *d)
 {
-	for (size_t x = 0; x < d->na; x++) {
-		double *col = d->F + d->off[x] - d->lo[x];
+	forward_first(d);
+	for (size_t x = 1; x < d->na; x++) {
+		size_t lo = d->lo[x], hi = d->hi[x];
+		size_t plo = d->lo[x - 1], phi = d->hi[x - 1];
+		const double *pc = d->F + d->off[x - 1] - plo;
+		double *col = d->F + d->off[x] - lo;
+		double up = INFINITY, ax = d->a[x];
 
-		for (size_t y = d->lo[x]; y <= d->hi[x]; y++) {
-			double m;
+		for (size_t y = lo; y <= hi; y++) {
+			double l = y <= phi ? pc[y] : INFINITY;
+			double dg = y > plo && y <= phi + 1 ? pc[y - 1] : INFINITY;
 
-			if (x == 0 && y == 0) {
-				col[y] = cost(d, 0, 0);
-				continue;
-			}
-			m = min3(x > 0 && y > 0 ? getF(d, x - 1, y - 1) : INFINITY,
-				 x > 0 ? getF(d, x - 1, y) : INFINITY,
-				 y > d->lo[x] ? col[y - 1] : INFINITY);
-			col[y] = cost(d, x, y) + m;
+			up = fabs(ax - d->b[y]) + min3(dg, l, up);
+			col[y] = up;
 		}
 	}
 }
 
+/* Mirror of forward(): the next column [nlo, nhi] has nhi >= hi, so the
+ * right neighbour exists iff y >= nlo and the diagonal iff y + 1 >= nlo
+ * and y + 1 <= nhi. */
 static void backward(rt_dtw *d)
 {
-	size_t ex = d->na - 1, ey = d->nb - 1;
+	size_t last = d->na - 1;
+	double acc = 0;
 
-	for (size_t x = d->na; x-- > 0;) {
-		double *col = d->B + d->off[x] - d->lo[x];
+	for (size_t y = d->nb; y-- > d->lo[last];) {
+		acc += cost(d, last, y);
+		d->B[d->off[last] + (y - d->lo[last])] = acc;
+	}
+	for (size_t x = last; x-- > 0;) {
+		size_t lo = d->lo[x], hi = d->hi[x];
+		size_t nlo = d->lo[x + 1], nhi = d->hi[x + 1];
+		const double *nc = d->B + d->off[x + 1] - nlo;
+		double *col = d->B + d->off[x] - lo;
+		double down = INFINITY, ax = d->a[x];
 
-		for (size_t y = d->hi[x] + 1; y-- > d->lo[x];) {
-			if (x == ex && y == ey) {
-				col[y] = cost(d, x, y);
-				continue;
-			}
-			col[y] = cost(d, x, y) +
-				 min3(getB(d, x + 1, y + 1), getB(d, x + 1, y),
-				      y < d->hi[x] ? col[y + 1] : INFINITY);
+		for (size_t y = hi + 1; y-- > lo;) {
+			double r = y >= nlo ? nc[y] : INFINITY;
+			double dg = y + 1 >= nlo && y + 1 <= nhi ? nc[y + 1]
+								 : INFINITY;
+
+			down = fabs(ax - d->b[y]) + min3(dg, r, down);
+			col[y] = down;
 		}
 	}
 }
