@@ -14,6 +14,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 
 #include "base/rt_err.h"
 #include "core/dtw.h"
@@ -79,6 +80,25 @@ static int band_check(const uint32_t *lo, const uint32_t *hi, size_t na,
 	return 0;
 }
 
+/* Tables are written once, front to back: first-touch page faults cost
+ * more than the arithmetic here, so ask for transparent huge pages (one
+ * fault per 2 MiB instead of per 4 KiB). Advice only; ignored if refused. */
+#define TABLE_ALIGN ((size_t)2 << 20)
+
+static double *table_alloc(size_t n)
+{
+	size_t bytes = n * sizeof(double);
+	void *p;
+
+	if (bytes < TABLE_ALIGN)
+		return malloc(bytes ? bytes : sizeof(double));
+	bytes = (bytes + TABLE_ALIGN - 1) / TABLE_ALIGN * TABLE_ALIGN;
+	p = aligned_alloc(TABLE_ALIGN, bytes);
+	if (p)
+		(void)madvise(p, bytes, MADV_HUGEPAGE);
+	return p;
+}
+
 static int band_init(rt_dtw *d, const uint32_t *lo, const uint32_t *hi)
 {
 	size_t na = d->na;
@@ -99,8 +119,8 @@ static int band_init(rt_dtw *d, const uint32_t *lo, const uint32_t *hi)
 		d->off[x + 1] = d->off[x] + (d->hi[x] - d->lo[x] + 1);
 	if (d->off[na] > SIZE_MAX / (2 * sizeof(double)))
 		return -ENOMEM;
-	d->F = malloc(d->off[na] * sizeof(double));
-	d->B = malloc(d->off[na] * sizeof(double));
+	d->F = table_alloc(d->off[na]);
+	d->B = table_alloc(d->off[na]);
 	return d->F && d->B ? 0 : -ENOMEM;
 }
 
