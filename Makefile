@@ -46,6 +46,9 @@ UNIT_SRC    := $(wildcard tests/unit/test_*.c)
 UNIT_LIB    := $(filter-out tests/unit/test_%.c,$(wildcard tests/unit/*.c))
 BENCH_SRC   := $(wildcard tests/bench/*.c)
 SYNTH_SRC   := $(wildcard tests/synth/*.c)
+# The generator, scorer and machine probe, shared with test_synth and bench.
+SYNTH_LIB   := tests/synth/synth_gen.c tests/synth/synth_eval.c \
+	       tests/synth/synth_machine.c
 
 obj = $(patsubst %.c,$(BUILD)/obj/%.o,$(1))
 
@@ -107,7 +110,25 @@ $(BUILD)/tests/test_%: $(BUILD)/obj/tests/unit/test_%.o \
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $(RT_LDFLAGS) -o $@ $^ $(call pc_libs,$(TEST_PKGS)) -lm
 
-$(BENCH_BIN): $(call obj,$(BENCH_SRC)) $(LIB_FORMATS) $(LIB_CORE)
+# test_synth also links tests/synth/'s generator and scorer (before the
+# libraries, so their references to core resolve).
+$(BUILD)/tests/test_synth: $(BUILD)/obj/tests/unit/test_synth.o \
+		$(call obj,$(UNIT_LIB) $(SYNTH_LIB)) $(LIB_FORMATS) $(LIB_CORE)
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $(RT_LDFLAGS) -o $@ $^ $(call pc_libs,$(TEST_PKGS)) -lm
+
+# test_plot also needs the plot object (client/) and cairo.
+$(BUILD)/obj/tests/unit/test_plot.o: RT_CFLAGS += $(call pc_cflags,cairo)
+$(BUILD)/tests/test_plot: $(BUILD)/obj/tests/unit/test_plot.o \
+		$(BUILD)/obj/client/retimectl/plot.o \
+		$(call obj,$(UNIT_LIB)) $(LIB_FORMATS) $(LIB_CORE)
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $(RT_LDFLAGS) -o $@ $^ \
+		$(call pc_libs,$(TEST_PKGS)) $(call pc_libs,cairo) -lm
+
+$(BENCH_BIN): $(call obj,$(BENCH_SRC) $(SYNTH_LIB)) $(LIB_FORMATS) $(LIB_CORE)
 	@mkdir -p $(dir $@)
 	$(Q)$(CC) $(RT_LDFLAGS) -o $@ $^ $(call pc_libs,jansson) -lm
 

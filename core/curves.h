@@ -52,35 +52,59 @@ struct rt_curveset {
 	size_t		n;
 };
 
-/* Checks keys strictly increasing and finite, and n_keys >= 1. On failure
- * *ret_curve / *ret_key name the first offender. 0, RT_ENOKEYS, RT_EORDER,
- * RT_ENONFINITE. */
+/* Checks, on every channel, keys strictly increasing and finite (time,
+ * value, both handles), and n_keys >= 1. On failure *ret_curve / *ret_key
+ * (either may be NULL) name the first offender. 0, RT_ENOKEYS, RT_EORDER,
+ * RT_ENONFINITE, -EINVAL (s NULL). */
 int rt_curveset_validate(const struct rt_curveset *s, size_t *ret_curve,
 			 size_t *ret_key);
 
+/* Deep copy into *dst (its old content is not freed). 0 or -ENOMEM, *dst
+ * untouched on failure. */
 int rt_curveset_copy(const struct rt_curveset *src, struct rt_curveset *dst);
+/* Frees everything and zeroes *s; a zeroed set or NULL is fine. */
 void rt_curveset_clear(struct rt_curveset *s);
 
-/* 1 when the key's tangent is smooth: handle types aligned/auto/auto-clamped
- * on both sides, or both handle vectors anti-parallel within 1e-3 rad. */
+/* 1 when the key's tangent is smooth: both handle vectors non-zero and
+ * anti-parallel to double rounding (|sin| of the angle <= 1e-12); handle
+ * types are not consulted. This is the test that reproduces the authors'
+ * tangent scales on all their scenes (tests/unit/test_retime.c): their
+ * handles are Blender float32, so a tangent that is aligned by type but
+ * off the axes is 3e-11..2e-8 rad from collinear and counted broken by
+ * them (every key of semantic_ball), while flat tangents (a bounce's apex,
+ * an ease) and mirrored ones are collinear to the last bit. A looser
+ * tolerance or a type test would change their semantic_ball scales by up
+ * to 42 %. */
 int rt_key_is_smooth(const struct rt_key *k);
 
 /* Sorted, unique key times of the retimed channels, with how many channels
- * hold each (snap targets). *ret_times and *ret_count malloc'd. */
+ * hold each (snap targets). *ret_times and *ret_count malloc'd; both NULL
+ * with *ret_n = 0 when no retimed channel has keys. 0 or -ENOMEM. */
 int rt_curveset_key_times(const struct rt_curveset *s, double **ret_times,
 			  size_t **ret_count, size_t *ret_n);
 
-/* §5 edits on every retimed channel, times in animation frames; edit
- * boundaries f0, f1 are first snapped to the nearest key times.
+/* §5 edits on every retimed channel, times in animation frames; channels
+ * with retime = 0 are left alone. Edit boundaries f0, f1 are first snapped
+ * to the nearest key times of the retimed channels (rt_curveset_key_times;
+ * ties to the key held by more channels, then to the earlier).
  * Repeat [f0, f1]: the keys in (f0, f1] are inserted again after f1, the
- * later keys shift by f1 - f0; the key at f1 takes the right handle and
- * interpolation of the key at f0, so the copy continues the curve as the
- * segment's start did (a ball bounces once more).
+ * later keys shift by f1 - f0; the key at f1 takes the right handle (as a
+ * vector from its point), its type and the interpolation of the key at f0,
+ * so the copy continues the curve as the segment's start did (a ball
+ * bounces once more). Copies are real keys and keep the src of the key
+ * they copy; the copy of the key at f1 keeps that key's own right side.
  * Remove (f0, f1]: those keys go, later keys shift back by f1 - f0, and the
  * key at f0 takes the right side of the key at f1.
+ * A channel without keys on both boundaries has its keys copied or removed
+ * and shifted the same way, without the hand-over of the right side.
  * Crop after f0 / before f1: keys past f0 (before f1) go; the kept keys
  * keep their times (the timeline is cut, not moved).
- * On success *ret_shift_f (may be NULL) gets the shift applied after f1. */
+ * On success *ret_shift_f (may be NULL) gets the signed shift applied to
+ * the keys after f1: f1 - f0 for a repeat, -(f1 - f0) for a removal.
+ * Returns 0; -EINVAL when f0 or f1 is not finite or they snap to f0 >= f1;
+ * RT_ENOKEYS when no retimed channel has keys, or the edit would leave a
+ * retimed channel without any; the rt_curveset_validate codes; -ENOMEM.
+ * On failure the set is unchanged. Keys stay strictly increasing. */
 int rt_curveset_repeat(struct rt_curveset *s, double f0, double f1,
 		       double *ret_shift_f);
 int rt_curveset_remove(struct rt_curveset *s, double f0, double f1,

@@ -16,10 +16,20 @@ struct rt_plot_input {
 	const char		*title;		/* may be NULL */
 	double			ref_frame_at_t0; /* take time -> animation frame */
 	double			new_frame_at_t0;
+	double			delta_e_min;	/* ΔE threshold drawn in panel (c),
+						 * std units; <= 0 or NaN: 2, the
+						 * method's default */
 };
 
-/* Writes the figure to path (.png or .svg). 0, -EINVAL (unknown extension),
- * -EIO (cairo failed to write), -ENOMEM. */
+/* Figure size: PNG pixels, SVG points. */
+#define RT_PLOT_WIDTH	1600
+#define RT_PLOT_HEIGHT	1200
+
+/* Writes the figure to path (.png or .svg, case-insensitive). Frames are
+ * frame_at_t0 + t_s * fps, fps from the curves (before, else after).
+ * 0, -EINVAL (unknown extension, NULL path, in or corr), -EIO (cairo failed
+ * to write; no partial file is left), -ENOMEM. Time and memory are
+ * O(n_ref + n_new + n_path + keys + figure pixels): no N x M table. */
 int rt_plot_write(const char *path, const struct rt_plot_input *in);
 
 #endif

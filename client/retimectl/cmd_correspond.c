@@ -1,0 +1,123 @@
+/* cmd_correspond.c: "retimectl correspond REF NEW": the matched impulses of
+ * two takes, as a table or (--json) as the result object of
+ * docs/formats.md. No curves, no daemon. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "client/retimectl/cli.h"
+#include "formats/fmt_common.h"
+#include "formats/result_json.h"
+
+#define MASK (CTL_BIT(CTL_O_HELP) | CTL_BIT(CTL_O_REF) | CTL_BIT(CTL_O_NEW) | \
+	      CTL_BIT(CTL_O_COLUMN) | CTL_BIT(CTL_O_RATE) |                 \
+	      CTL_BIT(CTL_O_JSON) | CTL_BIT(CTL_O_PARAM))
+
+void ctl_help_correspond(void)
+{
+	printf("Usage: retimectl correspond REF NEW [OPTIONS]\n"
+	       "Matches the impulses of a reference take and a new take (signal CSVs)\n"
+	       "and prints them: reference and new time, frame (sample index at the\n"
+	       "common rate), ΔE and detour area, then the impulses one take lacks and\n"
+	       "what was done about them. With --json, the result object of\n"
+	       "docs/formats.md.\n\nOptions:\n");
+	ctl_print_options(MASK);
+}
+
+static void print_edit(const struct rt_edit *e)
+{
+	switch (e->kind) {
+	case RT_EDIT_REPEAT:
+		printf("  reference segment %.4f-%.4f s repeated\n", e->t0_s, e->t1_s);
+		break;
+	case RT_EDIT_REMOVE:
+		printf("  reference segment %.4f-%.4f s removed\n", e->t0_s, e->t1_s);
+		break;
+	case RT_EDIT_CROP_AFTER:
+		printf("  reference cropped after %.4f s\n", e->t0_s);
+		break;
+	case RT_EDIT_CROP_BEFORE:
+		printf("  reference cropped before %.4f s\n", e->t1_s);
+		break;
+	}
+}
+
+static void print_table(const struct ctl_opts *o, const struct ctl_run *run)
+{
+	const struct rt_corr *c = run->corr;
+
+	printf("reference %s: %zu samples, %.4f-%.4f s\n", o->ref,
+	       run->ref_raw.n, run->ref_raw.t_s[0],
+	       run->ref_raw.t_s[run->ref_raw.n - 1]);
+	printf("new take  %s: %zu samples, %.4f-%.4f s\n", o->new_,
+	       run->new_raw.n, run->new_raw.t_s[0],
+	       run->new_raw.t_s[run->new_raw.n - 1]);
+	printf("resampled at %.4f Hz; DTW cost %.3f; %zu matched impulse%s\n\n",
+	       run->rate_hz, c->dtw_cost, c->n_pairs, c->n_pairs == 1 ? "" : "s");
+	if (c->n_pairs)
+		printf("   #      ref t      new t  ref fr  new fr        ΔE    area %%\n");
+	for (size_t i = 0; i < c->n_pairs; i++) {
+		const struct rt_match *m = &c->pairs[i];
+
+		printf("%4zu %10.4f %10.4f %7zu %7zu %9.3f %9.4f\n", i + 1,
+		       m->ref_t_s, m->new_t_s, m->ref_index, m->new_index,
+		       m->delta_e, m->area_pct);
+	}
+	if (c->n_unmatched) {
+		printf("\nunmatched impulses:\n  take      t (s)      fr  action\n");
+		for (size_t i = 0; i < c->n_unmatched; i++) {
+			const struct rt_unmatched *u = &c->unmatched[i];
+
+			printf("  %-4s %10.4f %7zu  %s\n", rt_take_name(u->take),
+			       u->t_s, u->index, rt_unmatched_action(c, u));
+		}
+	}
+	if (c->n_edits) {
+		printf("\nedits of the reference (ref times above are on the edited timeline):\n");
+		for (size_t i = 0; i < c->n_edits; i++)
+			print_edit(&c->edits[i]);
+	}
+}
+
+static int print_json(const struct ctl_run *run)
+{
+	json_t *j = NULL;
+	char *text;
+
+	if (rt_result_corr_json(run->corr, &j) < 0 ||
+	    !(text = rt_json_dumps(j, 2))) {
+		json_decref(j);
+		ctl_err("out of memory");
+		return CTL_EXIT_INPUT;
+	}
+	puts(text);
+	free(text);
+	json_decref(j);
+	return 0;
+}
+
+int ctl_cmd_correspond(int argc, char **argv)
+{
+	struct ctl_opts o;
+	struct ctl_run run = { 0 };
+	int r = ctl_parse("correspond", MASK, 2, argc, argv, &o);
+
+	if (r == 0 && o.help) {
+		ctl_help_correspond();
+	} else if (r == 0 && (!o.ref || !o.new_)) {
+		r = ctl_usage("correspond", "expected two signal files, REF and NEW");
+	} else if (r == 0 && !strcmp(o.ref, "-") && !strcmp(o.new_, "-")) {
+		r = ctl_usage("correspond", "only one take can come from standard input");
+	} else if (r == 0) {
+		r = ctl_run_correspond(&o, &run);
+		if (r == 0)
+			r = o.json ? print_json(&run) : (print_table(&o, &run), 0);
+	}
+	if (fflush(stdout) != 0 && r == 0) {
+		ctl_err("writing the output failed");
+		r = CTL_EXIT_INPUT;
+	}
+	ctl_run_clear(&run);
+	ctl_opts_clear(&o);
+	return r;
+}

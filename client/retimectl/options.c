@@ -1,0 +1,322 @@
+/* options.c: retimectl's option table and parser. Hand-written rather than
+ * getopt_long so every refusal names the subcommand and the offending
+ * word, and so --opt=value, --opt value, -o FILE and -oFILE all work the
+ * same for every option. O(argc x options). */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "client/retimectl/cli.h"
+#include "formats/params_text.h"
+
+struct opt_def {
+	enum ctl_opt_id	id;
+	const char	*name;		/* long name, without "--" */
+	char		short_name;	/* 0 = none */
+	const char	*arg;		/* argument's name, NULL = a flag */
+	const char	*help;
+};
+
+static const struct opt_def defs[] = {
+	{ CTL_O_REF, "ref", 0, "REF.csv", "reference take (signal CSV)" },
+	{ CTL_O_NEW, "new", 0, "NEW.csv", "new take (signal CSV)" },
+	{ CTL_O_CURVES, "curves", 0, "IN.json", "animation curves (curves JSON)" },
+	{ CTL_O_OUT, "output", 'o', "FILE", "output file (\"-\" = standard output for JSON)" },
+	{ CTL_O_COLUMN, "column", 0, "NAME", "value column of both CSVs (default s)" },
+	{ CTL_O_RATE, "rate", 0, "HZ",
+	  "sample rate: resample at HZ, and times = frame / HZ for files without a t column (default: estimated from t)" },
+	{ CTL_O_JSON, "json", 0, NULL, "print the result as JSON (docs/formats.md)" },
+	{ CTL_O_REF_AT0, "ref-frame-at-t0", 0, "F",
+	  "animation frame at reference time 0: frame = F + t * fps (default 0)" },
+	{ CTL_O_NEW_AT0, "new-frame-at-t0", 0, "F",
+	  "animation frame at new-take time 0 (default 0)" },
+	{ CTL_O_REGULARIZATION, "regularization", 0, "W",
+	  "tangent smoothness weight, 0 = plain piecewise scaling (default 1)" },
+	{ CTL_O_CHANNELS, "channels", 0, "A,B",
+	  "retime only these curves (name or \"object: name\"); repeatable (default all)" },
+	{ CTL_O_TIME_ONLY, "time-only-handles", 0, NULL,
+	  "scale only the time component of handles (default: keep their angle)" },
+	{ CTL_O_PARAM, "param", 0, "NAME=VALUE",
+	  "set any analysis parameter (see 'retimectl help params'); repeatable" },
+	{ CTL_O_QUIET, "quiet", 'q', NULL, "no summary on standard output" },
+	{ CTL_O_TITLE, "title", 0, "TEXT", "plot title (default: the reference's file name)" },
+	{ CTL_O_HELP, "help", 'h', NULL, "this help" },
+};
+
+#define N_DEFS (sizeof(defs) / sizeof(defs[0]))
+
+void ctl_err(const char *fmt, ...)
+{
+	va_list ap;
+
+	fputs("retimectl: ", stderr);
+	va_start(ap, fmt);
+	vfprintf(stderr, fmt, ap);
+	va_end(ap);
+	fputc('\n', stderr);
+}
+
+int ctl_usage(const char *cmd, const char *fmt, ...)
+{
+	va_list ap;
+
+	fprintf(stderr, "retimectl%s%s: ", cmd ? " " : "", cmd ? cmd : "");
+	va_start(ap, fmt);
+	vfprintf(stderr, fmt, ap);
+	va_end(ap);
+	fprintf(stderr, "\nTry 'retimectl help%s%s'.\n", cmd ? " " : "",
+		cmd ? cmd : "");
+	return CTL_EXIT_USAGE;
+}
+
+void ctl_print_options(unsigned mask)
+{
+	for (size_t i = 0; i < N_DEFS; i++) {
+		const struct opt_def *d = &defs[i];
+		char left[64];
+
+		if (!(mask & CTL_BIT(d->id)))
+			continue;
+		if (d->short_name)
+			snprintf(left, sizeof(left), "-%c, --%s%s%s",
+				 d->short_name, d->name, d->arg ? " " : "",
+				 d->arg ? d->arg : "");
+		else
+			snprintf(left, sizeof(left), "    --%s%s%s", d->name,
+				 d->arg ? " " : "", d->arg ? d->arg : "");
+		printf("  %-30s %s\n", left, d->help);
+	}
+}
+
+void ctl_print_params(void)
+{
+	struct rt_params p;
+	const struct rt_param_info *pi;
+	char val[64];
+
+	rt_params_default(&p);
+	printf("Parameters for --param NAME=VALUE (core/params.h):\n");
+	for (size_t i = 0; (pi = rt_param_info_at(i)); i++) {
+		rt_params_get(&p, pi->name, val, sizeof(val));
+		printf("  %-22s %-7s default %-10s %s\n", pi->name, pi->kind,
+		       val, pi->help);
+	}
+	printf("Values: real = a number (snap_max_frames also inf), count = a whole\n"
+	       "number >= 0, switch = 0/1 (true/false), mode = keep_angle|time_only.\n");
+}
+
+static const struct opt_def *find_long(const char *name, size_t len)
+{
+	for (size_t i = 0; i < N_DEFS; i++)
+		if (strlen(defs[i].name) == len &&
+		    strncmp(defs[i].name, name, len) == 0)
+			return &defs[i];
+	return NULL;
+}
+
+static const struct opt_def *find_short(char c)
+{
+	for (size_t i = 0; i < N_DEFS; i++)
+		if (defs[i].short_name && defs[i].short_name == c)
+			return &defs[i];
+	return NULL;
+}
+
+/* A finite number; lo: 'a' any, 'z' >= 0, 'p' > 0. */
+static int parse_double(const char *cmd, const char *opt, const char *s,
+			char lo, double *ret)
+{
+	char *end;
+	double x;
+
+	x = strtod(s, &end);
+	if (end == s || *end != '\0' || !isfinite(x) || (lo == 'z' && x < 0) ||
+	    (lo == 'p' && !(x > 0)))
+		return ctl_usage(cmd, "--%s: '%s' is not valid: expected a finite number%s",
+				 opt, s, lo == 'p' ? " > 0" : lo == 'z' ? " >= 0" : "");
+	*ret = x;
+	return 0;
+}
+
+/* Splits a --channels value at commas into owned names. */
+static int add_channels(const char *cmd, const char *s, struct ctl_opts *o)
+{
+	char *copy, *tok, *save = NULL;
+
+	if (o->n_channel_buf == CTL_MAX_CHANNELS)
+		return ctl_usage(cmd, "--channels: more than %d given",
+				 CTL_MAX_CHANNELS);
+	copy = strdup(s);
+	if (!copy) {
+		ctl_err("out of memory");
+		return CTL_EXIT_INPUT;
+	}
+	o->channel_buf[o->n_channel_buf++] = copy;
+	for (tok = strtok_r(copy, ",", &save); tok;
+	     tok = strtok_r(NULL, ",", &save)) {
+		while (*tok == ' ')
+			tok++;
+		if (*tok == '\0')
+			continue;
+		if (o->n_channels == CTL_MAX_CHANNELS)
+			return ctl_usage(cmd, "--channels: more than %d given",
+					 CTL_MAX_CHANNELS);
+		o->channels[o->n_channels++] = tok;
+	}
+	if (o->n_channels == 0)
+		return ctl_usage(cmd, "--channels: expected curve names");
+	return 0;
+}
+
+static int set_param(const char *cmd, struct ctl_opts *o, const char *kv)
+{
+	struct rt_fmt_err e = { 0 };
+
+	if (rt_params_set_kv(&o->params, kv, &e) < 0)
+		return ctl_usage(cmd, "%s", e.msg);
+	return 0;
+}
+
+static int apply(const char *cmd, const struct opt_def *d, const char *v,
+		 struct ctl_opts *o)
+{
+	switch (d->id) {
+	case CTL_O_HELP:
+		o->help = 1;
+		return 0;
+	case CTL_O_REF:
+		o->ref = v;
+		return 0;
+	case CTL_O_NEW:
+		o->new_ = v;
+		return 0;
+	case CTL_O_CURVES:
+		o->curves = v;
+		return 0;
+	case CTL_O_OUT:
+		o->out = v;
+		return 0;
+	case CTL_O_COLUMN:
+		if (*v == '\0')
+			return ctl_usage(cmd, "--column: expected a column name");
+		o->column = v;
+		return 0;
+	case CTL_O_TITLE:
+		o->title = v;
+		return 0;
+	case CTL_O_RATE:
+		return parse_double(cmd, d->name, v, 'p', &o->rate_hz);
+	case CTL_O_REF_AT0:
+		return parse_double(cmd, d->name, v, 'a',
+				    &o->ref_frame_at_t0);
+	case CTL_O_NEW_AT0:
+		return parse_double(cmd, d->name, v, 'a',
+				    &o->new_frame_at_t0);
+	case CTL_O_REGULARIZATION:
+		return parse_double(cmd, d->name, v, 'z', &o->params.regularization);
+	case CTL_O_CHANNELS:
+		return add_channels(cmd, v, o);
+	case CTL_O_TIME_ONLY:
+		o->params.handle_mode = RT_HANDLES_TIME_ONLY;
+		return 0;
+	case CTL_O_PARAM:
+		return set_param(cmd, o, v);
+	case CTL_O_JSON:
+		o->json = 1;
+		return 0;
+	case CTL_O_QUIET:
+		o->quiet = 1;
+		return 0;
+	case CTL_O_COUNT:
+		break;
+	}
+	return ctl_usage(cmd, "internal: unhandled option --%s", d->name);
+}
+
+/* One option word at argv[*i]; may consume the next word as its value. */
+static int parse_option(const char *cmd, unsigned mask, int argc, char **argv,
+			int *i, struct ctl_opts *o)
+{
+	const char *w = argv[*i], *val = NULL;
+	const struct opt_def *d;
+	char shown[80];
+
+	if (w[1] == '-') {
+		const char *eq = strchr(w + 2, '=');
+		size_t len = eq ? (size_t)(eq - w - 2) : strlen(w + 2);
+
+		d = find_long(w + 2, len);
+		if (eq)
+			val = eq + 1;
+		snprintf(shown, sizeof(shown), "--%.*s", (int)len, w + 2);
+	} else {
+		d = find_short(w[1]);
+		if (w[2])
+			val = w + 2;
+		snprintf(shown, sizeof(shown), "-%c", w[1]);
+	}
+	if (!d || !(mask & CTL_BIT(d->id)))
+		return ctl_usage(cmd, "unknown option '%s'", shown);
+	if (!d->arg && val)
+		return ctl_usage(cmd, "option '%s' takes no value", shown);
+	if (d->arg && !val) {
+		if (*i + 1 >= argc)
+			return ctl_usage(cmd, "option '%s' needs a value (%s)",
+					 shown, d->arg);
+		val = argv[++*i];
+	}
+	return apply(cmd, d, val, o);
+}
+
+static int add_positional(const char *cmd, size_t *n_pos, size_t max_pos,
+			  const char *w, struct ctl_opts *o)
+{
+	if (*n_pos >= max_pos)
+		return ctl_usage(cmd, "unexpected argument '%s'", w);
+	if (*n_pos == 0) {
+		if (o->ref)
+			return ctl_usage(cmd, "the reference is given twice ('%s')", w);
+		o->ref = w;
+	} else {
+		if (o->new_)
+			return ctl_usage(cmd, "the new take is given twice ('%s')", w);
+		o->new_ = w;
+	}
+	(*n_pos)++;
+	return 0;
+}
+
+int ctl_parse(const char *cmd, unsigned mask, size_t max_pos, int argc,
+	      char **argv, struct ctl_opts *o)
+{
+	size_t n_pos = 0;
+	int only_pos = 0, r;
+
+	memset(o, 0, sizeof(*o));
+	rt_params_default(&o->params);
+	for (int i = 0; i < argc; i++) {
+		const char *w = argv[i];
+
+		if (!only_pos && strcmp(w, "--") == 0) {
+			only_pos = 1;
+			continue;
+		}
+		if (!only_pos && w[0] == '-' && w[1] != '\0')
+			r = parse_option(cmd, mask, argc, argv, &i, o);
+		else
+			r = add_positional(cmd, &n_pos, max_pos, w, o);
+		if (r)
+			return r;
+	}
+	return 0;
+}
+
+void ctl_opts_clear(struct ctl_opts *o)
+{
+	for (size_t i = 0; i < o->n_channel_buf; i++)
+		free(o->channel_buf[i]);
+	o->n_channel_buf = 0;
+	o->n_channels = 0;
+}

@@ -1,0 +1,71 @@
+/* result_json.h: what retimed found and did, as JSON (docs/formats.md).
+ *
+ * Correspondence ("retimectl correspond --json"), exactly:
+ *   {"pairs":[{"ref_t":s,"new_t":s,"ref_index":i,"new_index":j,
+ *              "delta_e":x,"area_pct":x}, ...],
+ *    "unmatched":[{"take":"ref"|"new","t":s,"action":"..."}, ...],
+ *    "dtw_cost":x,"n_ref":n,"n_new":m}
+ * Times in seconds in the input files' own time base (ref times on the
+ * edited reference timeline when edits were made, see core/correspond.h);
+ * pairs are the impulses only, not the path's end points; action is what
+ * the unmatched impulse caused: "segment repeated", "segment removed",
+ * "cropped" or "none".
+ *
+ * Retime document: the retimed curves (a curves document, so it can be fed
+ * back as input) with these top-level members added:
+ *   "matches":  [{"ref_t","new_t","ref_frame","new_frame","ref_index",
+ *                 "new_index","delta_e","area_pct"}]  (impulses)
+ *   "edits":    [{"kind","t0","t1","f0","f1","shift_frames","applied"}]
+ *   "warp":     [{"ref_frame","new_frame","snapped"}]  (pairs after snap)
+ *   "tangent_scales": {"left":[...], "right":[...]}   (one per warp pair)
+ *   "unmatched": [{"take","t","frame","action"}]
+ *   "dtw_cost", "n_ref", "n_new", "params" (every rt_params field).
+ * Non-finite numbers are written as null. Cost O(result size). */
+#ifndef RT_FORMATS_RESULT_JSON_H
+#define RT_FORMATS_RESULT_JSON_H
+
+#include <stddef.h>
+
+#include <jansson.h>
+
+#include "core/correspond.h"
+#include "core/params.h"
+#include "core/retime.h"
+#include "formats/curves_json.h"
+
+/* "segment repeated", "segment removed", "cropped" or "none". */
+const char *rt_unmatched_action(const struct rt_corr *c,
+				const struct rt_unmatched *u);
+
+/* "ref" or "new". */
+const char *rt_take_name(enum rt_take t);
+
+/* The correspondence object above. *ret a new reference; 0 or -ENOMEM. */
+int rt_result_corr_json(const struct rt_corr *c, json_t **ret);
+
+/* How one correspondence edit was carried to the curves. */
+struct rt_edit_frames {
+	double	f0;		/* frames handed to the curve edit (the curves */
+	double	f1;		/* snap them to keys) */
+	double	shift_f;	/* signed shift of the keys after f1 */
+	int	applied;	/* 0: the curves could not take it */
+};
+
+struct rt_retime_report {
+	const struct rt_corr	*corr;		/* required */
+	const struct rt_retime_out *out;	/* required */
+	const struct rt_params	*params;	/* may be NULL */
+	double			ref_frame_at_t0; /* frame = at_t0 + t * fps */
+	double			new_frame_at_t0;
+	const double		*pair_ref_f;	/* per corr pair: reference
+						 * frame on the edited curves'
+						 * timeline; NULL: at_t0 + t*fps */
+	const struct rt_edit_frames *edits;	/* per corr edit; may be NULL */
+};
+
+/* The retime document above, built on doc (may be NULL) and the retimed
+ * curves in r->out. *ret a new reference; 0 or -ENOMEM. */
+int rt_result_retime_json(const rt_curves_doc *doc,
+			  const struct rt_retime_report *r, json_t **ret);
+
+#endif

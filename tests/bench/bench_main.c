@@ -1,0 +1,341 @@
+/* bench_main.c: build/tests/bench, the benchmarks of docs/benchmarks.md.
+ *
+ *   bench [--out FILE] [--quick]        (make bench: --out docs/benchmarks.md)
+ *
+ * Cases, each in its own child process (bench.h): rt_correspond() at
+ * N = M = 600, 3600, 7200, 36000 against one plain DTW pass over the same
+ * table; the 60 s case again with the band forced, compared with the full
+ * tables; the naive per-cell ΔE at 600 (and 3600, sampled); the real pairs
+ * of $RT_SHARED (default ../shared). Exit status 1 when a case failed or
+ * the 10-minute case passed 512 MiB. Wall time: a few minutes. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bench/bench.h"
+#include "synth/synth_machine.h"
+
+#define MEM_LIMIT_KIB	(512L * 1024)
+#define RATE_HZ		59.94
+#define N_SIZES		4
+
+struct size_row {
+	struct bench_size_res res;
+	struct bench_mem mem;
+	int	ok;
+};
+
+struct naive_row {
+	struct bench_naive_res res;
+	struct bench_mem mem;
+	int	ok;
+};
+
+struct run {
+	int	quick;
+	const char *out;
+	const char *shared;
+	struct size_row sizes[N_SIZES];
+	struct size_row banded60;	/* 3600 with the band forced */
+	struct naive_row naive[2];	/* 600 full, 3600 sampled */
+	struct bench_real_res *real;
+	size_t	n_real;
+	int	real_missing;
+	struct synth_machine m;
+};
+
+static const size_t sizes[N_SIZES] = { 600, 3600, 7200, 36000 };
+
+static size_t reps_for(size_t n, int quick)
+{
+	if (n <= 600)
+		return quick ? 5 : 15;
+	if (n <= 3600)
+		return quick ? 2 : 5;
+	return quick ? 1 : 3;
+}
+
+static void run_size(size_t n, int force_band, int quick, struct size_row *row)
+{
+	struct bench_size_arg arg = { .n = n, .reps = reps_for(n, quick),
+				      .force_band = force_band, .seed = 2024 + n };
+
+	fprintf(stderr, "bench: N = M = %zu%s, %zu repetitions...\n", n,
+		force_band ? " (band forced)" : "", arg.reps);
+	row->ok = bench_in_child(bench_size_child, &arg, &row->res,
+				 sizeof(row->res), &row->mem) == 0;
+	if (!row->ok)
+		fprintf(stderr, "bench: N = %zu failed\n", n);
+}
+
+static void run_naive(size_t n, double budget_s, struct naive_row *row)
+{
+	struct bench_naive_arg arg = { .n = n, .budget_s = budget_s,
+				       .seed = 2024 + n };
+
+	fprintf(stderr, "bench: naive per-cell ΔE at N = M = %zu "
+		"(budget %.0f s)...\n", n, budget_s);
+	row->ok = bench_in_child(bench_naive_child, &arg, &row->res,
+				 sizeof(row->res), &row->mem) == 0;
+}
+
+static void run_all(struct run *r)
+{
+	synth_machine_get(&r->m);
+	for (int i = 0; i < N_SIZES; i++)
+		run_size(sizes[i], 0, r->quick, &r->sizes[i]);
+	run_size(3600, 1, r->quick, &r->banded60);
+	run_naive(600, r->quick ? 20 : 600, &r->naive[0]);
+	run_naive(3600, r->quick ? 5 : 30, &r->naive[1]);
+	fprintf(stderr, "bench: real pairs in %s...\n", r->shared);
+	r->real_missing = bench_real_pairs(r->shared, r->quick ? 3 : 9,
+					   &r->real, &r->n_real) < 0;
+}
+
+/* ---- tables ---- */
+
+static double mib(long kib)
+{
+	return (double)kib / 1024.0;
+}
+
+static long peak_kib(const struct bench_mem *m)
+{
+	return m->peak_kib > m->maxrss_kib ? m->peak_kib : m->maxrss_kib;
+}
+
+static void size_table(FILE *f, const struct run *r)
+{
+	fprintf(f, "| N = M | take | table cells | reps | one plain DTW pass "
+		"| rt_correspond | ratio: median [min, max] | within 3x "
+		"| peak memory | mode, rounds | pairs correct / true (predicted) "
+		"|\n|---:|---:|---:|---:|---:|---:|---:|:---:|---:|---|---:|\n");
+	for (int i = 0; i < N_SIZES; i++) {
+		const struct size_row *row = &r->sizes[i];
+		const struct bench_size_res *s = &row->res;
+		double n = (double)sizes[i];
+
+		if (!row->ok) {
+			fprintf(f, "| %zu | | | | **failed** | | | | | | |\n",
+				sizes[i]);
+			continue;
+		}
+		fprintf(f, "| %zu | %.0f s | %.3g | %zu | %.3f s | %.3f s "
+			"| **%.2f** [%.2f, %.2f] | %s | %.0f MiB | %s, %zu "
+			"| %zu / %zu (%zu) |\n", sizes[i], n / RATE_HZ, n * n,
+			s->reps, s->plain_s, s->corr_s, s->ratio, s->ratio_min,
+			s->ratio_max, s->ratio <= 3.0 ? "yes" : "**no**",
+			mib(peak_kib(&row->mem)), s->banded ? "banded" : "full",
+			s->rounds, s->n_correct, s->n_truth, s->n_pred);
+	}
+}
+
+static void memory_line(FILE *f, const struct run *r)
+{
+	const struct size_row *big = &r->sizes[N_SIZES - 1];
+	long kib = peak_kib(&big->mem);
+
+	if (!big->ok) {
+		fprintf(f, "\n10-minute case: **failed to run**.\n");
+		return;
+	}
+	fprintf(f, "\n10-minute case (36000 x 36000): peak %.0f MiB "
+		"(VmHWM %.0f MiB, ru_maxrss %.0f MiB, %.0f MiB inherited at "
+		"fork) - %s the 512 MiB limit.\n", mib(kib),
+		mib(big->mem.peak_kib), mib(big->mem.maxrss_kib),
+		mib(big->mem.start_kib),
+		kib <= MEM_LIMIT_KIB ? "**within**" : "**over**");
+}
+
+static size_t nearest(const struct bench_size_res *b, uint32_t x, uint32_t y)
+{
+	size_t best = (size_t)-1;
+
+	for (size_t j = 0; j < b->n_pairs; j++) {
+		size_t dx = b->pair_ref[j] > x ? b->pair_ref[j] - x : x - b->pair_ref[j];
+		size_t dy = b->pair_new[j] > y ? b->pair_new[j] - y : y - b->pair_new[j];
+		size_t d = dx > dy ? dx : dy;
+
+		best = d < best ? d : best;
+	}
+	return best;
+}
+
+static void band_table(FILE *f, const struct run *r)
+{
+	const struct size_row *full = &r->sizes[1], *band = &r->banded60;
+	size_t same = 0, within2 = 0, maxd = 0;
+
+	if (!full->ok || !band->ok) {
+		fprintf(f, "(not measured: a case failed)\n");
+		return;
+	}
+	for (size_t i = 0; i < full->res.n_pairs; i++) {
+		size_t d = nearest(&band->res, full->res.pair_ref[i],
+				   full->res.pair_new[i]);
+
+		same += d == 0;
+		within2 += d <= 2;
+		maxd = d > maxd ? d : maxd;
+	}
+	fprintf(f, "| 3600 x 3600 | mode | rt_correspond | peak memory | pairs "
+		"| E(P) |\n|---|---|---:|---:|---:|---:|\n");
+	fprintf(f, "| default | %s | %.3f s | %.0f MiB | %zu | %.6g |\n",
+		full->res.banded ? "banded" : "full", full->res.corr_s,
+		mib(peak_kib(&full->mem)), full->res.n_pairs, full->res.dtw_cost);
+	fprintf(f, "| full_max_cells = 0 | %s | %.3f s | %.0f MiB | %zu | %.6g |\n",
+		band->res.banded ? "banded" : "full", band->res.corr_s,
+		mib(peak_kib(&band->mem)), band->res.n_pairs, band->res.dtw_cost);
+	fprintf(f, "\nOf the %zu pairs of the first row, %zu are found identically "
+		"with the band, %zu within 2 samples; largest distance to the "
+		"nearest banded pair %zu samples; E(P) differs by %.3g %%.\n",
+		full->res.n_pairs, same, within2, maxd == (size_t)-1 ? 0 : maxd,
+		100.0 * (band->res.dtw_cost - full->res.dtw_cost) /
+			full->res.dtw_cost);
+}
+
+static void naive_table(FILE *f, const struct run *r)
+{
+	fprintf(f, "| N = M | path cells | naive: one DTW per path cell "
+		"| exact ΔE (tables + formula) | rt_correspond | one plain pass "
+		"| naive / plain | naive / rt_correspond | max abs ΔE diff "
+		"| peak memory |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+	for (int i = 0; i < 2; i++) {
+		const struct naive_row *row = &r->naive[i];
+		const struct bench_naive_res *s = &row->res;
+
+		if (!row->ok) {
+			fprintf(f, "| %s | **failed** | | | | | | | | |\n",
+				i ? "3600" : "600");
+			continue;
+		}
+		fprintf(f, "| %zu | %zu | %.2f s%s | %.4f s | %.4f s | %.4f s "
+			"| %.0f | %.0f | %.2g (%zu cells) | %.0f MiB |\n", s->n,
+			s->path_len, s->naive_s,
+			s->extrapolated ? " (**extrapolated**)" : "", s->exact_s,
+			s->corr_s, s->plain_s, s->naive_s / s->plain_s,
+			s->naive_s / s->corr_s, s->max_abs_diff, s->cells_run,
+			mib(peak_kib(&row->mem)));
+	}
+	for (int i = 0; i < 2; i++)
+		if (r->naive[i].ok && r->naive[i].res.extrapolated)
+			fprintf(f, "\nAt N = %zu the naive time is extrapolated: "
+				"%zu of %zu path cells (evenly spaced) were "
+				"recomputed and timed, the total scaled by "
+				"path cells / cells run.\n", r->naive[i].res.n,
+				r->naive[i].res.cells_run, r->naive[i].res.path_len);
+}
+
+static void real_table(FILE *f, const struct run *r)
+{
+	if (r->real_missing) {
+		fprintf(f, "**Skipped**: no %s/data/pairs (set RT_SHARED).\n",
+			r->shared);
+		return;
+	}
+	fprintf(f, "| scene | file | N x M | reps | rt_correspond (median) "
+		"| one plain pass | authors' Python | speed-up | pairs found "
+		"(authors' interior peaks) |\n"
+		"|---|---|---:|---:|---:|---:|---:|---:|---:|\n");
+	for (size_t i = 0; i < r->n_real; i++) {
+		const struct bench_real_res *s = &r->real[i];
+
+		if (s->error) {
+			fprintf(f, "| %s | %s | | | **failed (%d)** | | | | |\n",
+				s->scene, s->file, s->error);
+			continue;
+		}
+		fprintf(f, "| %s | %s | %zu x %zu | %zu | %.2f ms | %.2f ms | ",
+			s->scene, s->file, s->n_ref, s->n_new, s->reps,
+			1e3 * s->corr_s, 1e3 * s->plain_s);
+		if (s->authors_s >= 0)
+			fprintf(f, "%.2f s | %.0fx | ", s->authors_s,
+				s->authors_s / s->corr_s);
+		else
+			fprintf(f, "- | - | ");
+		fprintf(f, "%zu (%ld) |\n", s->n_pairs, s->authors_peaks);
+	}
+}
+
+static void write_doc(FILE *f, const struct run *r)
+{
+	fprintf(f, "# Benchmarks\n\nGenerated by `build/tests/bench` "
+		"(tests/bench/); do not edit by hand.\n\n"
+		"- Machine: %s, %ld cores online, %.1f GiB RAM, %s\n"
+		"- Compiler: gcc %s, the Makefile's default CFLAGS (-O2 -g)\n"
+		"- Date: %s\n- Command: `make bench` (= `RT_SHARED=%s "
+		"build/tests/bench --out docs/benchmarks.md`%s)\n\n",
+		r->m.cpu, r->m.cores, r->m.mem_gib, r->m.kernel, r->m.compiler,
+		r->m.date, r->shared, r->quick ? " --quick" : "");
+	fprintf(f, "Each case runs in its own forked process; peak memory is "
+		"that process's VmHWM (max with wait4's ru_maxrss), including "
+		"the few MiB it inherits. Times are medians of interleaved "
+		"repetitions; a ratio is taken per repetition between a plain "
+		"pass and a correspondence run back to back, then the median "
+		"is reported (the machine is shared and noisy). Inputs: the "
+		"synthetic generator (tests/synth/synth_gen.c), impulses every "
+		"0.6-2 s, local tempo changes, SNR 12-30, seed 2024 + N.\n\n");
+	fprintf(f, "## Correspondence against one plain DTW pass\n\n"
+		"*one plain DTW pass* = `rt_dtw_plain_cost()` over the same "
+		"N x M table (two rolling columns, no path). *rt_correspond* = "
+		"the whole analysis: z-score, DTW tables and path, exact ΔE, "
+		"candidates, detours and areas, suppression, the §5 bar search "
+		"and any rematch rounds. Target: within 3x.\n\n");
+	size_table(f, r);
+	memory_line(f, r);
+	fprintf(f, "\n## Band against full tables at 60 s\n\n");
+	band_table(f, r);
+	fprintf(f, "\n## Naive per-cell ΔE\n\nThe authors' method: for every "
+		"path cell, a whole DTW with that cell blocked "
+		"(`rt_dtw_naive_blocked_cost()`). *max abs ΔE diff* compares "
+		"it with the exact O(NM) ΔE on the cells run.\n\n");
+	naive_table(f, r);
+	fprintf(f, "\n## Real pairs\n\n");
+	real_table(f, r);
+}
+
+static int failed(const struct run *r)
+{
+	int bad = !r->banded60.ok || !r->naive[0].ok || !r->naive[1].ok;
+
+	for (int i = 0; i < N_SIZES; i++)
+		bad |= !r->sizes[i].ok;
+	for (size_t i = 0; i < r->n_real; i++)
+		bad |= r->real[i].error != 0;
+	return bad || peak_kib(&r->sizes[N_SIZES - 1].mem) > MEM_LIMIT_KIB;
+}
+
+int main(int argc, char **argv)
+{
+	static struct run r;
+	const char *env = getenv("RT_SHARED");
+
+	r.shared = env && *env ? env : "../shared";
+	for (int i = 1; i < argc; i++) {
+		if (strcmp(argv[i], "--out") == 0 && i + 1 < argc) {
+			r.out = argv[++i];
+		} else if (strcmp(argv[i], "--quick") == 0) {
+			r.quick = 1;
+		} else {
+			fprintf(stderr, "usage: bench [--out FILE] [--quick]\n");
+			return 2;
+		}
+	}
+	run_all(&r);
+	write_doc(stdout, &r);
+	if (r.out) {
+		FILE *f = fopen(r.out, "w");
+
+		if (!f) {
+			perror(r.out);
+			return 1;
+		}
+		write_doc(f, &r);
+		if (fclose(f) != 0)
+			return 1;
+		fprintf(stderr, "bench: wrote %s\n", r.out);
+	}
+	free(r.real);
+	return failed(&r);
+}

@@ -1,0 +1,505 @@
+/* synth_main.c: build/tests/synth, the synthetic accuracy report.
+ *
+ *   synth [--seeds N] [--seed0 S] [--family NAME] [--report FILE]
+ *         [--delta-e-min X] [--area-max-pct X] [--bar-cost X]
+ *   synth --case FAMILY SEED          one case in detail
+ *   synth --dump FAMILY SEED DIR      ref.csv, new.csv, truth.csv (retimectl)
+ *
+ * Runs rt_correspond() (default parameters unless overridden) on N seeds
+ * of every scenario family (synth_gen.h), scores each (synth_eval.h),
+ * prints a markdown table and, with --report, writes it with the method,
+ * the families and the machine. Cost: one correspondence per case; the
+ * default 50 seeds x 12 families take seconds. */
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "base/rt_err.h"
+#include "core/correspond.h"
+#include "synth/synth_eval.h"
+#include "synth/synth_gen.h"
+#include "synth/synth_machine.h"
+
+struct opts {
+	size_t	seeds;
+	uint64_t seed0;
+	int	family;		/* -1 = all */
+	const char *report;
+	const char *case_family;
+	uint64_t case_seed;
+	const char *dump_dir;
+	int	overridden;	/* parameters differ from the defaults */
+	struct rt_params p;
+};
+
+static void usage(FILE *f)
+{
+	fprintf(f,
+		"usage: synth [--seeds N] [--seed0 S] [--family NAME] "
+		"[--report FILE]\n"
+		"             [--delta-e-min X] [--area-max-pct X] "
+		"[--bar-cost X]\n"
+		"       synth --case FAMILY SEED\n"
+		"       synth --dump FAMILY SEED DIR\n");
+}
+
+static int need(int argc, int i, int k)
+{
+	if (i + k >= argc) {
+		usage(stderr);
+		return 0;
+	}
+	return 1;
+}
+
+static int parse_param(struct opts *o, const char *name, const char *v)
+{
+	double x = strtod(v, NULL);
+
+	if (strcmp(name, "--delta-e-min") == 0)
+		o->p.delta_e_min = x;
+	else if (strcmp(name, "--area-max-pct") == 0)
+		o->p.area_max_pct = x;
+	else if (strcmp(name, "--bar-cost") == 0)
+		o->p.bar_cost = x;
+	else
+		return 0;
+	o->overridden = 1;
+	return 1;
+}
+
+static int parse_family(const char *name)
+{
+	enum synth_family f = synth_family_by_name(name);
+
+	if (f == SYNTH_N_FAMILIES) {
+		fprintf(stderr, "synth: unknown family '%s'\n", name);
+		return -1;
+	}
+	return (int)f;
+}
+
+static int parse_args(int argc, char **argv, struct opts *o)
+{
+	for (int i = 1; i < argc; i++) {
+		const char *a = argv[i];
+
+		if (strcmp(a, "--seeds") == 0 && need(argc, i, 1)) {
+			o->seeds = strtoul(argv[++i], NULL, 10);
+		} else if (strcmp(a, "--seed0") == 0 && need(argc, i, 1)) {
+			o->seed0 = strtoull(argv[++i], NULL, 10);
+		} else if (strcmp(a, "--family") == 0 && need(argc, i, 1)) {
+			o->family = parse_family(argv[++i]);
+			if (o->family < 0)
+				return -1;
+		} else if (strcmp(a, "--report") == 0 && need(argc, i, 1)) {
+			o->report = argv[++i];
+		} else if (strcmp(a, "--case") == 0 && need(argc, i, 2)) {
+			o->case_family = argv[++i];
+			o->case_seed = strtoull(argv[++i], NULL, 10);
+		} else if (strcmp(a, "--dump") == 0 && need(argc, i, 3)) {
+			o->case_family = argv[++i];
+			o->case_seed = strtoull(argv[++i], NULL, 10);
+			o->dump_dir = argv[++i];
+		} else if (i + 1 < argc && parse_param(o, a, argv[i + 1])) {
+			i++;
+		} else {
+			usage(strcmp(a, "--help") == 0 ? stdout : stderr);
+			return strcmp(a, "--help") == 0 ? 1 : -1;
+		}
+	}
+	return o->seeds > 0 ? 0 : -1;
+}
+
+/* ---- the table ---- */
+
+static void print_header(FILE *f)
+{
+	fprintf(f,
+		"| family | cases | true pairs | predicted | precision | recall "
+		"| err mean | err max | near misses (mean err) | extras right / "
+		"wrong take / missed | spurious unmatched | repeat pairs "
+		"| perfect cases | failed runs | ms/case |\n"
+		"|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:"
+		"|---:|---:|---:|\n");
+}
+
+static void print_row(FILE *f, const char *name, const struct synth_score *s)
+{
+	double near_mean = s->n_near ? s->near_err_sum / (double)s->n_near : 0;
+
+	fprintf(f, "| %s | %zu | %zu | %zu | %.3f | %.3f | %.2f | %.0f "
+		"| %zu (%.1f) | ", name, s->cases, s->n_true, s->n_pred,
+		synth_precision(s), synth_recall(s),
+		s->n_correct ? s->err_sum / (double)s->n_correct : 0.0,
+		s->err_max, s->n_near, near_mean);
+	if (s->n_extra)
+		fprintf(f, "%zu / %zu / %zu of %zu", s->extra_right,
+			s->extra_wrong_take, s->extra_missed, s->n_extra);
+	else
+		fprintf(f, "-");
+	fprintf(f, " | %zu | %zu | %zu / %zu | %zu | %.1f |\n",
+		s->unmatched_spurious, s->repeat_pairs, s->perfect, s->cases,
+		s->runs_failed,
+		s->cases ? 1e3 * s->seconds / (double)s->cases : 0.0);
+}
+
+static void print_stratum(FILE *f, const char *label, size_t hit,
+			  size_t total)
+{
+	if (total)
+		fprintf(f, "| %s | %zu | %.3f |\n", label, total,
+			(double)hit / (double)total);
+	else
+		fprintf(f, "| %s | 0 | - |\n", label);
+}
+
+static void print_strata(FILE *f, const struct synth_score *s)
+{
+	static const char *wl[] = { "width <= 2 samples", "width 2-4",
+				    "width 4-6" };
+	static const char *rl[] = { "amplitude ratio < 0.5",
+				    "amplitude ratio 0.5-2",
+				    "amplitude ratio > 2" };
+
+	fprintf(f, "| stratum (all families) | true pairs | recall |\n"
+		"|---|---:|---:|\n");
+	for (int k = 0; k < SYNTH_STRATA; k++)
+		print_stratum(f, wl[k], s->width_hit[k], s->width_true[k]);
+	for (int k = 0; k < SYNTH_STRATA; k++)
+		print_stratum(f, rl[k], s->ratio_hit[k], s->ratio_true[k]);
+}
+
+static void print_tables(FILE *f, const struct synth_score *fam,
+			 const struct opts *o)
+{
+	struct synth_score all = { 0 };
+
+	print_header(f);
+	for (int k = 0; k < SYNTH_N_FAMILIES; k++) {
+		if (o->family >= 0 && o->family != k)
+			continue;
+		print_row(f, synth_family_name((enum synth_family)k), &fam[k]);
+		synth_score_add(&all, &fam[k]);
+	}
+	print_row(f, "**overall**", &all);
+	fprintf(f, "\n");
+	print_strata(f, &all);
+}
+
+/* ---- the report ---- */
+
+static void report_method(FILE *f, const struct opts *o)
+{
+	fprintf(f,
+"# Accuracy on synthetic impulse pairs\n\n"
+"Generated by `build/tests/synth` (tests/synth/); do not edit by hand.\n\n"
+"## Method\n\n"
+"Each case is a reference take and a new take at 59.94 Hz with known "
+"ground truth, drawn deterministically from a seed (xoshiro256**, "
+"tests/synth/synth_gen.c). Impulses are shaped like the real ones in "
+"`../shared/data/pairs/*/ref.csv`: a Ricker wavelet plus a random share of "
+"the first derivative of a Gaussian (sharp, biphasic or triphasic), main "
+"lobe 1-6 samples wide, random sign, over noise that is half white, half "
+"AR(1) (rho 0.85). SNR = median peak / noise std. Impulse times are drawn "
+"on the reference, with spacing at least the family's minimum in *both* "
+"takes; a monotone piecewise-linear tempo map (global speed, optional "
+"local speed changes) gives the new take's times. Amplitude and width may "
+"differ between the takes of one gesture; sign and skew do not.\n\n"
+"Each case runs `rt_correspond()` (both takes at the same rate, series "
+"built directly). Scoring (tests/synth/synth_eval.c):\n\n"
+"- a predicted pair is **correct** when within %d samples on both axes of "
+"a true pair, one-to-one (closest first); reference times on an edited "
+"reference are mapped back through the edits;\n"
+"- **precision** = correct / predicted, **recall** = correct / true pairs "
+"(a failed run counts its truth as missed);\n"
+"- **err** = max(|d ref|, |d new|) in samples (frames) over correct pairs;\n"
+"- **near misses**: true pairs with no correct prediction but one within "
+"%d samples (0.25 s) on both axes - found but misplaced; they count as "
+"both a miss and a false prediction above;\n"
+"- **extras**: an impulse in one take only is *right* when an unmatched "
+"entry of that take lies within %d samples of it, *wrong take* when an "
+"entry of the other take lies between the neighbouring shared impulses, "
+"else *missed*; unmatched entries explaining no extra are *spurious*;\n"
+"- **repeat pairs**: predictions landing on a new-take extra after the "
+"reference had a segment repeated (the §5 handling): not scored as pairs;\n"
+"- **perfect**: every true pair found, no false prediction, every extra "
+"reported on the right take, nothing spurious.\n\n",
+		SYNTH_TOL, SYNTH_NEAR_TOL, SYNTH_EXTRA_TOL);
+	fprintf(f, "Parameters: %s (delta_e_min %.3g, area_max_pct %.3g, "
+		"suppress_s %.3g, bar_cost %.3g). Seeds %llu-%llu per family.\n\n",
+		o->overridden ? "**overridden**" : "`rt_params_default()`",
+		o->p.delta_e_min, o->p.area_max_pct, o->p.suppress_s,
+		o->p.bar_cost, (unsigned long long)o->seed0,
+		(unsigned long long)(o->seed0 + o->seeds - 1));
+}
+
+static void report_families(FILE *f)
+{
+	fprintf(f, "## Families\n\n| family | what |\n|---|---|\n");
+	for (int k = 0; k < SYNTH_N_FAMILIES; k++)
+		fprintf(f, "| %s | %s |\n", synth_family_name(k),
+			synth_family_what(k));
+	fprintf(f, "\nAll families: 3-8 shared impulses (close: 4-10), lead "
+		"and tail 0.3-1 s, width jitter between takes x e^U(-0.2,0.2), "
+		"amplitudes within a take x e^U(-0.47,0.47) (1/1.6-1.6).\n\n");
+}
+
+static void report_weak(FILE *f, const struct synth_score *fam,
+			const struct opts *o)
+{
+	int any = 0;
+
+	fprintf(f, "\nFamilies below 0.9 recall or precision:");
+	for (int k = 0; k < SYNTH_N_FAMILIES; k++) {
+		if (o->family >= 0 && o->family != k)
+			continue;
+		if (synth_recall(&fam[k]) < 0.9 ||
+		    synth_precision(&fam[k]) < 0.9) {
+			fprintf(f, "%s %s (P %.2f, R %.2f)", any ? "," : "",
+				synth_family_name(k),
+				synth_precision(&fam[k]), synth_recall(&fam[k]));
+			any = 1;
+		}
+	}
+	fprintf(f, "%s\n", any ? "." : " none.");
+}
+
+static int write_report(const char *path, const struct synth_score *fam,
+			const struct opts *o)
+{
+	struct synth_machine m;
+	FILE *f = fopen(path, "w");
+
+	if (!f) {
+		fprintf(stderr, "synth: %s: %s\n", path, strerror(errno));
+		return -1;
+	}
+	synth_machine_get(&m);
+	report_method(f, o);
+	report_families(f);
+	fprintf(f, "## Results\n\n");
+	print_tables(f, fam, o);
+	report_weak(f, fam, o);
+	fprintf(f, "\n## Reproduce\n\n```\nmake accuracy    # = build/tests/synth "
+		"--report docs/accuracy.md\nbuild/tests/synth --seeds %zu "
+		"--seed0 %llu --report docs/accuracy.md\n"
+		"build/tests/synth --case FAMILY SEED      # one case in detail\n"
+		"build/tests/synth --dump FAMILY SEED DIR  # CSVs for retimectl\n"
+		"```\n\n", o->seeds, (unsigned long long)o->seed0);
+	fprintf(f, "## Machine\n\n%s, %ld cores, %.1f GiB, %s; gcc %s; %s.\n",
+		m.cpu, m.cores, m.mem_gib, m.kernel, m.compiler, m.date);
+	if (fclose(f) != 0) {
+		fprintf(stderr, "synth: %s: %s\n", path, strerror(errno));
+		return -1;
+	}
+	return 0;
+}
+
+/* ---- one case in detail, or dumped ---- */
+
+static void show_case_truth(const struct synth_case *c)
+{
+	printf("n_ref %zu, n_new %zu, tempo %.3f, snr %.1f / %.1f\ntruth:",
+	       c->n_ref, c->n_new, c->tempo, c->snr_ref, c->snr_new);
+	for (size_t i = 0; i < c->n_truth; i++)
+		printf(" (%zu,%zu w%.1f r%.2f)", c->truth[i].ref_index,
+		       c->truth[i].new_index, c->truth[i].width,
+		       c->truth[i].amp_ratio);
+	printf("\nextras:");
+	for (size_t i = 0; i < c->n_extra; i++)
+		printf(" %s@%zu%s [%zu..%zu]",
+		       c->extra[i].take == SYNTH_REF ? "ref" : "new",
+		       c->extra[i].index, c->extra[i].at_end ? "(end)" : "",
+		       c->extra[i].other_lo, c->extra[i].other_hi);
+	printf("\n");
+}
+
+static void show_corr(const struct rt_corr *r)
+{
+	printf("pairs (edited ref idx, new idx, dE, area%%):");
+	for (size_t i = 0; i < r->n_pairs; i++)
+		printf(" (%zu,%zu %.2f %.3f)", r->pairs[i].ref_index,
+		       r->pairs[i].new_index, r->pairs[i].delta_e,
+		       r->pairs[i].area_pct);
+	printf("\nunmatched:");
+	for (size_t i = 0; i < r->n_unmatched; i++)
+		printf(" %s@%zu(C %.1f)",
+		       r->unmatched[i].take == RT_TAKE_REF ? "ref" : "new",
+		       r->unmatched[i].index, r->unmatched[i].cost);
+	printf("\nedits:");
+	for (size_t i = 0; i < r->n_edits; i++)
+		printf(" %s[%.3f,%.3f]", rt_edit_kind_name(r->edits[i].kind),
+		       r->edits[i].t0_s, r->edits[i].t1_s);
+	printf("\nrounds %zu, banded %d, dtw_cost %.2f\n", r->rounds,
+	       r->banded, r->dtw_cost);
+}
+
+/* Why a true pair was missed: the largest ΔE on the final path within
+ * SYNTH_TOL + 1 samples of it (only meaningful without reference edits). */
+static void show_path_delta_e(const struct synth_case *c,
+			      const struct rt_corr *r)
+{
+	printf("max path dE near each truth:");
+	for (size_t t = 0; t < c->n_truth; t++) {
+		double best = -1;
+
+		for (size_t k = 0; k < r->n_path; k++) {
+			long dx = (long)r->path[k].x - (long)c->truth[t].ref_index;
+			long dy = (long)r->path[k].y - (long)c->truth[t].new_index;
+
+			if (labs(dx) <= SYNTH_TOL + 1 && labs(dy) <= SYNTH_TOL + 1 &&
+			    r->path_delta_e[k] > best)
+				best = r->path_delta_e[k];
+		}
+		printf(" %.2f", best);
+	}
+	printf("%s\n", r->n_edits ? " (edited reference: approximate)" : "");
+}
+
+static int show_case(const struct synth_case *c, const struct opts *o)
+{
+	struct rt_series a = { .rate_hz = c->rate_hz, .v = c->ref,
+			       .n = c->n_ref };
+	struct rt_series b = { .rate_hz = c->rate_hz, .v = c->new_,
+			       .n = c->n_new };
+	struct rt_corr *r = NULL;
+	struct synth_score s = { 0 };
+	int rc;
+
+	show_case_truth(c);
+	rc = rt_correspond(&a, &b, &o->p, &r);
+	if (rc < 0) {
+		printf("rt_correspond: %s\n", rt_strerror(rc));
+		return 1;
+	}
+	show_corr(r);
+	if (r->path && r->path_delta_e)
+		show_path_delta_e(c, r);
+	rt_corr_free(r);
+	synth_eval_case(c, &o->p, &s);
+	printf("score: correct %zu of %zu true, %zu predicted, near %zu, "
+	       "extras right %zu wrong %zu missed %zu, spurious %zu, "
+	       "perfect %zu\n", s.n_correct, s.n_true, s.n_pred, s.n_near,
+	       s.extra_right, s.extra_wrong_take, s.extra_missed,
+	       s.unmatched_spurious, s.perfect);
+	return 0;
+}
+
+static int dump_series(const char *dir, const char *name, const double *v,
+		       size_t n, double rate, const char *what)
+{
+	char path[4096];
+	FILE *f;
+
+	snprintf(path, sizeof(path), "%s/%s", dir, name);
+	f = fopen(path, "w");
+	if (!f) {
+		fprintf(stderr, "synth: %s: %s\n", path, strerror(errno));
+		return -1;
+	}
+	fprintf(f, "# synthetic %s; t = frame / %.6f\nframe,t,s\n", what, rate);
+	for (size_t i = 0; i < n; i++)
+		fprintf(f, "%zu,%.6f,%.17g\n", i, (double)i / rate, v[i]);
+	return fclose(f) == 0 ? 0 : -1;
+}
+
+static int dump_truth(const char *dir, const struct synth_case *c)
+{
+	char path[4096];
+	FILE *f;
+
+	snprintf(path, sizeof(path), "%s/truth.csv", dir);
+	f = fopen(path, "w");
+	if (!f)
+		return -1;
+	fprintf(f, "kind,take,ref_index,new_index,ref_t,new_t\n");
+	for (size_t i = 0; i < c->n_truth; i++)
+		fprintf(f, "pair,both,%zu,%zu,%.6f,%.6f\n",
+			c->truth[i].ref_index, c->truth[i].new_index,
+			c->truth[i].ref_t_s, c->truth[i].new_t_s);
+	for (size_t i = 0; i < c->n_extra; i++)
+		fprintf(f, "extra,%s,%zu,,%.6f,\n",
+			c->extra[i].take == SYNTH_REF ? "ref" : "new",
+			c->extra[i].index, c->extra[i].t_s);
+	return fclose(f) == 0 ? 0 : -1;
+}
+
+static int dump_case(const struct synth_case *c, const struct opts *o)
+{
+	char what[128];
+
+	snprintf(what, sizeof(what), "%s seed %llu", o->case_family,
+		 (unsigned long long)o->case_seed);
+	if (mkdir(o->dump_dir, 0777) < 0 && errno != EEXIST) {
+		fprintf(stderr, "synth: %s: %s\n", o->dump_dir, strerror(errno));
+		return 1;
+	}
+	if (dump_series(o->dump_dir, "ref.csv", c->ref, c->n_ref, c->rate_hz,
+			what) < 0 ||
+	    dump_series(o->dump_dir, "new.csv", c->new_, c->n_new, c->rate_hz,
+			what) < 0 ||
+	    dump_truth(o->dump_dir, c) < 0)
+		return 1;
+	printf("synth: wrote %s/{ref,new,truth}.csv\n", o->dump_dir);
+	return 0;
+}
+
+static int one_case(const struct opts *o)
+{
+	int f = parse_family(o->case_family);
+	struct synth_case c;
+	int rc;
+
+	if (f < 0)
+		return 2;
+	if (synth_generate_family((enum synth_family)f, o->case_seed, &c) < 0) {
+		fprintf(stderr, "synth: cannot generate the case\n");
+		return 1;
+	}
+	rc = o->dump_dir ? dump_case(&c, o) : show_case(&c, o);
+	synth_case_clear(&c);
+	return rc;
+}
+
+/* ---- all families ---- */
+
+static int run_all(const struct opts *o)
+{
+	struct synth_score fam[SYNTH_N_FAMILIES] = { 0 };
+
+	for (int k = 0; k < SYNTH_N_FAMILIES; k++) {
+		int rc;
+
+		if (o->family >= 0 && o->family != k)
+			continue;
+		rc = synth_eval_family((enum synth_family)k, o->seed0, o->seeds,
+				       &o->p, &fam[k]);
+		if (rc < 0) {
+			fprintf(stderr, "synth: %s: %s\n", synth_family_name(k),
+				rt_strerror(rc));
+			return 1;
+		}
+	}
+	print_tables(stdout, fam, o);
+	if (o->report) {
+		if (write_report(o->report, fam, o) < 0)
+			return 1;
+		printf("\nsynth: wrote %s\n", o->report);
+	}
+	return 0;
+}
+
+int main(int argc, char **argv)
+{
+	struct opts o = { .seeds = 50, .seed0 = 1, .family = -1 };
+	int rc;
+
+	rt_params_default(&o.p);
+	rc = parse_args(argc, argv, &o);
+	if (rc != 0)
+		return rc < 0 ? 2 : 0;
+	return o.case_family ? one_case(&o) : run_all(&o);
+}
