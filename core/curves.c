@@ -24,6 +24,7 @@
  * 3e-11..2e-8 away from collinear and count as broken, while flat or
  * mirrored handles are collinear to the last bit. */
 #define SMOOTH_SIN_MAX 1e-12
+#define SMOOTH_SIN_LOOSE 1e-3
 
 static int key_finite(const struct rt_key *k)
 {
@@ -126,16 +127,25 @@ int rt_curveset_copy(const struct rt_curveset *src, struct rt_curveset *dst)
 	return 0;
 }
 
-int rt_key_is_smooth(const struct rt_key *k)
+static int smooth_type(enum rt_handle h)
+{
+	return h == RT_HANDLE_ALIGNED || h == RT_HANDLE_AUTO ||
+	       h == RT_HANDLE_AUTO_CLAMPED;
+}
+
+int rt_key_is_smooth(const struct rt_key *k, int strict)
 {
 	double lx = k->hl[0] - k->t, ly = k->hl[1] - k->v;
 	double rx = k->hr[0] - k->t, ry = k->hr[1] - k->v;
 	double nl = hypot(lx, ly), nr = hypot(rx, ry);
+	double sin_max = strict ? SMOOTH_SIN_MAX : SMOOTH_SIN_LOOSE;
 
 	/* A handle on its key carries no direction, so nothing to keep. */
 	if (!(nl > 0) || !(nr > 0))
 		return 0;
-	return fabs(lx * ry - ly * rx) <= SMOOTH_SIN_MAX * nl * nr &&
+	if (!strict && smooth_type(k->hl_type) && smooth_type(k->hr_type))
+		return 1;
+	return fabs(lx * ry - ly * rx) <= sin_max * nl * nr &&
 	       lx * rx + ly * ry < 0;
 }
 

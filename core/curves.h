@@ -65,17 +65,17 @@ int rt_curveset_copy(const struct rt_curveset *src, struct rt_curveset *dst);
 /* Frees everything and zeroes *s; a zeroed set or NULL is fine. */
 void rt_curveset_clear(struct rt_curveset *s);
 
-/* 1 when the key's tangent is smooth: both handle vectors non-zero and
- * anti-parallel to double rounding (|sin| of the angle <= 1e-12); handle
- * types are not consulted. This is the test that reproduces the authors'
- * tangent scales on all their scenes (tests/unit/test_retime.c): their
- * handles are Blender float32, so a tangent that is aligned by type but
- * off the axes is 3e-11..2e-8 rad from collinear and counted broken by
- * them (every key of semantic_ball), while flat tangents (a bounce's apex,
- * an ease) and mirrored ones are collinear to the last bit. A looser
- * tolerance or a type test would change their semantic_ball scales by up
- * to 42 %. */
-int rt_key_is_smooth(const struct rt_key *k);
+/* 1 when the key's tangent is smooth. Default (strict = 0), what an
+ * animator means: both handle types aligned, auto or auto-clamped, or the
+ * two handle vectors anti-parallel within 1e-3 rad; a handle sitting on its
+ * key has no direction and makes the key broken.
+ * strict = 1 is the authors' test, which reproduces their tangent scales on
+ * all their scenes (tests/unit/test_retime.c): handles anti-parallel to
+ * double rounding (|sin| <= 1e-12), types ignored. Their handles are Blender
+ * float32, so a tangent aligned by type but off the axes is 3e-11..2e-8 rad
+ * from collinear and counted broken (every key of semantic_ball): a slip we
+ * keep only behind params.smooth_strict, for comparison. */
+int rt_key_is_smooth(const struct rt_key *k, int strict);
 
 /* Sorted, unique key times of the retimed channels, with how many channels
  * hold each (snap targets). *ret_times and *ret_count malloc'd; both NULL

@@ -28,6 +28,7 @@ void rt_params_default(struct rt_params *p)
 		.handle_mode = RT_HANDLES_KEEP_ANGLE,
 		.snap_max_frames = INFINITY,
 		.warp_anchors = 1,
+		.smooth_strict = 0,
 		.ends_unit_scale = 0,
 	};
 }

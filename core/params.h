@@ -45,6 +45,8 @@ struct rt_params {
 	enum rt_handle_mode handle_mode;
 	double	snap_max_frames;	/* snap only within this, INFINITY = any */
 	int	warp_anchors;		/* include the path end points in the warp; 1 */
+	int	smooth_strict;		/* the authors' smooth-key test (curves.h),
+					 * for comparison only; 0 */
 	int	ends_unit_scale;	/* target 1 for λ0- and λn-1+ (the authors'),
 					 * else the extrapolated slope; 0 */
 };

@@ -267,7 +267,7 @@ static void snap_pairs(struct rt_frame_pair *w, int *snapped, size_t n,
  * where every curve is smooth: it counts as smooth. */
 static void pair_smoothness(const struct rt_curveset *s,
 			    const struct rt_frame_pair *w, const int *snapped,
-			    size_t n, int *smooth)
+			    size_t n, int strict, int *smooth)
 {
 	for (size_t k = 0; k < n; k++) {
 		smooth[k] = !snapped[k];
@@ -286,7 +286,8 @@ static void pair_smoothness(const struct rt_curveset *s,
 					b = mid;
 			}
 			if (a < cv->n_keys && cv->keys[a].t == w[k].ref_f)
-				smooth[k] = rt_key_is_smooth(&cv->keys[a]);
+				smooth[k] = rt_key_is_smooth(&cv->keys[a],
+							     strict);
 		}
 	}
 }
@@ -428,7 +429,7 @@ static int solve_pairs(const struct rt_curveset *in,
 	}
 	memcpy(o->warp, pairs, n * sizeof(*pairs));
 	snap_pairs(o->warp, o->snapped, n, &kt, ord);
-	pair_smoothness(in, o->warp, o->snapped, n, smooth);
+	pair_smoothness(in, o->warp, o->snapped, n, p->smooth_strict, smooth);
 	r = rt_tangent_scales(o->warp, n, smooth, p, o->lambda_left,
 			      o->lambda_right);
 out:

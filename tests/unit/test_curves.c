@@ -207,28 +207,45 @@ static void smooth_means_collinear_handles(void **state)
 	(void)state;
 	/* Flat apex, unequal lengths: smooth whatever the handle types. */
 	k = key(5, 1, -4, 0, 9, 0, RT_INTERP_BEZIER, RT_HANDLE_FREE, 0);
-	assert_int_equal(rt_key_is_smooth(&k), 1);
+	assert_int_equal(rt_key_is_smooth(&k, 1), 1);
 	/* Exactly mirrored off the axes. */
 	k = key(5, 1, -3, 1.5, 2, -1, RT_INTERP_BEZIER, RT_HANDLE_ALIGNED, 0);
-	assert_int_equal(rt_key_is_smooth(&k), 1);
+	assert_int_equal(rt_key_is_smooth(&k, 1), 1);
 	/* A bounce's contact: broken V. */
 	k = key(12, 0, -4, 1.5, 4, 1.8, RT_INTERP_BEZIER, RT_HANDLE_VECTOR, 0);
-	assert_int_equal(rt_key_is_smooth(&k), 0);
+	assert_int_equal(rt_key_is_smooth(&k, 1), 0);
 	/* Both handles on the same side: a cusp, not a tangent. */
 	k = key(5, 1, 3, 1, 6, 2, RT_INTERP_BEZIER, RT_HANDLE_FREE, 0);
-	assert_int_equal(rt_key_is_smooth(&k), 0);
+	assert_int_equal(rt_key_is_smooth(&k, 1), 0);
 	/* A handle on its key has no direction. */
 	k = key(5, 1, 0, 0, 2, 0, RT_INTERP_BEZIER, RT_HANDLE_ALIGNED, 0);
-	assert_int_equal(rt_key_is_smooth(&k), 0);
+	assert_int_equal(rt_key_is_smooth(&k, 1), 0);
 	/* Aligned by type, 1e-9 rad off collinear (Blender float32 data): the
 	 * authors counted such keys broken, and so do we (curves.h). */
 	k = key(5, 1, -3 * cos(1e-9), 3 * sin(1e-9), 7, 0, RT_INTERP_BEZIER,
 		RT_HANDLE_ALIGNED, 0);
-	assert_int_equal(rt_key_is_smooth(&k), 0);
+	assert_int_equal(rt_key_is_smooth(&k, 1), 0);
 	/* ... while rounding-level deviations still count as collinear. */
 	k = key(5, 1, -3, 1.5 * (1 + 1e-15), 2, -1, RT_INTERP_BEZIER,
 		RT_HANDLE_ALIGNED, 0);
-	assert_int_equal(rt_key_is_smooth(&k), 1);
+	assert_int_equal(rt_key_is_smooth(&k, 1), 1);
+
+	/* Default rule: the animator's intent. The float32 key above is
+	 * smooth by type and by angle; a vector contact is not; free handles
+	 * 0.01 rad off are broken, 1e-4 rad off are smooth. */
+	k = key(5, 1, -3 * cos(1e-9), 3 * sin(1e-9), 7, 0, RT_INTERP_BEZIER,
+		RT_HANDLE_ALIGNED, 0);
+	assert_int_equal(rt_key_is_smooth(&k, 0), 1);
+	k = key(12, 0, -4, 1.5, 4, 1.8, RT_INTERP_BEZIER, RT_HANDLE_VECTOR, 0);
+	assert_int_equal(rt_key_is_smooth(&k, 0), 0);
+	k = key(5, 1, -3 * cos(1e-2), 3 * sin(1e-2), 7, 0, RT_INTERP_BEZIER,
+		RT_HANDLE_FREE, 0);
+	assert_int_equal(rt_key_is_smooth(&k, 0), 0);
+	k = key(5, 1, -3 * cos(1e-4), 3 * sin(1e-4), 7, 0, RT_INTERP_BEZIER,
+		RT_HANDLE_FREE, 0);
+	assert_int_equal(rt_key_is_smooth(&k, 0), 1);
+	k = key(5, 1, 0, 0, 2, 0, RT_INTERP_BEZIER, RT_HANDLE_AUTO, 0);
+	assert_int_equal(rt_key_is_smooth(&k, 0), 0);
 }
 
 static void key_times_union_of_retimed_channels(void **state)

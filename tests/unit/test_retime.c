@@ -992,6 +992,7 @@ static void compare_weight(const struct scene *sc, const struct rt_curveset *s,
 	assert_non_null(rc);
 	rt_params_default(&p);
 	p.ends_unit_scale = 1;
+	p.smooth_strict = 1;	/* the authors' smooth-key test (curves.h) */
 	p.regularization = strtod(weight, NULL);
 	assert_int_equal(rt_retime(s, w, n, &p, &out), 0);
 	assert_int_equal(out.n, n);
