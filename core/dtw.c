@@ -6,10 +6,15 @@
  * off[x] .. off[x+1]-1 of F and B (doubles). A full grid is the band
  * lo = 0, hi = nb-1. C(x, y) = |a[x] - b[y]| is recomputed, never stored.
  *
- * Costs: building is two passes over the band cells (F, B) and one path
- * backtrack; ΔE is one more pass over the columns (a prefix and a suffix
- * minimum per column); a detour costs O(na + nb). Memory: 16 bytes per band
- * cell plus O(na) for the band and the path. */
+ * Passes: F forward over the band, stored (8 bytes a cell); the path
+ * backtracked on F; then B backward in two rolling columns, and as each
+ * column of B is done, the ΔE of the path cells in that column (a prefix
+ * and a suffix minimum over the column, method.md §4), so B is never
+ * stored: only its successor choice, 2 bits a cell, from which a detour's
+ * second half is traced. Time: two passes over the band cells plus one
+ * cheap scan; a detour costs O(na + nb). Memory: 8.25 bytes per band cell
+ * plus O(na + nb). (Storing B as well doubled the run time here: fresh
+ * pages cost more to fault in than the arithmetic.) */
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
@@ -28,10 +33,23 @@ struct rt_dtw {
 	uint32_t	*hi;
 	size_t		*off;	/* na + 1 entries; off[na] = band cells */
 	double		*F;
-	double		*B;
+	uint8_t		*succ;	/* 2 bits per band cell: next cell on B */
 	struct rt_cell	*path;
 	size_t		n_path;
+	double		*de;	/* ΔE per path cell */
+	struct detour	*det;	/* where each path cell's detour crosses */
 };
+
+/* The best path avoiding path cell (x, y0) crosses column x at row y:
+ * below, it leaves (x, y) for (x+1, y + diag); above, it enters (x, y)
+ * from (x-1, y - diag). */
+struct detour {
+	uint32_t	y;
+	uint8_t		below;
+	uint8_t		diag;
+};
+
+enum { SUCC_DIAG = 0, SUCC_UP = 1, SUCC_RIGHT = 2, SUCC_END = 3 };
 
 static inline double cost(const rt_dtw *d, size_t x, size_t y)
 {
@@ -49,11 +67,6 @@ static inline double get(const rt_dtw *d, const double *t, size_t x,
 static inline double getF(const rt_dtw *d, size_t x, size_t y)
 {
 	return get(d, d->F, x, y);
-}
-
-static inline double getB(const rt_dtw *d, size_t x, size_t y)
-{
-	return get(d, d->B, x, y);
 }
 
 static inline double min3(double p, double q, double r)
@@ -120,8 +133,8 @@ static int band_init(rt_dtw *d, const uint32_t *lo, const uint32_t *hi)
 	if (d->off[na] > SIZE_MAX / (2 * sizeof(double)))
 		return -ENOMEM;
 	d->F = table_alloc(d->off[na]);
-	d->B = table_alloc(d->off[na]);
-	return d->F && d->B ? 0 : -ENOMEM;
+	d->succ = malloc(d->off[na] / 4 + 1);
+	return d->F && d->succ ? 0 : -ENOMEM;
 }
 
 /* Column 0: only steps in y. */
@@ -158,34 +171,194 @@ static void forward(rt_dtw *d)
 	}
 }
 
-/* Mirror of forward(): the next column [nlo, nhi] has nhi >= hi, so the
- * right neighbour exists iff y >= nlo and the diagonal iff y + 1 >= nlo
- * and y + 1 <= nhi. */
-static void backward(rt_dtw *d)
+static void set_succ(rt_dtw *d, size_t cell, unsigned v)
 {
-	size_t last = d->na - 1;
-	double acc = 0;
+	uint8_t *b = &d->succ[cell / 4];
+	unsigned sh = (unsigned)(cell % 4) * 2;
 
-	for (size_t y = d->nb; y-- > d->lo[last];) {
-		acc += cost(d, last, y);
-		d->B[d->off[last] + (y - d->lo[last])] = acc;
-	}
-	for (size_t x = last; x-- > 0;) {
-		size_t lo = d->lo[x], hi = d->hi[x];
-		size_t nlo = d->lo[x + 1], nhi = d->hi[x + 1];
-		const double *nc = d->B + d->off[x + 1] - nlo;
-		double *col = d->B + d->off[x] - lo;
-		double down = INFINITY, ax = d->a[x];
+	*b = (uint8_t)((*b & ~(3u << sh)) | (v << sh));
+}
 
+static unsigned get_succ(const rt_dtw *d, size_t cell)
+{
+	return (d->succ[cell / 4] >> ((cell % 4) * 2)) & 3u;
+}
+
+static size_t cell_index(const rt_dtw *d, size_t x, size_t y)
+{
+	return d->off[x] + (y - d->lo[x]);
+}
+
+/* Two columns of B, indexed by row; valid only inside their column's band
+ * rows, which the readers check. */
+struct bcols {
+	double	*cur;	/* column x */
+	double	*next;	/* column x + 1 */
+	size_t	x;
+};
+
+static inline double b_next(const rt_dtw *d, const struct bcols *c, size_t y)
+{
+	size_t nx = c->x + 1;
+
+	if (nx >= d->na || y < d->lo[nx] || y > d->hi[nx])
+		return INFINITY;
+	return c->next[y];
+}
+
+static inline double b_cur(const rt_dtw *d, const struct bcols *c, size_t y)
+{
+	if (y < d->lo[c->x] || y > d->hi[c->x])
+		return INFINITY;
+	return c->cur[y];
+}
+
+/* Column x of B, from the end of the column down, with each cell's
+ * successor under the tie-break mirrored from step_back(): diagonal, then
+ * a step in the new take only, then in the reference only. As in
+ * forward(), bounds only grow with x: with the next column's rows
+ * [nlo, nhi] and nhi >= hi, (x+1, y) exists iff y >= nlo and (x+1, y+1)
+ * iff nlo <= y + 1 <= nhi. */
+static void b_column(rt_dtw *d, struct bcols *c)
+{
+	size_t x = c->x, lo = d->lo[x], hi = d->hi[x];
+	size_t base = d->off[x] - lo;
+	double ax = d->a[x], down = 0, *cur = c->cur;
+	const double *nx = c->next;
+
+	if (x == d->na - 1) {
 		for (size_t y = hi + 1; y-- > lo;) {
-			double r = y >= nlo ? nc[y] : INFINITY;
-			double dg = y + 1 >= nlo && y + 1 <= nhi ? nc[y + 1]
-								 : INFINITY;
-
-			down = fabs(ax - d->b[y]) + min3(dg, r, down);
-			col[y] = down;
+			down += fabs(ax - d->b[y]);
+			cur[y] = down;
+			set_succ(d, base + y, y == hi ? SUCC_END : SUCC_UP);
 		}
+		return;
 	}
+	size_t nlo = d->lo[x + 1], nhi = d->hi[x + 1];
+
+	down = INFINITY;
+	for (size_t y = hi + 1; y-- > lo;) {
+		double rt = y >= nlo ? nx[y] : INFINITY;
+		double dg = y + 1 >= nlo && y + 1 <= nhi ? nx[y + 1] : INFINITY;
+		/* the same priority as comparing each to the minimum, without
+		 * the unordered-compare branches == costs on doubles */
+		unsigned sc = dg <= down && dg <= rt ? SUCC_DIAG
+			      : (down <= rt ? SUCC_UP : SUCC_RIGHT);
+		double m = min3(dg, down, rt);
+
+		down = fabs(ax - d->b[y]) + m;
+		cur[y] = down;
+		set_succ(d, base + y, sc);
+	}
+}
+
+/* Cost of the best path leaving column x below row y0 through (x, y),
+ * y < y0, on to (x+1, y) or (x+1, y+1). */
+static inline double below_at(const rt_dtw *d, const struct bcols *c,
+			      size_t y, uint8_t *diag)
+{
+	double nx = b_next(d, c, y), dg = b_next(d, c, y + 1);
+
+	*diag = dg <= nx;
+	return getF(d, c->x, y) + (dg <= nx ? dg : nx);
+}
+
+/* Cost of the best path entering column x above row y0 at (x, y), y > y0,
+ * from (x-1, y) or (x-1, y-1). */
+static inline double above_at(const rt_dtw *d, const struct bcols *c,
+			      size_t y, uint8_t *diag)
+{
+	size_t x = c->x;
+	double lf, dg;
+
+	if (x == 0)
+		return INFINITY;
+	lf = getF(d, x - 1, y);
+	dg = getF(d, x - 1, y - 1);
+	*diag = dg <= lf;
+	return (dg <= lf ? dg : lf) + b_cur(d, c, y);
+}
+
+static void keep_best(double v, size_t y, uint8_t dg, double *m,
+		      struct detour *best)
+{
+	if (v < *m) {
+		*m = v;
+		best->y = (uint32_t)y;
+		best->diag = dg;
+	}
+}
+
+/* ΔE of the path cells k0..k1, all in column c->x with rows increasing:
+ * one upward scan for the below-detours, one downward for the above. */
+static void column_delta(rt_dtw *d, const struct bcols *c, size_t k0,
+			 size_t k1, double *below)
+{
+	size_t lo = d->lo[c->x], hi = d->hi[c->x], y = lo;
+	double m = INFINITY, e = rt_dtw_cost(d);
+	struct detour best = { 0, 1, 0 };
+	uint8_t dg;
+
+	for (size_t k = k0; k <= k1; k++) {
+		for (; y < d->path[k].y; y++) {
+			double v = below_at(d, c, y, &dg);
+
+			keep_best(v, y, dg, &m, &best);
+		}
+		below[k - k0] = m;
+		d->det[k] = best;
+	}
+	m = INFINITY;
+	best = (struct detour){ 0, 0, 0 };
+	y = hi;
+	for (size_t k = k1 + 1; k-- > k0;) {
+		double alt;
+
+		for (; y > d->path[k].y; y--) {
+			double v = above_at(d, c, y, &dg);
+
+			keep_best(v, y, dg, &m, &best);
+		}
+		if (m < below[k - k0])
+			d->det[k] = best;
+		alt = fmin(below[k - k0], m);
+		d->de[k] = isinf(alt) ? INFINITY : fmax(alt - e, 0.0);
+	}
+}
+
+static int backward(rt_dtw *d)
+{
+	struct bcols c = {
+		.cur = malloc(d->nb * sizeof(double)),
+		.next = malloc(d->nb * sizeof(double)),
+	};
+	double *below = malloc(d->nb * sizeof(double));
+	size_t k1 = d->n_path;
+	int r = -ENOMEM;
+
+	if (!c.cur || !c.next || !below)
+		goto out;
+	for (size_t x = d->na; x-- > 0;) {
+		size_t k0 = k1;
+		double *t;
+
+		c.x = x;
+		b_column(d, &c);
+		while (k0 > 0 && d->path[k0 - 1].x == x)
+			k0--;
+		if (k0 < k1)
+			column_delta(d, &c, k0, k1 - 1, below);
+		k1 = k0;
+		t = c.next;
+		c.next = c.cur;
+		c.cur = t;
+	}
+	r = 0;
+out:
+	free(c.cur);
+	free(c.next);
+	free(below);
+	return r;
 }
 
 /* One step back on F from (x, y) with the spec's tie-break: diagonal, then
@@ -203,22 +376,6 @@ static struct rt_cell step_back(const rt_dtw *d, struct rt_cell c)
 	if (up == m)
 		return (struct rt_cell){ (uint32_t)x, (uint32_t)(y - 1) };
 	return (struct rt_cell){ (uint32_t)(x - 1), (uint32_t)y };
-}
-
-/* One step forward on B from (x, y), the same priority mirrored. */
-static struct rt_cell step_fwd(const rt_dtw *d, struct rt_cell c)
-{
-	size_t x = c.x, y = c.y;
-	double dg = getB(d, x + 1, y + 1);
-	double up = getB(d, x, y + 1);
-	double rt = getB(d, x + 1, y);
-	double m = min3(dg, up, rt);
-
-	if (dg == m)
-		return (struct rt_cell){ (uint32_t)(x + 1), (uint32_t)(y + 1) };
-	if (up == m)
-		return (struct rt_cell){ (uint32_t)x, (uint32_t)(y + 1) };
-	return (struct rt_cell){ (uint32_t)(x + 1), (uint32_t)y };
 }
 
 /* Cells from (0,0) to c inclusive, backtracked on F, written forwards into
@@ -242,15 +399,22 @@ static size_t trace_back(const rt_dtw *d, struct rt_cell c,
 	return n;
 }
 
-/* Cells from c to the end inclusive, traced forwards on B. */
+/* Cells from c to the end inclusive, following B's successors. */
 static size_t trace_fwd(const rt_dtw *d, struct rt_cell c,
 			struct rt_cell *out)
 {
 	size_t n = 0;
 
 	out[n++] = c;
-	while (c.x < d->na - 1 || c.y < d->nb - 1) {
-		c = step_fwd(d, c);
+	for (;;) {
+		unsigned s = get_succ(d, cell_index(d, c.x, c.y));
+
+		if (s == SUCC_END)
+			break;
+		if (s != SUCC_UP)
+			c.x++;
+		if (s != SUCC_RIGHT)
+			c.y++;
 		out[n++] = c;
 	}
 	return n;
@@ -274,15 +438,18 @@ int rt_dtw_new(const double *a, size_t na, const double *b, size_t nb,
 	if (r < 0)
 		goto fail;
 	forward(d);
-	backward(d);
+	r = -ENOMEM;
 	d->path = malloc((na + nb - 1) * sizeof(*d->path));
-	if (!d->path) {
-		r = -ENOMEM;
+	d->de = malloc((na + nb - 1) * sizeof(*d->de));
+	d->det = malloc((na + nb - 1) * sizeof(*d->det));
+	if (!d->path || !d->de || !d->det)
 		goto fail;
-	}
 	d->n_path = trace_back(d, (struct rt_cell){ (uint32_t)(na - 1),
 						    (uint32_t)(nb - 1) },
 			       d->path);
+	r = backward(d);
+	if (r < 0)
+		goto fail;
 	*ret = d;
 	return 0;
 fail:
@@ -298,8 +465,10 @@ void rt_dtw_free(rt_dtw *d)
 	free(d->hi);
 	free(d->off);
 	free(d->F);
-	free(d->B);
+	free(d->succ);
 	free(d->path);
+	free(d->de);
+	free(d->det);
 	free(d);
 }
 
@@ -324,210 +493,40 @@ double rt_dtw_F(const rt_dtw *d, size_t x, size_t y)
 	return getF(d, x, y);
 }
 
-double rt_dtw_B(const rt_dtw *d, size_t x, size_t y)
-{
-	return getB(d, x, y);
-}
-
-/* Cost of the best path leaving column x below row y0: its last cell in
- * the column is (x, y) with y < y0, then (x+1, y) or (x+1, y+1). */
-static inline double below_at(const rt_dtw *d, size_t x, size_t y)
-{
-	double nx = getB(d, x + 1, y), dg = getB(d, x + 1, y + 1);
-
-	return getF(d, x, y) + (nx < dg ? nx : dg);
-}
-
-/* Cost of the best path entering column x above row y0 at (x, y), y > y0,
- * from (x-1, y) or (x-1, y-1). */
-static inline double above_at(const rt_dtw *d, size_t x, size_t y)
-{
-	double lf, dg;
-
-	if (x == 0)
-		return INFINITY;
-	lf = getF(d, x - 1, y);
-	dg = getF(d, x - 1, y - 1);
-	return (lf < dg ? lf : dg) + getB(d, x, y);
-}
-
-/* For the path cells k0..k1 (all in column x, rows increasing), the best
- * below- and above-detours, and where they cross the column. */
-static void column_detours(const rt_dtw *d, size_t k0, size_t k1,
-			   double *below, double *above, uint32_t *arg_below,
-			   uint32_t *arg_above)
-{
-	size_t x = d->path[k0].x;
-	size_t lo = d->lo[x], hi = d->hi[x];
-	double m = INFINITY;
-	uint32_t am = 0;
-	size_t y = lo;
-
-	for (size_t k = k0; k <= k1; k++) {
-		for (; y < d->path[k].y; y++) {
-			double v = below_at(d, x, y);
-
-			if (v < m) {
-				m = v;
-				am = (uint32_t)y;
-			}
-		}
-		below[k - k0] = m;
-		arg_below[k - k0] = am;
-	}
-	m = INFINITY;
-	am = 0;
-	y = hi;
-	for (size_t k = k1 + 1; k-- > k0;) {
-		for (; y > d->path[k].y; y--) {
-			double v = above_at(d, x, y);
-
-			if (v < m) {
-				m = v;
-				am = (uint32_t)y;
-			}
-		}
-		above[k - k0] = m;
-		arg_above[k - k0] = am;
-	}
-}
-
-/* Walks the path column by column; fn gets each column's run [k0, k1]. */
-static int for_each_column(const rt_dtw *d,
-			   void (*fn)(const rt_dtw *, size_t, size_t, void *),
-			   void *ctx)
-{
-	size_t k0 = 0;
-
-	for (size_t k = 1; k <= d->n_path; k++) {
-		if (k == d->n_path || d->path[k].x != d->path[k0].x) {
-			fn(d, k0, k - 1, ctx);
-			k0 = k;
-		}
-	}
-	return 0;
-}
-
-struct delta_ctx {
-	double		*out;
-	double		*below;
-	double		*above;
-	uint32_t	*ab;
-	uint32_t	*aa;
-};
-
-static void delta_column(const rt_dtw *d, size_t k0, size_t k1, void *ctx)
-{
-	struct delta_ctx *c = ctx;
-	double e = rt_dtw_cost(d);
-
-	column_detours(d, k0, k1, c->below, c->above, c->ab, c->aa);
-	for (size_t k = k0; k <= k1; k++) {
-		double alt = fmin(c->below[k - k0], c->above[k - k0]);
-		double de = alt - e;
-
-		c->out[k] = isinf(alt) ? INFINITY : (de > 0 ? de : 0.0);
-	}
-}
-
 int rt_dtw_delta_e(const rt_dtw *d, double *ret_delta_e)
 {
-	size_t run = d->nb;	/* a column's path run is at most nb cells */
-	struct delta_ctx c = {
-		.out = ret_delta_e,
-		.below = malloc(run * sizeof(double)),
-		.above = malloc(run * sizeof(double)),
-		.ab = malloc(run * sizeof(uint32_t)),
-		.aa = malloc(run * sizeof(uint32_t)),
-	};
-	int r = -ENOMEM;
-
-	if (c.below && c.above && c.ab && c.aa)
-		r = for_each_column(d, delta_column, &c);
-	free(c.below);
-	free(c.above);
-	free(c.ab);
-	free(c.aa);
-	return r;
-}
-
-/* Finds the column run of path cell k. */
-static void column_run(const rt_dtw *d, size_t k, size_t *k0, size_t *k1)
-{
-	size_t x = d->path[k].x;
-
-	*k0 = k;
-	*k1 = k;
-	while (*k0 > 0 && d->path[*k0 - 1].x == x)
-		(*k0)--;
-	while (*k1 + 1 < d->n_path && d->path[*k1 + 1].x == x)
-		(*k1)++;
-}
-
-static int detour_cells(const rt_dtw *d, size_t k, int use_below,
-			uint32_t y, struct rt_cell *out, size_t *ret_n)
-{
-	size_t x = d->path[k].x, n;
-	struct rt_cell c;
-
-	if (use_below) {
-		n = trace_back(d, (struct rt_cell){ (uint32_t)x, y }, out);
-		c = getB(d, x + 1, y + 1) <= getB(d, x + 1, y) ?
-			    (struct rt_cell){ (uint32_t)(x + 1), y + 1 } :
-			    (struct rt_cell){ (uint32_t)(x + 1), y };
-	} else {
-		c = getF(d, x - 1, y - 1) <= getF(d, x - 1, y) ?
-			    (struct rt_cell){ (uint32_t)(x - 1), y - 1 } :
-			    (struct rt_cell){ (uint32_t)(x - 1), y };
-		n = trace_back(d, c, out);
-		c = (struct rt_cell){ (uint32_t)x, y };
-	}
-	n += trace_fwd(d, c, out + n);
-	*ret_n = n;
+	memcpy(ret_delta_e, d->de, d->n_path * sizeof(*ret_delta_e));
 	return 0;
 }
 
 int rt_dtw_detour(const rt_dtw *d, size_t k, struct rt_cell **ret,
 		  size_t *ret_n)
 {
-	size_t k0, k1, run, n;
-	double *below, *above;
-	uint32_t *ab, *aa;
-	struct rt_cell *out;
-	int r = -ENOMEM, use_below;
-	uint32_t y;
+	const struct detour *t;
+	struct rt_cell *out, c;
+	size_t n, x;
 
 	if (k >= d->n_path)
 		return -EINVAL;
-	column_run(d, k, &k0, &k1);
-	run = k1 - k0 + 1;
-	below = malloc(run * sizeof(double));
-	above = malloc(run * sizeof(double));
-	ab = malloc(run * sizeof(uint32_t));
-	aa = malloc(run * sizeof(uint32_t));
+	if (isinf(d->de[k]))
+		return -ENOENT;
 	out = malloc((d->na + d->nb) * sizeof(*out));
-	if (!below || !above || !ab || !aa || !out)
-		goto out;
-	column_detours(d, k0, k1, below, above, ab, aa);
-	if (isinf(below[k - k0]) && isinf(above[k - k0])) {
-		r = -ENOENT;
-		goto out;
+	if (!out)
+		return -ENOMEM;
+	t = &d->det[k];
+	x = d->path[k].x;
+	if (t->below) {
+		n = trace_back(d, (struct rt_cell){ (uint32_t)x, t->y }, out);
+		c = (struct rt_cell){ (uint32_t)(x + 1), t->y + t->diag };
+	} else {
+		c = (struct rt_cell){ (uint32_t)(x - 1), t->y - t->diag };
+		n = trace_back(d, c, out);
+		c = (struct rt_cell){ (uint32_t)x, t->y };
 	}
-	use_below = below[k - k0] <= above[k - k0];
-	y = use_below ? ab[k - k0] : aa[k - k0];
-	r = detour_cells(d, k, use_below, y, out, &n);
-	if (r == 0) {
-		*ret = out;
-		*ret_n = n;
-		out = NULL;
-	}
-out:
-	free(below);
-	free(above);
-	free(ab);
-	free(aa);
-	free(out);
-	return r;
+	n += trace_fwd(d, c, out + n);
+	*ret = out;
+	*ret_n = n;
+	return 0;
 }
 
 /* Per column x of a path: its first and last row, written at x. */

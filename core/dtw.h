@@ -5,8 +5,9 @@
  * holds rows [lo[x], hi[x]], lo and hi non-decreasing, lo[0] = 0 and
  * hi[na-1] = nb-1; the full grid is the band lo = 0, hi = nb-1. Cells
  * outside the band cost +inf. Cost C(x, y) = |a[x] - b[y]|, computed on the
- * fly, never stored. Memory: two doubles per band cell (F and B) plus the
- * band's offsets: O(na + band cells).
+ * fly, never stored. Memory: F (a double per band cell) and B's successor
+ * choices (2 bits per cell); B itself lives in two rolling columns, and
+ * ΔE is computed alongside it in rt_dtw_new(). O(na + band cells).
  *
  * F(x, y): cheapest path (0,0) -> (x,y), C counted once per cell, both ends
  * included. B(x, y): cheapest (x,y) -> (na-1, nb-1), inclusive.
@@ -36,11 +37,11 @@ size_t rt_dtw_path(const rt_dtw *d, const struct rt_cell **ret_path);
 double rt_dtw_cost(const rt_dtw *d);		/* E(P) = F(na-1, nb-1) */
 size_t rt_dtw_cells(const rt_dtw *d);		/* cells in the band */
 double rt_dtw_F(const rt_dtw *d, size_t x, size_t y);	/* +inf outside */
-double rt_dtw_B(const rt_dtw *d, size_t x, size_t y);
 
 /* ΔE(k) = E(P_k) - E(P) for every path cell, P_k the best path avoiding
- * cell k; O(band cells) in total (method.md §4). +inf where no path avoids
- * the cell (the end points). Tiny negative rounding clamps to 0. */
+ * cell k (method.md §4), computed in rt_dtw_new(); copies n_path values.
+ * +inf where no path avoids the cell (the end points). Tiny negative
+ * rounding clamps to 0. */
 int rt_dtw_delta_e(const rt_dtw *d, double *ret_delta_e);
 
 /* Rebuilds P_k for path cell k (the path avoiding it) into *ret (malloc'd,
