@@ -29,18 +29,31 @@ Q = @
 endif
 
 CC       ?= cc
+CXX      ?= c++
 RT_CFLAGS = -std=c17 -D_GNU_SOURCE -Wall -Wextra -Werror -Wshadow \
 	    -Wstrict-prototypes -Wmissing-prototypes -MMD -MP -I. \
+	    $(SAN_FLAGS) $(CFLAGS)
+RT_CXXFLAGS = -std=c++17 -D_GNU_SOURCE -Wall -Wextra -Werror -MMD -MP -I. \
 	    $(SAN_FLAGS) $(CFLAGS)
 RT_LDFLAGS = $(SAN_FLAGS) $(LDFLAGS)
 
 pc_cflags = $(shell pkg-config --cflags $(1) 2>/dev/null)
 pc_libs   = $(shell pkg-config --libs $(1) 2>/dev/null)
+# Third-party headers as system headers: their warnings are not ours.
+pc_sys    = $(patsubst -I%,-isystem %,$(call pc_cflags,$(1)))
+
+# libcamera is optional: built when pkg-config finds it (WITH_LIBCAMERA=0
+# turns it off).
+WITH_LIBCAMERA ?= $(shell pkg-config --exists libcamera 2>/dev/null && echo 1 || echo 0)
 
 # ---- sources, by layer (see DEVELOPERS.md for who may include whom) ----
 BASE_SRC    := $(wildcard base/*.c)
 CORE_SRC    := $(wildcard core/*.c)
 FORMATS_SRC := $(wildcard formats/*.c)
+VISION_SRC  := $(wildcard vision/*.c) $(wildcard vision/*.cpp)
+CAPTURE_SRC := $(wildcard capture/*.c) \
+	       $(if $(filter 1,$(WITH_LIBCAMERA)),$(wildcard capture/*.cpp))
+VV4L2_SRC   := $(wildcard tests/vv4l2/*.c)
 CTL_SRC     := $(wildcard client/retimectl/*.c)
 UNIT_SRC    := $(wildcard tests/unit/test_*.c)
 UNIT_LIB    := $(filter-out tests/unit/test_%.c,$(wildcard tests/unit/*.c))
@@ -50,22 +63,31 @@ SYNTH_SRC   := $(wildcard tests/synth/*.c)
 SYNTH_LIB   := tests/synth/synth_gen.c tests/synth/synth_eval.c \
 	       tests/synth/synth_machine.c
 
-obj = $(patsubst %.c,$(BUILD)/obj/%.o,$(1))
+obj = $(patsubst %.cpp,$(BUILD)/obj/%.o,$(patsubst %.c,$(BUILD)/obj/%.o,$(1)))
 
 LIB_CORE    := $(BUILD)/libretime-core.a
 LIB_FORMATS := $(BUILD)/libretime-formats.a
+LIB_VISION  := $(BUILD)/libretime-vision.a
+LIB_CAPTURE := $(BUILD)/libretime-capture.a
+VV4L2_SO    := $(BUILD)/libvv4l2.so
+# Everything a program of ours may link, highest layer first.
+LIBS_ALL     = $(LIB_CAPTURE) $(LIB_VISION) $(LIB_FORMATS) $(LIB_CORE)
 RETIMECTL   := $(BUILD)/retimectl
 UNIT_BINS   := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(UNIT_SRC))
 BENCH_BIN   := $(BUILD)/tests/bench
 SYNTH_BIN   := $(BUILD)/tests/synth
 
 FORMATS_PKGS := jansson
+VISION_PKGS  := opencv4 libturbojpeg
+CAPTURE_PKGS := libusb-1.0 $(if $(filter 1,$(WITH_LIBCAMERA)),libcamera)
 CTL_PKGS     := jansson cairo
 TEST_PKGS    := cmocka jansson
+LINK_PKGS    := jansson cairo $(VISION_PKGS) $(CAPTURE_PKGS)
+LINK_LIBS     = $(call pc_libs,$(LINK_PKGS)) -lpthread -lm
 
 .PHONY: all deps check check-unit check-cli check-deps demo bench install \
 	clean accuracy
-all: $(RETIMECTL)
+all: $(RETIMECTL) $(if $(VV4L2_SRC),$(VV4L2_SO))
 
 deps:
 	$(Q)sh scripts/install-deps.sh
@@ -75,6 +97,33 @@ $(BUILD)/obj/formats/%.o: formats/%.c
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  CC      $<")
 	$(Q)$(CC) $(RT_CFLAGS) $(call pc_cflags,$(FORMATS_PKGS)) -c $< -o $@
+
+$(BUILD)/obj/vision/%.o: vision/%.cpp
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CXX     $<")
+	$(Q)$(CXX) $(RT_CXXFLAGS) $(call pc_sys,opencv4) -c $< -o $@
+
+$(BUILD)/obj/vision/%.o: vision/%.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC      $<")
+	$(Q)$(CC) $(RT_CFLAGS) $(call pc_sys,libturbojpeg) -c $< -o $@
+
+$(BUILD)/obj/capture/%.o: capture/%.cpp
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CXX     $<")
+	$(Q)$(CXX) $(RT_CXXFLAGS) $(call pc_sys,libcamera) -c $< -o $@
+
+$(BUILD)/obj/capture/%.o: capture/%.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC      $<")
+	$(Q)$(CC) $(RT_CFLAGS) -DRT_WITH_LIBCAMERA=$(WITH_LIBCAMERA) \
+		$(call pc_sys,libusb-1.0) -c $< -o $@
+
+# The virtual V4L2 device is LD_PRELOADed: position-independent objects.
+$(BUILD)/obj-pic/%.o: %.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC      $< (pic)")
+	$(Q)$(CC) $(RT_CFLAGS) -fPIC -c $< -o $@
 
 $(BUILD)/obj/client/%.o: client/%.c
 	@mkdir -p $(dir $@)
@@ -100,15 +149,32 @@ $(LIB_FORMATS): $(call obj,$(FORMATS_SRC))
 	@mkdir -p $(dir $@)
 	$(Q)rm -f $@ && ar rcs $@ $^
 
-$(RETIMECTL): $(call obj,$(CTL_SRC)) $(LIB_FORMATS) $(LIB_CORE)
-	@$(if $(Q),echo "  LD      $@")
-	$(Q)$(CC) $(RT_LDFLAGS) -o $@ $^ $(call pc_libs,$(CTL_PKGS)) -lm
+$(LIB_VISION): $(call obj,$(VISION_SRC))
+	@mkdir -p $(dir $@)
+	$(Q)rm -f $@ && ar rcs $@ $^
 
-$(BUILD)/tests/test_%: $(BUILD)/obj/tests/unit/test_%.o \
-		$(call obj,$(UNIT_LIB)) $(LIB_FORMATS) $(LIB_CORE)
+$(LIB_CAPTURE): $(call obj,$(CAPTURE_SRC))
+	@mkdir -p $(dir $@)
+	$(Q)rm -f $@ && ar rcs $@ $^
+
+# The virtual V4L2 device links nothing of ours but base/ and capture/rtv.c
+# (it replays recorded takes), compiled position-independent.
+$(VV4L2_SO): $(patsubst %.c,$(BUILD)/obj-pic/%.o,$(VV4L2_SRC) capture/rtv.c \
+		capture/frame.c $(BASE_SRC))
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  LD      $@")
-	$(Q)$(CC) $(RT_LDFLAGS) -o $@ $^ $(call pc_libs,$(TEST_PKGS)) -lm
+	$(Q)$(CC) $(RT_LDFLAGS) -shared -o $@ $^ -ldl -lpthread
+
+# Programs link with the C++ driver: vision/ and capture/ hold C++ shims.
+$(RETIMECTL): $(call obj,$(CTL_SRC)) $(LIBS_ALL)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CXX) $(RT_LDFLAGS) -o $@ $^ $(LINK_LIBS)
+
+$(BUILD)/tests/test_%: $(BUILD)/obj/tests/unit/test_%.o \
+		$(call obj,$(UNIT_LIB)) $(LIBS_ALL)
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CXX) $(RT_LDFLAGS) -o $@ $^ $(call pc_libs,$(TEST_PKGS)) $(LINK_LIBS)
 
 # test_synth also links tests/synth/'s generator and scorer (before the
 # libraries, so their references to core resolve).

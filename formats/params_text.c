@@ -277,7 +277,17 @@ int rt_params_get(const struct rt_params *p, const char *name, char *buf,
 		double x;
 
 		memcpy(&x, field, sizeof(x));
-		snprintf(buf, size, isinf(x) ? "inf" : "%.17g", x);
+		if (isinf(x)) {
+			snprintf(buf, size, "inf");
+			break;
+		}
+		/* Shortest text that reads back exactly: 0.1, not
+		 * 0.10000000000000001. */
+		for (int prec = 15; prec <= 17; prec++) {
+			snprintf(buf, size, "%.*g", prec, x);
+			if (strtod(buf, NULL) == x)
+				break;
+		}
 		break;
 	}
 	case K_COUNT: {

@@ -5,10 +5,15 @@
 set -eu
 
 PKGS="
-build-essential pkg-config
+build-essential pkg-config python3
 libcmocka-dev
 libjansson-dev
 libcairo2-dev
+libopencv-dev
+libturbojpeg0-dev
+libusb-1.0-0-dev
+libcamera-dev
+v4l-utils
 "
 
 missing=""

@@ -26,7 +26,7 @@ static const struct opt_def defs[] = {
 	{ CTL_O_OUT, "output", 'o', "FILE", "output file (\"-\" = standard output for JSON)" },
 	{ CTL_O_COLUMN, "column", 0, "NAME", "value column of both CSVs (default s)" },
 	{ CTL_O_RATE, "rate", 0, "HZ",
-	  "sample rate: resample at HZ, and times = frame / HZ for files without a t column (default: estimated from t)" },
+	  "resample at HZ (default: estimated); times = frame / HZ in files without t" },
 	{ CTL_O_JSON, "json", 0, NULL, "print the result as JSON (docs/formats.md)" },
 	{ CTL_O_REF_AT0, "ref-frame-at-t0", 0, "F",
 	  "animation frame at reference time 0: frame = F + t * fps (default 0)" },
@@ -40,7 +40,7 @@ static const struct opt_def defs[] = {
 	  "scale only the time component of handles (default: keep their angle)" },
 	{ CTL_O_PARAM, "param", 0, "NAME=VALUE",
 	  "set any analysis parameter (see 'retimectl help params'); repeatable" },
-	{ CTL_O_QUIET, "quiet", 'q', NULL, "no summary on standard output" },
+	{ CTL_O_QUIET, "quiet", 'q', NULL, "no summary or notes (warnings and errors still print)" },
 	{ CTL_O_TITLE, "title", 0, "TEXT", "plot title (default: the reference's file name)" },
 	{ CTL_O_HELP, "help", 'h', NULL, "this help" },
 };

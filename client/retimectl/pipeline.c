@@ -212,11 +212,10 @@ static void apply_edit(const struct ctl_opts *o, struct ctl_run *run, size_t k)
 	if (r < 0) {
 		/* The signal was edited all the same: its later times still
 		 * move, so the mapping keeps the signal's side. */
-		if (!o->quiet)
-			fprintf(stderr,
-				"retimectl: warning: could not %s frames %.2f-%.2f of the curves: %s, ignoring\n",
-				rt_edit_kind_name(e->kind), ef->f0, ef->f1,
-				rt_strerror(r));
+		fprintf(stderr,
+			"retimectl: warning: could not %s frames %.2f-%.2f of the curves: %s, ignoring\n",
+			rt_edit_kind_name(e->kind), ef->f0, ef->f1,
+			rt_strerror(r));
 		shift = 0;
 	}
 	ef->shift_f = shift;
