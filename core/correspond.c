@@ -232,7 +232,8 @@ static size_t dist(size_t u, size_t v)
 }
 
 /* Keeps, largest ΔE first, candidates with no kept one within w samples on
- * both axes; returns the new count, sorted along the path. */
+ * both axes nor on the same row or column; returns the new count, sorted
+ * along the path. */
 static size_t suppress(struct rt_match *m, size_t n, size_t w)
 {
 	size_t kept = 0;
@@ -241,9 +242,14 @@ static size_t suppress(struct rt_match *m, size_t n, size_t w)
 	for (size_t i = 0; i < n; i++) {
 		int clash = 0;
 
+		/* Impulses pair one to one: two candidates on one row or one
+		 * column of the path (a long straight run, where blocking any
+		 * cell costs the same) are one passage, however far apart. */
 		for (size_t j = 0; j < kept && !clash; j++)
-			clash = dist(m[i].ref_index, m[j].ref_index) <= w &&
-				dist(m[i].new_index, m[j].new_index) <= w;
+			clash = (dist(m[i].ref_index, m[j].ref_index) <= w &&
+				 dist(m[i].new_index, m[j].new_index) <= w) ||
+				m[i].ref_index == m[j].ref_index ||
+				m[i].new_index == m[j].new_index;
 		if (!clash)
 			m[kept++] = m[i];
 	}

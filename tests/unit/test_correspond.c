@@ -403,6 +403,30 @@ static void band_matches_full_on_60s(void **st)
 	rt_series_clear(&b);
 }
 
+/* A new take cut short leaves the path a long horizontal run on one row;
+ * blocking any cell of it costs the same, but it is one passage: matches
+ * stay strictly increasing on both axes. */
+static void matches_strictly_increasing(void **st)
+{
+	(void)st;
+	struct rt_series a, b;
+	struct rt_params p;
+	struct rt_corr *c = NULL;
+
+	rt_params_default(&p);
+	load_series("bouncing_ball_retiming", "ref.csv", &a);
+	load_series("bouncing_ball_retiming", "new.csv", &b);
+	b.n = 131;	/* t < 2.2 s */
+	assert_int_equal(rt_correspond(&a, &b, &p, &c), 0);
+	for (size_t i = 1; i < c->n_pairs; i++) {
+		assert_true(c->pairs[i].ref_index > c->pairs[i - 1].ref_index);
+		assert_true(c->pairs[i].new_index > c->pairs[i - 1].new_index);
+	}
+	rt_corr_free(c);
+	rt_series_clear(&a);
+	rt_series_clear(&b);
+}
+
 static void bad_input_is_an_error(void **st)
 {
 	(void)st;
@@ -439,6 +463,7 @@ int main(void)
 		cmocka_unit_test(extra_in_ref_middle_removes),
 		cmocka_unit_test(extra_at_ref_end_crops),
 		cmocka_unit_test(band_matches_full_on_60s),
+		cmocka_unit_test(matches_strictly_increasing),
 		cmocka_unit_test(bad_input_is_an_error),
 	};
 
