@@ -8,7 +8,7 @@ allowed() {
 	core) echo "base core" ;;
 	formats) echo "base core formats" ;;
 	vision) echo "base vision" ;;
-	capture) echo "base vision capture" ;;
+	capture) echo "base core vision capture" ;;
 	protocol) echo "base core formats protocol" ;;
 	daemon) echo "base core formats vision capture protocol daemon" ;;
 	client) echo "base core formats protocol client" ;;
