@@ -1,6 +1,5 @@
 /* result_json.c: correspondence and retime results as JSON (shapes in
  * result_json.h). Builds jansson trees only; writing is rt_json_write_path.
- * Uses no core function, so the format tests link without the analysis.
  * O(pairs + edits + unmatched + curves). */
 #include <errno.h>
 #include <stdint.h>
@@ -12,21 +11,6 @@
 const char *rt_take_name(enum rt_take t)
 {
 	return t == RT_TAKE_REF ? "ref" : "new";
-}
-
-static const char *edit_kind(enum rt_edit_kind k)
-{
-	switch (k) {
-	case RT_EDIT_CROP_AFTER:
-		return "crop-after";
-	case RT_EDIT_CROP_BEFORE:
-		return "crop-before";
-	case RT_EDIT_REPEAT:
-		return "repeat";
-	case RT_EDIT_REMOVE:
-		return "remove";
-	}
-	return "unknown";
 }
 
 const char *rt_unmatched_action(const struct rt_corr *c,
@@ -131,7 +115,7 @@ static json_t *edit_json(const struct rt_retime_report *r, size_t i,
 	if (r->edits)
 		f = r->edits[i];
 	return json_pack("{s:s,s:o,s:o,s:o,s:o,s:o,s:b}",
-			 "kind", edit_kind(e->kind),
+			 "kind", rt_edit_kind_name(e->kind),
 			 "t0", rt_json_number(e->t0_s),
 			 "t1", rt_json_number(e->t1_s),
 			 "f0", rt_json_number(f.f0),
