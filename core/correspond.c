@@ -210,15 +210,6 @@ static double candidate_area(struct pass *ps, size_t k,
 	return a;
 }
 
-static int cmp_delta_desc(const void *pa, const void *pb)
-{
-	const struct rt_match *a = pa, *b = pb;
-
-	if (a->delta_e != b->delta_e)
-		return a->delta_e < b->delta_e ? 1 : -1;
-	return (a->path_index > b->path_index) - (a->path_index < b->path_index);
-}
-
 static int cmp_path(const void *pa, const void *pb)
 {
 	const struct rt_match *a = pa, *b = pb;
@@ -231,29 +222,40 @@ static size_t dist(size_t u, size_t v)
 	return u > v ? u - v : v - u;
 }
 
-/* Keeps, largest ΔE first, candidates with no kept one within w samples on
- * both axes nor on the same row or column; returns the new count, sorted
- * along the path. */
+static int clashes(const struct rt_match *a, const struct rt_match *b,
+		   size_t w)
+{
+	/* Impulses pair one to one: two candidates on one row or one column
+	 * of the path (a long straight run, where blocking any cell costs the
+	 * same) are one passage, however far apart. */
+	return (dist(a->ref_index, b->ref_index) <= w &&
+		dist(a->new_index, b->new_index) <= w) ||
+	       a->ref_index == b->ref_index || a->new_index == b->new_index;
+}
+
+/* method.md §4: among candidates within w samples of each other on both
+ * axes, the larger ΔE is kept. Read literally, a candidate goes when any
+ * candidate near it is larger, even one that itself goes: a gesture's
+ * second lobe sits within the window of the first lobe's twin although
+ * just outside the window of the lobe that is kept (the rebound 15 and 16
+ * samples after the impulse at 1.08 s of bouncing_ball_samenumber). Equal
+ * ΔE: the earlier on the path stays. Returns the new count, in path
+ * order. O(candidates²), candidates being few. */
 static size_t suppress(struct rt_match *m, size_t n, size_t w)
 {
 	size_t kept = 0;
 
-	qsort(m, n, sizeof(*m), cmp_delta_desc);
+	qsort(m, n, sizeof(*m), cmp_path);
 	for (size_t i = 0; i < n; i++) {
-		int clash = 0;
+		int beaten = 0;
 
-		/* Impulses pair one to one: two candidates on one row or one
-		 * column of the path (a long straight run, where blocking any
-		 * cell costs the same) are one passage, however far apart. */
-		for (size_t j = 0; j < kept && !clash; j++)
-			clash = (dist(m[i].ref_index, m[j].ref_index) <= w &&
-				 dist(m[i].new_index, m[j].new_index) <= w) ||
-				m[i].ref_index == m[j].ref_index ||
-				m[i].new_index == m[j].new_index;
-		if (!clash)
+		for (size_t j = 0; j < n && !beaten; j++)
+			beaten = j != i && clashes(&m[i], &m[j], w) &&
+				 (m[j].delta_e > m[i].delta_e ||
+				  (m[j].delta_e == m[i].delta_e && j < i));
+		if (!beaten)
 			m[kept++] = m[i];
 	}
-	qsort(m, kept, sizeof(*m), cmp_path);
 	return kept;
 }
 

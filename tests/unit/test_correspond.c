@@ -94,16 +94,6 @@ static const struct extra known_extras[] = {
 	  "a real contact: curves.json has the vector (contact) key at frame "
 	  "68 = 1.08 s; the authors' area test read the previous cell's "
 	  "area (0.27 %) instead of the cell's neighbourhood minimum" },
-	{ "semantic_ball", 4.1542, 5.8725,
-	  "the impulse of key 246 (4.10 s), which the authors only reached "
-	  "by snapping their end anchor onto it; same area slip" },
-	{ "bouncing_ball_samenumber", 1.3346, 1.7684,
-	  "rebound lobe 15 samples after the strong impulse at 1.08 s: 16 "
-	  "samples apart in the new take, just outside the 0.25 s window; "
-	  "kept by the spec's neighbourhood area rule (see docs/accuracy.md)" },
-	{ "bouncing_ball_plus1_pretty", 8.3750, 12.4625,
-	  "rebound lobe 16 samples after the impulse at 8.11 s, ΔE 2.004 "
-	  "just over the threshold; same rule" },
 };
 
 static int is_known_extra(const char *scene, const struct rt_match *m,
@@ -149,6 +139,14 @@ static void check_scene(const char *scene)
 				 scene, rt, nt);
 		used[k] = 1;
 	}
+	for (size_t i = 0; i < sizeof(known_extras) / sizeof(known_extras[0]);
+	     i++)
+		if (!strcmp(known_extras[i].scene, scene) &&
+		    find_pair(s.c, rate, known_extras[i].ref_t,
+			      known_extras[i].new_t, 2.0) < 0)
+			fail_msg("%s: the known extra (%.4f, %.4f) is gone: "
+				 "update known_extras", scene,
+				 known_extras[i].ref_t, known_extras[i].new_t);
 	for (size_t k = 0; k < s.c->n_pairs; k++)
 		if (!used[k] && !is_known_extra(scene, &s.c->pairs[k], rate))
 			fail_msg("%s: unexpected impulse (%.4f, %.4f) ΔE %.3f",
