@@ -14,6 +14,7 @@
 
 #define BENCH_MAX_PAIRS 1024
 #define BENCH_MAX_REPS	64
+#define BENCH_CHILD_TIMEOUT_S 1800	/* per case, then the case fails */
 
 double bench_now_s(void);
 double bench_median(double *v, size_t n);	/* sorts v */
@@ -40,7 +41,8 @@ int bench_in_child(int (*fn)(const void *arg, void *out), const void *arg,
 struct bench_size_arg {
 	size_t	n;		/* N = M */
 	size_t	reps;
-	int	force_band;	/* params.full_max_cells = 0 */
+	size_t	full_max_cells;	/* params.full_max_cells; 0 = the default */
+	int	no_fix;		/* params.fix_counts = 0: one plain pass */
 	uint64_t seed;
 };
 
@@ -58,6 +60,8 @@ struct bench_size_res {
 	size_t	n_correct;
 	size_t	n_pred;
 	double	dtw_cost;
+	size_t	path_on_truth;	/* true pairs the path passes within 2
+				 * samples of; SIZE_MAX after edits */
 	size_t	n_pairs;
 	uint32_t pair_ref[BENCH_MAX_PAIRS];
 	uint32_t pair_new[BENCH_MAX_PAIRS];

@@ -1,6 +1,7 @@
 /* bench_child.c: timing helpers and the fork-per-case runner (bench.h).
  * A child writes its result struct then its memory figures to a pipe and
- * exits with _exit (no atexit handlers, no double flush of stdio). */
+ * exits with _exit (no atexit handlers, no double flush of stdio); it is
+ * killed after BENCH_CHILD_TIMEOUT_S. */
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -109,6 +110,9 @@ static void child_main(int fd, int (*fn)(const void *, void *),
 	struct bench_mem mem = { .start_kib = bench_vmhwm_kib() };
 	void *out = calloc(1, out_size);
 	int ok;
+
+	/* A case that hangs must not hang make bench: SIGALRM kills it. */
+	alarm(BENCH_CHILD_TIMEOUT_S);
 
 	ok = out && fn(arg, out) == 0;
 	mem.peak_kib = bench_vmhwm_kib();

@@ -32,12 +32,27 @@ struct naive_row {
 	int	ok;
 };
 
+/* Band against full tables, one pass each (fix_counts = 0, so both see
+ * the unedited reference): the default and the other mode at 60 s (band
+ * forced with 1 Mi cells; full_max_cells = 0 is not usable, see the
+ * report) and at 120 s (full forced with 64 Mi cells: a check, not a
+ * configuration). */
+#define N_CMP 5
+static const struct {
+	size_t	n;
+	size_t	full_max_cells;	/* 0 = default; else compared with the row above */
+} cmps[N_CMP] = {
+	{ 3600, 0 }, { 3600, (size_t)1 << 20 },
+	{ 7200, 0 }, { 7200, (size_t)64 << 20 },
+	{ 36000, 0 },	/* full tables would need ~10 GiB: truth only */
+};
+
 struct run {
 	int	quick;
 	const char *out;
 	const char *shared;
 	struct size_row sizes[N_SIZES];
-	struct size_row banded60;	/* 3600 with the band forced */
+	struct size_row cmp[N_CMP];
 	struct naive_row naive[2];	/* 600 full, 3600 sampled */
 	struct bench_real_res *real;
 	size_t	n_real;
@@ -56,13 +71,16 @@ static size_t reps_for(size_t n, int quick)
 	return quick ? 1 : 3;
 }
 
-static void run_size(size_t n, int force_band, int quick, struct size_row *row)
+static void run_size(size_t n, size_t full_max_cells, int no_fix, int quick,
+		     struct size_row *row)
 {
 	struct bench_size_arg arg = { .n = n, .reps = reps_for(n, quick),
-				      .force_band = force_band, .seed = 2024 + n };
+				      .full_max_cells = full_max_cells,
+				      .no_fix = no_fix, .seed = 2024 + n };
 
-	fprintf(stderr, "bench: N = M = %zu%s, %zu repetitions...\n", n,
-		force_band ? " (band forced)" : "", arg.reps);
+	fprintf(stderr, "bench: N = M = %zu%s%s, %zu repetitions...\n", n,
+		no_fix ? ", one pass" : "",
+		full_max_cells ? ", table mode forced" : "", arg.reps);
 	row->ok = bench_in_child(bench_size_child, &arg, &row->res,
 				 sizeof(row->res), &row->mem) == 0;
 	if (!row->ok)
@@ -84,8 +102,10 @@ static void run_all(struct run *r)
 {
 	synth_machine_get(&r->m);
 	for (int i = 0; i < N_SIZES; i++)
-		run_size(sizes[i], 0, r->quick, &r->sizes[i]);
-	run_size(3600, 1, r->quick, &r->banded60);
+		run_size(sizes[i], 0, 0, r->quick, &r->sizes[i]);
+	for (int i = 0; i < N_CMP; i++)
+		run_size(cmps[i].n, cmps[i].full_max_cells, 1, r->quick,
+			 &r->cmp[i]);
 	run_naive(600, r->quick ? 20 : 600, &r->naive[0]);
 	run_naive(3600, r->quick ? 5 : 30, &r->naive[1]);
 	fprintf(stderr, "bench: real pairs in %s...\n", r->shared);
@@ -162,37 +182,59 @@ static size_t nearest(const struct bench_size_res *b, uint32_t x, uint32_t y)
 	return best;
 }
 
-static void band_table(FILE *f, const struct run *r)
+static void cmp_row(FILE *f, const char *what, const struct size_row *row)
 {
-	const struct size_row *full = &r->sizes[1], *band = &r->banded60;
-	size_t same = 0, within2 = 0, maxd = 0;
+	const struct bench_size_res *s = &row->res;
 
-	if (!full->ok || !band->ok) {
-		fprintf(f, "(not measured: a case failed)\n");
-		return;
-	}
-	for (size_t i = 0; i < full->res.n_pairs; i++) {
-		size_t d = nearest(&band->res, full->res.pair_ref[i],
-				   full->res.pair_new[i]);
+	fprintf(f, "| %zu | %s | %s | %.3f s | %.0f MiB | %zu | %zu / %zu "
+		"| ", s->n, what, s->banded ? "banded" : "full", s->corr_s,
+		mib(peak_kib(&row->mem)), s->n_pairs, s->n_correct, s->n_truth);
+	if (s->path_on_truth == SIZE_MAX)
+		fprintf(f, "(edited) ");
+	else
+		fprintf(f, "%zu / %zu ", s->path_on_truth, s->n_truth);
+	fprintf(f, "| %.6g |\n", s->dtw_cost);
+}
+
+/* How many pairs of a are found in b identically, within 2 samples. */
+static void agreement(FILE *f, const struct bench_size_res *a,
+		      const struct bench_size_res *b)
+{
+	size_t same = 0, within2 = 0;
+
+	for (size_t i = 0; i < a->n_pairs; i++) {
+		size_t d = nearest(b, a->pair_ref[i], a->pair_new[i]);
 
 		same += d == 0;
 		within2 += d <= 2;
-		maxd = d > maxd ? d : maxd;
 	}
-	fprintf(f, "| 3600 x 3600 | mode | rt_correspond | peak memory | pairs "
-		"| E(P) |\n|---|---|---:|---:|---:|---:|\n");
-	fprintf(f, "| default | %s | %.3f s | %.0f MiB | %zu | %.6g |\n",
-		full->res.banded ? "banded" : "full", full->res.corr_s,
-		mib(peak_kib(&full->mem)), full->res.n_pairs, full->res.dtw_cost);
-	fprintf(f, "| full_max_cells = 0 | %s | %.3f s | %.0f MiB | %zu | %.6g |\n",
-		band->res.banded ? "banded" : "full", band->res.corr_s,
-		mib(peak_kib(&band->mem)), band->res.n_pairs, band->res.dtw_cost);
-	fprintf(f, "\nOf the %zu pairs of the first row, %zu are found identically "
-		"with the band, %zu within 2 samples; largest distance to the "
-		"nearest banded pair %zu samples; E(P) differs by %.3g %%.\n",
-		full->res.n_pairs, same, within2, maxd == (size_t)-1 ? 0 : maxd,
-		100.0 * (band->res.dtw_cost - full->res.dtw_cost) /
-			full->res.dtw_cost);
+	fprintf(f, "| | | %zu of %zu default pairs found identically, %zu "
+		"within 2 samples; E(P) %+.3g %% | | | | | | |\n", same,
+		a->n_pairs, within2,
+		100.0 * (b->dtw_cost - a->dtw_cost) / a->dtw_cost);
+}
+
+static void band_table(FILE *f, const struct run *r)
+{
+	fprintf(f, "| N = M | parameters | mode | rt_correspond | peak memory "
+		"| pairs | correct / true | path within 2 of truth | E(P) |\n"
+		"|---:|---|---|---:|---:|---:|---:|---:|---:|\n");
+	for (int i = 0; i < N_CMP; i++) {
+		const struct size_row *row = &r->cmp[i];
+		char what[64] = "default";
+
+		if (!row->ok) {
+			fprintf(f, "| %zu | | **failed** | | | | | | |\n",
+				cmps[i].n);
+			continue;
+		}
+		if (cmps[i].full_max_cells)
+			snprintf(what, sizeof(what), "full_max_cells = %zu Mi",
+				 cmps[i].full_max_cells >> 20);
+		cmp_row(f, what, row);
+		if (cmps[i].full_max_cells && i > 0 && r->cmp[i - 1].ok)
+			agreement(f, &r->cmp[i - 1].res, &row->res);
+	}
 }
 
 static void naive_table(FILE *f, const struct run *r)
@@ -284,7 +326,15 @@ static void write_doc(FILE *f, const struct run *r)
 		"and any rematch rounds. Target: within 3x.\n\n");
 	size_table(f, r);
 	memory_line(f, r);
-	fprintf(f, "\n## Band against full tables at 60 s\n\n");
+	fprintf(f, "\n## Band against full tables\n\n"
+		"The inputs of the table above, one correspondence pass "
+		"(`fix_counts = 0`, so both modes see the same unedited "
+		"reference), in the default mode and in the other one. "
+		"*correct / true*: pairs within 2 samples of the generator's "
+		"ground truth. *path within 2 of truth*: true pairs the DTW "
+		"path itself passes within 2 samples of (new-take distance in "
+		"the pair's reference column) - a band in the wrong place "
+		"loses those whatever the peak selection does.\n\n");
 	band_table(f, r);
 	fprintf(f, "\n## Naive per-cell ΔE\n\nThe authors' method: for every "
 		"path cell, a whole DTW with that cell blocked "
@@ -297,7 +347,10 @@ static void write_doc(FILE *f, const struct run *r)
 
 static int failed(const struct run *r)
 {
-	int bad = !r->banded60.ok || !r->naive[0].ok || !r->naive[1].ok;
+	int bad = !r->naive[0].ok || !r->naive[1].ok;
+
+	for (int i = 0; i < N_CMP; i++)
+		bad |= !r->cmp[i].ok;
 
 	for (int i = 0; i < N_SIZES; i++)
 		bad |= !r->sizes[i].ok;
@@ -310,6 +363,7 @@ int main(int argc, char **argv)
 {
 	static struct run r;
 	const char *env = getenv("RT_SHARED");
+	int rc;
 
 	r.shared = env && *env ? env : "../shared";
 	for (int i = 1; i < argc; i++) {
@@ -336,6 +390,7 @@ int main(int argc, char **argv)
 			return 1;
 		fprintf(stderr, "bench: wrote %s\n", r.out);
 	}
+	rc = failed(&r);
 	free(r.real);
-	return failed(&r);
+	return rc;
 }

@@ -54,6 +54,30 @@ static void series_of(const struct synth_case *c, struct rt_series *a,
 				 .n = c->n_new };
 }
 
+/* Does the final path pass within 2 samples of each true pair (new-take
+ * distance in the truth's reference column)? Only meaningful on an
+ * unedited reference. This is the band's own error: a band in the wrong
+ * place cannot find the impulse whatever the peak selection does. */
+static size_t path_on_truth(const struct rt_corr *c, const struct synth_case *sc)
+{
+	size_t hit = 0, k = 0;
+
+	if (c->n_edits)
+		return SIZE_MAX;
+	for (size_t t = 0; t < sc->n_truth; t++) {
+		size_t x = sc->truth[t].ref_index, y = sc->truth[t].new_index;
+		int near = 0;
+
+		while (k < c->n_path && c->path[k].x < x)
+			k++;
+		for (size_t j = k; j < c->n_path && c->path[j].x == x; j++)
+			near |= (c->path[j].y > y ? c->path[j].y - y :
+				 y - c->path[j].y) <= SYNTH_TOL;
+		hit += near;
+	}
+	return hit;
+}
+
 static void keep_pairs(const struct rt_corr *c, struct bench_size_res *r)
 {
 	r->n_pairs = c->n_pairs < BENCH_MAX_PAIRS ? c->n_pairs : BENCH_MAX_PAIRS;
@@ -89,6 +113,7 @@ static int one_rep(const struct synth_case *c, const double *za,
 		return rc;
 	}
 	keep_pairs(corr, r);
+	r->path_on_truth = path_on_truth(corr, c);
 	rt_corr_free(corr);
 	return 0;
 }
@@ -131,8 +156,10 @@ int bench_size_child(const void *varg, void *out)
 	int rc;
 
 	rt_params_default(&p);
-	if (arg->force_band)
-		p.full_max_cells = 0;
+	if (arg->full_max_cells)
+		p.full_max_cells = arg->full_max_cells;
+	if (arg->no_fix)
+		p.fix_counts = 0;
 	rc = make_case(arg->n, arg->seed, &c);
 	if (rc < 0)
 		return rc;
@@ -239,13 +266,20 @@ int bench_naive_child(const void *varg, void *out)
 	if (rc == 0)
 		rc = zscored(c.new_, c.n_new, &zb);
 	if (rc == 0) {
-		volatile double sink;
+		double plain[3], corr[3];
 
-		t0 = bench_now_s();
-		sink = rt_dtw_plain_cost(za, c.n_ref, zb, c.n_new);
-		(void)sink;
-		r->plain_s = bench_now_s() - t0;
-		r->corr_s = time_corr(&c);
+		/* Medians of 3: the first pass also pays the page faults. */
+		for (int i = 0; i < 3; i++) {
+			volatile double sink;
+
+			t0 = bench_now_s();
+			sink = rt_dtw_plain_cost(za, c.n_ref, zb, c.n_new);
+			(void)sink;
+			plain[i] = bench_now_s() - t0;
+			corr[i] = time_corr(&c);
+		}
+		r->plain_s = bench_median(plain, 3);
+		r->corr_s = bench_median(corr, 3);
 		rc = naive_run(&c, za, zb, arg->budget_s, r);
 	}
 	free(za);

@@ -67,11 +67,14 @@ static size_t undo_splice(double *t, size_t n, double ts, double shift,
 }
 
 /* Edited reference time -> original candidates, undoing edits last first.
- * CROP_BEFORE follows correspond.h (the edited timeline starts at the
- * same t0_s) and adds the cut back. */
+ * CROP_BEFORE: correspond.h says the edited timeline starts at the same
+ * t0_s (the cut must be added back); core/counts.c instead advances the
+ * edited series' t0_s, so times already carry the cut. The final
+ * reference's t0_s (ours is 0) tells which one ran. */
 static size_t ref_time_back(const struct rt_corr *c, double t, double win,
 			    double *ret)
 {
+	int cut_in_times = fabs(c->ref_norm.t0_s) > 1e-9;
 	size_t n = 1;
 
 	ret[0] = t;
@@ -79,7 +82,7 @@ static size_t ref_time_back(const struct rt_corr *c, double t, double win,
 		const struct rt_edit *e = &c->edits[i];
 		double len = e->t1_s - e->t0_s;
 
-		if (e->kind == RT_EDIT_CROP_BEFORE)
+		if (e->kind == RT_EDIT_CROP_BEFORE && !cut_in_times)
 			for (size_t k = 0; k < n; k++)
 				ret[k] += len;
 		else if (e->kind == RT_EDIT_REPEAT)

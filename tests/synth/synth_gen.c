@@ -676,7 +676,7 @@ static const struct {
 		"in the new take, between two shared ones" },
 	[SYNTH_EXTRA_REF_MID] = { "extra_ref_mid", "base + 1 impulse only "
 		"in the reference, between two shared ones" },
-	[SYNTH_MIXED] = { "mixed", "local tempo, SNR 6-40, width 1-6, "
+	[SYNTH_MIXED] = { "mixed", "local tempo, SNR 6-30, width 1-6, "
 		"amplitude ratio 0.5-2, gaps 0.4-2 s, one extra anywhere "
 		"half the time" },
 };

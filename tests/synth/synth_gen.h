@@ -121,9 +121,10 @@ const char *synth_family_what(enum synth_family f);	/* one line */
 enum synth_family synth_family_by_name(const char *name);
 void synth_family_config(enum synth_family f, struct synth_config *ret);
 
-/* Draws one case. The mixed family also draws which extras it has, so the
- * family (not just its config) is an input. 0, -EINVAL (bad config, or no
- * draw satisfied the spacing rules), -ENOMEM. */
+/* Draws one case; *ret owns its arrays (synth_case_clear). Gaps that the
+ * tempo map would squeeze below gap_min_s in the new take are stretched,
+ * so every draw succeeds. synth_generate_family also draws which extras
+ * the end and mixed families get. 0, -EINVAL (bad config), -ENOMEM. */
 int synth_generate(const struct synth_config *cfg, uint64_t seed,
 		   struct synth_case *ret);
 int synth_generate_family(enum synth_family f, uint64_t seed,

@@ -244,7 +244,10 @@ static void report_families(FILE *f)
 			synth_family_what(k));
 	fprintf(f, "\nAll families: 3-8 shared impulses (close: 4-10), lead "
 		"and tail 0.3-1 s, width jitter between takes x e^U(-0.2,0.2), "
-		"amplitudes within a take x e^U(-0.47,0.47) (1/1.6-1.6).\n\n");
+		"amplitudes within a take x e^U(-0.47,0.47) (1/1.6-1.6). For "
+		"scale, the ten real takes of ../shared/data/pairs measure SNR "
+		"7.6-28 (median peak over the std away from impulses) and main "
+		"lobes 1-2 samples wide.\n\n");
 }
 
 static void report_weak(FILE *f, const struct synth_score *fam,
