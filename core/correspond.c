@@ -1,8 +1,8 @@
 /* correspond.c: robust impulse correspondence (method.md §2-§5).
  *
  * One pass: z-scored inputs, DTW on the full grid or, past
- * params.full_max_cells, on a band around the path of a coarse (decimated)
- * pass; exact ΔE along the path; candidates are cells with ΔE above the
+ * params.full_max_cells, on a band around the path found coarse to fine
+ * (decimated by 2 per level); exact ΔE along the path; candidates are cells with ΔE above the
  * threshold that are local maxima; their detour areas (the minimum over the
  * cell and its two path neighbours) must stay under the area threshold;
  * then one candidate per suppression window on both axes, largest ΔE first.
@@ -56,20 +56,11 @@ void rt_corr_free(struct rt_corr *c)
 
 /* ---- band from a coarse pass ---- */
 
-static size_t coarse_factor(size_t na, size_t nb, const struct rt_params *p)
-{
-	size_t f = p->coarse_factor;
-	double budget = (double)p->full_max_cells / 4;
-
-	if (f >= 2)
-		return f;
-	f = 2;
-	while ((double)(na / f + 1) * (double)(nb / f + 1) > budget)
-		f++;
-	return f;
-}
-
-/* Mean over blocks of f samples, then z-scored again. */
+/* One level down: blocks of f samples, each represented by its sample of
+ * largest magnitude, sign kept. A mean would cancel an impulse's two
+ * lobes (a biphasic spike averages to almost nothing) and the coarse path
+ * would wander; the extreme keeps every impulse at its place. Then
+ * z-scored again, so costs stay in std units. */
 static double *decimate(const double *v, size_t n, size_t f, size_t *ret_n)
 {
 	size_t m = (n + f - 1) / f;
@@ -79,19 +70,18 @@ static double *decimate(const double *v, size_t n, size_t f, size_t *ret_n)
 		return NULL;
 	for (size_t i = 0; i < m; i++) {
 		size_t e = (i + 1) * f < n ? (i + 1) * f : n;
-		double s = 0;
+		double best = v[i * f];
 
-		for (size_t j = i * f; j < e; j++)
-			s += v[j];
-		out[i] = s / (double)(e - i * f);
+		for (size_t j = i * f + 1; j < e; j++)
+			if (fabs(v[j]) > fabs(best))
+				best = v[j];
+		out[i] = best;
 	}
 	rt_signal_zscore(out, m);
 	*ret_n = m;
 	return out;
 }
 
-/* Projects the coarse path to fine columns, widened by r on both axes,
- * then made monotone and connected (only ever widening). */
 static void band_from_path(const struct rt_cell *cp, size_t ncp, size_t f,
 			   size_t r, size_t na, size_t nb, uint32_t *lo,
 			   uint32_t *hi)
@@ -127,13 +117,34 @@ static void band_from_path(const struct rt_cell *cp, size_t ncp, size_t f,
 	}
 }
 
+static size_t level_factor(const struct rt_params *p)
+{
+	return p->coarse_factor >= 2 ? p->coarse_factor : 2;
+}
+
+/* A budget under 64 cells is taken as 64: the coarsest level must stay a
+ * real grid, else the levels would halve down to nothing. */
+static int fits(size_t na, size_t nb, const struct rt_params *p)
+{
+	double budget = p->full_max_cells > 64 ? (double)p->full_max_cells : 64;
+
+	return (double)na * (double)nb <= budget;
+}
+
+/* Coarse to fine, as FastDTW: the path of the signals decimated by f
+ * (itself found on a band one level further down while the grid is too
+ * big), projected back and widened by band_radius samples. Every level
+ * keeps the radius in its own samples, so the band stays a few hundred
+ * cells wide at any length: O((na + nb) * radius) cells per level. */
 static int make_band(const double *a, size_t na, const double *b, size_t nb,
 		     const struct rt_params *p, uint32_t **ret_lo,
 		     uint32_t **ret_hi)
 {
-	size_t f = coarse_factor(na, nb, p), nca, ncb, ncp;
+	size_t f = level_factor(p), nca, ncb, ncp;
 	RT_CLEANUP(rt_freep) double *ca = decimate(a, na, f, &nca);
 	RT_CLEANUP(rt_freep) double *cb = decimate(b, nb, f, &ncb);
+	RT_CLEANUP(rt_freep) uint32_t *clo = NULL;
+	RT_CLEANUP(rt_freep) uint32_t *chi = NULL;
 	RT_CLEANUP(rt_freep) uint32_t *lo = malloc(na * sizeof(*lo));
 	RT_CLEANUP(rt_freep) uint32_t *hi = malloc(na * sizeof(*hi));
 	const struct rt_cell *cp;
@@ -142,7 +153,14 @@ static int make_band(const double *a, size_t na, const double *b, size_t nb,
 
 	if (!ca || !cb || !lo || !hi)
 		return -ENOMEM;
-	r = rt_dtw_new(ca, nca, cb, ncb, NULL, NULL, &cd);
+	if (nca < 2 || ncb < 2)
+		return RT_ESHORT;
+	if (!fits(nca, ncb, p)) {
+		r = make_band(ca, nca, cb, ncb, p, &clo, &chi);
+		if (r < 0)
+			return r;
+	}
+	r = rt_dtw_new(ca, nca, cb, ncb, clo, chi, &cd);
 	if (r < 0)
 		return r;
 	ncp = rt_dtw_path(cd, &cp);
@@ -356,7 +374,7 @@ int rt_correspond_pass(const double *a, size_t na, const double *b,
 	c = calloc(1, sizeof(*c));
 	if (!c)
 		return -ENOMEM;
-	if ((double)na * (double)nb > (double)p->full_max_cells) {
+	if (!fits(na, nb, p)) {
 		r = make_band(a, na, b, nb, p, &lo, &hi);
 		if (r < 0)
 			goto fail;

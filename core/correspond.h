@@ -5,8 +5,10 @@
  * Indices are samples of the two input series; times are the series' own
  * time base (t0_s + i / rate_hz). When the reference is edited (a segment
  * repeated or removed to balance impulse counts), ref indices and times of
- * the final matches refer to the edited reference timeline, which starts at
- * the same t0_s; the edits list says how it maps to the original. */
+ * the final matches refer to the edited reference timeline: it starts at
+ * the same t0_s, except after a crop-before, where it starts at the cut
+ * (ref_norm.t0_s) so times stay in the original base; the edits list says
+ * how it maps to the original. */
 #ifndef RT_CORE_CORRESPOND_H
 #define RT_CORE_CORRESPOND_H
 

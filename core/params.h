@@ -30,10 +30,10 @@ struct rt_params {
 	size_t	blend_samples;		/* cross-fade at a signal splice, 4 */
 
 	/* Memory: full tables up to this many cells, else a band around a
-	 * coarse path (see dtw.h). */
-	size_t	full_max_cells;		/* 16 Mi cells = 256 MiB of tables */
+	 * coarse-to-fine path (see dtw.h); at least 1. */
+	size_t	full_max_cells;		/* 16 Mi cells = 132 MiB of tables */
 	size_t	band_radius;		/* band half-width, samples, 96 */
-	size_t	coarse_factor;		/* coarse pass decimation, 0 = auto */
+	size_t	coarse_factor;		/* decimation per coarse level, 0 = 2 */
 
 	/* §6 retiming. The w_* and regularization are ROW weights of the
 	 * least-squares system, as in the authors' code: a term's energy
