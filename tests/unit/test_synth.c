@@ -12,6 +12,7 @@
 #include <stddef.h>
 #include <setjmp.h>
 #include <stdint.h>
+#include <sys/resource.h>
 #include <cmocka.h>
 
 #include "core/params.h"
@@ -137,14 +138,46 @@ static void extras_where_asked(void **state)
 	}
 }
 
+/* A 10-minute pair (36,000 samples each at 60 Hz): the full tables would
+ * need ~10 GB; the coarse-to-fine band must keep the memory bounded and
+ * find nearly what the full grid finds (the full grid, measured at 7,200
+ * samples where it fits, and the band agree exactly there). Measured on
+ * seed 1: 458 of 513 true pairs correct, 135 MiB peak for the process. */
+static void ten_minute_takes(void **state)
+{
+	struct synth_config cfg;
+	struct synth_case c;
+	struct synth_score s = { 0 };
+	struct rt_params p;
+	struct rusage ru;
+
+	(void)state;
+	synth_family_config(SYNTH_BASE, &cfg);
+	cfg.tempo_min = cfg.tempo_max = 1.0;
+	cfg.local_tempo = 0.3;
+	cfg.n_ref_fixed = cfg.n_new_fixed = 36000;
+	assert_int_equal(synth_generate(&cfg, 1, &c), 0);
+	rt_params_default(&p);
+	p.fix_counts = 0;	/* the band alone: one pass */
+	assert_int_equal(synth_eval_case(&c, &p, &s), 0);
+	print_message("10 min: %zu of %zu correct, %zu predicted\n",
+		      s.n_correct, s.n_true, s.n_pred);
+	assert_true(s.n_correct >= s.n_true * 85 / 100);
+	assert_true(s.n_correct >= s.n_pred * 90 / 100);
+	assert_int_equal(getrusage(RUSAGE_SELF, &ru), 0);
+	assert_true(ru.ru_maxrss < 512 * 1024);	/* KiB */
+	synth_case_clear(&c);
+}
+
 int main(void)
 {
-	struct CMUnitTest tests[2 + sizeof(floors) / sizeof(floors[0])];
+	struct CMUnitTest tests[3 + sizeof(floors) / sizeof(floors[0])];
 	size_t n = 0;
 
 	tests[n++] = (struct CMUnitTest)cmocka_unit_test(
 		generator_is_deterministic);
 	tests[n++] = (struct CMUnitTest)cmocka_unit_test(extras_where_asked);
+	tests[n++] = (struct CMUnitTest)cmocka_unit_test(ten_minute_takes);
 	for (size_t i = 0; i < sizeof(floors) / sizeof(floors[0]); i++) {
 		struct CMUnitTest t = cmocka_unit_test_prestate(check_family,
 								(void *)&floors[i]);
