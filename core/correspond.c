@@ -405,6 +405,7 @@ fail:
 struct session {
 	struct rt_series	ref;	/* raw reference, edited as we go */
 	struct rt_series	newz;	/* z-scored new take */
+	double			new_scale;	/* its std before */
 	double			*refz;	/* z-scored current reference */
 	struct rt_unmatched	*um;
 	size_t			n_um;
@@ -540,6 +541,7 @@ static int session_init(struct session *s, const struct rt_series *ref,
 	r = rt_series_copy(new_, &s->newz);
 	if (r < 0)
 		return r;
+	s->new_scale = rt_signal_std(s->newz.v, s->newz.n);
 	rt_signal_zscore(s->newz.v, s->newz.n);
 	return 0;
 }
@@ -557,6 +559,8 @@ static int finish(struct session *s, struct rt_corr *c, size_t rounds,
 	c->rounds = rounds;
 	c->n_ref = n_ref;
 	c->n_new = n_new;
+	c->ref_scale = rt_signal_std(s->ref.v, s->ref.n);
+	c->new_scale = s->new_scale;
 	c->ref_norm = s->ref;
 	c->ref_norm.v = RT_TAKE_PTR(s->refz);
 	free(s->ref.v);

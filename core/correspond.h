@@ -66,6 +66,8 @@ struct rt_corr {
 	size_t		n_ref;		/* input sample counts */
 	size_t		n_new;
 	int		banded;		/* 1 when the final pass used a band */
+	double		ref_scale;	/* population std of the (edited) raw */
+	double		new_scale;	/* reference and new take: z = (v-m)/std */
 
 	/* For plots and diagnostics: the final pass. */
 	struct rt_series ref_norm;	/* edited, z-scored reference */

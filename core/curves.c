@@ -487,3 +487,66 @@ int rt_curveset_crop_before(struct rt_curveset *s, double f1)
 {
 	return crop(s, f1, 0);
 }
+
+/* ---- evaluation ---- */
+
+static double cubic(double p0, double p1, double p2, double p3, double s)
+{
+	double u = 1 - s;
+
+	return u * u * u * p0 + 3 * u * u * s * p1 + 3 * u * s * s * p2 +
+	       s * s * s * p3;
+}
+
+/* Bezier segment from key a to key b at frame f (a.t <= f <= b.t). The
+ * handles' times are clamped into the segment, as Blender does when it
+ * draws, so time is monotone in the parameter and bisection converges. */
+static double bezier_at(const struct rt_key *a, const struct rt_key *b,
+			double f)
+{
+	double t1 = fmin(fmax(a->hr[0], a->t), b->t);
+	double t2 = fmin(fmax(b->hl[0], a->t), b->t);
+	double lo = 0, hi = 1, s = 0.5;
+
+	for (int i = 0; i < 60; i++) {
+		s = (lo + hi) / 2;
+		if (cubic(a->t, t1, t2, b->t, s) < f)
+			lo = s;
+		else
+			hi = s;
+	}
+	return cubic(a->v, a->hr[1], b->hl[1], b->v, s);
+}
+
+double rt_curve_eval(const struct rt_curve *c, double f)
+{
+	size_t lo = 0, hi = c->n_keys;
+	const struct rt_key *a, *b;
+
+	if (c->n_keys == 0)
+		return NAN;
+	if (f <= c->keys[0].t)
+		return c->keys[0].v;
+	if (f >= c->keys[c->n_keys - 1].t)
+		return c->keys[c->n_keys - 1].v;
+	while (hi - lo > 1) {	/* keys[lo].t <= f < keys[hi].t */
+		size_t mid = lo + (hi - lo) / 2;
+
+		if (c->keys[mid].t <= f)
+			lo = mid;
+		else
+			hi = mid;
+	}
+	a = &c->keys[lo];
+	b = &c->keys[lo + 1];
+	if (f == a->t)
+		return a->v;	/* exactly, not a bisection's neighbour */
+	switch (a->interp) {
+	case RT_INTERP_CONSTANT:
+		return a->v;
+	case RT_INTERP_LINEAR:
+		return a->v + (b->v - a->v) * (f - a->t) / (b->t - a->t);
+	default:
+		return bezier_at(a, b, f);
+	}
+}

@@ -43,6 +43,7 @@ struct rt_curve {
 	struct rt_key	*keys;		/* n_keys, t strictly increasing */
 	size_t		n_keys;
 	int		retime;		/* 0: passed through untouched */
+	int		no_amplitude;	/* 1: values never scaled (amplitude.h) */
 	int32_t		src;		/* input curve index */
 };
 
@@ -76,6 +77,12 @@ void rt_curveset_clear(struct rt_curveset *s);
  * from collinear and counted broken (every key of semantic_ball): a slip we
  * keep only behind params.smooth_strict, for comparison. */
 int rt_key_is_smooth(const struct rt_key *k, int strict);
+
+/* Value of a curve at frame f: bezier segments solved for f in time
+ * (bisection: the segment's time is monotone once handles are clamped to
+ * the segment, as DCCs do), linear, constant; the end keys' values
+ * outside the keys. O(log keys + 60). */
+double rt_curve_eval(const struct rt_curve *c, double f);
 
 /* Sorted, unique key times of the retimed channels, with how many channels
  * hold each (snap targets). *ret_times and *ret_count malloc'd; both NULL

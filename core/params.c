@@ -28,6 +28,10 @@ void rt_params_default(struct rt_params *p)
 		.handle_mode = RT_HANDLES_KEEP_ANGLE,
 		.snap_max_frames = INFINITY,
 		.warp_anchors = 1,
+		.amplitude = 0,
+		.amplitude_window = 3,
+		.gain_min = 0.25,
+		.gain_max = 4.0,
 		.smooth_strict = 0,
 		.ends_unit_scale = 0,
 	};

@@ -45,6 +45,10 @@ struct rt_params {
 	enum rt_handle_mode handle_mode;
 	double	snap_max_frames;	/* snap only within this, INFINITY = any */
 	int	warp_anchors;		/* include the path end points in the warp; 1 */
+	int	amplitude;		/* scale values by impulse gains; 0 */
+	size_t	amplitude_window;	/* ± samples around an impulse, 3 */
+	double	gain_min;		/* gains clamped to [min, max]: 0.25, 4 */
+	double	gain_max;
 	int	smooth_strict;		/* the authors' smooth-key test (curves.h),
 					 * for comparison only; 0 */
 	int	ends_unit_scale;	/* target 1 for λ0- and λn-1+ (the authors'),

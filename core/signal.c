@@ -132,18 +132,35 @@ int rt_signal_derivative(const double *t_s, const double *v, size_t n,
 	return 0;
 }
 
+static double mean_of(const double *v, size_t n)
+{
+	double mean = 0;
+
+	for (size_t i = 0; i < n; i++)
+		mean += v[i];
+	return mean / (double)n;
+}
+
+double rt_signal_std(const double *v, size_t n)
+{
+	double mean, var = 0;
+
+	if (n == 0)
+		return 0;
+	mean = mean_of(v, n);
+	for (size_t i = 0; i < n; i++)
+		var += (v[i] - mean) * (v[i] - mean);
+	return sqrt(var / (double)n);
+}
+
 void rt_signal_zscore(double *v, size_t n)
 {
-	double mean = 0, var = 0, sd;
+	double mean, sd;
 
 	if (n == 0)
 		return;
-	for (size_t i = 0; i < n; i++)
-		mean += v[i];
-	mean /= (double)n;
-	for (size_t i = 0; i < n; i++)
-		var += (v[i] - mean) * (v[i] - mean);
-	sd = sqrt(var / (double)n);
+	mean = mean_of(v, n);
+	sd = rt_signal_std(v, n);
 	for (size_t i = 0; i < n; i++)
 		v[i] = sd > 0 ? (v[i] - mean) / sd : 0.0;
 }

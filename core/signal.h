@@ -45,6 +45,9 @@ int rt_signal_derivative(const double *t_s, const double *v, size_t n,
  * zeros (std 0 is not an error: it simply carries no impulse). */
 void rt_signal_zscore(double *v, size_t n);
 
+/* Population standard deviation (0 for n < 1). */
+double rt_signal_std(const double *v, size_t n);
+
 /* Copies src into a fresh series (v and gap duplicated). */
 int rt_series_copy(const struct rt_series *src, struct rt_series *dst);
 void rt_series_clear(struct rt_series *s);

@@ -226,6 +226,22 @@ static int read_keys(struct reader *rd, const json_t *keys, size_t ci,
 	return 0;
 }
 
+/* Optional "amplitude": false opts a channel out of value scaling. */
+static int read_amplitude_flag(struct reader *rd, const json_t *j,
+			       const char *base, struct rt_curve *c)
+{
+	const json_t *a = member(rd, j, base, "amplitude");
+
+	if (!a)
+		return 0;
+	if (!json_is_boolean(a))
+		return fail(rd, RT_EINPUT,
+			    "amplitude: expected true or false, found %s",
+			    rt_json_type_name(a));
+	c->no_amplitude = json_is_false(a);
+	return 0;
+}
+
 static int read_curve(struct reader *rd, const json_t *j, size_t ci,
 		      struct rt_curve *c)
 {
@@ -249,6 +265,9 @@ static int read_curve(struct reader *rd, const json_t *j, size_t ci,
 		return -ENOMEM;
 	c->src = (int32_t)ci;
 	c->retime = 1;
+	r = read_amplitude_flag(rd, j, base, c);
+	if (r < 0)
+		return r;
 	keys = member(rd, j, base, "keys");
 	if (!keys)
 		return fail(rd, RT_EINPUT, "missing: expected an array of keys");

@@ -91,16 +91,23 @@ static json_t *match_json(const struct rt_retime_report *r, size_t i,
 	double ref_f = r->pair_ref_f ? r->pair_ref_f[i] :
 		r->ref_frame_at_t0 + m->ref_t_s * fps;
 
-	return json_pack("{s:o,s:o,s:o,s:o,s:I,s:I,s:o,s:o}",
-			 "ref_t", rt_json_number(m->ref_t_s),
-			 "new_t", rt_json_number(m->new_t_s),
-			 "ref_frame", rt_json_number(ref_f),
-			 "new_frame", rt_json_number(r->new_frame_at_t0 +
-						     m->new_t_s * fps),
-			 "ref_index", (json_int_t)m->ref_index,
-			 "new_index", (json_int_t)m->new_index,
-			 "delta_e", rt_json_number(m->delta_e),
-			 "area_pct", rt_json_number(m->area_pct));
+	json_t *j = json_pack("{s:o,s:o,s:o,s:o,s:I,s:I,s:o,s:o}",
+			      "ref_t", rt_json_number(m->ref_t_s),
+			      "new_t", rt_json_number(m->new_t_s),
+			      "ref_frame", rt_json_number(ref_f),
+			      "new_frame", rt_json_number(r->new_frame_at_t0 +
+							  m->new_t_s * fps),
+			      "ref_index", (json_int_t)m->ref_index,
+			      "new_index", (json_int_t)m->new_index,
+			      "delta_e", rt_json_number(m->delta_e),
+			      "area_pct", rt_json_number(m->area_pct));
+
+	if (j && r->gain &&
+	    json_object_set_new(j, "gain", rt_json_number(r->gain[i])) < 0) {
+		json_decref(j);
+		return NULL;
+	}
+	return j;
 }
 
 static json_t *edit_json(const struct rt_retime_report *r, size_t i,

@@ -14,7 +14,8 @@
  * Retime document: the retimed curves (a curves document, so it can be fed
  * back as input) with these top-level members added:
  *   "matches":  [{"ref_t","new_t","ref_frame","new_frame","ref_index",
- *                 "new_index","delta_e","area_pct"}]  (impulses)
+ *                 "new_index","delta_e","area_pct"[,"gain"]}]  (impulses;
+ *                 "gain" with the amplitude option)
  *   "edits":    [{"kind","t0","t1","f0","f1","shift_frames","applied"}]
  *   "warp":     [{"ref_frame","new_frame","snapped"}]  (pairs after snap)
  *   "tangent_scales": {"left":[...], "right":[...]}   (one per warp pair)
@@ -28,6 +29,7 @@
 
 #include <jansson.h>
 
+#include "core/apply.h"
 #include "core/correspond.h"
 #include "core/params.h"
 #include "core/retime.h"
@@ -43,13 +45,6 @@ const char *rt_take_name(enum rt_take t);
 /* The correspondence object above. *ret a new reference; 0 or -ENOMEM. */
 int rt_result_corr_json(const struct rt_corr *c, json_t **ret);
 
-/* How one correspondence edit was carried to the curves. */
-struct rt_edit_frames {
-	double	f0;		/* frames handed to the curve edit (the curves */
-	double	f1;		/* snap them to keys) */
-	double	shift_f;	/* signed shift of the keys after f1 */
-	int	applied;	/* 0: the curves could not take it */
-};
 
 struct rt_retime_report {
 	const struct rt_corr	*corr;		/* required */
@@ -61,6 +56,8 @@ struct rt_retime_report {
 						 * frame on the edited curves'
 						 * timeline; NULL: at_t0 + t*fps */
 	const struct rt_edit_frames *edits;	/* per corr edit; may be NULL */
+	const double		*gain;		/* per corr pair; NULL: no
+						 * amplitude gains reported */
 };
 
 /* The retime document above, built on doc (may be NULL) and the retimed
