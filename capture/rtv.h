@@ -7,8 +7,12 @@
  *   u32 fps_num, u32 fps_den, u64 frame count (0 while writing);
  * then per frame a 24-byte record header
  *   i64 ts_us, u32 sequence, u32 flags, u32 size, u32 crc32 of the bytes,
- * followed by size bytes. A truncated last frame (crash while writing) is
- * detected by its size/crc and dropped on read, never returned. */
+ * followed by size bytes. CRC32 is zlib's (IEEE 802.3). Raw formats hold
+ * exactly width*height*bpp bytes a frame (YUYV 2, GRAY 1).
+ * A truncated last frame (crash while writing: the count is still 0) is
+ * detected by its size/crc and dropped on read, never returned; a bad
+ * frame anywhere else, or a finished take shorter than its count, is
+ * corruption (RT_EINPUT). Readers see the file as it was at open. */
 #ifndef RT_CAPTURE_RTV_H
 #define RT_CAPTURE_RTV_H
 
@@ -31,19 +35,28 @@ struct rt_rtv_header {
 typedef struct rt_rtv_reader rt_rtv_reader;
 typedef struct rt_rtv_writer rt_rtv_writer;
 
+/* 0, -errno from open, RT_EINPUT (not an .rtv, or a bad header). */
 int rt_rtv_open(const char *path, rt_rtv_reader **ret);
+/* n_frames is 0 for a take whose writer never finished. */
 const struct rt_rtv_header *rt_rtv_header(const rt_rtv_reader *r);
-/* Next frame; *ret_frame valid until the next call. 0, -EPIPE at the end,
- * RT_EINPUT (corrupt). */
+/* Next frame; *ret_frame (data included) valid until the next call or
+ * close. 0, -EPIPE at the end, RT_EINPUT (corrupt), -EIO, -ENOMEM. */
 int rt_rtv_next(rt_rtv_reader *r, struct rt_frame *ret_frame);
 int rt_rtv_rewind(rt_rtv_reader *r);
-void rt_rtv_close(rt_rtv_reader *r);
+void rt_rtv_close(rt_rtv_reader *r);	/* NULL does nothing */
 
+/* Creates or truncates path; h->n_frames is ignored. -EINVAL (bad header:
+ * unknown format, zero or odd-width YUYV size, zero rate), -errno. */
 int rt_rtv_create(const char *path, const struct rt_rtv_header *h,
 		  rt_rtv_writer **ret);
+/* Buffered (1 MiB); copies f->data. -EINVAL when the frame's format, size
+ * or byte count does not fit the header; after a write error every call
+ * returns -EIO (finish still closes). */
 int rt_rtv_append(rt_rtv_writer *w, const struct rt_frame *f);
-/* Writes the frame count, fsyncs and closes. */
+/* Flushes, writes the frame count, fsyncs the file and its directory,
+ * closes and frees w in every case. 0 or -errno. */
 int rt_rtv_finish(rt_rtv_writer *w);
+/* Discards the take: closes, removes the file, frees w. NULL does nothing. */
 void rt_rtv_abort(rt_rtv_writer *w);
 
 #endif

@@ -1,0 +1,398 @@
+/* test_rtv.c: the recorded-take container: round trip, the CRC (zlib's),
+ * a crash's torn last frame dropped and never returned, corruption
+ * elsewhere refused, header and frame validation, rewind, abort. Files
+ * live in a fresh temporary directory; takes are small synthetic frames
+ * written through the writer, then damaged byte by byte. */
+#include <errno.h>
+#include <fcntl.h>
+#include <limits.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <cmocka.h>
+
+#include "base/rt_err.h"
+#include "capture/rtv.h"
+
+#define HDR	32
+#define REC	24
+
+static char dir[PATH_MAX];
+
+static const char *tmp_path(const char *name)
+{
+	static char p[PATH_MAX + 64];
+
+	snprintf(p, sizeof(p), "%s/%s", dir, name);
+	return p;
+}
+
+/* Frame k of a take: k + 1 bytes of (k * 7 + i), so sizes and contents
+ * all differ (MJPEG takes any size). */
+static void frame_k(uint8_t *buf, int k, struct rt_frame *f)
+{
+	for (int i = 0; i <= k; i++)
+		buf[i] = (uint8_t)(k * 7 + i);
+	*f = (struct rt_frame){
+		.data = buf, .size = (size_t)k + 1, .width = 8, .height = 4,
+		.fmt = RT_PIX_MJPEG, .ts_us = 1000000 + k * 16667,
+		.sequence = (uint32_t)(k * 2), .flags = k == 3 ? RT_FRAME_ERROR : 0,
+	};
+}
+
+static const struct rt_rtv_header mjpeg_hdr = {
+	.fmt = RT_PIX_MJPEG, .width = 8, .height = 4, .fps_num = 60,
+	.fps_den = 1,
+};
+
+static void write_take(const char *path, int n, int finish)
+{
+	rt_rtv_writer *w;
+	uint8_t buf[256];
+	struct rt_frame f;
+
+	assert_int_equal(rt_rtv_create(path, &mjpeg_hdr, &w), 0);
+	for (int k = 0; k < n; k++) {
+		frame_k(buf, k, &f);
+		assert_int_equal(rt_rtv_append(w, &f), 0);
+	}
+	if (finish) {
+		assert_int_equal(rt_rtv_finish(w), 0);
+		return;
+	}
+	/* A crash: what was written stays, the count stays 0. Finish, then
+	 * zero the count by hand, is the same file. */
+	assert_int_equal(rt_rtv_finish(w), 0);
+	{
+		int fd = open(path, O_WRONLY);
+		uint8_t zero[8] = { 0 };
+
+		assert_true(fd >= 0);
+		assert_int_equal(pwrite(fd, zero, 8, 24), 8);
+		close(fd);
+	}
+}
+
+/* Reads the whole take: the number of frames, the final return code. */
+static int read_all(const char *path, int *ret_n)
+{
+	rt_rtv_reader *r;
+	struct rt_frame f;
+	uint8_t want[256];
+	int e;
+	int n = 0;
+
+	assert_int_equal(rt_rtv_open(path, &r), 0);
+	while ((e = rt_rtv_next(r, &f)) == 0) {
+		struct rt_frame w;
+
+		frame_k(want, n, &w);
+		assert_int_equal(f.size, w.size);
+		assert_memory_equal(f.data, want, w.size);
+		assert_int_equal(f.ts_us, w.ts_us);
+		assert_int_equal(f.sequence, w.sequence);
+		assert_int_equal(f.flags, w.flags);
+		assert_int_equal(f.fmt, RT_PIX_MJPEG);
+		assert_int_equal(f.width, 8);
+		n++;
+	}
+	rt_rtv_close(r);
+	*ret_n = n;
+	return e;
+}
+
+static off_t file_size(const char *path)
+{
+	struct stat st;
+
+	assert_int_equal(stat(path, &st), 0);
+	return st.st_size;
+}
+
+/* Offset of frame k's record (sizes 1, 2, 3, ...). */
+static off_t rec_off(int k)
+{
+	return HDR + (off_t)k * REC + (off_t)k * (k + 1) / 2;
+}
+
+static void flip(const char *path, off_t at)
+{
+	int fd = open(path, O_RDWR);
+	uint8_t b;
+
+	assert_true(fd >= 0);
+	assert_int_equal(pread(fd, &b, 1, at), 1);
+	b ^= 0x40;
+	assert_int_equal(pwrite(fd, &b, 1, at), 1);
+	close(fd);
+}
+
+static void round_trip(void **state)
+{
+	const char *p = tmp_path("take.rtv");
+	rt_rtv_reader *r;
+	struct rt_frame f;
+	int n;
+
+	(void)state;
+	write_take(p, 10, 1);
+	assert_int_equal(file_size(p), rec_off(10));
+	assert_int_equal(read_all(p, &n), -EPIPE);
+	assert_int_equal(n, 10);
+	assert_int_equal(rt_rtv_open(p, &r), 0);
+	assert_int_equal(rt_rtv_header(r)->n_frames, 10);
+	assert_int_equal(rt_rtv_header(r)->fps_num, 60);
+	assert_int_equal(rt_rtv_next(r, &f), 0);
+	assert_int_equal(rt_rtv_next(r, &f), 0);
+	assert_int_equal(f.sequence, 2);
+	assert_int_equal(rt_rtv_rewind(r), 0);
+	assert_int_equal(rt_rtv_next(r, &f), 0);
+	assert_int_equal(f.sequence, 0);
+	rt_rtv_close(r);
+}
+
+/* Python's zlib.crc32(b"123456789") == 0xCBF43926. */
+static void crc_is_zlibs(void **state)
+{
+	const char *p = tmp_path("crc.rtv");
+	struct rt_frame f = {
+		.data = (const uint8_t *)"123456789", .size = 9, .width = 8,
+		.height = 4, .fmt = RT_PIX_MJPEG,
+	};
+	rt_rtv_writer *w;
+	uint8_t rec[REC];
+	FILE *fp;
+
+	(void)state;
+	assert_int_equal(rt_rtv_create(p, &mjpeg_hdr, &w), 0);
+	assert_int_equal(rt_rtv_append(w, &f), 0);
+	assert_int_equal(rt_rtv_finish(w), 0);
+	fp = fopen(p, "rb");
+	assert_non_null(fp);
+	assert_int_equal(fseek(fp, HDR, SEEK_SET), 0);
+	assert_int_equal(fread(rec, 1, REC, fp), REC);
+	fclose(fp);
+	assert_int_equal((uint32_t)rec[20] | (uint32_t)rec[21] << 8 |
+			 (uint32_t)rec[22] << 16 | (uint32_t)rec[23] << 24,
+			 0xCBF43926u);
+}
+
+/* An unfinished take cut inside its last frame, or inside its last
+ * record header: that frame is dropped, the rest read. */
+static void torn_tail_dropped(void **state)
+{
+	const char *p = tmp_path("torn.rtv");
+	int n;
+
+	(void)state;
+	for (off_t cut = 1; cut < REC + 10; cut += 3) {
+		write_take(p, 10, 0);
+		assert_int_equal(truncate(p, rec_off(10) - cut), 0);
+		assert_int_equal(read_all(p, &n), -EPIPE);
+		assert_int_equal(n, 9);
+	}
+	/* A bad CRC in the very last frame, nothing after it: torn too. */
+	write_take(p, 10, 0);
+	flip(p, rec_off(10) - 1);
+	assert_int_equal(read_all(p, &n), -EPIPE);
+	assert_int_equal(n, 9);
+	/* An empty unfinished take: no frame, no error. */
+	write_take(p, 0, 0);
+	assert_int_equal(read_all(p, &n), -EPIPE);
+	assert_int_equal(n, 0);
+}
+
+static void corruption_refused(void **state)
+{
+	const char *p = tmp_path("bad.rtv");
+	int n;
+
+	(void)state;
+	/* A bad frame with frames after it. */
+	write_take(p, 10, 0);
+	flip(p, rec_off(4) + REC + 2);
+	assert_int_equal(read_all(p, &n), RT_EINPUT);
+	assert_int_equal(n, 4);
+	/* A finished take shorter than its count. */
+	write_take(p, 10, 1);
+	assert_int_equal(truncate(p, rec_off(10) - 2), 0);
+	assert_int_equal(read_all(p, &n), RT_EINPUT);
+	assert_int_equal(n, 9);
+	write_take(p, 10, 1);
+	assert_int_equal(truncate(p, rec_off(9)), 0);
+	assert_int_equal(read_all(p, &n), RT_EINPUT);
+	assert_int_equal(n, 9);
+	/* A finished take with a bad CRC in its last frame. */
+	write_take(p, 10, 1);
+	flip(p, rec_off(10) - 1);
+	assert_int_equal(read_all(p, &n), RT_EINPUT);
+	assert_int_equal(n, 9);
+}
+
+static void headers_validated(void **state)
+{
+	const char *p = tmp_path("hdr.rtv");
+	struct rt_rtv_header h = mjpeg_hdr;
+	rt_rtv_reader *r = NULL;
+	rt_rtv_writer *w = NULL;
+	FILE *f;
+
+	(void)state;
+	assert_int_equal(rt_rtv_open(tmp_path("missing.rtv"), &r), -ENOENT);
+	f = fopen(p, "wb");
+	fputs("not a take at all, but long enough to hold a header", f);
+	fclose(f);
+	assert_int_equal(rt_rtv_open(p, &r), RT_EINPUT);
+	assert_int_equal(truncate(p, 10), 0);
+	assert_int_equal(rt_rtv_open(p, &r), RT_EINPUT);
+	assert_int_equal(rt_rtv_open(dir, &r), RT_EINPUT);
+	assert_null(r);
+	h.fps_num = 0;
+	assert_int_equal(rt_rtv_create(p, &h, &w), -EINVAL);
+	h = mjpeg_hdr;
+	h.fmt = RT_PIX_YUYV;
+	h.width = 7;
+	assert_int_equal(rt_rtv_create(p, &h, &w), -EINVAL);
+	h.fmt = (enum rt_pixfmt)9;
+	h.width = 8;
+	assert_int_equal(rt_rtv_create(p, &h, &w), -EINVAL);
+	assert_null(w);
+	/* A bad format in the file itself. */
+	write_take(p, 1, 1);
+	flip(p, 4);
+	assert_int_equal(rt_rtv_open(p, &r), RT_EINPUT);
+}
+
+/* Raw frames must hold exactly one picture; other mismatches refused. */
+static void frames_validated(void **state)
+{
+	const char *p = tmp_path("raw.rtv");
+	struct rt_rtv_header h = {
+		.fmt = RT_PIX_YUYV, .width = 4, .height = 2, .fps_num = 30,
+		.fps_den = 1,
+	};
+	uint8_t px[16] = { 1, 2, 3 };
+	struct rt_frame f = {
+		.data = px, .size = 16, .width = 4, .height = 2,
+		.stride = 8, .fmt = RT_PIX_YUYV,
+	};
+	rt_rtv_writer *w;
+	rt_rtv_reader *r;
+	struct rt_frame g;
+
+	(void)state;
+	assert_int_equal(rt_rtv_create(p, &h, &w), 0);
+	assert_int_equal(rt_rtv_append(w, &f), 0);
+	f.size = 15;
+	assert_int_equal(rt_rtv_append(w, &f), -EINVAL);
+	f.size = 16;
+	f.fmt = RT_PIX_MJPEG;
+	assert_int_equal(rt_rtv_append(w, &f), -EINVAL);
+	f.fmt = RT_PIX_YUYV;
+	f.width = 8;
+	assert_int_equal(rt_rtv_append(w, &f), -EINVAL);
+	assert_int_equal(rt_rtv_finish(w), 0);
+	assert_int_equal(rt_rtv_open(p, &r), 0);
+	assert_int_equal(rt_rtv_next(r, &g), 0);
+	assert_int_equal(g.size, 16);
+	assert_int_equal(g.stride, 8);
+	assert_memory_equal(g.data, px, 16);
+	assert_int_equal(rt_rtv_next(r, &g), -EPIPE);
+	rt_rtv_close(r);
+}
+
+/* Frames bigger than the writer's buffer go out directly, in order. */
+static void big_frames(void **state)
+{
+	const char *p = tmp_path("big.rtv");
+	struct rt_rtv_header h = {
+		.fmt = RT_PIX_YUYV, .width = 1280, .height = 720,
+		.fps_num = 60, .fps_den = 1,
+	};
+	size_t n = 1280 * 720 * 2;
+	uint8_t *px = malloc(n);
+	rt_rtv_writer *w;
+	rt_rtv_reader *r;
+	struct rt_frame f = {
+		.data = px, .size = n, .width = 1280, .height = 720,
+		.fmt = RT_PIX_YUYV,
+	};
+
+	(void)state;
+	assert_int_equal(rt_rtv_create(p, &h, &w), 0);
+	for (int k = 0; k < 3; k++) {
+		memset(px, k + 1, n);
+		f.sequence = (uint32_t)k;
+		assert_int_equal(rt_rtv_append(w, &f), 0);
+	}
+	assert_int_equal(rt_rtv_finish(w), 0);
+	assert_int_equal(rt_rtv_open(p, &r), 0);
+	for (int k = 0; k < 3; k++) {
+		assert_int_equal(rt_rtv_next(r, &f), 0);
+		assert_int_equal(f.sequence, k);
+		assert_int_equal(f.data[0], k + 1);
+		assert_int_equal(f.data[n - 1], k + 1);
+	}
+	assert_int_equal(rt_rtv_next(r, &f), -EPIPE);
+	rt_rtv_close(r);
+	free(px);
+}
+
+static void abort_removes(void **state)
+{
+	const char *p = tmp_path("aborted.rtv");
+	rt_rtv_writer *w;
+	uint8_t buf[8];
+	struct rt_frame f;
+
+	(void)state;
+	assert_int_equal(rt_rtv_create(p, &mjpeg_hdr, &w), 0);
+	frame_k(buf, 2, &f);
+	assert_int_equal(rt_rtv_append(w, &f), 0);
+	rt_rtv_abort(w);
+	assert_int_equal(access(p, F_OK), -1);
+	rt_rtv_abort(NULL);
+	rt_rtv_close(NULL);
+	assert_int_equal(rt_rtv_create(tmp_path("no/such/dir.rtv"), &mjpeg_hdr,
+				       &w), -ENOENT);
+}
+
+static int setup(void **state)
+{
+	const char *t = getenv("TMPDIR");
+
+	(void)state;
+	snprintf(dir, sizeof(dir), "%s/test_rtv.XXXXXX", t ? t : "/tmp");
+	return mkdtemp(dir) ? 0 : -1;
+}
+
+static int teardown(void **state)
+{
+	char cmd[PATH_MAX + 16];
+
+	(void)state;
+	snprintf(cmd, sizeof(cmd), "rm -rf '%s'", dir);
+	return system(cmd) == 0 ? 0 : -1;
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(round_trip),
+		cmocka_unit_test(crc_is_zlibs),
+		cmocka_unit_test(torn_tail_dropped),
+		cmocka_unit_test(corruption_refused),
+		cmocka_unit_test(headers_validated),
+		cmocka_unit_test(frames_validated),
+		cmocka_unit_test(big_frames),
+		cmocka_unit_test(abort_removes),
+	};
+
+	return cmocka_run_group_tests(tests, setup, teardown);
+}
