@@ -177,7 +177,8 @@ struct pass {
 	rt_dtw			*dtw;
 	const struct rt_cell	*path;
 	size_t			n_path;
-	double			*de;	/* ΔE per path cell */
+	double			*de;	/* score per path cell at this scale */
+	size_t			scale;	/* dtw.h scale: 0 cell, 1 3x3 square */
 	double			*area;	/* detour area %, NAN = not computed */
 	double			rect;	/* (na-1)(nb-1) */
 };
@@ -203,7 +204,7 @@ static double area_at(struct pass *ps, size_t k)
 		return INFINITY;
 	if (!isnan(ps->area[k]))
 		return ps->area[k];
-	if (rt_dtw_detour(ps->dtw, k, &det, &nd) < 0) {
+	if (rt_dtw_detour_scale(ps->dtw, k, ps->scale, &det, &nd) < 0) {
 		ps->area[k] = INFINITY;
 		return INFINITY;
 	}
@@ -325,6 +326,95 @@ static int find_peaks(struct pass *ps, double rate_hz,
 	return 0;
 }
 
+static double peak_abs(const double *v, size_t n, size_t at, size_t w)
+{
+	double m = 0;
+
+	for (size_t i = at > w ? at - w : 0; i <= at + w && i < n; i++)
+		m = fmax(m, fabs(v[i]));
+	return m;
+}
+
+/* A broad impulse (a few samples wide) leaves a wide passage where
+ * blocking one cell costs little; blocking the 3x3 square around it does
+ * not. Score at that scale: the square's ΔE weighted, where both takes
+ * show an impulse (|z| above square_gate within ±2 samples), so noise's
+ * wide low-cost valleys do not count. */
+static int square_scores(struct pass *ps, const double *a, size_t na,
+			 const double *b, size_t nb, const struct rt_params *p)
+{
+	int r = rt_dtw_delta_e_scale(ps->dtw, 1, ps->de);
+
+	for (size_t k = 1; r == 0 && k + 1 < ps->n_path; k++) {
+		if (fmin(peak_abs(a, na, ps->path[k].x, 2),
+			 peak_abs(b, nb, ps->path[k].y, 2)) <= p->square_gate)
+			ps->de[k] = 0;
+		else
+			ps->de[k] *= p->square_weight;
+	}
+	return r;
+}
+
+/* The spec's peaks (one cell blocked) stand as they are; the square scale
+ * only adds impulses that none of them is near, so a broad impulse the
+ * cell test misses is found while every cell-scale match keeps its place.
+ * m holds n cell-scale peaks with room for n + n_sq. */
+static size_t merge_scales(struct rt_match *m, size_t n,
+			   const struct rt_match *sq, size_t n_sq, size_t w)
+{
+	size_t total = n;
+
+	for (size_t i = 0; i < n_sq; i++) {
+		int near = 0;
+
+		for (size_t j = 0; j < n && !near; j++)
+			near = clashes(&sq[i], &m[j], w) ||
+			       dist(sq[i].ref_index, m[j].ref_index) <= w ||
+			       dist(sq[i].new_index, m[j].new_index) <= w;
+		if (!near)
+			m[total++] = sq[i];
+	}
+	qsort(m, total, sizeof(*m), cmp_path);
+	return total;
+}
+
+static int square_peaks(struct pass *cell, const double *a, size_t na,
+			const double *b, size_t nb, double rate_hz,
+			const struct rt_params *p, struct rt_match **m,
+			size_t *n)
+{
+	struct pass sq = *cell;
+	struct rt_match *msq = NULL, *t;
+	size_t nsq = 0;
+	int r = -ENOMEM;
+
+	sq.scale = 1;
+	sq.de = malloc(cell->n_path * sizeof(double));
+	sq.area = malloc(cell->n_path * sizeof(double));
+	if (!sq.de || !sq.area)
+		goto out;
+	for (size_t k = 0; k < sq.n_path; k++)
+		sq.area[k] = NAN;
+	r = square_scores(&sq, a, na, b, nb, p);
+	if (r == 0)
+		r = find_peaks(&sq, rate_hz, p, &msq, &nsq);
+	if (r < 0)
+		goto out;
+	t = realloc(*m, (*n + nsq + 1) * sizeof(**m));
+	if (!t) {
+		r = -ENOMEM;
+		goto out;
+	}
+	*m = t;
+	*n = merge_scales(*m, *n, msq, nsq,
+			  (size_t)lround(p->suppress_s * rate_hz));
+out:
+	free(msq);
+	free(sq.de);
+	free(sq.area);
+	return r;
+}
+
 static int pass_fill(struct rt_corr *c, struct pass *ps, const double *a,
 		     size_t na, const double *b, size_t nb, double rate_hz,
 		     const struct rt_params *p)
@@ -342,9 +432,11 @@ static int pass_fill(struct rt_corr *c, struct pass *ps, const double *a,
 	memcpy(c->path, ps->path, ps->n_path * sizeof(*c->path));
 	c->n_path = ps->n_path;
 	r = rt_dtw_delta_e(ps->dtw, ps->de);
-	if (r < 0)
-		return r;
-	r = find_peaks(ps, rate_hz, p, &c->pairs, &c->n_pairs);
+	if (r == 0)
+		r = find_peaks(ps, rate_hz, p, &c->pairs, &c->n_pairs);
+	if (r == 0 && p->square_weight > 0)
+		r = square_peaks(ps, a, na, b, nb, rate_hz, p, &c->pairs,
+				 &c->n_pairs);
 	if (r < 0)
 		return r;
 	c->anchors[0] = match_at(ps, 0, rate_hz);
@@ -352,8 +444,6 @@ static int pass_fill(struct rt_corr *c, struct pass *ps, const double *a,
 	c->dtw_cost = rt_dtw_cost(ps->dtw);
 	c->n_ref = na;
 	c->n_new = nb;
-	(void)a;
-	(void)b;
 	return 0;
 }
 

@@ -36,13 +36,13 @@ struct rt_dtw {
 	uint8_t		*succ;	/* 2 bits per band cell: next cell on B */
 	struct rt_cell	*path;
 	size_t		n_path;
-	double		*de;	/* ΔE per path cell */
-	struct detour	*det;	/* where each path cell's detour crosses */
+	double		*de[RT_DTW_SCALES];	/* ΔE per path cell, per scale */
+	struct detour	*det[RT_DTW_SCALES];	/* where each detour crosses */
 };
 
-/* The best path avoiding path cell (x, y0) crosses column x at row y:
- * below, it leaves (x, y) for (x+1, y + diag); above, it enters (x, y)
- * from (x-1, y - diag). */
+/* The best path avoiding the square of half-size h around path cell
+ * (x, y0) crosses a column at row y: below, it leaves (x+h, y) for
+ * (x+h+1, y + diag); above, it enters (x-h, y) from (x-h-1, y - diag). */
 struct detour {
 	uint32_t	y;
 	uint8_t		below;
@@ -189,29 +189,16 @@ static size_t cell_index(const rt_dtw *d, size_t x, size_t y)
 	return d->off[x] + (y - d->lo[x]);
 }
 
-/* Two columns of B, indexed by row; valid only inside their column's band
- * rows, which the readers check. */
-struct bcols {
-	double	*cur;	/* column x */
-	double	*next;	/* column x + 1 */
-	size_t	x;
+/* The last four columns of B, by row, in a ring (column x in slot x % 4):
+ * the single-cell scale reads columns x and x+1, the 3x3 scale x0-1 and
+ * x0+2 around x0 = x+1. A slot holds nb + 1 rows: the band's, and
+ * infinity in the rows just outside it that the detour scans read. */
+#define B_RING 4
+
+struct bring {
+	double	*col[B_RING];
+	size_t	x;	/* the column just computed: the ring holds x .. x+3 */
 };
-
-static inline double b_next(const rt_dtw *d, const struct bcols *c, size_t y)
-{
-	size_t nx = c->x + 1;
-
-	if (nx >= d->na || y < d->lo[nx] || y > d->hi[nx])
-		return INFINITY;
-	return c->next[y];
-}
-
-static inline double b_cur(const rt_dtw *d, const struct bcols *c, size_t y)
-{
-	if (y < d->lo[c->x] || y > d->hi[c->x])
-		return INFINITY;
-	return c->cur[y];
-}
 
 /* Column x of B, from the end of the column down, with each cell's
  * successor under the tie-break mirrored from step_back(): diagonal, then
@@ -219,13 +206,17 @@ static inline double b_cur(const rt_dtw *d, const struct bcols *c, size_t y)
  * forward(), bounds only grow with x: with the next column's rows
  * [nlo, nhi] and nhi >= hi, (x+1, y) exists iff y >= nlo and (x+1, y+1)
  * iff nlo <= y + 1 <= nhi. */
-static void b_column(rt_dtw *d, struct bcols *c)
+static void b_column(rt_dtw *d, struct bring *br)
 {
-	size_t x = c->x, lo = d->lo[x], hi = d->hi[x];
+	size_t x = br->x, lo = d->lo[x], hi = d->hi[x];
 	size_t base = d->off[x] - lo;
-	double ax = d->a[x], down = 0, *cur = c->cur;
-	const double *nx = c->next;
+	double ax = d->a[x], down = 0, *cur = br->col[x % B_RING];
 
+	/* Readers of this column as the one after xb = x-1 look at rows
+	 * lo[x-1] .. hi[x-1] + 1: those outside the band are infinite. */
+	for (size_t y = x > 0 ? d->lo[x - 1] : lo; y < lo; y++)
+		cur[y] = INFINITY;
+	cur[hi + 1] = INFINITY;	/* slots hold nb + 1 rows */
 	if (x == d->na - 1) {
 		for (size_t y = hi + 1; y-- > lo;) {
 			down += fabs(ax - d->b[y]);
@@ -235,6 +226,7 @@ static void b_column(rt_dtw *d, struct bcols *c)
 		return;
 	}
 	size_t nlo = d->lo[x + 1], nhi = d->hi[x + 1];
+	const double *nx = br->col[(x + 1) % B_RING];
 
 	down = INFINITY;
 	for (size_t y = hi + 1; y-- > lo;) {
@@ -252,111 +244,152 @@ static void b_column(rt_dtw *d, struct bcols *c)
 	}
 }
 
-/* Cost of the best path leaving column x below row y0 through (x, y),
- * y < y0, on to (x+1, y) or (x+1, y+1). */
-static inline double below_at(const rt_dtw *d, const struct bcols *c,
-			      size_t y, uint8_t *diag)
+/* The best below-detour through column xb up to row top (exclusive):
+ * min over y of F(xb, y) + min(B(xb+1, y), B(xb+1, y+1)), scanning rows
+ * *y .. top-1 and keeping the running minimum in *m / best. Column xb+1's
+ * ring slot holds infinity just outside its band (b_column), so the loop
+ * reads without checks. */
+static void scan_below(const rt_dtw *d, const struct bring *b, size_t xb,
+		       size_t *y, size_t top, double *m, struct detour *best)
 {
-	double nx = b_next(d, c, y), dg = b_next(d, c, y + 1);
+	const double *f = d->F + d->off[xb] - d->lo[xb];
+	const double *b1 = b->col[(xb + 1) % B_RING];
+	size_t end = top < d->hi[xb] + 1 ? top : d->hi[xb] + 1;
 
-	*diag = dg <= nx;
-	return getF(d, c->x, y) + (dg <= nx ? dg : nx);
+	for (size_t i = *y; i < end; i++) {
+		double v = f[i] + fmin(b1[i], b1[i + 1]);
+
+		if (v < *m) {
+			*m = v;
+			best->y = (uint32_t)i;
+		}
+	}
+	if (end > *y)
+		*y = end;
 }
 
-/* Cost of the best path entering column x above row y0 at (x, y), y > y0,
- * from (x-1, y) or (x-1, y-1). */
-static inline double above_at(const rt_dtw *d, const struct bcols *c,
-			      size_t y, uint8_t *diag)
+/* The best above-detour into column xa from row *y down to stop
+ * (exclusive): min over y of min(F(xa-1, y), F(xa-1, y-1)) + B(xa, y). */
+static void scan_above(const rt_dtw *d, const struct bring *b, size_t xa,
+		       size_t *y, size_t stop, double *m, struct detour *best)
 {
-	size_t x = c->x;
-	double lf, dg;
+	size_t plo = d->lo[xa - 1], phi = d->hi[xa - 1];
+	const double *f = d->F + d->off[xa - 1] - plo;
+	const double *bc = b->col[xa % B_RING];
+	size_t i = *y;
 
-	if (x == 0)
-		return INFINITY;
-	lf = getF(d, x - 1, y);
-	dg = getF(d, x - 1, y - 1);
-	*diag = dg <= lf;
-	return (dg <= lf ? dg : lf) + b_cur(d, c, y);
+	for (; i > stop; i--) {
+		double lf = i <= phi ? f[i] : INFINITY;
+		double dg = i > plo && i <= phi + 1 ? f[i - 1] : INFINITY;
+		double v = fmin(lf, dg) + bc[i];
+
+		if (v < *m) {
+			*m = v;
+			best->y = (uint32_t)i;
+		}
+	}
+	*y = i;
 }
 
-static void keep_best(double v, size_t y, uint8_t dg, double *m,
-		      struct detour *best)
+/* Which of the two neighbours the best detour steps through. */
+static void detour_diag(const rt_dtw *d, const struct bring *b, size_t x0,
+			size_t h, struct detour *t)
 {
-	if (v < *m) {
-		*m = v;
-		best->y = (uint32_t)y;
-		best->diag = dg;
+	if (t->below) {
+		const double *b1 = b->col[(x0 + h + 1) % B_RING];
+
+		t->diag = b1[t->y + 1] <= b1[t->y];
+	} else {
+		t->diag = getF(d, x0 - h - 1, t->y - 1) <=
+			  getF(d, x0 - h - 1, t->y);
 	}
 }
 
-/* ΔE of the path cells k0..k1, all in column c->x with rows increasing:
- * one upward scan for the below-detours, one downward for the above. */
-static void column_delta(rt_dtw *d, const struct bcols *c, size_t k0,
-			 size_t k1, double *below)
+/* ΔE at scale h of the path cells k0..k1, all in column x0 with rows
+ * increasing. A monotone path avoiding the square [x0-h, x0+h] x
+ * [y0-h, y0+h] crosses column x0+h entirely below it or column x0-h
+ * entirely above it (method.md §4 for h = 0): one upward scan of column
+ * x0+h for the below-detours, one downward scan of column x0-h for the
+ * above. */
+static void column_delta(rt_dtw *d, const struct bring *b, size_t x0,
+			 size_t h, size_t k0, size_t k1, double *below)
 {
-	size_t lo = d->lo[c->x], hi = d->hi[c->x], y = lo;
+	size_t xb = x0 + h;
+	int has_below = xb + 1 < d->na, has_above = x0 >= h + 1;
 	double m = INFINITY, e = rt_dtw_cost(d);
 	struct detour best = { 0, 1, 0 };
-	uint8_t dg;
+	size_t y = has_below ? d->lo[xb] : 0;
 
 	for (size_t k = k0; k <= k1; k++) {
-		for (; y < d->path[k].y; y++) {
-			double v = below_at(d, c, y, &dg);
+		size_t top = d->path[k].y >= h ? d->path[k].y - h : 0;
 
-			keep_best(v, y, dg, &m, &best);
-		}
+		if (has_below)
+			scan_below(d, b, xb, &y, top, &m, &best);
 		below[k - k0] = m;
-		d->det[k] = best;
+		d->det[h][k] = best;
 	}
 	m = INFINITY;
 	best = (struct detour){ 0, 0, 0 };
-	y = hi;
+	y = has_above ? d->hi[x0 - h] : 0;
 	for (size_t k = k1 + 1; k-- > k0;) {
 		double alt;
 
-		for (; y > d->path[k].y; y--) {
-			double v = above_at(d, c, y, &dg);
-
-			keep_best(v, y, dg, &m, &best);
-		}
+		if (has_above)
+			scan_above(d, b, x0 - h, &y, d->path[k].y + h, &m,
+				   &best);
 		if (m < below[k - k0])
-			d->det[k] = best;
+			d->det[h][k] = best;
 		alt = fmin(below[k - k0], m);
-		d->de[k] = isinf(alt) ? INFINITY : fmax(alt - e, 0.0);
+		d->de[h][k] = isinf(alt) ? INFINITY : fmax(alt - e, 0.0);
+		if (!isinf(alt))
+			detour_diag(d, b, x0, h, &d->det[h][k]);
 	}
+}
+
+/* The run of path cells in column x: [*k0, *k1), searching back from k1. */
+static void run_of(const rt_dtw *d, size_t x, size_t *k0, size_t *k1)
+{
+	while (*k1 > 0 && d->path[*k1 - 1].x > x)
+		(*k1)--;
+	*k0 = *k1;
+	while (*k0 > 0 && d->path[*k0 - 1].x == x)
+		(*k0)--;
+}
+
+static void scale_column(rt_dtw *d, const struct bring *b, size_t x0,
+			 size_t h, size_t *k_end, double *below)
+{
+	size_t k0;
+
+	run_of(d, x0, &k0, k_end);
+	if (k0 < *k_end)
+		column_delta(d, b, x0, h, k0, *k_end - 1, below);
 }
 
 static int backward(rt_dtw *d)
 {
-	struct bcols c = {
-		.cur = malloc(d->nb * sizeof(double)),
-		.next = malloc(d->nb * sizeof(double)),
-	};
+	struct bring b = { 0 };
 	double *below = malloc(d->nb * sizeof(double));
-	size_t k1 = d->n_path;
+	size_t end0 = d->n_path, end1 = d->n_path;
 	int r = -ENOMEM;
 
-	if (!c.cur || !c.next || !below)
+	for (size_t i = 0; i < B_RING; i++)
+		if (!(b.col[i] = malloc((d->nb + 1) * sizeof(double))))
+			goto out;
+	if (!below)
 		goto out;
 	for (size_t x = d->na; x-- > 0;) {
-		size_t k0 = k1;
-		double *t;
-
-		c.x = x;
-		b_column(d, &c);
-		while (k0 > 0 && d->path[k0 - 1].x == x)
-			k0--;
-		if (k0 < k1)
-			column_delta(d, &c, k0, k1 - 1, below);
-		k1 = k0;
-		t = c.next;
-		c.next = c.cur;
-		c.cur = t;
+		b.x = x;
+		b_column(d, &b);
+		scale_column(d, &b, x, 0, &end0, below);
+		if (x + 1 < d->na)
+			scale_column(d, &b, x + 1, 1, &end1, below);
 	}
+	scale_column(d, &b, 0, 1, &end1, below);
 	r = 0;
 out:
-	free(c.cur);
-	free(c.next);
+	for (size_t i = 0; i < B_RING; i++)
+		free(b.col[i]);
 	free(below);
 	return r;
 }
@@ -440,9 +473,13 @@ int rt_dtw_new(const double *a, size_t na, const double *b, size_t nb,
 	forward(d);
 	r = -ENOMEM;
 	d->path = malloc((na + nb - 1) * sizeof(*d->path));
-	d->de = malloc((na + nb - 1) * sizeof(*d->de));
-	d->det = malloc((na + nb - 1) * sizeof(*d->det));
-	if (!d->path || !d->de || !d->det)
+	for (size_t h = 0; h < RT_DTW_SCALES; h++) {
+		d->de[h] = malloc((na + nb - 1) * sizeof(*d->de[h]));
+		d->det[h] = malloc((na + nb - 1) * sizeof(*d->det[h]));
+		if (!d->de[h] || !d->det[h])
+			goto fail;
+	}
+	if (!d->path)
 		goto fail;
 	d->n_path = trace_back(d, (struct rt_cell){ (uint32_t)(na - 1),
 						    (uint32_t)(nb - 1) },
@@ -467,8 +504,10 @@ void rt_dtw_free(rt_dtw *d)
 	free(d->F);
 	free(d->succ);
 	free(d->path);
-	free(d->de);
-	free(d->det);
+	for (size_t h = 0; h < RT_DTW_SCALES; h++) {
+		free(d->de[h]);
+		free(d->det[h]);
+	}
 	free(d);
 }
 
@@ -493,40 +532,54 @@ double rt_dtw_F(const rt_dtw *d, size_t x, size_t y)
 	return getF(d, x, y);
 }
 
+int rt_dtw_delta_e_scale(const rt_dtw *d, size_t h, double *ret_delta_e)
+{
+	if (h >= RT_DTW_SCALES)
+		return -EINVAL;
+	memcpy(ret_delta_e, d->de[h], d->n_path * sizeof(*ret_delta_e));
+	return 0;
+}
+
 int rt_dtw_delta_e(const rt_dtw *d, double *ret_delta_e)
 {
-	memcpy(ret_delta_e, d->de, d->n_path * sizeof(*ret_delta_e));
+	return rt_dtw_delta_e_scale(d, 0, ret_delta_e);
+}
+
+int rt_dtw_detour_scale(const rt_dtw *d, size_t k, size_t h,
+			struct rt_cell **ret, size_t *ret_n)
+{
+	const struct detour *t;
+	struct rt_cell *out, c;
+	size_t n, x;
+
+	if (k >= d->n_path || h >= RT_DTW_SCALES)
+		return -EINVAL;
+	if (isinf(d->de[h][k]))
+		return -ENOENT;
+	out = malloc((d->na + d->nb) * sizeof(*out));
+	if (!out)
+		return -ENOMEM;
+	t = &d->det[h][k];
+	x = d->path[k].x;
+	if (t->below) {
+		n = trace_back(d, (struct rt_cell){ (uint32_t)(x + h), t->y },
+			       out);
+		c = (struct rt_cell){ (uint32_t)(x + h + 1), t->y + t->diag };
+	} else {
+		c = (struct rt_cell){ (uint32_t)(x - h - 1), t->y - t->diag };
+		n = trace_back(d, c, out);
+		c = (struct rt_cell){ (uint32_t)(x - h), t->y };
+	}
+	n += trace_fwd(d, c, out + n);
+	*ret = out;
+	*ret_n = n;
 	return 0;
 }
 
 int rt_dtw_detour(const rt_dtw *d, size_t k, struct rt_cell **ret,
 		  size_t *ret_n)
 {
-	const struct detour *t;
-	struct rt_cell *out, c;
-	size_t n, x;
-
-	if (k >= d->n_path)
-		return -EINVAL;
-	if (isinf(d->de[k]))
-		return -ENOENT;
-	out = malloc((d->na + d->nb) * sizeof(*out));
-	if (!out)
-		return -ENOMEM;
-	t = &d->det[k];
-	x = d->path[k].x;
-	if (t->below) {
-		n = trace_back(d, (struct rt_cell){ (uint32_t)x, t->y }, out);
-		c = (struct rt_cell){ (uint32_t)(x + 1), t->y + t->diag };
-	} else {
-		c = (struct rt_cell){ (uint32_t)(x - 1), t->y - t->diag };
-		n = trace_back(d, c, out);
-		c = (struct rt_cell){ (uint32_t)x, t->y };
-	}
-	n += trace_fwd(d, c, out + n);
-	*ret = out;
-	*ret_n = n;
-	return 0;
+	return rt_dtw_detour_scale(d, k, 0, ret, ret_n);
 }
 
 /* Per column x of a path: its first and last row, written at x. */
@@ -573,7 +626,8 @@ double rt_path_area(const struct rt_cell *p, size_t np,
 }
 
 static double plain_cost_blocked(const double *a, size_t na, const double *b,
-				 size_t nb, int blocked, struct rt_cell blk)
+				 size_t nb, int blocked, struct rt_cell blk,
+				 size_t h)
 {
 	double *prev = malloc(nb * sizeof(double));
 	double *cur = malloc(nb * sizeof(double));
@@ -585,7 +639,8 @@ static double plain_cost_blocked(const double *a, size_t na, const double *b,
 		for (size_t y = 0; y < nb; y++) {
 			double c = fabs(a[x] - b[y]), m;
 
-			if (blocked && x == blk.x && y == blk.y)
+			if (blocked && x + h >= blk.x && x <= blk.x + h &&
+			    y + h >= blk.y && y <= blk.y + h)
 				c = INFINITY;
 			if (x == 0 && y == 0)
 				m = 0;
@@ -610,11 +665,18 @@ out:
 double rt_dtw_plain_cost(const double *a, size_t na, const double *b,
 			 size_t nb)
 {
-	return plain_cost_blocked(a, na, b, nb, 0, (struct rt_cell){ 0, 0 });
+	return plain_cost_blocked(a, na, b, nb, 0, (struct rt_cell){ 0, 0 }, 0);
 }
 
 double rt_dtw_naive_blocked_cost(const double *a, size_t na, const double *b,
 				 size_t nb, struct rt_cell blocked)
 {
-	return plain_cost_blocked(a, na, b, nb, 1, blocked);
+	return plain_cost_blocked(a, na, b, nb, 1, blocked, 0);
+}
+
+double rt_dtw_naive_blocked_square(const double *a, size_t na,
+				   const double *b, size_t nb,
+				   struct rt_cell centre, size_t h)
+{
+	return plain_cost_blocked(a, na, b, nb, 1, centre, h);
 }

@@ -19,6 +19,11 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/* Scales of the alternative-path cost: 0 blocks one path cell (method.md
+ * §4), 1 the 3x3 square around it (broad impulses: blocking one cell of a
+ * wide passage costs little, blocking its neighbourhood does not). */
+#define RT_DTW_SCALES 2
+
 struct rt_cell {
 	uint32_t x;	/* reference index */
 	uint32_t y;	/* new-take index */
@@ -44,10 +49,18 @@ double rt_dtw_F(const rt_dtw *d, size_t x, size_t y);	/* +inf outside */
  * rounding clamps to 0. */
 int rt_dtw_delta_e(const rt_dtw *d, double *ret_delta_e);
 
+/* The same for blocking the (2h+1)^2 square around each path cell,
+ * h < RT_DTW_SCALES: a path avoiding it crosses column x0+h entirely below
+ * or column x0-h entirely above, so it is exact in the same O(cells). */
+int rt_dtw_delta_e_scale(const rt_dtw *d, size_t h, double *ret_delta_e);
+
 /* Rebuilds P_k for path cell k (the path avoiding it) into *ret (malloc'd,
  * *ret_n cells). -ENOENT when no path avoids it. */
 int rt_dtw_detour(const rt_dtw *d, size_t k, struct rt_cell **ret,
 		  size_t *ret_n);
+/* The path avoiding the square of half-size h around path cell k. */
+int rt_dtw_detour_scale(const rt_dtw *d, size_t k, size_t h,
+			struct rt_cell **ret, size_t *ret_n);
 
 /* Area between two monotone paths from (0,0) to (na-1, nb-1), as polylines
  * through cell centres, in cells²; divide by (na-1)(nb-1) for a ratio. */
@@ -63,5 +76,9 @@ double rt_dtw_plain_cost(const double *a, size_t na, const double *b,
  * O(na*nb) per call; for tests and the naive benchmark only. */
 double rt_dtw_naive_blocked_cost(const double *a, size_t na, const double *b,
 				 size_t nb, struct rt_cell blocked);
+/* Naive, with the (2h+1)^2 square around centre blocked. */
+double rt_dtw_naive_blocked_square(const double *a, size_t na,
+				   const double *b, size_t nb,
+				   struct rt_cell centre, size_t h);
 
 #endif

@@ -11,6 +11,8 @@ void rt_params_default(struct rt_params *p)
 		.area_use_neighbours = 1,
 		.suppress_s = 0.25,
 		.local_max_rel_eps = 1e-9,
+		.square_weight = 0.5,
+		.square_gate = 2.0,
 		.fix_counts = 1,
 		.bar_cost = 7.0,
 		.bar_rel = 0.6,

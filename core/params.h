@@ -18,6 +18,10 @@ struct rt_params {
 	int	area_use_neighbours;	/* D = min over k-1, k, k+1; 1 */
 	double	suppress_s;		/* one peak per window on both axes, 0.25 s */
 	double	local_max_rel_eps;	/* ΔE ties within this relative gap, 1e-9 */
+	double	square_weight;		/* weight of the 3x3-square ΔE in the
+					 * score, 0 = the spec's cell ΔE only */
+	double	square_gate;		/* ... counted where both takes exceed
+					 * this |z| within ±2 samples, 2 */
 
 	/* §5 different impulse counts */
 	int	fix_counts;		/* detect and handle extras; 1 */

@@ -137,7 +137,7 @@ expect 0 "$CTL" help params
 cp "$TMP/out" "$TMP/params.txt"
 n=0
 for kv in delta_e_min=2 area_max_pct=0.1 area_use_neighbours=1 suppress_s=0.25 \
-	local_max_rel_eps=1e-9 fix_counts=1 bar_cost=7 bar_rel=0.6 bar_cost_min=5 \
+	local_max_rel_eps=1e-9 square_weight=0.5 square_gate=2 fix_counts=1 bar_cost=7 bar_rel=0.6 bar_cost_min=5 \
 	bar_window_cells=10 \
 	max_rounds=3 blend_samples=4 full_max_cells=16777216 band_radius=96 \
 	coarse_factor=0 regularization=1 w_aligned=1 w_broken=0.2 \

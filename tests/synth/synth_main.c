@@ -270,8 +270,46 @@ static void report_weak(FILE *f, const struct synth_score *fam,
 	fprintf(f, "%s\n", any ? "." : " none.");
 }
 
+/* The spec's single-cell test beside the default (the 3x3 square's ΔE
+ * added where no cell-scale peak is near: core/correspond.c). */
+static void report_scales(FILE *f, const struct synth_score *fam,
+			  const struct synth_score *cell,
+			  const struct opts *o)
+{
+	struct synth_score a = { 0 }, b = { 0 };
+
+	fprintf(f, "\n## Two scales\n\nThe spec's peaks block one path cell; "
+		"a broad impulse (a few samples wide) leaves a wide passage "
+		"where that costs little. The default also blocks the 3x3 "
+		"square around each cell (exact in the same O(cells): a path "
+		"avoiding the square crosses column x0+1 entirely below it or "
+		"column x0-1 entirely above it; tests/unit/test_dtw.c checks it "
+		"against the naive recomputation), weights that ΔE by "
+		"`square_weight` (%.2g) where both takes exceed |z| %.2g within "
+		"±2 samples, and adds the peaks it finds where no cell-scale "
+		"peak is near, so every cell-scale match keeps its place (the "
+		"real scenes' matches are unchanged). Same seeds, "
+		"`square_weight=0` (the spec alone) beside the default:\n\n"
+		"| family | precision, cell only | recall, cell only | "
+		"precision | recall |\n|---|---:|---:|---:|---:|\n",
+		o->p.square_weight, o->p.square_gate);
+	for (int k = 0; k < SYNTH_N_FAMILIES; k++) {
+		if (o->family >= 0 && o->family != k)
+			continue;
+		fprintf(f, "| %s | %.3f | %.3f | %.3f | %.3f |\n",
+			synth_family_name(k), synth_precision(&cell[k]),
+			synth_recall(&cell[k]), synth_precision(&fam[k]),
+			synth_recall(&fam[k]));
+		synth_score_add(&a, &cell[k]);
+		synth_score_add(&b, &fam[k]);
+	}
+	fprintf(f, "| **overall** | %.3f | %.3f | %.3f | %.3f |\n",
+		synth_precision(&a), synth_recall(&a), synth_precision(&b),
+		synth_recall(&b));
+}
+
 static int write_report(const char *path, const struct synth_score *fam,
-			const struct opts *o)
+			const struct synth_score *cell, const struct opts *o)
 {
 	struct synth_machine m;
 	FILE *f = fopen(path, "w");
@@ -286,6 +324,8 @@ static int write_report(const char *path, const struct synth_score *fam,
 	fprintf(f, "## Results\n\n");
 	print_tables(f, fam, o);
 	report_weak(f, fam, o);
+	if (cell)
+		report_scales(f, fam, cell, o);
 	fprintf(f, "\n## Reproduce\n\n```\nmake accuracy    # = build/tests/synth "
 		"--report docs/accuracy.md\nbuild/tests/synth --seeds %zu "
 		"--seed0 %llu --report docs/accuracy.md\n"
@@ -488,7 +528,17 @@ static int run_all(const struct opts *o)
 	}
 	print_tables(stdout, fam, o);
 	if (o->report) {
-		if (write_report(o->report, fam, o) < 0)
+		static struct synth_score cell[SYNTH_N_FAMILIES];
+		struct rt_params pc = o->p;
+		int with_cell = pc.square_weight > 0;
+
+		pc.square_weight = 0;
+		for (int k = 0; with_cell && k < SYNTH_N_FAMILIES; k++)
+			if ((o->family < 0 || o->family == k) &&
+			    synth_eval_family((enum synth_family)k, o->seed0,
+					      o->seeds, &pc, &cell[k]) < 0)
+				return 1;
+		if (write_report(o->report, fam, with_cell ? cell : NULL, o) < 0)
 			return 1;
 		printf("\nsynth: wrote %s\n", o->report);
 	}

@@ -106,6 +106,76 @@ static void check_delta_e_against_naive(const double *a, size_t na,
 	rt_dtw_free(d);
 }
 
+/* The 3x3 scale against blocking the whole square and recomputing. */
+static void check_square_against_naive(const double *a, size_t na,
+				       const double *b, size_t nb)
+{
+	rt_dtw *d = NULL;
+	const struct rt_cell *p;
+	size_t np;
+	double *de;
+
+	assert_int_equal(rt_dtw_new(a, na, b, nb, NULL, NULL, &d), 0);
+	np = rt_dtw_path(d, &p);
+	de = malloc(np * sizeof(*de));
+	assert_int_equal(rt_dtw_delta_e_scale(d, 1, de), 0);
+	for (size_t k = 0; k < np; k++) {
+		double naive = rt_dtw_naive_blocked_square(a, na, b, nb, p[k], 1) -
+			       rt_dtw_cost(d);
+		struct rt_cell *q = NULL;
+		size_t nq;
+
+		if (isinf(naive) || naive > 1e15) {
+			assert_true(isinf(de[k]));
+			continue;
+		}
+		if (naive < 0)
+			naive = 0;
+		if (fabs(de[k] - naive) > 1e-9 * (1 + rt_dtw_cost(d)))
+			fail_msg("3x3 at cell %zu (%u,%u): exact %.12g naive %.12g",
+				 k, p[k].x, p[k].y, de[k], naive);
+		/* its detour avoids the square and costs E + ΔE */
+		assert_int_equal(rt_dtw_detour_scale(d, k, 1, &q, &nq), 0);
+		assert_monotone_path(q, nq, na, nb);
+		for (size_t j = 0; j < nq; j++)
+			assert_false(q[j].x + 1 >= p[k].x && q[j].x <= p[k].x + 1 &&
+				     q[j].y + 1 >= p[k].y && q[j].y <= p[k].y + 1);
+		assert_true(fabs(path_sum(a, b, q, nq) -
+				 (rt_dtw_cost(d) + de[k])) < 1e-9);
+		free(q);
+	}
+	assert_int_equal(rt_dtw_delta_e_scale(d, 2, de), -EINVAL);
+	free(de);
+	rt_dtw_free(d);
+}
+
+static void square_delta_e_matches_naive(void **state)
+{
+	(void)state;
+	static const size_t sizes[][2] = {
+		{ 2, 2 }, { 3, 5 }, { 5, 3 }, { 4, 4 }, { 17, 13 }, { 30, 41 },
+	};
+
+	rng_state = 23;
+	for (size_t s = 0; s < sizeof(sizes) / sizeof(sizes[0]); s++) {
+		for (int rep = 0; rep < 3; rep++) {
+			size_t na = sizes[s][0], nb = sizes[s][1];
+			double *a = malloc(na * sizeof(*a));
+			double *b = malloc(nb * sizeof(*b));
+
+			fill_random(a, na);
+			fill_random(b, nb);
+			if (rep == 1 && na > 6 && nb > 6) {
+				fill_impulses(a, na, 2);
+				fill_impulses(b, nb, 2);
+			}
+			check_square_against_naive(a, na, b, nb);
+			free(a);
+			free(b);
+		}
+	}
+}
+
 static void delta_e_matches_naive_random(void **state)
 {
 	(void)state;
@@ -316,6 +386,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(delta_e_matches_naive_random),
 		cmocka_unit_test(delta_e_matches_naive_impulses),
+		cmocka_unit_test(square_delta_e_matches_naive),
 		cmocka_unit_test(tie_break_order),
 		cmocka_unit_test(detour_avoids_cell_and_costs_delta),
 		cmocka_unit_test(area_between_paths),

@@ -28,27 +28,27 @@ struct floor {
 	double	extra_right;	/* share of extras reported on the right take */
 };
 
-/* Measured on seeds 1..12 with the default parameters (core of commit
- * 86c3b43), then lowered by 0.05 and rounded down to 0.05: about one
- * impulse of slack per family. Measured (recall / precision / extras
- * right): base .881/.952, tempo_local .893/.931, snr8 .792/.891,
- * snr4 .297/.576, amplitude .903/.982, broad .735/.847, close .881/.974,
- * extra_new_end .812/.912/4 of 18, extra_ref_end .700/.737/5 of 17,
- * extra_new_mid .912/.981/4 of 12, extra_ref_mid .836/.862/9 of 12,
- * mixed .565/.814/0 of 5. */
+/* Measured on seeds 1..12 with the default parameters (two-scale core:
+ * the 3x3 square's ΔE adds broad impulses the cell test misses), then
+ * lowered by 0.05 and rounded down to 0.05: about one impulse of slack per
+ * family. Measured (recall / precision / extras right): base .955/.955,
+ * tempo_local .960/.960, snr8 .806/.892, snr4 .297/.559, amplitude
+ * .935/.983, broad .853/.853, close .917/.975, extra_new_end .875/.918/4
+ * of 18, extra_ref_end .717/.729/5 of 17, extra_new_mid .930/.981/4 of
+ * 12, extra_ref_mid .851/.864/9 of 12, mixed .726/.818/0 of 5. */
 static const struct floor floors[] = {
-	{ SYNTH_BASE,          0.80, 0.90, 0 },
-	{ SYNTH_TEMPO_LOCAL,   0.80, 0.85, 0 },
-	{ SYNTH_SNR8,          0.70, 0.80, 0 },
+	{ SYNTH_BASE,          0.90, 0.90, 0 },
+	{ SYNTH_TEMPO_LOCAL,   0.90, 0.90, 0 },
+	{ SYNTH_SNR8,          0.75, 0.80, 0 },
 	{ SYNTH_SNR4,          0.20, 0.50, 0 },
 	{ SYNTH_AMPLITUDE,     0.85, 0.90, 0 },
-	{ SYNTH_BROAD,         0.65, 0.75, 0 },
-	{ SYNTH_CLOSE,         0.80, 0.90, 0 },
-	{ SYNTH_EXTRA_NEW_END, 0.75, 0.85, 0.15 },
-	{ SYNTH_EXTRA_REF_END, 0.60, 0.65, 0.20 },
+	{ SYNTH_BROAD,         0.80, 0.80, 0 },
+	{ SYNTH_CLOSE,         0.85, 0.90, 0 },
+	{ SYNTH_EXTRA_NEW_END, 0.80, 0.85, 0.15 },
+	{ SYNTH_EXTRA_REF_END, 0.65, 0.65, 0.20 },
 	{ SYNTH_EXTRA_NEW_MID, 0.85, 0.90, 0.25 },
-	{ SYNTH_EXTRA_REF_MID, 0.75, 0.80, 0.65 },
-	{ SYNTH_MIXED,         0.50, 0.75, 0 },
+	{ SYNTH_EXTRA_REF_MID, 0.80, 0.80, 0.65 },
+	{ SYNTH_MIXED,         0.65, 0.75, 0 },
 };
 
 static void check_family(void **state)
@@ -142,7 +142,7 @@ static void extras_where_asked(void **state)
  * need ~10 GB; the coarse-to-fine band must keep the memory bounded and
  * find nearly what the full grid finds (the full grid, measured at 7,200
  * samples where it fits, and the band agree exactly there). Measured on
- * seed 1: 458 of 513 true pairs correct, 135 MiB peak for the process. */
+ * seed 1: 488 of 513 true pairs correct, 504 predicted, 135 MiB peak. */
 static void ten_minute_takes(void **state)
 {
 	struct synth_config cfg;
@@ -162,7 +162,7 @@ static void ten_minute_takes(void **state)
 	assert_int_equal(synth_eval_case(&c, &p, &s), 0);
 	print_message("10 min: %zu of %zu correct, %zu predicted\n",
 		      s.n_correct, s.n_true, s.n_pred);
-	assert_true(s.n_correct >= s.n_true * 85 / 100);
+	assert_true(s.n_correct >= s.n_true * 90 / 100);
 	assert_true(s.n_correct >= s.n_pred * 90 / 100);
 	assert_int_equal(getrusage(RUSAGE_SELF, &ru), 0);
 	assert_true(ru.ru_maxrss < 512 * 1024);	/* KiB */
