@@ -62,6 +62,9 @@ SYNTH_SRC   := $(wildcard tests/synth/*.c)
 # The generator, scorer and machine probe, shared with test_synth and bench.
 SYNTH_LIB   := tests/synth/synth_gen.c tests/synth/synth_eval.c \
 	       tests/synth/synth_machine.c
+# The live signal's accuracy report and per-frame vision benchmark.
+ACCSIG_SRC  := $(wildcard tests/accuracy_signal/*.c)
+BENCHVIS_SRC := $(wildcard tests/bench_vision/*.c)
 
 obj = $(patsubst %.cpp,$(BUILD)/obj/%.o,$(patsubst %.c,$(BUILD)/obj/%.o,$(1)))
 
@@ -76,6 +79,8 @@ RETIMECTL   := $(BUILD)/retimectl
 UNIT_BINS   := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(UNIT_SRC))
 BENCH_BIN   := $(BUILD)/tests/bench
 SYNTH_BIN   := $(BUILD)/tests/synth
+ACCSIG_BIN  := $(BUILD)/tests/accuracy_signal
+BENCHVIS_BIN := $(BUILD)/tests/bench_vision
 
 FORMATS_PKGS := jansson
 VISION_PKGS  := opencv4 libturbojpeg
@@ -85,9 +90,116 @@ TEST_PKGS    := cmocka jansson
 LINK_PKGS    := jansson cairo $(VISION_PKGS) $(CAPTURE_PKGS)
 LINK_LIBS     = $(call pc_libs,$(LINK_PKGS)) -lpthread -lm
 
-.PHONY: all deps check check-unit check-cli check-deps demo bench install \
-	clean accuracy
+.PHONY: all deps check check-unit check-cli check-deps demo bench bench-capture \
+	install \
+	clean accuracy accuracy-signal bench-vision
 all: $(RETIMECTL) $(if $(VV4L2_SRC),$(VV4L2_SO))
+
+# ---- protocol/ and the client library (docs/protocol.md) ----
+# libretime-protocol.a: framing, envelope, error map (daemon and clients).
+# libretime-client.a: client/lib/ for retimectl (links protocol, formats,
+# core too). libretime-client.so: the installed library, built from its own
+# position-independent, -fvisibility=hidden objects (under obj-lib/) with
+# protocol/, formats/fmt_common.c and base/rt_err.c inside it; only what
+# retime.h marks RT_CLIENT_API is exported (make check-symbols).
+PROTOCOL_SRC := $(wildcard protocol/*.c)
+CLIENT_SRC   := $(wildcard client/lib/*.c)
+CLIENT_SO_SRC := $(CLIENT_SRC) $(PROTOCOL_SRC) formats/fmt_common.c base/rt_err.c
+LIB_PROTOCOL := $(BUILD)/libretime-protocol.a
+LIB_CLIENT   := $(BUILD)/libretime-client.a
+CLIENT_SO    := $(BUILD)/libretime-client.so
+CLIENT_PC    := $(BUILD)/libretime-client.pc
+CLIENT_VERSION ?= 0.1.0
+LIBDIR       ?= $(PREFIX)/lib
+INCLUDEDIR   ?= $(PREFIX)/include
+LIBS_ALL     := $(LIB_CLIENT) $(LIB_PROTOCOL) $(LIBS_ALL)
+.PHONY: check-symbols install-client
+all: $(CLIENT_SO) $(CLIENT_PC)
+
+$(BUILD)/obj/protocol/%.o: protocol/%.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC      $<")
+	$(Q)$(CC) $(RT_CFLAGS) $(call pc_cflags,jansson) -c $< -o $@
+
+$(BUILD)/obj-lib/%.o: %.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC      $< (lib)")
+	$(Q)$(CC) $(RT_CFLAGS) -fPIC -fvisibility=hidden \
+		$(call pc_cflags,jansson) -c $< -o $@
+
+$(LIB_PROTOCOL): $(call obj,$(PROTOCOL_SRC))
+	@mkdir -p $(dir $@)
+	$(Q)rm -f $@ && ar rcs $@ $^
+
+$(LIB_CLIENT): $(call obj,$(CLIENT_SRC))
+	@mkdir -p $(dir $@)
+	$(Q)rm -f $@ && ar rcs $@ $^
+
+$(CLIENT_SO): $(patsubst %.c,$(BUILD)/obj-lib/%.o,$(CLIENT_SO_SRC))
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $(RT_LDFLAGS) -shared -Wl,-soname,libretime-client.so.1 \
+		-Wl,--no-undefined -o $@ $^ $(call pc_libs,jansson) -lm
+
+$(CLIENT_PC): client/lib/libretime-client.pc.in Makefile
+	@mkdir -p $(dir $@)
+	$(Q)sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@LIBDIR@|$(LIBDIR)|g' \
+		-e 's|@INCLUDEDIR@|$(INCLUDEDIR)|g' \
+		-e 's|@VERSION@|$(CLIENT_VERSION)|g' $< >$@
+
+# The shared library exports rt_client_* (its API) and nothing else.
+check-symbols: $(CLIENT_SO)
+	$(Q)sh client/lib/check-symbols.sh $(CLIENT_SO)
+check: check-symbols
+
+install-client: $(CLIENT_SO) $(CLIENT_PC)
+	install -Dm755 $(CLIENT_SO) $(DESTDIR)$(LIBDIR)/libretime-client.so.1
+	ln -sf libretime-client.so.1 $(DESTDIR)$(LIBDIR)/libretime-client.so
+	install -Dm644 client/lib/retime.h $(DESTDIR)$(INCLUDEDIR)/retime.h
+	install -Dm644 $(CLIENT_PC) $(DESTDIR)$(LIBDIR)/pkgconfig/libretime-client.pc
+install: install-client
+-include $(shell find $(BUILD)/obj-lib -name '*.d' 2>/dev/null)
+# ---- end protocol/ and client library ----
+
+# ---- daemon/ (retimed), systemd/, install of both ----
+# retimed links protocol/, capture/, vision/, formats/, core/ (never the
+# client library), inih (retimed.conf) and libsystemd (sd_notify,
+# sd_listen_fds). Units, sysusers.d/tmpfiles.d entries and man pages are
+# installed under PREFIX; ExecStart follows SBINDIR.
+DAEMON_SRC   := $(wildcard daemon/*.c)
+RETIMED      := $(BUILD)/retimed
+DAEMON_PKGS  := jansson inih libsystemd
+SBINDIR      ?= $(PREFIX)/sbin
+UNITDIR      ?= $(PREFIX)/lib/systemd/system
+SYSUSERSDIR  ?= $(PREFIX)/lib/sysusers.d
+TMPFILESDIR  ?= $(PREFIX)/lib/tmpfiles.d
+SYSCONFDIR   ?= /etc
+.PHONY: install-daemon
+all: $(RETIMED)
+
+$(BUILD)/obj/daemon/%.o: daemon/%.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC      $<")
+	$(Q)$(CC) $(RT_CFLAGS) $(call pc_cflags,$(DAEMON_PKGS)) -c $< -o $@
+
+$(RETIMED): $(call obj,$(DAEMON_SRC)) $(LIB_PROTOCOL) $(LIB_CAPTURE) \
+		$(LIB_VISION) $(LIB_FORMATS) $(LIB_CORE)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CXX) $(RT_LDFLAGS) -o $@ $^ $(call pc_libs,$(DAEMON_PKGS)) $(LINK_LIBS)
+
+install-daemon: $(RETIMED)
+	install -Dm755 $(RETIMED) $(DESTDIR)$(SBINDIR)/retimed
+	sed 's|/usr/local/sbin/retimed|$(SBINDIR)/retimed|g' systemd/retimed.service \
+		>$(BUILD)/retimed.service
+	install -Dm644 $(BUILD)/retimed.service $(DESTDIR)$(UNITDIR)/retimed.service
+	install -Dm644 systemd/retimed.socket $(DESTDIR)$(UNITDIR)/retimed.socket
+	install -Dm644 systemd/retimed.sysusers $(DESTDIR)$(SYSUSERSDIR)/retimed.conf
+	install -Dm644 systemd/retimed.tmpfiles $(DESTDIR)$(TMPFILESDIR)/retimed.conf
+	install -Dm644 docs/man/retimed.8 $(DESTDIR)$(PREFIX)/share/man/man8/retimed.8
+	install -Dm644 docs/man/retimed.conf.5 $(DESTDIR)$(PREFIX)/share/man/man5/retimed.conf.5
+	test -e $(DESTDIR)$(SYSCONFDIR)/retimed/retimed.conf || \
+		install -Dm644 systemd/retimed.conf $(DESTDIR)$(SYSCONFDIR)/retimed/retimed.conf
+install: install-daemon
+# ---- end daemon/ ----
 
 deps:
 	$(Q)sh scripts/install-deps.sh
@@ -176,6 +288,9 @@ $(BUILD)/tests/test_%: $(BUILD)/obj/tests/unit/test_%.o \
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CXX) $(RT_LDFLAGS) -o $@ $^ $(call pc_libs,$(TEST_PKGS)) $(LINK_LIBS)
 
+# test_capture re-execs itself under the virtual V4L2 device.
+$(BUILD)/tests/test_capture: | $(VV4L2_SO)
+
 # test_synth also links tests/synth/'s generator and scorer (before the
 # libraries, so their references to core resolve).
 $(BUILD)/tests/test_synth: $(BUILD)/obj/tests/unit/test_synth.o \
@@ -202,6 +317,78 @@ $(SYNTH_BIN): $(call obj,$(SYNTH_SRC)) $(LIB_FORMATS) $(LIB_CORE)
 	@mkdir -p $(dir $@)
 	$(Q)$(CC) $(RT_LDFLAGS) -o $@ $^ $(call pc_libs,jansson) -lm
 
+# ---- synthetic gesture videos (tests/gen/) ----
+# gen-video renders clips with ground truth; rtv-convert turns any video
+# into a recorded take; the bigger synthetic fixtures are generated into
+# $(BUILD)/fixtures/synth/ before test_synth_video runs.
+GEN_LIB      := $(filter-out tests/gen/gen_video.c tests/gen/rtv_convert.c,\
+		$(wildcard tests/gen/*.c))
+GEN_VIDEO    := $(BUILD)/tests/gen-video
+RTV_CONVERT  := $(BUILD)/tests/rtv-convert
+GEN_FIXTURES := $(BUILD)/fixtures/synth/.stamp
+
+$(BUILD)/obj/tests/gen/%.o: RT_CFLAGS += $(call pc_sys,libturbojpeg cairo)
+
+$(GEN_VIDEO): $(call obj,tests/gen/gen_video.c $(GEN_LIB)) $(LIB_CAPTURE) \
+		$(LIB_CORE)
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $(RT_LDFLAGS) -o $@ $^ $(call pc_libs,libturbojpeg cairo) \
+		-lpthread -lm
+
+$(RTV_CONVERT): $(call obj,tests/gen/rtv_convert.c $(GEN_LIB)) $(LIBS_ALL)
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CXX) $(RT_LDFLAGS) -o $@ $^ $(LINK_LIBS)
+
+$(GEN_FIXTURES): $(GEN_VIDEO) tests/gen/fixtures.sh
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  GEN     $(dir $@)")
+	$(Q)sh tests/gen/fixtures.sh $(GEN_VIDEO) $(dir $@)
+	@touch $@
+
+$(BUILD)/tests/test_synth_video: | $(GEN_FIXTURES)
+
+$(ACCSIG_BIN): $(call obj,$(ACCSIG_SRC) tests/synth/synth_machine.c) $(LIBS_ALL)
+$(BENCHVIS_BIN): $(call obj,$(BENCHVIS_SRC) tests/synth/synth_machine.c) $(LIBS_ALL)
+$(ACCSIG_BIN) $(BENCHVIS_BIN):
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CXX) $(RT_LDFLAGS) -o $@ $^ $(LINK_LIBS)
+
+# ---- capture latency (tests/bench_capture/): live pipeline over a
+# real-time replay through the virtual device; BENCH_CAPTURE_ARGS, e.g.
+# "--seconds 600" for the 10-minute zero-drop run.
+BENCH_CAPTURE := $(BUILD)/tests/bench-capture-latency
+$(BENCH_CAPTURE): $(call obj,tests/bench_capture/latency.c) $(LIBS_ALL) \
+		| $(VV4L2_SO)
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CXX) $(RT_LDFLAGS) -o $@ $^ $(LINK_LIBS)
+
+bench-capture: $(BENCH_CAPTURE)
+	$(Q)$(BENCH_CAPTURE) --vv4l2 $(VV4L2_SO) $(BENCH_CAPTURE_ARGS)
+
+# ---- Blender add-on (client/blender/): $(BUILD)/retimed_blender.zip, the
+# package with a copy of the Python client in retimed_blender/vendor/ so
+# Blender's Python finds it without pip. Install it with Edit > Preferences
+# > Add-ons > Install.
+BLENDER_ADDON_ZIP := $(BUILD)/retimed_blender.zip
+BLENDER_ADDON_SRC := $(wildcard client/blender/retimed_blender/*.py) \
+		     $(wildcard client/python/retimed_client/*.py)
+.PHONY: blender-addon
+blender-addon: $(BLENDER_ADDON_ZIP)
+all: $(BLENDER_ADDON_ZIP)
+$(BLENDER_ADDON_ZIP): $(BLENDER_ADDON_SRC)
+	@$(if $(Q),echo "  ZIP     $@")
+	$(Q)rm -rf $(BUILD)/blender-addon && mkdir -p $(BUILD)/blender-addon/retimed_blender/vendor
+	$(Q)cp client/blender/retimed_blender/*.py $(BUILD)/blender-addon/retimed_blender/
+	$(Q)if [ -d client/python/retimed_client ]; then \
+		mkdir -p $(BUILD)/blender-addon/retimed_blender/vendor/retimed_client && \
+		cp client/python/retimed_client/*.py \
+		   $(BUILD)/blender-addon/retimed_blender/vendor/retimed_client/; fi
+	$(Q)rm -f $@ && cd $(BUILD)/blender-addon && python3 -m zipfile -c $(abspath $@) retimed_blender
+
 # ---- checks ----
 check: deps
 	$(Q)$(MAKE) --no-print-directory check-deps
@@ -217,6 +404,12 @@ check-deps:
 
 accuracy: $(SYNTH_BIN)
 	$(Q)$(SYNTH_BIN) --report docs/accuracy.md
+
+accuracy-signal: $(ACCSIG_BIN)
+	$(Q)RT_SHARED=$(SHARED) $(ACCSIG_BIN) --report docs/accuracy-signal.md
+
+bench-vision: $(BENCHVIS_BIN)
+	$(Q)RT_SHARED=$(SHARED) $(BENCHVIS_BIN) --out docs/benchmarks-vision.md
 
 bench: deps
 	$(Q)$(MAKE) --no-print-directory $(BENCH_BIN)

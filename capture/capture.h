@@ -7,6 +7,7 @@
 #ifndef RT_CAPTURE_CAPTURE_H
 #define RT_CAPTURE_CAPTURE_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "capture/frame.h"
@@ -20,12 +21,16 @@ enum rt_capture_kind {
 	RT_CAPTURE_FILE,
 };
 
-/* Camera controls applied at open (V4L2 user/camera class controls);
- * a negative value leaves the control as the driver has it. */
+/* Camera controls applied at open and at every reopen (V4L2 camera class
+ * controls); a negative value leaves the control as the driver has it. A
+ * control the camera lacks is a warning, not an error. */
 struct rt_capture_controls {
-	int	auto_exposure_off;	/* 1: manual exposure (keeps 60 fps in dim rooms) */
-	int32_t	exposure_max_100us;	/* cap on the exposure time, 100 µs units */
-	int	focus_lock;		/* 1: continuous autofocus off */
+	int	auto_exposure_off;	/* 1: manual exposure at what auto exposure
+					 * had chosen, capped below (keeps 60 fps in
+					 * dim rooms); 0: auto, with
+					 * exposure_auto_priority off */
+	int32_t	exposure_max_100us;	/* cap on the manual exposure, 100 µs units */
+	int	focus_lock;		/* 1: continuous autofocus off, 0: on */
 };
 
 struct rt_capture_config {
@@ -59,13 +64,27 @@ struct rt_capture_info {
 	uint64_t	errors;		/* flagged or truncated frames skipped */
 	uint64_t	bad_timestamps;	/* backwards/future stamps replaced */
 	uint64_t	reopens;	/* successful reopen after unplug */
+	size_t		max_frame_size;	/* largest frame it can deliver, bytes
+					 * (for callers that preallocate copies) */
 };
 
+/* Defaults: AUTO, "/dev/video0", 1280x720 MJPEG at 60 fps, 8 buffers,
+ * 1000 ms timeout, manual exposure capped at 16 ms (under a 60 fps frame
+ * period, so dim rooms cost brightness, not frames), focus locked,
+ * "/sys", no pacing. */
 void rt_capture_config_default(struct rt_capture_config *c);
 
+/* 1 when this build has the backend (libcamera is optional), else 0. */
+int rt_capture_backend_available(enum rt_capture_kind kind);
+const char *rt_capture_kind_name(enum rt_capture_kind kind);	/* "v4l2", ... */
+
 /* Opens and configures the device (format, size, rate, controls) but does
- * not stream. 0, -ENOENT (no such device), -ENODEV, -EINVAL (format not
- * supported), RT_E* or -errno. */
+ * not stream. AUTO: "usb:...", a character device, or a missing
+ * /dev/video* or /dev/v4l/ path is V4L2; "libcamera:ID" is libcamera;
+ * anything else is a file. 0, -ENOENT (no such device or file), -ENODEV
+ * (libcamera: no camera at all), -EINVAL (format not supported, bad device
+ * string), -ENOTSUP (libcamera not in this build), RT_EINPUT (a file no
+ * reader understands), or -errno. Failures are logged here, once. */
 int rt_capture_open(const struct rt_capture_config *cfg, rt_capture **ret);
 
 int rt_capture_start(rt_capture *c);
@@ -73,14 +92,17 @@ int rt_capture_stop(rt_capture *c);
 
 /* Next frame in order. Returns 0 (*ret_frame borrowed until
  * rt_capture_release), -EAGAIN (timeout), -ENODEV (unplugged: the device
- * is torn down; call rt_capture_reopen), -EPIPE (end of a file). Frames
+ * is torn down; call rt_capture_reopen), -EPIPE (end of a file), -EBUSY
+ * (the previous frame is still held), -EINVAL (not started). Frames
  * flagged as errors or truncated JPEGs are counted and skipped. */
 int rt_capture_grab(rt_capture *c, const struct rt_frame **ret_frame);
 void rt_capture_release(rt_capture *c, const struct rt_frame *f);
 
 /* After -ENODEV: tries once to find the same camera again (by its USB
  * identity or by-id name, even under another /dev/videoN) and restart
- * streaming. 0, or -ENODEV while it is still absent. */
+ * streaming (if it was started) with the same negotiated format. 0, or
+ * -ENODEV while it is still absent, -EINVAL if what came back cannot take
+ * the same format, -ENOTSUP for files. Call it every 100-500 ms. */
 int rt_capture_reopen(rt_capture *c);
 
 void rt_capture_get_info(const rt_capture *c, struct rt_capture_info *ret);

@@ -8,6 +8,7 @@ PKGS="
 build-essential pkg-config python3
 libcmocka-dev
 libjansson-dev
+libinih-dev libsystemd-dev systemd
 libcairo2-dev
 libopencv-dev
 libturbojpeg0-dev

@@ -1,8 +1,9 @@
 /* decode.h: camera frames to the analysis image, straight to its size.
- * MJPEG through TurboJPEG with scaled decoding (the largest 1/2^k scale
- * that is still at least the analysis size, then a box reduction); YUYV by
- * taking Y and box-averaging. All buffers are allocated at creation for a
- * given input size and format; decoding allocates nothing.
+ * MJPEG through TurboJPEG with scaled decoding (the strongest of its m/8
+ * reductions that still leaves at least the analysis size, then an area
+ * box reduction to the exact size); YUYV by taking Y and box-averaging;
+ * GRAY by box-averaging. All buffers are allocated at creation for a given
+ * input size and format; decoding allocates none of ours.
  *
  * Depends only on base/ and libjpeg-turbo; knows nothing of capture/, so
  * it takes the raw bytes and their format. */
@@ -29,8 +30,19 @@ int rt_decoder_new(enum rt_decode_fmt fmt, uint32_t in_w, uint32_t in_h,
 void rt_decoder_free(rt_decoder *d);
 
 /* Decodes one frame into the decoder's image (*ret valid until the next
- * call). 0, RT_EINPUT (corrupt or truncated JPEG, wrong size), -EINVAL. */
+ * call). stride: bytes per row for YUYV/GRAY (0 = packed), ignored for
+ * MJPEG. 0, RT_EINPUT (corrupt or truncated JPEG: no end-of-image marker
+ * or a fatal TurboJPEG error; a JPEG of another size; a raw frame shorter
+ * than its size), -EINVAL. TurboJPEG warnings are tolerated (counted). */
 int rt_decoder_run(rt_decoder *d, const uint8_t *data, size_t size,
 		   uint32_t stride, const struct rt_gray **ret);
+
+/* Size of the intermediate image: the JPEG's scaled decode (MJPEG), else
+ * the input size. For tests and benchmarks. */
+void rt_decoder_scaled_size(const rt_decoder *d, uint32_t *ret_w,
+			    uint32_t *ret_h);
+
+/* JPEG warnings tolerated since creation (damaged but complete images). */
+uint64_t rt_decoder_warnings(const rt_decoder *d);
 
 #endif

@@ -4,7 +4,12 @@
  *
  * Per ROI and frame pair (k, k+1): m = mean |flow|, vx, vy = mean flow
  * components (vy positive UP), each divided by the frame interval (from the
- * timestamps) and by the ROI width: ROI-widths per second. */
+ * timestamps) and by the ROI width: ROI-widths per second.
+ *
+ * Threads: OpenCV's thread count is process-wide. The daemon gives the flow
+ * one core, so the first rt_flow_new() sets it to 1 unless
+ * rt_flow_set_threads() was called before; a single thread also makes the
+ * per-thread CPU clock account for all of the flow's work. */
 #ifndef RT_VISION_FLOW_H
 #define RT_VISION_FLOW_H
 
@@ -42,6 +47,25 @@ typedef struct rt_flow rt_flow;
 /* The default ROI set: whole frame, left half, right half. */
 size_t rt_flow_default_rois(struct rt_roi *rois);	/* returns 3 */
 
+/* OpenCV worker threads for everything in this process (n >= 1; 1 = run
+ * in the calling thread). 0 or -EINVAL. */
+int rt_flow_set_threads(int n);
+
+/* OpenCV's version string ("4.6.0"), for reports. */
+const char *rt_flow_opencv_version(void);
+
+/* "ultrafast", "fast", "medium", "farneback"; NULL for other values. */
+const char *rt_flow_preset_name(enum rt_flow_preset p);
+/* The preset called name (as above). 0 or -EINVAL. */
+int rt_flow_preset_parse(const char *name, enum rt_flow_preset *ret);
+
+/* Checks one ROI: finite, inside [0, 1], w and h > 0, a name of 1-15
+ * characters from [A-Za-z0-9_-]. 0 or -EINVAL. */
+int rt_roi_check(const struct rt_roi *roi);
+
+/* width x height images (each side >= 16); 1..RT_FLOW_MAX_ROIS ROIs, each
+ * covering at least one pixel (rounded to whole pixels). 0, -EINVAL,
+ * -ENOMEM, RT_EFLOW. */
 int rt_flow_new(enum rt_flow_preset preset, uint32_t width, uint32_t height,
 		const struct rt_roi *rois, size_t n_rois, rt_flow **ret);
 void rt_flow_free(rt_flow *f);
@@ -55,5 +79,15 @@ int rt_flow_push(rt_flow *f, const struct rt_gray *img, int64_t ts_us,
 
 /* Forget the previous image (after a gap or a reopen). */
 void rt_flow_reset(rt_flow *f);
+
+/* Thread CPU time of the last rt_flow_push, when profiling is on (off by
+ * default: two clock reads per push). For benchmarks and health stats. */
+struct rt_flow_costs {
+	int64_t	flow_ns;	/* the dense flow */
+	int64_t	reduce_ns;	/* the per-ROI means */
+};
+
+void rt_flow_set_profiling(rt_flow *f, int on);
+void rt_flow_last_costs(const rt_flow *f, struct rt_flow_costs *ret);
 
 #endif

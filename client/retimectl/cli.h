@@ -10,6 +10,7 @@
 
 #include <stddef.h>
 
+#include "core/apply.h"
 #include "core/correspond.h"
 #include "core/curves.h"
 #include "core/params.h"
@@ -39,9 +40,11 @@ enum ctl_opt_id {
 	CTL_O_REGULARIZATION,
 	CTL_O_CHANNELS,
 	CTL_O_TIME_ONLY,
+	CTL_O_AMPLITUDE,
 	CTL_O_PARAM,
 	CTL_O_QUIET,
 	CTL_O_TITLE,
+	CTL_O_SOCKET,
 	CTL_O_COUNT
 };
 
@@ -57,6 +60,9 @@ struct ctl_opts {
 	double		rate_hz;	/* 0 = estimate from the timestamps */
 	double		ref_frame_at_t0; /* frame = at_t0 + t * fps */
 	double		new_frame_at_t0;
+	int		ref_at0_given;	/* the two above were given: the */
+	int		new_at0_given;	/* daemon defaults to the take's */
+	const char	*socket;	/* --socket: the daemon's, NULL = default */
 	const char	*channels[CTL_MAX_CHANNELS];	/* into channel_buf */
 	size_t		n_channels;
 	char		*channel_buf[CTL_MAX_CHANNELS];	/* owned copies */
@@ -89,12 +95,6 @@ int ctl_usage(const char *cmd, const char *fmt, ...)
 /* ---- the pipeline ---- */
 
 /* How an edit of the reference signal maps onto the curves' timeline. */
-struct ctl_edit_map {
-	enum rt_edit_kind kind;
-	double	split_f;	/* signal frame after which times moved */
-	double	d_f;		/* signal shift, frames (>= 0) */
-	double	shift_f;	/* curves shift, signed (0: edit not applied) */
-};
 
 struct ctl_run {
 	struct rt_csv_signal	ref_raw;
@@ -107,15 +107,8 @@ struct ctl_run {
 	/* With curves only. */
 	rt_curves_doc		*doc;
 	struct rt_curveset	in;		/* as read, channels selected */
-	struct rt_curveset	edited;		/* in, with the corr's edits */
-	struct rt_edit_frames	*edit_f;	/* per corr edit */
-	struct ctl_edit_map	*edit_map;	/* per corr edit */
-	double			*pair_ref_f;	/* per corr pair, curve frames */
-	struct rt_frame_pair	*pairs;		/* handed to rt_retime */
-	size_t			n_pairs;
-	size_t			n_dropped;	/* pairs left out: not increasing */
-	struct rt_retime_out	out;
-	int			retimed;	/* out is filled */
+	struct rt_applied	applied;	/* edits, pairs, retimed curves */
+	int			retimed;	/* applied.out is filled */
 };
 
 /* Each step returns an exit code (0 or CTL_EXIT_INPUT, message printed);
@@ -134,10 +127,6 @@ int ctl_run_retime(const struct ctl_opts *o, struct ctl_run *run);
 
 void ctl_run_clear(struct ctl_run *run);
 
-/* Reference frame on the edited curves' timeline for a reference time on
- * the edited signal's timeline. */
-double ctl_ref_frame(const struct ctl_opts *o, const struct ctl_run *run,
-		     double ref_t_s);
 
 /* Subcommands: argc/argv after the subcommand name. */
 int ctl_cmd_correspond(int argc, char **argv);
@@ -148,5 +137,27 @@ int ctl_cmd_plot(int argc, char **argv);
 void ctl_help_correspond(void);
 void ctl_help_retime(void);
 void ctl_help_plot(void);
+
+/* ---- against the daemon (ctl_daemon.h has the shared pieces) ---- */
+int ctl_cmd_status(int argc, char **argv);
+int ctl_cmd_takes(int argc, char **argv);
+int ctl_cmd_record(int argc, char **argv);
+int ctl_cmd_import(int argc, char **argv);
+int ctl_cmd_export(int argc, char **argv);
+int ctl_cmd_watch(int argc, char **argv);
+void ctl_help_status(void);
+void ctl_help_takes(void);
+void ctl_help_record(void);
+void ctl_help_import(void);
+void ctl_help_export(void);
+void ctl_help_watch(void);
+
+/* correspond/retime take files or take ids: a word is a file when it is
+ * "-", exists, or has a '/' or a '.' (take ids are [a-z0-9-]). */
+int ctl_is_file_arg(const char *word);
+/* The daemon's correspond and retime for the options parsed above (files
+ * among REF/NEW are read here and sent inline). Exit codes. */
+int ctl_daemon_correspond(const struct ctl_opts *o);
+int ctl_daemon_retime(const struct ctl_opts *o);
 
 #endif

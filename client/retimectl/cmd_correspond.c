@@ -11,7 +11,8 @@
 
 #define MASK (CTL_BIT(CTL_O_HELP) | CTL_BIT(CTL_O_REF) | CTL_BIT(CTL_O_NEW) | \
 	      CTL_BIT(CTL_O_COLUMN) | CTL_BIT(CTL_O_RATE) |                 \
-	      CTL_BIT(CTL_O_JSON) | CTL_BIT(CTL_O_PARAM))
+	      CTL_BIT(CTL_O_JSON) | CTL_BIT(CTL_O_PARAM) |                  \
+	      CTL_BIT(CTL_O_SOCKET))
 
 void ctl_help_correspond(void)
 {
@@ -20,7 +21,10 @@ void ctl_help_correspond(void)
 	       "and prints them: reference and new time, frame (sample index at the\n"
 	       "common rate), ΔE and detour area, then the impulses one take lacks and\n"
 	       "what was done about them. With --json, the result object of\n"
-	       "docs/formats.md.\n\nOptions:\n");
+	       "docs/formats.md.\n"
+	       "REF and NEW may also be take ids of the daemon (retimectl takes): then\n"
+	       "the daemon corresponds them (a file given with an id is sent along);\n"
+	       "--socket asks the daemon even for two files.\n\nOptions:\n");
 	ctl_print_options(MASK);
 }
 
@@ -108,6 +112,9 @@ int ctl_cmd_correspond(int argc, char **argv)
 		r = ctl_usage("correspond", "expected two signal files, REF and NEW");
 	} else if (r == 0 && !strcmp(o.ref, "-") && !strcmp(o.new_, "-")) {
 		r = ctl_usage("correspond", "only one take can come from standard input");
+	} else if (r == 0 && (o.socket || !ctl_is_file_arg(o.ref) ||
+			      !ctl_is_file_arg(o.new_))) {
+		r = ctl_daemon_correspond(&o);
 	} else if (r == 0) {
 		r = ctl_run_correspond(&o, &run);
 		if (r == 0)

@@ -14,7 +14,7 @@
 	      CTL_BIT(CTL_O_COLUMN) | CTL_BIT(CTL_O_RATE) |                 \
 	      CTL_BIT(CTL_O_REF_AT0) | CTL_BIT(CTL_O_NEW_AT0) |             \
 	      CTL_BIT(CTL_O_REGULARIZATION) | CTL_BIT(CTL_O_CHANNELS) |     \
-	      CTL_BIT(CTL_O_TIME_ONLY) | CTL_BIT(CTL_O_PARAM) |             \
+	      CTL_BIT(CTL_O_TIME_ONLY) | CTL_BIT(CTL_O_AMPLITUDE) | CTL_BIT(CTL_O_PARAM) |             \
 	      CTL_BIT(CTL_O_QUIET) | CTL_BIT(CTL_O_TITLE))
 
 void ctl_help_plot(void)
@@ -72,8 +72,8 @@ static int draw(const struct ctl_opts *o, const struct ctl_run *run)
 	char title[256];
 	struct rt_plot_input in = {
 		.corr = run->corr,
-		.before = o->curves ? &run->edited : NULL,
-		.after = o->curves ? &run->out : NULL,
+		.before = o->curves ? &run->applied.edited : NULL,
+		.after = o->curves ? &run->applied.out : NULL,
 		.title = title,
 		.ref_frame_at_t0 = o->ref_frame_at_t0,
 		.new_frame_at_t0 = o->new_frame_at_t0,

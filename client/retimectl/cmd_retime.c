@@ -14,8 +14,8 @@
 	      CTL_BIT(CTL_O_COLUMN) | CTL_BIT(CTL_O_RATE) |                 \
 	      CTL_BIT(CTL_O_REF_AT0) | CTL_BIT(CTL_O_NEW_AT0) |             \
 	      CTL_BIT(CTL_O_REGULARIZATION) | CTL_BIT(CTL_O_CHANNELS) |     \
-	      CTL_BIT(CTL_O_TIME_ONLY) | CTL_BIT(CTL_O_PARAM) |             \
-	      CTL_BIT(CTL_O_QUIET))
+	      CTL_BIT(CTL_O_TIME_ONLY) | CTL_BIT(CTL_O_AMPLITUDE) | CTL_BIT(CTL_O_PARAM) |             \
+	      CTL_BIT(CTL_O_QUIET) | CTL_BIT(CTL_O_SOCKET))
 
 /* Keys listed per curve in the summary before "…". */
 #define SHOW_KEYS 12
@@ -29,7 +29,9 @@ void ctl_help_retime(void)
 	       "curves document (it can be read back) with the matches, edits, warp\n"
 	       "and tangent scales added. Take time t is animation frame\n"
 	       "F + t * fps (F from --ref-frame-at-t0 / --new-frame-at-t0, fps from\n"
-	       "IN.json). REF and NEW may also be given as the two first arguments.\n\n"
+	       "IN.json). REF and NEW may also be given as the two first arguments.\n"
+	       "REF and NEW may be take ids of the daemon: then the daemon retimes\n"
+	       "(the frames at t0 default to the takes' own); --socket forces it.\n\n"
 	       "Options:\n");
 	ctl_print_options(MASK);
 }
@@ -40,7 +42,7 @@ static void print_edits(FILE *f, const struct ctl_run *run)
 
 	for (size_t i = 0; i < c->n_edits; i++) {
 		const struct rt_edit *e = &c->edits[i];
-		const struct rt_edit_frames *ef = &run->edit_f[i];
+		const struct rt_edit_frames *ef = &run->applied.edits[i];
 
 		fprintf(f, "edit: %s of the reference %.3f-%.3f s, curve frames %.1f-%.1f",
 			rt_edit_kind_name(e->kind), e->t0_s, e->t1_s, ef->f0, ef->f1);
@@ -59,21 +61,21 @@ static void print_edits(FILE *f, const struct ctl_run *run)
 
 static void print_warp(FILE *f, const struct ctl_run *run)
 {
-	const struct rt_retime_out *out = &run->out;
+	const struct rt_retime_out *out = &run->applied.out;
 
 	fprintf(f, "warp (ref frame -> new frame, * = on a key, tangent scales left/right):\n");
 	for (size_t i = 0; i < out->n; i++)
 		fprintf(f, "  %8.2f -> %8.2f %c  %.3f / %.3f\n", out->warp[i].ref_f,
 			out->warp[i].new_f, out->snapped[i] ? '*' : ' ',
 			out->lambda_left[i], out->lambda_right[i]);
-	if (run->n_dropped)
+	if (run->applied.n_dropped)
 		fprintf(f, "  (%zu pair%s left out: not strictly increasing)\n",
-			run->n_dropped, run->n_dropped == 1 ? "" : "s");
+			run->applied.n_dropped, run->applied.n_dropped == 1 ? "" : "s");
 }
 
 static void print_keys(FILE *f, const struct ctl_run *run)
 {
-	const struct rt_curveset *a = &run->edited, *b = &run->out.curves;
+	const struct rt_curveset *a = &run->applied.edited, *b = &run->applied.out.curves;
 
 	for (size_t i = 0; i < a->n && i < b->n; i++) {
 		const struct rt_curve *ca = &a->curves[i], *cb = &b->curves[i];
@@ -100,7 +102,7 @@ static void print_summary(FILE *f, const struct ctl_opts *o,
 		c->dtw_cost);
 	for (size_t i = 0; i < c->n_pairs; i++)
 		fprintf(f, "  ref %8.4f s (frame %7.2f) -> new %8.4f s (frame %7.2f)  ΔE %.2f\n",
-			c->pairs[i].ref_t_s, run->pair_ref_f[i],
+			c->pairs[i].ref_t_s, run->applied.pair_ref_f[i],
 			c->pairs[i].new_t_s,
 			o->new_frame_at_t0 + c->pairs[i].new_t_s * run->in.fps,
 			c->pairs[i].delta_e);
@@ -116,12 +118,13 @@ static int write_result(const struct ctl_opts *o, const struct ctl_run *run)
 {
 	struct rt_retime_report rep = {
 		.corr = run->corr,
-		.out = &run->out,
+		.out = &run->applied.out,
 		.params = &o->params,
 		.ref_frame_at_t0 = o->ref_frame_at_t0,
 		.new_frame_at_t0 = o->new_frame_at_t0,
-		.pair_ref_f = run->pair_ref_f,
-		.edits = run->edit_f,
+		.pair_ref_f = run->applied.pair_ref_f,
+		.edits = run->applied.edits,
+		.gain = o->params.amplitude ? run->applied.gain : NULL,
 	};
 	struct rt_fmt_err e = { 0 };
 	json_t *j = NULL;
@@ -167,6 +170,12 @@ int ctl_cmd_retime(int argc, char **argv)
 	}
 	if (r == 0)
 		r = check_args(&o);
+	if (r == 0 && (o.socket || !ctl_is_file_arg(o.ref) ||
+		       !ctl_is_file_arg(o.new_))) {
+		r = ctl_daemon_retime(&o);
+		ctl_opts_clear(&o);
+		return r;
+	}
 	if (r == 0)
 		r = ctl_run_load_curves(&o, &run);
 	if (r == 0)

@@ -26,6 +26,19 @@ static const struct subcommand subs[] = {
 	  "retime animation curves to a new take" },
 	{ "plot", ctl_cmd_plot, ctl_help_plot,
 	  "draw signals, cost map, ΔE and curves (PNG or SVG)" },
+	/* Against the daemon (cmd_daemon.c, cmd_record.c, cmd_watch.c). */
+	{ "status", ctl_cmd_status, ctl_help_status,
+	  "the daemon, its camera and the take recording (daemon)" },
+	{ "takes", ctl_cmd_takes, ctl_help_takes,
+	  "list, show, rename or remove the daemon's takes (daemon)" },
+	{ "record", ctl_cmd_record, ctl_help_record,
+	  "record a take with the daemon's camera (daemon)" },
+	{ "import", ctl_cmd_import, ctl_help_import,
+	  "make a take from a signal CSV or a video (daemon)" },
+	{ "export", ctl_cmd_export, ctl_help_export,
+	  "write a take's signals as CSV (daemon)" },
+	{ "watch", ctl_cmd_watch, ctl_help_watch,
+	  "live meter of the signal and the camera's health (daemon)" },
 };
 
 #define N_SUBS (sizeof(subs) / sizeof(subs[0]))
@@ -34,7 +47,8 @@ static void print_help(void)
 {
 	printf("Usage: retimectl COMMAND [OPTIONS]\n"
 	       "Retimes keyframed animation from gesture videos' impulse signals.\n\n"
-	       "Commands (offline, no daemon needed):\n");
+	       "Commands (correspond, retime and plot work offline on files;\n"
+	       "correspond and retime also take take ids, and then ask retimed):\n");
 	for (size_t i = 0; i < N_SUBS; i++)
 		printf("  %-12s %s\n", subs[i].name, subs[i].summary);
 	printf("  %-12s %s\n", "help [CMD]", "this help, a command's help, or 'help params'");
@@ -44,7 +58,10 @@ static void print_help(void)
 	       "            [--ref-frame-at-t0 F] [--new-frame-at-t0 F] [--regularization W]\n"
 	       "            [--channels A,B] [--time-only-handles] [--column NAME] [--rate HZ]\n"
 	       "  retimectl plot REF NEW [--curves IN.json ...retime options] -o FILE.png|.svg\n"
-	       "Every command also takes --param NAME=VALUE (see 'retimectl help params').\n"
+	       "  retimectl status | takes [show|rm|rename ...] | watch   [--json] [--socket PATH]\n"
+	       "  retimectl record --role reference|new --name N [--duration S]\n"
+	       "  retimectl import FILE --name N --role R;  retimectl export ID -o OUT.csv\n"
+	       "correspond, retime and plot also take --param NAME=VALUE (see 'retimectl help params').\n"
 	       "\nExit status: 0 ok, 1 input or processing error, 2 usage error.\n"
 	       "Formats: docs/formats.md; manual: retimectl(1).\n");
 }

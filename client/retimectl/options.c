@@ -38,10 +38,14 @@ static const struct opt_def defs[] = {
 	  "retime only these curves (name or \"object: name\"); repeatable (default all)" },
 	{ CTL_O_TIME_ONLY, "time-only-handles", 0, NULL,
 	  "scale only the time component of handles (default: keep their angle)" },
+	{ CTL_O_AMPLITUDE, "amplitude", 0, NULL,
+	  "also scale values by the impulses' strength: a harder tap, a higher bounce" },
 	{ CTL_O_PARAM, "param", 0, "NAME=VALUE",
 	  "set any analysis parameter (see 'retimectl help params'); repeatable" },
 	{ CTL_O_QUIET, "quiet", 'q', NULL, "no summary or notes (warnings and errors still print)" },
 	{ CTL_O_TITLE, "title", 0, "TEXT", "plot title (default: the reference's file name)" },
+	{ CTL_O_SOCKET, "socket", 0, "PATH",
+	  "ask the daemon at PATH (default $RETIMED_SOCKET, $XDG_RUNTIME_DIR/retimed.sock, /run/retimed/retimed.sock)" },
 	{ CTL_O_HELP, "help", 'h', NULL, "this help" },
 };
 
@@ -209,17 +213,25 @@ static int apply(const char *cmd, const struct opt_def *d, const char *v,
 	case CTL_O_RATE:
 		return parse_double(cmd, d->name, v, 'p', &o->rate_hz);
 	case CTL_O_REF_AT0:
+		o->ref_at0_given = 1;
 		return parse_double(cmd, d->name, v, 'a',
 				    &o->ref_frame_at_t0);
 	case CTL_O_NEW_AT0:
+		o->new_at0_given = 1;
 		return parse_double(cmd, d->name, v, 'a',
 				    &o->new_frame_at_t0);
+	case CTL_O_SOCKET:
+		o->socket = v;
+		return 0;
 	case CTL_O_REGULARIZATION:
 		return parse_double(cmd, d->name, v, 'z', &o->params.regularization);
 	case CTL_O_CHANNELS:
 		return add_channels(cmd, v, o);
 	case CTL_O_TIME_ONLY:
 		o->params.handle_mode = RT_HANDLES_TIME_ONLY;
+		return 0;
+	case CTL_O_AMPLITUDE:
+		o->params.amplitude = 1;
 		return 0;
 	case CTL_O_PARAM:
 		return set_param(cmd, o, v);

@@ -1,0 +1,506 @@
+/* extract.c: frames to impulse signals (extract.h): decode (vision/decode)
+ * -> flow means per ROI (vision/flow) -> derivatives on timestamps
+ * (core/stream) -> samples, and the whole-take driver that collects them
+ * into a table.
+ *
+ * Layout: an extractor owns one decoder, one flow and one stream, all
+ * sized at creation; pushing a frame allocates nothing. Stream channels
+ * are, per ROI, (m, vy, vx), so channel 3i + c is column 1 + 3i + c and
+ * column 0 (`s`) repeats channel 0. Samples lag frames by two: one for the
+ * flow pair, one for the central difference; the pair each pending sample
+ * came from is kept in a ring of 4.
+ * Costs: those of decode and flow per frame (docs/benchmarks-vision.md);
+ * the table grows by doubling, offline only. Never logs. */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "base/rt_err.h"
+#include "capture/extract.h"
+#include "core/stream.h"
+#include "vision/decode.h"
+#include "vision/video.h"
+
+#define PAIR_RING 4
+
+struct rt_extractor {
+	struct rt_extract_info info;
+	rt_decoder	*dec;
+	rt_flow		*flow;
+	struct rt_stream stream;
+	size_t		n_roi;
+	size_t		n_cols;
+	char		names[RT_EXTRACT_MAX_COLS][RT_EXTRACT_NAME_MAX];
+	int		have_first;
+	int64_t		t0_us;		/* first frame's timestamp */
+	int64_t		prev_us;	/* previous frame's timestamp */
+	uint32_t	seq0;		/* first frame's sequence number */
+	uint64_t	prev_frame;	/* previous frame's number */
+	uint64_t	pair_frame[PAIR_RING];
+	uint8_t		pair_gap[PAIR_RING];	/* interval > 1.5 periods */
+	uint64_t	n_pairs;	/* pushed into the stream */
+	uint64_t	n_out;		/* samples handed out */
+};
+
+void rt_extract_opts_default(struct rt_extract_opts *o)
+{
+	memset(o, 0, sizeof(*o));
+	o->preset = RT_EXTRACT_DEFAULT_PRESET;
+	o->last_frame = RT_EXTRACT_ALL_FRAMES;
+}
+
+/* ---- options ---- */
+
+static int parse_rect(const char *s, struct rt_roi *r)
+{
+	double v[4];
+	char *end;
+
+	for (int i = 0; i < 4; i++) {
+		v[i] = strtod(s, &end);
+		if (end == s || (i < 3 && *end != ',') || (i == 3 && *end))
+			return -EINVAL;
+		s = end + 1;
+	}
+	r->x = v[0];
+	r->y = v[1];
+	r->w = v[2];
+	r->h = v[3];
+	return 0;
+}
+
+int rt_extract_parse_roi(const char *text, struct rt_roi *ret)
+{
+	const char *eq = text ? strchr(text, '=') : NULL;
+	struct rt_roi r = { 0 };
+	size_t len;
+
+	if (!eq)
+		return -EINVAL;
+	len = (size_t)(eq - text);
+	if (len == 0 || len >= sizeof(r.name))
+		return -EINVAL;
+	memcpy(r.name, text, len);
+	if (!strcmp(r.name, "full") || !strcmp(r.name, "s") ||
+	    parse_rect(eq + 1, &r) < 0 || rt_roi_check(&r) < 0)
+		return -EINVAL;
+	*ret = r;
+	return 0;
+}
+
+/* The analysis size for a source, per extract.h. */
+static int analysis_size(const struct rt_extract_opts *o,
+			 const struct rt_extract_source *src, uint32_t *ret_w,
+			 uint32_t *ret_h)
+{
+	uint32_t w = o->width ? o->width : RT_EXTRACT_DEFAULT_WIDTH;
+	uint32_t h = o->height;
+
+	if (!o->width && w > src->width)
+		w = src->width;
+	if (!h)
+		h = (uint32_t)llround((double)src->height * w / src->width);
+	if (w == 0 || h == 0 || w > src->width || h > src->height)
+		return -EINVAL;
+	*ret_w = w;
+	*ret_h = h;
+	return 0;
+}
+
+/* ROI 0 is the whole frame; then the caller's, or the two halves. */
+static size_t gather_rois(const struct rt_extract_opts *o,
+			  struct rt_roi *rois)
+{
+	struct rt_roi def[3];
+	size_t n;
+
+	rt_flow_default_rois(def);
+	rois[0] = def[0];
+	if (o->n_rois == 0) {
+		rois[1] = def[1];
+		rois[2] = def[2];
+		return 3;
+	}
+	n = o->n_rois < RT_FLOW_MAX_ROIS - 1 ? o->n_rois : RT_FLOW_MAX_ROIS - 1;
+	memcpy(&rois[1], o->rois, n * sizeof(*rois));
+	return n + 1;
+}
+
+static void name_columns(struct rt_extractor *x, const struct rt_roi *rois)
+{
+	static const char *const what[3] = { "s_mag", "s_vy", "s_vx" };
+
+	snprintf(x->names[0], RT_EXTRACT_NAME_MAX, "s");
+	for (size_t i = 0; i < x->n_roi; i++)
+		for (size_t c = 0; c < 3; c++)
+			snprintf(x->names[1 + 3 * i + c], RT_EXTRACT_NAME_MAX,
+				 "%s%s%.15s", what[c], i ? "_" : "",
+				 i ? rois[i].name : "");
+	x->n_cols = 1 + 3 * x->n_roi;
+}
+
+/* Two ROIs of one name would give two columns of one name. */
+static int names_unique(const struct rt_roi *rois, size_t n)
+{
+	for (size_t i = 1; i < n; i++)
+		for (size_t j = 1; j < i; j++)
+			if (!strcmp(rois[i].name, rois[j].name))
+				return 0;
+	return 1;
+}
+
+/* ---- the extractor ---- */
+
+static int check_opts(const struct rt_extract_opts *o,
+		      const struct rt_extract_source *src)
+{
+	if (!o || !src || src->width == 0 || src->height == 0 ||
+	    (src->fmt != RT_PIX_MJPEG && src->fmt != RT_PIX_YUYV &&
+	     src->fmt != RT_PIX_GRAY) ||
+	    !isfinite(src->fps) || src->fps < 0 ||
+	    o->n_rois > RT_FLOW_MAX_ROIS - 1 || o->first_frame > o->last_frame ||
+	    !rt_flow_preset_name(o->preset))
+		return -EINVAL;
+	for (size_t i = 0; i < o->n_rois; i++)
+		if (rt_roi_check(&o->rois[i]) < 0 ||
+		    !strcmp(o->rois[i].name, "full"))
+			return -EINVAL;
+	return 0;
+}
+
+static int build(struct rt_extractor *x, const struct rt_extract_opts *o,
+		 const struct rt_extract_source *src)
+{
+	struct rt_roi rois[RT_FLOW_MAX_ROIS];
+	uint32_t w, h;
+	int r = analysis_size(o, src, &w, &h);
+
+	if (r < 0)
+		return r;
+	x->n_roi = gather_rois(o, rois);
+	if (!names_unique(rois, x->n_roi))
+		return -EINVAL;
+	name_columns(x, rois);
+	x->info = (struct rt_extract_info){ .src = *src, .width = w,
+					    .height = h, .preset = o->preset };
+	/* enum rt_decode_fmt has enum rt_pixfmt's values (decode.h). */
+	r = rt_decoder_new((enum rt_decode_fmt)src->fmt, src->width,
+			   src->height, w, h, &x->dec);
+	if (r == 0)
+		r = rt_flow_new(o->preset, w, h, rois, x->n_roi, &x->flow);
+	if (r == 0)
+		r = rt_stream_init(&x->stream, 3 * x->n_roi,
+				   src->fps > 0 ? 1.0 / src->fps : 0);
+	return r;
+}
+
+int rt_extractor_new(const struct rt_extract_opts *o,
+		     const struct rt_extract_source *src, rt_extractor **ret)
+{
+	struct rt_extractor *x;
+	int r = check_opts(o, src);
+
+	if (r < 0)
+		return r;
+	x = calloc(1, sizeof(*x));
+	if (!x)
+		return -ENOMEM;
+	r = build(x, o, src);
+	if (r < 0) {
+		rt_extractor_free(x);
+		return r;
+	}
+	*ret = x;
+	return 0;
+}
+
+void rt_extractor_free(rt_extractor *x)
+{
+	if (!x)
+		return;
+	rt_decoder_free(x->dec);
+	rt_flow_free(x->flow);
+	free(x);
+}
+
+size_t rt_extractor_columns(const rt_extractor *x,
+			    const char (**ret_names)[RT_EXTRACT_NAME_MAX])
+{
+	*ret_names = (const char (*)[RT_EXTRACT_NAME_MAX])x->names;
+	return x->n_cols;
+}
+
+void rt_extractor_get_info(const rt_extractor *x, struct rt_extract_info *ret)
+{
+	*ret = x->info;
+}
+
+/* A derivative sample of the stream to an extract sample. */
+static void to_sample(struct rt_extractor *x,
+		      const struct rt_stream_sample *s,
+		      struct rt_extract_sample *ret)
+{
+	ret->t_s = s->t_s;
+	ret->frame = x->pair_frame[x->n_out % PAIR_RING];
+	/* The stream sees midpoints, whose spacing halves a single drop;
+	 * the pair's own interval tells it directly. */
+	ret->gap = s->gap || x->pair_gap[x->n_out % PAIR_RING];
+	ret->v[0] = s->d[0];
+	memcpy(&ret->v[1], s->d, 3 * x->n_roi * sizeof(double));
+	x->info.gaps += (uint64_t)(ret->gap != 0);
+	x->n_out++;
+}
+
+/* Flow means of one pair into the stream. */
+static int push_pair(struct rt_extractor *x, const struct rt_flow_means *m,
+		     int64_t ts_us, uint64_t frame,
+		     struct rt_extract_sample *ret)
+{
+	double v[RT_STREAM_MAX_CHANNELS];
+	double t_s = ((double)(x->prev_us - x->t0_us) +
+		      0.5 * (double)(ts_us - x->prev_us)) * 1e-6;
+	struct rt_stream_sample s;
+	int r;
+
+	for (size_t i = 0; i < x->n_roi; i++) {
+		v[3 * i] = m[i].m;
+		v[3 * i + 1] = m[i].vy;
+		v[3 * i + 2] = m[i].vx;
+	}
+	x->pair_frame[x->n_pairs % PAIR_RING] = x->prev_frame;
+	x->pair_gap[x->n_pairs % PAIR_RING] = (uint8_t)(
+		x->info.src.fps > 0 &&
+		(double)(ts_us - x->prev_us) * 1e-6 > 1.5 / x->info.src.fps);
+	r = rt_stream_push(&x->stream, t_s, v, &s);
+	if (r < 0)
+		return r == -EINVAL ? RT_ENONFINITE : r;
+	x->n_pairs++;
+	x->prev_frame = frame;
+	if (r == 1)
+		to_sample(x, &s, ret);
+	return r;
+}
+
+static int check_frame(const struct rt_extractor *x, const struct rt_frame *f)
+{
+	if (f->width != x->info.src.width || f->height != x->info.src.height ||
+	    f->fmt != x->info.src.fmt || (f->flags & RT_FRAME_ERROR) ||
+	    !f->data)
+		return RT_EINPUT;
+	if (x->have_first && f->ts_us <= x->prev_us)
+		return -EINVAL;
+	return 0;
+}
+
+int rt_extractor_push(rt_extractor *x, const struct rt_frame *f,
+		      struct rt_extract_sample *ret)
+{
+	struct rt_flow_means m[RT_FLOW_MAX_ROIS];
+	const struct rt_gray *img;
+	uint64_t frame;
+	int r;
+
+	if (!x || !f || !ret)
+		return -EINVAL;
+	r = check_frame(x, f);
+	if (r == 0)
+		r = rt_decoder_run(x->dec, f->data, f->size, f->stride, &img);
+	if (r == RT_EINPUT)
+		x->info.skipped++;
+	if (r < 0)
+		return r;
+	if (!x->have_first) {
+		x->have_first = 1;
+		x->t0_us = f->ts_us;
+		x->seq0 = f->sequence;
+	}
+	frame = (uint64_t)(uint32_t)(f->sequence - x->seq0);
+	r = rt_flow_push(x->flow, img, f->ts_us, m);
+	if (r == 1)
+		r = push_pair(x, m, f->ts_us, frame, ret);
+	else if (r == 0)
+		x->prev_frame = frame;
+	if (r < 0)
+		return r;
+	x->info.frames++;
+	x->prev_us = f->ts_us;
+	return r;
+}
+
+int rt_extractor_flush(rt_extractor *x, struct rt_extract_sample *ret)
+{
+	struct rt_stream_sample s;
+
+	if (!x || !ret || rt_stream_flush(&x->stream, &s) != 1)
+		return 0;
+	to_sample(x, &s, ret);
+	return 1;
+}
+
+/* ---- tables ---- */
+
+static int table_reserve(struct rt_extract_table *t, size_t *cap)
+{
+	size_t c = *cap ? 2 * *cap : 256;
+	double *ts, *v;
+	uint64_t *fr;
+	uint8_t *gap;
+
+	if (t->n < *cap)
+		return 0;
+	ts = realloc(t->t_s, c * sizeof(*ts));
+	if (ts)
+		t->t_s = ts;
+	fr = realloc(t->frame, c * sizeof(*fr));
+	if (fr)
+		t->frame = fr;
+	gap = realloc(t->gap, c);
+	if (gap)
+		t->gap = gap;
+	v = realloc(t->v, c * t->n_cols * sizeof(*v));
+	if (v)
+		t->v = v;
+	if (!ts || !fr || !gap || !v)
+		return -ENOMEM;
+	*cap = c;
+	return 0;
+}
+
+static int table_add(struct rt_extract_table *t, size_t *cap,
+		     const struct rt_extract_sample *s)
+{
+	int r = table_reserve(t, cap);
+
+	if (r < 0)
+		return r;
+	t->t_s[t->n] = s->t_s;
+	t->frame[t->n] = s->frame;
+	t->gap[t->n] = (uint8_t)(s->gap != 0);
+	memcpy(&t->v[t->n * t->n_cols], s->v, t->n_cols * sizeof(double));
+	t->n++;
+	return 0;
+}
+
+/* Frames of the source inside the range, through the extractor. */
+static int run_frames(rt_extract_next_fn next, void *ctx,
+		      const struct rt_extract_opts *o, rt_extractor *x,
+		      struct rt_extract_table *t, size_t *cap)
+{
+	struct rt_extract_sample s;
+	struct rt_frame f;
+	int r;
+
+	for (uint64_t i = 0; i <= o->last_frame; i++) {
+		r = next(ctx, &f);
+		if (r == -EPIPE)
+			break;
+		if (r == RT_EINPUT || (r == 0 && i < o->first_frame))
+			continue;
+		if (r < 0)
+			return r;
+		r = rt_extractor_push(x, &f, &s);
+		if (r == RT_EINPUT)
+			continue;
+		if (r < 0)
+			return r;
+		if (r == 1 && (r = table_add(t, cap, &s)) < 0)
+			return r;
+	}
+	if (rt_extractor_flush(x, &s) == 1 && (r = table_add(t, cap, &s)) < 0)
+		return r;
+	return 0;
+}
+
+int rt_extract_frames(rt_extract_next_fn next, void *ctx,
+		      const struct rt_extract_source *src,
+		      const struct rt_extract_opts *o,
+		      struct rt_extract_table *ret)
+{
+	struct rt_extract_table t = { 0 };
+	const char (*names)[RT_EXTRACT_NAME_MAX];
+	rt_extractor *x = NULL;
+	size_t cap = 0;
+	int r;
+
+	if (!next || !ret)
+		return -EINVAL;
+	r = rt_extractor_new(o, src, &x);
+	if (r < 0)
+		return r;
+	t.n_cols = rt_extractor_columns(x, &names);
+	memcpy(t.names, names, sizeof(t.names));
+	r = run_frames(next, ctx, o, x, &t, &cap);
+	rt_extractor_get_info(x, &t.info);
+	rt_extractor_free(x);
+	if (r == 0 && t.n < 2)
+		r = RT_ESHORT;
+	if (r < 0) {
+		rt_extract_table_clear(&t);
+		return r;
+	}
+	*ret = t;
+	return 0;
+}
+
+/* ---- video files ---- */
+
+static int video_next(void *ctx, struct rt_frame *ret)
+{
+	rt_video *v = ctx;
+	const struct rt_gray *img;
+	uint64_t index = rt_video_frames(v);
+	int64_t ts;
+	int r = rt_video_next(v, &img, &ts);
+
+	if (r < 0)
+		return r;
+	*ret = (struct rt_frame){
+		.data = img->data,
+		.size = (size_t)img->width * img->height,
+		.width = img->width,
+		.height = img->height,
+		.stride = img->width,
+		.fmt = RT_PIX_GRAY,
+		.ts_us = ts,
+		.sequence = (uint32_t)index,
+	};
+	return 0;
+}
+
+int rt_extract_file(const char *path, const struct rt_extract_opts *o,
+		    struct rt_extract_table *ret)
+{
+	struct rt_extract_source src;
+	rt_video *v = NULL;
+	int r = rt_video_open(path, &v);
+
+	if (r < 0)
+		return r;
+	src = (struct rt_extract_source){ .fmt = RT_PIX_GRAY,
+					  .width = rt_video_width(v),
+					  .height = rt_video_height(v),
+					  .fps = rt_video_fps(v) };
+	r = rt_extract_frames(video_next, v, &src, o, ret);
+	rt_video_free(v);
+	return r;
+}
+
+int rt_extract_table_column(const struct rt_extract_table *t,
+			    const char *name)
+{
+	for (size_t i = 0; name && i < t->n_cols; i++)
+		if (!strcmp(t->names[i], name))
+			return (int)i;
+	return -ENOENT;
+}
+
+void rt_extract_table_clear(struct rt_extract_table *t)
+{
+	free(t->t_s);
+	free(t->frame);
+	free(t->gap);
+	free(t->v);
+	memset(t, 0, sizeof(*t));
+}

@@ -1,0 +1,256 @@
+/* cmd_record.c: "retimectl record": starts a take on the daemon's camera,
+ * waits for --duration, Enter or Ctrl-C (SIGINT/SIGTERM), stops it and
+ * prints the saved take. The wait is one ppoll() over the daemon's socket
+ * and standard input with the two signals unblocked only inside it, so a
+ * signal is never lost between a check and the wait. Events are watched so
+ * a camera unplugged mid-take (event.take "interrupted") ends the wait at
+ * once. EOF on standard input is not a stop (a script may run us with
+ * </dev/null and a kill -INT). Costs: one wake-up per second for the
+ * elapsed-time display. */
+#include <errno.h>
+#include <math.h>
+#include <poll.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "client/retimectl/cli.h"
+#include "client/retimectl/ctl_daemon.h"
+#include "protocol/rpc.h"
+
+#define RECORD_MASK (CTL_DBIT(CTL_D_SOCKET) | CTL_DBIT(CTL_D_JSON) |        \
+		     CTL_DBIT(CTL_D_TIMEOUT) | CTL_DBIT(CTL_D_NAME) |       \
+		     CTL_DBIT(CTL_D_ROLE) | CTL_DBIT(CTL_D_DURATION) |      \
+		     CTL_DBIT(CTL_D_PLAYBACK) | CTL_DBIT(CTL_D_SCENE_FPS) | \
+		     CTL_DBIT(CTL_D_FRAME_AT0) | CTL_DBIT(CTL_D_KEEP_FRAMES) | \
+		     CTL_DBIT(CTL_D_ROIS))
+
+static volatile sig_atomic_t stop_signal;
+
+static void on_signal(int sig)
+{
+	stop_signal = sig;
+}
+
+void ctl_help_record(void)
+{
+	printf("Usage: retimectl record --role reference|new --name NAME [OPTIONS]\n"
+	       "Records a take with the daemon's camera until --duration seconds have\n"
+	       "passed, Enter is pressed or Ctrl-C (SIGINT or SIGTERM) arrives, then\n"
+	       "prints the saved take. The take's t = 0 is --playback-start-us (the\n"
+	       "CLOCK_MONOTONIC microsecond your playback started) or the moment the\n"
+	       "daemon starts it. Exits 1 when the camera went away during the take\n"
+	       "(the take is kept, marked interrupted).\n\nOptions:\n");
+	ctl_dprint_options(RECORD_MASK);
+}
+
+static double now_s(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+static json_t *roi_array(const char *s)
+{
+	json_t *arr;
+	char buf[256], *tok, *save = NULL;
+
+	if (!s)
+		return NULL;
+	snprintf(buf, sizeof(buf), "%s", s);
+	arr = json_array();
+	for (tok = strtok_r(buf, ",", &save); tok && arr;
+	     tok = strtok_r(NULL, ",", &save))
+		json_array_append_new(arr, json_string(tok));
+	return arr;
+}
+
+static int start(rt_client *c, const struct ctl_dopts *o, json_t **ret_take,
+		 struct rt_client_error *err)
+{
+	struct rt_client_take_start a = { .role = o->role, .name = o->name };
+	json_t *rois = roi_array(o->rois);
+	int r;
+
+	a.rois = rois;
+	a.playback_start_us = o->has_playback ? &o->playback_start_us : NULL;
+	a.scene_fps = o->has_scene_fps ? &o->scene_fps : NULL;
+	a.frame_at_t0 = o->has_frame_at_t0 ? &o->frame_at_t0 : NULL;
+	a.keep_frames = o->keep_frames >= 0 ? &o->keep_frames : NULL;
+	r = rt_client_take_start(c, &a, ret_take, err);
+	json_decref(rois);
+	return r;
+}
+
+/* Takes the events that arrived: 1 when ours was interrupted, 0, or <0
+ * (the daemon closed). */
+static int interrupted(rt_client *c, const char *id)
+{
+	char *method;
+	json_t *params;
+	int r, hit = 0;
+
+	while ((r = rt_client_next_event(c, 0, &method, &params)) == 1) {
+		if (!strcmp(method, "event.take") &&
+		    !strcmp(ctl_jstr(params, "state"), "interrupted") &&
+		    !strcmp(ctl_jstr(json_object_get(params, "take"), "id"), id))
+			hit = 1;
+		free(method);
+		json_decref(params);
+	}
+	return r < 0 ? r : hit;
+}
+
+/* 1 when standard input brought a newline; clears *open at EOF. */
+static int enter_pressed(int *open)
+{
+	char buf[256];
+	ssize_t n = read(STDIN_FILENO, buf, sizeof(buf));
+
+	if (n <= 0) {
+		if (n == 0 || (errno != EINTR && errno != EAGAIN))
+			*open = 0;
+		return 0;
+	}
+	return memchr(buf, '\n', (size_t)n) != NULL;
+}
+
+/* Waits for the end of the take: 0 (stop it), 1 (interrupted), <0. */
+static int wait_for_stop(rt_client *c, const struct ctl_dopts *o,
+			 const char *id, const sigset_t *wait_mask)
+{
+	double t0 = now_s(), end = o->duration_s > 0 ? t0 + o->duration_s : INFINITY;
+	int stdin_open = 1, tty = isatty(STDERR_FILENO);
+
+	for (;;) {
+		struct pollfd p[2] = {
+			{ .fd = rt_client_fd(c), .events = POLLIN },
+			{ .fd = stdin_open ? STDIN_FILENO : -1, .events = POLLIN },
+		};
+		double left = end - now_s();
+		struct timespec ts;
+		int r;
+
+		r = interrupted(c, id);
+		if (r != 0)
+			return r;
+		if (stop_signal || left <= 0)
+			return 0;
+		left = left < 1 ? left : 1;
+		ts.tv_sec = (time_t)left;
+		ts.tv_nsec = (long)((left - (double)ts.tv_sec) * 1e9);
+		r = ppoll(p, 2, &ts, wait_mask);
+		if (r < 0 && errno != EINTR)
+			return -errno;
+		if (r > 0 && (p[1].revents & (POLLIN | POLLHUP)) &&
+		    enter_pressed(&stdin_open))
+			return 0;
+		if (tty && !o->json)
+			fprintf(stderr, "\r  recording: %.0f s ", now_s() - t0);
+	}
+}
+
+static void print_saved(const json_t *take, const char *how)
+{
+	printf("%s %s \"%s\" (%s): %.2f s, %.0f samples at %.4g Hz\n", how,
+	       ctl_jstr(take, "id"), ctl_jstr(take, "name"),
+	       ctl_jstr(take, "role"), ctl_jnum(take, "duration_s"),
+	       ctl_jnum(take, "n_samples"), ctl_jnum(take, "rate_hz"));
+}
+
+static int finish(rt_client *c, const struct ctl_dopts *o,
+		  struct rt_client_error *err)
+{
+	json_t *take = NULL;
+	int r = rt_client_take_stop(c, &take, err), interrupted_take;
+
+	if (isatty(STDERR_FILENO) && !o->json)
+		fputc('\n', stderr);
+	interrupted_take = r == -EREMOTEIO && err->code == RT_RPC_INTERRUPTED;
+	if (r < 0 && !interrupted_take)
+		return ctl_fail_call(r, err, o->json);
+	if (interrupted_take) {
+		take = json_incref(json_object_get(err->data, "take"));
+		ctl_err("the camera went away during the take; it was kept as far as it went");
+	}
+	if (o->json)
+		r = take ? ctl_print_json(take) : 0;
+	else
+		print_saved(take, interrupted_take ? "kept" : "saved");
+	json_decref(take);
+	return interrupted_take ? CTL_EXIT_INPUT : r;
+}
+
+/* Blocks SIGINT and SIGTERM (delivered only inside ppoll) with a handler
+ * that records them; *ret_wait is the mask to wait with. */
+static void catch_signals(sigset_t *ret_old, sigset_t *ret_wait)
+{
+	struct sigaction sa = { .sa_handler = on_signal };
+	sigset_t block;
+
+	sigemptyset(&block);
+	sigaddset(&block, SIGINT);
+	sigaddset(&block, SIGTERM);
+	sigprocmask(SIG_BLOCK, &block, ret_old);
+	*ret_wait = *ret_old;
+	sigdelset(ret_wait, SIGINT);
+	sigdelset(ret_wait, SIGTERM);
+	sigaction(SIGINT, &sa, NULL);
+	sigaction(SIGTERM, &sa, NULL);
+}
+
+static int record(rt_client *c, const struct ctl_dopts *o,
+		  struct rt_client_error *err)
+{
+	sigset_t old, wait_mask;
+	json_t *take = NULL;
+	char id[128];
+	int r;
+
+	r = rt_client_subscribe(c, RT_CLIENT_EV_TAKE, 0, NULL, NULL, err);
+	if (r == 0)
+		r = start(c, o, &take, err);
+	if (r < 0)
+		return ctl_fail_call(r, err, o->json);
+	snprintf(id, sizeof(id), "%s", ctl_jstr(take, "id"));
+	json_decref(take);
+	if (!o->json)
+		fprintf(stderr, "retimectl: recording %s; %s\n", id,
+			o->duration_s > 0 ? "Ctrl-C stops early"
+					  : "press Enter or Ctrl-C to stop");
+	catch_signals(&old, &wait_mask);
+	r = wait_for_stop(c, o, id, &wait_mask);
+	sigprocmask(SIG_SETMASK, &old, NULL);
+	if (r < 0) {
+		ctl_err("waiting for the take: %s", rt_client_strerror(r));
+		return CTL_EXIT_INPUT;
+	}
+	return finish(c, o, err);
+}
+
+int ctl_cmd_record(int argc, char **argv)
+{
+	struct rt_client_error err = { 0 };
+	struct ctl_dopts o;
+	rt_client *c = NULL;
+	int r = ctl_dparse("record", RECORD_MASK, 0, argc, argv, &o);
+
+	if (r || o.help) {
+		if (!r)
+			ctl_help_record();
+		return r;
+	}
+	if (!o.role || !o.name)
+		return ctl_usage("record", "expected --role reference|new and --name NAME");
+	r = ctl_connect(o.socket, o.timeout_s, o.json, &c);
+	if (r == 0)
+		r = record(c, &o, &err);
+	rt_client_error_clear(&err);
+	rt_client_free(c);
+	return r;
+}

@@ -1,0 +1,243 @@
+/* analysis.c: the correspondence and retime pipeline (analysis.h), step for
+ * step what retimectl's pipeline does, so both give the same document.
+ *
+ * The step from a correspondence to retimed curves (edits, timelines,
+ * warp pairs, rt_retime, amplitude gains) is core/apply.h's, shared with
+ * retimectl; the resampling before it mirrors retimectl's pipeline. */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "base/rt_err.h"
+#include "core/apply.h"
+#include "core/correspond.h"
+#include "core/curves.h"
+#include "core/retime.h"
+#include "core/signal.h"
+#include "daemon/analysis.h"
+#include "formats/curves_json.h"
+#include "formats/params_text.h"
+#include "formats/result_json.h"
+#include "formats/signal_csv.h"
+
+struct run {
+	struct rt_series	ref;
+	struct rt_series	new_;
+	struct rt_corr		*corr;
+	/* Retime only. */
+	rt_curves_doc		*doc;
+	struct rt_curveset	in;
+	struct rt_applied	applied;
+};
+
+static void run_clear(struct run *r)
+{
+	rt_series_clear(&r->ref);
+	rt_series_clear(&r->new_);
+	rt_corr_free(r->corr);
+	rt_curves_doc_free(r->doc);
+	rt_curveset_clear(&r->in);
+	rt_applied_clear(&r->applied);
+}
+
+/* ---- parameters ---- */
+
+int rtd_analysis_params(const json_t *obj, struct rt_params *p,
+			struct rt_rpc_err *err)
+{
+	struct rt_params q = *p;
+	const char *name;
+	const json_t *v;
+
+	if (!obj)
+		return 0;
+	json_object_foreach((json_t *)obj, name, v) {
+		struct rt_fmt_err fe = { 0 };
+		char text[64], field[96];
+
+		snprintf(field, sizeof(field), "params.%s", name);
+		if (json_is_string(v))
+			snprintf(text, sizeof(text), "%s", json_string_value(v));
+		else if (json_is_integer(v))
+			snprintf(text, sizeof(text), "%lld",
+				 (long long)json_integer_value(v));
+		else if (json_is_real(v))
+			snprintf(text, sizeof(text), "%.17g", json_real_value(v));
+		else if (json_is_boolean(v))
+			snprintf(text, sizeof(text), "%d", json_is_true(v));
+		else
+			return rt_rpc_err_param(err, field, "a number, a boolean or a string");
+		if (rt_params_set(&q, name, text, &fe) < 0)
+			return rt_rpc_err_param(err, field, fe.msg);
+	}
+	*p = q;
+	return 0;
+}
+
+/* ---- correspondence ---- */
+
+static int estimate_rate(const struct rtd_sig_in *s, double *ret,
+			 struct rt_rpc_err *err)
+{
+	int r;
+
+	if (s->n < 2) {
+		rt_rpc_err_msg(err, RT_ESHORT, "%s: %zu sample%s: at least 2 are needed",
+			       s->field, s->n, s->n == 1 ? "" : "s");
+		rt_rpc_err_data(err, "field", json_string(s->field));
+		return RT_ESHORT;
+	}
+	r = rt_signal_rate(s->t, s->n, ret);
+	if (r < 0) {
+		rt_rpc_err_msg(err, r, "%s: cannot estimate the sample rate",
+			       s->field);
+		rt_rpc_err_data(err, "field", json_string(s->field));
+	}
+	return r;
+}
+
+static int resample(const struct rtd_sig_in *s, double rate_hz,
+		    struct rt_series *out, struct rt_rpc_err *err)
+{
+	double span = s->t[s->n - 1] - s->t[0];
+	int r;
+
+	/* The grid obeys the CSV sample limit, as retimectl's does. */
+	if (span * rate_hz + 1 > (double)RT_CSV_MAX_SAMPLES) {
+		rt_rpc_err_limit(err, "samples", RT_CSV_MAX_SAMPLES,
+				 (uint64_t)(span * rate_hz + 1));
+		return RT_ETOOBIG;
+	}
+	r = rt_signal_resample(s->t, s->v, s->n, s->t[0], s->t[s->n - 1],
+			       rate_hz, out);
+	if (r < 0) {
+		rt_rpc_err_msg(err, r, "%s: cannot resample at %.6g Hz: %s",
+			       s->field, rate_hz, rt_strerror(r));
+		rt_rpc_err_data(err, "field", json_string(s->field));
+	}
+	return r;
+}
+
+static int check_values(const struct rtd_sig_in *s, struct rt_rpc_err *err)
+{
+	size_t at = 0;
+	int r = rt_signal_validate(s->t, s->v, s->n, &at);
+
+	if (r == RT_ESHORT || r == 0)
+		return 0;	/* estimate_rate says it better */
+	rt_rpc_err_msg(err, r, "%s: sample %zu: %s", s->field, at,
+		       r == RT_EORDER ? "times must strictly increase" :
+				       "not a finite number");
+	rt_rpc_err_data(err, "where", json_sprintf("params.%s", s->field));
+	return r;
+}
+
+static int correspond(const struct rtd_sig_in *ref,
+		      const struct rtd_sig_in *new_, const struct rt_params *p,
+		      struct run *run, struct rt_rpc_err *err)
+{
+	double rr, rn, rate;
+	int r;
+
+	if ((r = check_values(ref, err)) < 0 || (r = check_values(new_, err)) < 0 ||
+	    (r = estimate_rate(ref, &rr, err)) < 0 ||
+	    (r = estimate_rate(new_, &rn, err)) < 0)
+		return r;
+	rate = rr > rn ? rr : rn;
+	if ((r = resample(ref, rate, &run->ref, err)) < 0 ||
+	    (r = resample(new_, rate, &run->new_, err)) < 0)
+		return r;
+	r = rt_correspond(&run->ref, &run->new_, p, &run->corr);
+	if (r < 0)
+		rt_rpc_err_msg(err, r, "correspondence failed: %s", rt_strerror(r));
+	return r;
+}
+
+int rtd_analysis_correspond(const struct rtd_sig_in *ref,
+			    const struct rtd_sig_in *new_,
+			    const struct rt_params *p, json_t **ret,
+			    struct rt_rpc_err *err)
+{
+	struct run run = { 0 };
+	int r = correspond(ref, new_, p, &run, err);
+
+	if (r == 0)
+		r = rt_result_corr_json(run.corr, ret);
+	run_clear(&run);
+	return r;
+}
+
+/* ---- retime ---- */
+
+static int load_curves(const struct rtd_retime_in *in, struct run *run,
+		       struct rt_rpc_err *err)
+{
+	struct rt_fmt_err fe = { 0 };
+	size_t n_on = 0;
+	int r;
+
+	r = rt_curves_json_parse(in->curves, in->curves_len, "params.curves",
+				 &run->in, &run->doc, &fe);
+	if (r < 0)
+		return rt_rpc_err_fmt(err, r, &fe);
+	r = rt_curves_json_select(&run->in, run->doc, in->channels,
+				  in->n_channels, &fe);
+	if (r < 0)
+		return rt_rpc_err_fmt(err, r, &fe);
+	for (size_t i = 0; i < run->in.n; i++)
+		n_on += (size_t)run->in.curves[i].retime;
+	if (n_on == 0) {
+		rt_rpc_err_msg(err, RT_EINPUT, "no curves to retime");
+		rt_rpc_err_data(err, "where", json_string("params.curves"));
+		return RT_EINPUT;
+	}
+	return 0;
+}
+
+static int retime_doc(const struct rtd_retime_in *in,
+		      const struct rt_params *p, struct run *run,
+		      json_t **ret)
+{
+	struct rt_retime_report rep = {
+		.corr = run->corr,
+		.out = &run->applied.out,
+		.params = p,
+		.ref_frame_at_t0 = in->ref_frame_at_t0,
+		.new_frame_at_t0 = in->new_frame_at_t0,
+		.pair_ref_f = run->applied.pair_ref_f,
+		.edits = run->applied.edits,
+		.gain = p->amplitude ? run->applied.gain : NULL,
+	};
+
+	return rt_result_retime_json(run->doc, &rep, ret);
+}
+
+int rtd_analysis_retime(const struct rtd_sig_in *ref,
+			const struct rtd_sig_in *new_,
+			const struct rt_params *p,
+			const struct rtd_retime_in *in, json_t **ret,
+			struct rt_rpc_err *err)
+{
+	struct run run = { 0 };
+	int r;
+
+	/* Curves first: a bad document is reported without waiting for the
+	 * correspondence. */
+	r = load_curves(in, &run, err);
+	if (r == 0)
+		r = correspond(ref, new_, p, &run, err);
+	if (r == 0) {
+		/* Edits the curves cannot take are counted, not fatal: the
+		 * document says applied: false, as retimectl's does. */
+		r = rt_apply_corr(run.corr, &run.in, in->ref_frame_at_t0,
+				  in->new_frame_at_t0, p, &run.applied);
+		if (r < 0)
+			rt_rpc_err_msg(err, r, "retiming failed: %s", rt_strerror(r));
+	}
+	if (r == 0)
+		r = retime_doc(in, p, &run, ret);
+	run_clear(&run);
+	return r;
+}

@@ -1,0 +1,94 @@
+/* call.h: a request that runs off the main loop, and the per-method hooks
+ * around it.
+ *
+ * Kinds (dispatch.c's table):
+ *   quick  the handler runs on the loop with ctx = the client;
+ *   long   correspond, retime, take.import: prepare() on the loop gathers
+ *          what the handler needs (signal references, the take's frame at
+ *          t = 0) into call->data, the handler runs on the compute thread
+ *          with ctx = the call and touches nothing else, finish() on the
+ *          loop applies what it produced (a new take), then the reply is
+ *          sent. At most client_inflight per connection.
+ *   store  take.stop, take.rename, take.delete: the same, on the storage
+ *          thread; the connection's later lines wait until the reply is
+ *          sent, so its replies stay in order.
+ * The handler's reply line is built where it runs (rt_rpc_run). */
+#ifndef RT_DAEMON_CALL_H
+#define RT_DAEMON_CALL_H
+
+#include "daemon/daemon.h"
+
+enum rtd_kind { RTD_QUICK, RTD_LONG, RTD_STORE };
+
+struct rtd_call {
+	struct rtd_job	job;		/* first: the worker's handle */
+	struct rtd	*d;		/* for prepare/finish only */
+	uint64_t	client_id;
+	enum rtd_kind	kind;
+	struct rt_rpc_request req;
+	char		*reply;
+	size_t		reply_len;
+	int		status;		/* the handler's return, for finish */
+	const struct rtd_method_ext *ext;
+	void		*data;		/* the method's, freed by free_data */
+};
+
+struct rtd_method_ext {
+	enum rtd_kind	kind;
+	/* On the loop before the job: 0 to run it, or an error code (err
+	 * filled) answered at once. */
+	int		(*prepare)(struct rtd *d, struct rtd_call *call,
+				   struct rt_rpc_err *err);
+	/* On the loop after the handler ran. */
+	void		(*finish)(struct rtd *d, struct rtd_call *call);
+	void		(*free_data)(void *data);
+};
+
+/* Queues a call built by the loop itself (a save at exit or after an
+ * interruption: no client). 0 or -EAGAIN. */
+int rtd_call_submit(struct rtd *d, struct rtd_call *call);
+
+/* Per-method hooks (methods_*.c). */
+extern const struct rtd_method_ext rtd_ext_take_stop;
+extern const struct rtd_method_ext rtd_ext_take_rename;
+extern const struct rtd_method_ext rtd_ext_take_delete;
+extern const struct rtd_method_ext rtd_ext_take_import;
+extern const struct rtd_method_ext rtd_ext_correspond;
+extern const struct rtd_method_ext rtd_ext_retime;
+
+/* Handlers (rt_rpc_handler). Quick ones get the client as ctx, the others
+ * the call. */
+int rtd_m_hello(void *ctx, const struct rt_rpc_request *req, json_t **ret,
+		struct rt_rpc_err *err);
+int rtd_m_status(void *ctx, const struct rt_rpc_request *req, json_t **ret,
+		 struct rt_rpc_err *err);
+int rtd_m_camera_get(void *ctx, const struct rt_rpc_request *req,
+		     json_t **ret, struct rt_rpc_err *err);
+int rtd_m_camera_set(void *ctx, const struct rt_rpc_request *req,
+		     json_t **ret, struct rt_rpc_err *err);
+int rtd_m_subscribe(void *ctx, const struct rt_rpc_request *req,
+		    json_t **ret, struct rt_rpc_err *err);
+int rtd_m_unsubscribe(void *ctx, const struct rt_rpc_request *req,
+		      json_t **ret, struct rt_rpc_err *err);
+int rtd_m_take_start(void *ctx, const struct rt_rpc_request *req,
+		     json_t **ret, struct rt_rpc_err *err);
+int rtd_m_take_stop(void *ctx, const struct rt_rpc_request *req,
+		    json_t **ret, struct rt_rpc_err *err);
+int rtd_m_take_list(void *ctx, const struct rt_rpc_request *req,
+		    json_t **ret, struct rt_rpc_err *err);
+int rtd_m_take_get(void *ctx, const struct rt_rpc_request *req,
+		   json_t **ret, struct rt_rpc_err *err);
+int rtd_m_take_rename(void *ctx, const struct rt_rpc_request *req,
+		      json_t **ret, struct rt_rpc_err *err);
+int rtd_m_take_delete(void *ctx, const struct rt_rpc_request *req,
+		      json_t **ret, struct rt_rpc_err *err);
+int rtd_m_take_export(void *ctx, const struct rt_rpc_request *req,
+		      json_t **ret, struct rt_rpc_err *err);
+int rtd_m_take_import(void *ctx, const struct rt_rpc_request *req,
+		      json_t **ret, struct rt_rpc_err *err);
+int rtd_m_correspond(void *ctx, const struct rt_rpc_request *req,
+		     json_t **ret, struct rt_rpc_err *err);
+int rtd_m_retime(void *ctx, const struct rt_rpc_request *req, json_t **ret,
+		 struct rt_rpc_err *err);
+
+#endif

@@ -1,0 +1,426 @@
+/* client.c: client connections: accept (with the client cap and
+ * SO_PEERCRED logged), reading into the protocol's line framer, and the
+ * per-client output queue.
+ *
+ * Sockets are non-blocking. A line to send is written at once when nothing
+ * is queued (the common case costs one write); what the kernel does not
+ * take is queued and EPOLLOUT armed until the queue drains. The queue is
+ * one contiguous buffer [out_off, out_len), compacted when its front half
+ * is spent, so a slow reader costs memory up to client_out_bytes and
+ * nothing else: past that it is disconnected, and neither capture nor
+ * other clients ever wait for it. Reads are bounded per wakeup (64 KiB at
+ * a time, 16 reads) so one busy client cannot hold the loop. */
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/epoll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#define RT_LOG_TAG "client"
+#include "base/rt_err.h"
+#include "base/rt_log.h"
+#include "daemon/daemon.h"
+
+#define READ_CHUNK	((size_t)64 << 10)
+#define READS_PER_WAKE	16
+#define CLOSE_GRACE_US	(5 * 1000000LL)
+
+/* ---- accept ---- */
+
+static void log_peer(struct rtd_client *c)
+{
+	struct ucred cr;
+	socklen_t len = sizeof(cr);
+
+	if (getsockopt(c->fd, SOL_SOCKET, SO_PEERCRED, &cr, &len) == 0) {
+		c->pid = cr.pid;
+		c->uid = cr.uid;
+		c->gid = cr.gid;
+	}
+	rt_log(LOG_INFO, "client %llu connected: pid %d uid %u gid %u",
+	       (unsigned long long)c->id, (int)c->pid, (unsigned)c->uid,
+	       (unsigned)c->gid);
+}
+
+/* Client number max_clients + 1 gets one error line and is closed. */
+static void refuse(struct rtd *d, int fd)
+{
+	struct rt_rpc_err err = { 0 };
+	char *line = NULL;
+	size_t len;
+
+	rt_rpc_err_limit(&err, "max_clients", d->cfg.max_clients,
+			 (uint64_t)d->n_clients + 1);
+	rt_rpc_err_msg(&err, RT_ETOOBIG, "too many clients (%u at most)",
+		       d->cfg.max_clients);
+	if (rt_rpc_error_line(NULL, RT_ETOOBIG, &err, &line, &len) == 0) {
+		/* Best effort: a fresh socket's buffer takes one short line. */
+		if (write(fd, line, len) < 0)
+			rt_log(LOG_DEBUG, "refused client: %s", strerror(errno));
+		free(line);
+	}
+	rt_rpc_err_clear(&err);
+	close(fd);
+}
+
+static int add_client(struct rtd *d, int fd)
+{
+	struct rtd_client *c = calloc(1, sizeof(*c));
+
+	if (!c || rt_framer_init(&c->in, d->cfg.max_line_bytes) < 0) {
+		free(c);
+		return -ENOMEM;
+	}
+	c->src.kind = RTD_SRC_CLIENT;
+	c->d = d;
+	c->fd = fd;
+	c->id = ++d->next_client_id;
+	c->events = EPOLLIN;
+	c->signal_rate_hz = RT_RPC_SIGNAL_RATE_DEFAULT_HZ;
+	if (rtd_loop_watch(d, fd, &c->src, c->events, 0) < 0) {
+		rt_framer_clear(&c->in);
+		free(c);
+		return -errno;
+	}
+	c->next = d->clients;
+	if (d->clients)
+		d->clients->prev = c;
+	d->clients = c;
+	d->n_clients++;
+	log_peer(c);
+	return 0;
+}
+
+void rtd_client_accept(struct rtd *d)
+{
+	/* Drain the backlog: epoll is level-triggered, but one wakeup for a
+	 * burst of connections is cheaper. */
+	for (int i = 0; i < 64; i++) {
+		int fd = accept4(d->listen_fd, NULL, NULL,
+				 SOCK_NONBLOCK | SOCK_CLOEXEC);
+
+		if (fd < 0) {
+			if (errno != EAGAIN && errno != EINTR)
+				rt_log(LOG_WARNING, "accept: %s, ignoring", strerror(errno));
+			return;
+		}
+		if (d->n_clients >= d->cfg.max_clients) {
+			rt_log(LOG_WARNING, "client refused: %zu clients, the limit",
+			       d->n_clients);
+			refuse(d, fd);
+			continue;
+		}
+		if (add_client(d, fd) < 0) {
+			rt_log(LOG_ERR, "cannot take a client: out of memory");
+			close(fd);
+		}
+	}
+}
+
+struct rtd_client *rtd_client_find(struct rtd *d, uint64_t id)
+{
+	for (struct rtd_client *c = d->clients; c; c = c->next)
+		if (c->id == id && !c->dead)
+			return c;
+	return NULL;
+}
+
+/* Closing marks the client dead and stops its I/O; the memory goes in
+ * rtd_client_reap() after the loop's batch of events, so a pointer held
+ * by a caller up the stack (a handler broadcasting an event that cuts a
+ * slow reader off) stays valid until then. */
+void rtd_client_close(struct rtd_client *c, const char *why)
+{
+	struct rtd *d = c->d;
+
+	if (c->dead)
+		return;
+	rt_log(LOG_INFO, "client %llu (pid %d) closed: %s",
+	       (unsigned long long)c->id, (int)c->pid, why);
+	epoll_ctl(d->epfd, EPOLL_CTL_DEL, c->fd, NULL);
+	close(c->fd);
+	c->fd = -1;
+	c->dead = 1;
+	d->n_clients--;
+	d->n_dead++;
+}
+
+void rtd_client_reap(struct rtd *d)
+{
+	struct rtd_client *c, *next;
+
+	if (!d->n_dead)
+		return;
+	for (c = d->clients; c; c = next) {
+		next = c->next;
+		if (!c->dead)
+			continue;
+		if (c->prev)
+			c->prev->next = c->next;
+		else
+			d->clients = c->next;
+		if (c->next)
+			c->next->prev = c->prev;
+		rt_framer_clear(&c->in);
+		free(c->out);
+		free(c);
+	}
+	d->n_dead = 0;
+}
+
+/* ---- output ---- */
+
+static int set_events(struct rtd_client *c, uint32_t ev)
+{
+	if (c->dead)
+		return -ECONNRESET;
+	if (ev == c->events)
+		return 0;
+	c->events = ev;
+	return rtd_loop_watch(c->d, c->fd, &c->src, ev, 1);
+}
+
+static uint32_t wanted_events(const struct rtd_client *c)
+{
+	uint32_t ev = 0;
+
+	if (!c->paused && !c->closing && !c->eof)
+		ev |= EPOLLIN;
+	if (c->out_len > c->out_off)
+		ev |= EPOLLOUT;
+	return ev;
+}
+
+/* Writes what is queued. 0, or -ECONNRESET when c was closed. */
+static int flush_out(struct rtd_client *c)
+{
+	while (c->out_off < c->out_len) {
+		ssize_t n = send(c->fd, c->out + c->out_off,
+				 c->out_len - c->out_off, MSG_NOSIGNAL);
+
+		if (n < 0 && errno == EINTR)
+			continue;
+		if (n < 0 && errno == EAGAIN)
+			break;
+		if (n <= 0) {
+			rtd_client_close(c, n < 0 ? strerror(errno) : "write failed");
+			return -ECONNRESET;
+		}
+		c->out_off += (size_t)n;
+	}
+	if (c->out_off == c->out_len)
+		c->out_off = c->out_len = 0;
+	if (c->closing && c->out_len == 0) {
+		rtd_client_close(c, "after its error");
+		return -ECONNRESET;
+	}
+	if (rtd_client_settle(c) < 0)
+		return -ECONNRESET;
+	return set_events(c, wanted_events(c));
+}
+
+int rtd_client_settle(struct rtd_client *c)
+{
+	if (c->eof && !c->paused && !c->inflight && c->out_len == c->out_off) {
+		rtd_client_close(c, "end of stream");
+		return -ECONNRESET;
+	}
+	return 0;
+}
+
+static int queue_bytes(struct rtd_client *c, const char *line, size_t len)
+{
+	size_t queued = c->out_len - c->out_off;
+
+	/* One message bigger than the cap still goes to a client that keeps
+	 * up (nothing queued); a client that does not is cut off. */
+	if (queued && queued + len > c->d->cfg.client_out_bytes) {
+		rt_log(LOG_WARNING, "client %llu (pid %d) stopped reading: %zu bytes queued, cap %zu",
+		       (unsigned long long)c->id, (int)c->pid, queued,
+		       c->d->cfg.client_out_bytes);
+		rtd_client_close(c, "output queue over client_out_bytes");
+		return -ECONNRESET;
+	}
+	if (c->out_off && c->out_off >= c->out_len / 2) {
+		memmove(c->out, c->out + c->out_off, queued);
+		c->out_off = 0;
+		c->out_len = queued;
+	}
+	if (c->out_len + len > c->out_cap) {
+		size_t cap = c->out_cap ? c->out_cap : 4096;
+		char *p;
+
+		while (cap < c->out_len + len)
+			cap *= 2;
+		p = realloc(c->out, cap);
+		if (!p) {
+			rtd_client_close(c, "out of memory for its output");
+			return -ECONNRESET;
+		}
+		c->out = p;
+		c->out_cap = cap;
+	}
+	memcpy(c->out + c->out_len, line, len);
+	c->out_len += len;
+	return 0;
+}
+
+int rtd_client_send(struct rtd_client *c, const char *line, size_t len)
+{
+	if (c->dead)
+		return -ECONNRESET;
+	if (c->out_len == c->out_off) {
+		/* Fast path: straight to the socket, queue the rest. */
+		ssize_t n = send(c->fd, line, len, MSG_NOSIGNAL | MSG_DONTWAIT);
+
+		if (n < 0 && errno != EAGAIN && errno != EINTR) {
+			rtd_client_close(c, strerror(errno));
+			return -ECONNRESET;
+		}
+		if (n > 0) {
+			line += n;
+			len -= (size_t)n;
+		}
+		if (len == 0)
+			return c->closing ? flush_out(c) : 0;
+	}
+	if (queue_bytes(c, line, len) < 0)
+		return -ECONNRESET;
+	return set_events(c, wanted_events(c));
+}
+
+int rtd_client_send_owned(struct rtd_client *c, char *line, size_t len)
+{
+	int r = rtd_client_send(c, line, len);
+
+	free(line);
+	return r;
+}
+
+/* ---- input ---- */
+
+/* The line cap: one -32007 error, then the connection closes. */
+static int over_limit(struct rtd_client *c)
+{
+	struct rt_rpc_err err = { 0 };
+	char *line = NULL;
+	size_t len;
+
+	rt_rpc_err_limit(&err, "max_line_bytes", c->d->cfg.max_line_bytes,
+			 (uint64_t)c->d->cfg.max_line_bytes + 1);
+	rt_rpc_err_msg(&err, RT_ETOOBIG, "line longer than %zu bytes",
+		       c->d->cfg.max_line_bytes);
+	rt_log(LOG_WARNING, "client %llu (pid %d) sent a line over %zu bytes: closing it",
+	       (unsigned long long)c->id, (int)c->pid, c->d->cfg.max_line_bytes);
+	c->closing = 1;
+	c->closing_since_us = rtd_now_us();
+	if (rt_rpc_error_line(NULL, RT_ETOOBIG, &err, &line, &len) < 0) {
+		rtd_client_close(c, "line over max_line_bytes");
+		return -ECONNRESET;
+	}
+	rt_rpc_err_clear(&err);
+	return rtd_client_send_owned(c, line, len) < 0 ? -ECONNRESET :
+		flush_out(c);
+}
+
+/* Runs the complete lines held, until paused. 0 or -ECONNRESET. */
+static int run_lines(struct rtd_client *c)
+{
+	const char *line;
+	size_t len;
+	int r;
+
+	while (!c->paused && !c->closing && !c->dead) {
+		r = rt_framer_next(&c->in, &line, &len);
+		if (r == 0)
+			return 0;
+		if (r == RT_ETOOBIG)
+			return over_limit(c);
+		if (rtd_dispatch_line(c, line, len) < 0)
+			return -ECONNRESET;
+	}
+	return 0;
+}
+
+/* Reads what is there (bounded). 1 at EOF, 0, or -ECONNRESET. */
+static int read_some(struct rtd_client *c)
+{
+	for (int i = 0; i < READS_PER_WAKE; i++) {
+		char *p;
+		ssize_t n;
+		int r = rt_framer_space(&c->in, READ_CHUNK, &p);
+
+		if (r == RT_ETOOBIG)
+			return 0;	/* run_lines answers and closes */
+		if (r < 0) {
+			rtd_client_close(c, "out of memory for its input");
+			return -ECONNRESET;
+		}
+		n = read(c->fd, p, READ_CHUNK);
+		if (n < 0 && errno == EINTR)
+			continue;
+		if (n < 0 && errno == EAGAIN)
+			return 0;
+		if (n <= 0)
+			return 1;
+		if (rt_framer_commit(&c->in, (size_t)n) == RT_ETOOBIG)
+			return 0;
+		if ((size_t)n < READ_CHUNK)
+			return 0;
+	}
+	return 0;
+}
+
+void rtd_client_io(struct rtd_client *c, uint32_t events)
+{
+	int eof = 0;
+
+	if (c->dead)
+		return;
+	if (events & EPOLLOUT) {
+		if (flush_out(c) < 0)
+			return;
+	}
+	if ((events & (EPOLLIN | EPOLLHUP | EPOLLERR)) && !c->paused &&
+	    !c->closing && !c->eof) {
+		eof = read_some(c);
+		if (eof < 0)
+			return;
+		if (run_lines(c) < 0)
+			return;
+	}
+	if ((events & EPOLLERR) || ((events & EPOLLHUP) && !(events & EPOLLIN))) {
+		rtd_client_close(c, "hang-up");
+		return;
+	}
+	if (eof) {
+		/* Replies still owed (a long call, a save) go out first. */
+		c->eof = 1;
+		if (rtd_client_settle(c) == 0)
+			set_events(c, wanted_events(c));
+	}
+}
+
+void rtd_client_resume(struct rtd_client *c)
+{
+	if (c->dead)
+		return;
+	c->paused = 0;
+	if (run_lines(c) < 0)
+		return;
+	set_events(c, wanted_events(c));
+}
+
+void rtd_client_tick(struct rtd *d, int64_t now_us)
+{
+	struct rtd_client *c, *next;
+
+	/* A client told to go that never reads its error goes anyway. */
+	for (c = d->clients; c; c = next) {
+		next = c->next;
+		if (!c->dead && c->closing &&
+		    now_us - c->closing_since_us > CLOSE_GRACE_US)
+			rtd_client_close(c, "did not read its error in time");
+	}
+}

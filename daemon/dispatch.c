@@ -1,0 +1,203 @@
+/* dispatch.c: from a line to a reply: the method table handed to
+ * protocol/ (rt_rpc_prepare, rt_rpc_run), and the routing of each method
+ * by its kind (call.h): quick on the loop, long on the compute thread,
+ * store on the storage thread. Costs: a table lookup per line, plus the
+ * handler. */
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define RT_LOG_TAG "dispatch"
+#include "base/rt_err.h"
+#include "base/rt_log.h"
+#include "daemon/call.h"
+
+static const struct rtd_method_ext quick = { .kind = RTD_QUICK };
+
+/* Two parallel tables: protocol/'s (name, handler, flags) and ours. */
+const struct rt_rpc_method rtd_methods[] = {
+	{ "hello", rtd_m_hello, 0 },
+	{ "status", rtd_m_status, 0 },
+	{ "camera.get", rtd_m_camera_get, 0 },
+	{ "camera.set", rtd_m_camera_set, 0 },
+	{ "subscribe", rtd_m_subscribe, 0 },
+	{ "unsubscribe", rtd_m_unsubscribe, 0 },
+	{ "take.start", rtd_m_take_start, 0 },
+	{ "take.stop", rtd_m_take_stop, 0 },
+	{ "take.list", rtd_m_take_list, 0 },
+	{ "take.get", rtd_m_take_get, 0 },
+	{ "take.rename", rtd_m_take_rename, 0 },
+	{ "take.delete", rtd_m_take_delete, 0 },
+	{ "take.export", rtd_m_take_export, 0 },
+	{ "take.import", rtd_m_take_import, RT_RPC_F_LONG },
+	{ "correspond", rtd_m_correspond, RT_RPC_F_LONG },
+	{ "retime", rtd_m_retime, RT_RPC_F_LONG },
+};
+
+const size_t rtd_n_methods = sizeof(rtd_methods) / sizeof(rtd_methods[0]);
+
+static const struct rtd_method_ext *const exts[] = {
+	&quick, &quick, &quick, &quick, &quick, &quick, &quick,
+	&rtd_ext_take_stop, &quick, &quick, &rtd_ext_take_rename,
+	&rtd_ext_take_delete, &quick, &rtd_ext_take_import,
+	&rtd_ext_correspond, &rtd_ext_retime,
+};
+
+_Static_assert(sizeof(exts) / sizeof(exts[0]) ==
+	       sizeof(rtd_methods) / sizeof(rtd_methods[0]),
+	       "one ext per method");
+
+static const struct rtd_method_ext *ext_of(const struct rt_rpc_method *m)
+{
+	return exts[m - rtd_methods];
+}
+
+void rtd_reply(struct rtd *d, uint64_t client_id, char *line, size_t len)
+{
+	struct rtd_client *c = client_id ? rtd_client_find(d, client_id) : NULL;
+
+	if (c && line)
+		rtd_client_send_owned(c, line, len);
+	else
+		free(line);
+}
+
+/* ---- calls off the loop ---- */
+
+static void call_free(struct rtd_call *call)
+{
+	if (call->ext && call->ext->free_data && call->data)
+		call->ext->free_data(call->data);
+	rt_rpc_request_clear(&call->req);
+	free(call->reply);
+	free(call);
+}
+
+static void call_run(struct rtd_job *j)
+{
+	struct rtd_call *call = (struct rtd_call *)j;
+
+	/* The handler records its own return in call->status. */
+	if (rt_rpc_run(&call->req, call, &call->reply, &call->reply_len) < 0)
+		call->reply = NULL;
+}
+
+static void call_done(struct rtd_job *j, void *ctx)
+{
+	struct rtd_call *call = (struct rtd_call *)j;
+	struct rtd *d = ctx;
+	struct rtd_client *c = call->client_id ?
+			       rtd_client_find(d, call->client_id) : NULL;
+
+	if (call->ext->finish)
+		call->ext->finish(d, call);
+	if (c) {
+		if (call->kind == RTD_LONG && c->inflight)
+			c->inflight--;
+		if (call->reply) {
+			rtd_client_send(c, call->reply, call->reply_len);
+		}
+		if (call->kind == RTD_STORE)
+			rtd_client_resume(c);
+		else
+			rtd_client_settle(c);
+	}
+	call_free(call);
+}
+
+int rtd_call_submit(struct rtd *d, struct rtd_call *call)
+{
+	call->job.run = call_run;
+	call->job.done = call_done;
+	call->d = d;
+	return rtd_worker_submit(call->kind == RTD_STORE ? d->store : d->compute,
+				 &call->job);
+}
+
+static int reply_error(struct rtd_client *c, const json_t *id, int r,
+		       struct rt_rpc_err *err)
+{
+	char *line = NULL;
+	size_t len;
+
+	if (!id) {
+		rt_rpc_err_clear(err);
+		return 0;
+	}
+	if (rt_rpc_error_line(id, r, err, &line, &len) < 0) {
+		rt_rpc_err_clear(err);
+		return 0;
+	}
+	return rtd_client_send_owned(c, line, len);
+}
+
+static int start_call(struct rtd_client *c, struct rt_rpc_request *req,
+		      const struct rtd_method_ext *ext)
+{
+	struct rtd *d = c->d;
+	struct rt_rpc_err err = { 0 };
+	struct rtd_call *call;
+	int r;
+
+	if (ext->kind == RTD_LONG && c->inflight >= d->limits.client_inflight) {
+		rt_rpc_err_limit(&err, "client_inflight", d->limits.client_inflight,
+				 (uint64_t)c->inflight + 1);
+		r = reply_error(c, req->id, RT_ETOOBIG, &err);
+		rt_rpc_request_clear(req);
+		return r;
+	}
+	call = calloc(1, sizeof(*call));
+	if (!call) {
+		r = reply_error(c, req->id, -ENOMEM, &err);
+		rt_rpc_request_clear(req);
+		return r;
+	}
+	call->d = d;
+	call->client_id = c->id;
+	call->kind = ext->kind;
+	call->ext = ext;
+	call->req = *req;
+	memset(req, 0, sizeof(*req));
+	r = ext->prepare ? ext->prepare(d, call, &err) : 0;
+	if (r == 0) {
+		r = rtd_call_submit(d, call);
+		if (r < 0)
+			rt_rpc_err_msg(&err, -EBUSY, "busy: the server's work queue is full");
+		r = r < 0 ? -EBUSY : 0;
+	}
+	if (r < 0) {
+		r = reply_error(c, call->req.id, r, &err);
+		call_free(call);
+		return r;
+	}
+	if (call->kind == RTD_LONG)
+		c->inflight++;
+	else
+		c->paused = 1;	/* later lines wait for this reply */
+	return 0;
+}
+
+int rtd_dispatch_line(struct rtd_client *c, const char *line, size_t len)
+{
+	struct rt_rpc_request req = { 0 };
+	const struct rtd_method_ext *ext;
+	char *reply = NULL;
+	size_t rlen = 0;
+	int r;
+
+	r = rt_rpc_prepare(&c->d->table, line, len, &req, &reply, &rlen);
+	if (r < 0) {
+		rtd_client_close(c, "out of memory for its request");
+		return -ECONNRESET;
+	}
+	if (r == 1)
+		return reply ? rtd_client_send_owned(c, reply, rlen) : 0;
+	ext = ext_of(req.def);
+	if (ext->kind != RTD_QUICK)
+		return start_call(c, &req, ext);
+	if (rt_rpc_run(&req, c, &reply, &rlen) < 0) {
+		rtd_client_close(c, "out of memory for its reply");
+		return -ECONNRESET;
+	}
+	return reply ? rtd_client_send_owned(c, reply, rlen) : 0;
+}

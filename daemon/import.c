@@ -1,0 +1,381 @@
+/* import.c: take.import (a long call, call.h): a signal CSV (inline or a
+ * server-side file), a recorded take (.rtv) or any video OpenCV reads
+ * becomes a take. prepare() on the loop checks the params and makes the
+ * id; the handler on the compute thread reads and analyses (decode +
+ * optical flow for videos: about a frame's analysis time per frame) and
+ * writes the take (store.c); finish() lists it and sends event.take
+ * "imported".
+ * CSV: every numeric column besides t/frame/gap is kept, `s` required
+ * (read with formats/signal_csv.h once per column: O(columns x size)). */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define RT_LOG_TAG "import"
+#include "base/rt_err.h"
+#include "base/rt_log.h"
+#include "capture/extract.h"
+#include "capture/rtv.h"
+#include "daemon/call.h"
+#include "daemon/store.h"
+#include "formats/fmt_common.h"
+#include "formats/signal_csv.h"
+
+struct import_data {
+	struct rtd_take_meta meta;
+	struct rt_extract_opts opts;	/* ROIs for videos */
+	char		state_dir[RTD_PATH_MAX];
+	int		keep_frames;
+	struct rtd_signals *sig;	/* the result, for finish */
+};
+
+static void import_free(void *p)
+{
+	struct import_data *id = p;
+
+	rtd_signals_unref(id->sig);
+	free(id);
+}
+
+/* ---- on the loop ---- */
+
+static int import_rois(const json_t *a, struct import_data *id,
+		       struct rt_rpc_err *err)
+{
+	const json_t *v;
+	size_t i;
+
+	rt_extract_opts_default(&id->opts);
+	if (!a)
+		return 0;
+	if (json_array_size(a) > RT_FLOW_MAX_ROIS - 1)
+		return rt_rpc_err_param(err, "rois", "at most 7 ROIs");
+	json_array_foreach(a, i, v) {
+		char field[32], text[128];
+		struct rt_roi roi;
+		const json_t *n = json_object_get(v, "name");
+
+		snprintf(field, sizeof(field), "rois[%zu]", i);
+		if (!json_is_object(v) || !json_is_string(n) ||
+		    snprintf(text, sizeof(text), "%s=%.17g,%.17g,%.17g,%.17g",
+			     json_string_value(n),
+			     json_number_value(json_object_get(v, "x")),
+			     json_number_value(json_object_get(v, "y")),
+			     json_number_value(json_object_get(v, "w")),
+			     json_number_value(json_object_get(v, "h"))) >= (int)sizeof(text) ||
+		    rt_extract_parse_roi(text, &roi) < 0)
+			return rt_rpc_err_param(err, field, "{name, x, y, w, h} inside the frame");
+		id->opts.rois[id->opts.n_rois++] = roi;
+		id->meta.rois[id->meta.n_rois++] = roi;
+	}
+	return 0;
+}
+
+static int import_prepare(struct rtd *d, struct rtd_call *call,
+			  struct rt_rpc_err *err)
+{
+	static const char *const known[] = {
+		"name", "role", "path", "csv", "frame_at_t0", "scene_fps", "rois",
+		NULL,
+	};
+	static const char *const roles[] = { "reference", "new", NULL };
+	struct rt_rpc_field f = { call->req.params, NULL, err };
+	const char *name, *path = NULL, *csv = NULL;
+	const json_t *rois = NULL;
+	struct import_data *id = calloc(1, sizeof(*id));
+	int role, r, np, nc;
+
+	if (!id)
+		return -ENOMEM;
+	call->data = id;
+	rtd_take_meta_init(&id->meta);
+	while (rtd_take_find(d, id->meta.id))
+		rtd_take_make_id(id->meta.id);
+	if ((r = rt_rpc_check_keys(&f, known)) < 0 ||
+	    (r = rt_rpc_get_string(&f, "name", RT_RPC_REQUIRED, &name)) < 0 ||
+	    (r = rt_rpc_get_enum(&f, "role", RT_RPC_REQUIRED, roles, &role)) < 0 ||
+	    (np = r = rt_rpc_get_string(&f, "path", 0, &path)) < 0 ||
+	    (nc = r = rt_rpc_get_string(&f, "csv", 0, &csv)) < 0 ||
+	    (r = rt_rpc_get_number(&f, "frame_at_t0", 0, -1e12, 1e12, &id->meta.frame_at_t0)) < 0 ||
+	    (r = rt_rpc_get_number(&f, "scene_fps", RT_RPC_MIN_EXCLUSIVE, 0, 1e6, &id->meta.scene_fps)) < 0 ||
+	    (r = rt_rpc_get_array(&f, "rois", 0, &rois)) < 0 ||
+	    (r = import_rois(rois, id, err)) < 0)
+		return r;
+	if (np + nc != 1)
+		return rt_rpc_err_param(err, "path", "exactly one of path (a file on the server) and csv (inline text)");
+	if (path && path[0] != '/')
+		return rt_rpc_err_param(err, "path", "an absolute path");
+	if (!name[0] || strlen(name) > 128)
+		return rt_rpc_err_param(err, "name", "1..128 bytes of text");
+	snprintf(id->meta.name, sizeof(id->meta.name), "%s", name);
+	for (size_t i = 0; id->meta.name[i]; i++)
+		if ((unsigned char)id->meta.name[i] < 0x20)
+			return rt_rpc_err_param(err, "name", "text without control characters");
+	id->meta.role = (enum rtd_role)role;
+	snprintf(id->meta.source, sizeof(id->meta.source), "import");
+	snprintf(id->state_dir, sizeof(id->state_dir), "%s", d->cfg.state_dir);
+	id->keep_frames = d->cfg.keep_frames;
+	return 0;
+}
+
+/* ---- on the compute thread ---- */
+
+/* One header cell, without the blanks and quotes around it. */
+static void cell_name(const char *c, const char *e, char *out)
+{
+	while (c < e && (*c == ' ' || *c == '\t' || *c == '"'))
+		c++;
+	while (e > c && (e[-1] == ' ' || e[-1] == '\t' || e[-1] == '\r' ||
+			 e[-1] == '"'))
+		e--;
+	snprintf(out, RT_EXTRACT_NAME_MAX, "%.*s", (int)(e - c), c);
+}
+
+/* Header names of a CSV text (the first line not blank or a comment). */
+static size_t csv_header(const char *text, size_t len,
+			 char names[RT_CSV_MAX_COLUMNS][RT_EXTRACT_NAME_MAX])
+{
+	const char *p = text, *end = text + len;
+	size_t n = 0;
+
+	if (len >= 3 && !memcmp(p, "\xef\xbb\xbf", 3))
+		p += 3;
+	while (p < end) {
+		const char *e = memchr(p, '\n', (size_t)(end - p)), *q = p;
+
+		if (!e)
+			e = end;
+		while (q < e && (*q == ' ' || *q == '\t' || *q == '\r'))
+			q++;
+		if (q < e && *q != '#') {
+			while (q <= e && n < RT_CSV_MAX_COLUMNS) {
+				const char *c = q;
+
+				while (q < e && *q != ',')
+					q++;
+				cell_name(c, q, names[n++]);
+				q++;
+			}
+			return n;
+		}
+		p = e + 1;
+	}
+	return 0;
+}
+
+static int csv_column(const char *text, size_t len, const char *where,
+		      const char *col, struct rt_csv_signal *ret,
+		      struct rt_fmt_err *fe)
+{
+	struct rt_csv_opts o = { .column = col };
+
+	return rt_signal_csv_parse(text, len, where, &o, ret, fe);
+}
+
+/* The columns of a CSV into a table: s first, then the other numeric ones. */
+static int csv_table(const char *text, size_t len, const char *where,
+		     struct rtd_signals **ret, struct rt_rpc_err *err)
+{
+	char names[RT_CSV_MAX_COLUMNS][RT_EXTRACT_NAME_MAX];
+	char cols[RTD_MAX_COLS][RT_EXTRACT_NAME_MAX];
+	struct rt_csv_signal base = { 0 }, other[RTD_MAX_COLS];
+	size_t nh = csv_header(text, len, names), nc = 1;
+	struct rt_fmt_err fe = { 0 };
+	struct rtd_signals *s;
+	double row[RTD_MAX_COLS];
+	int r = csv_column(text, len, where, "s", &base, &fe);
+
+	if (r < 0)
+		return rt_rpc_err_fmt(err, r, &fe);
+	snprintf(cols[0], RT_EXTRACT_NAME_MAX, "s");
+	memset(other, 0, sizeof(other));
+	for (size_t i = 0; i < nh && nc < RTD_MAX_COLS; i++) {
+		if (!strcmp(names[i], "t") || !strcmp(names[i], "frame") ||
+		    !strcmp(names[i], "gap") || !strcmp(names[i], "s") || !names[i][0])
+			continue;
+		/* A column that is not numbers throughout is not a signal. */
+		if (csv_column(text, len, where, names[i], &other[nc], NULL) < 0 ||
+		    other[nc].n != base.n) {
+			rt_csv_signal_clear(&other[nc]);
+			continue;
+		}
+		memcpy(cols[nc++], names[i], RT_EXTRACT_NAME_MAX);
+	}
+	s = rtd_signals_new(nc, (const char (*)[RT_EXTRACT_NAME_MAX])cols);
+	r = s ? 0 : -ENOMEM;
+	for (size_t i = 0; r == 0 && i < base.n; i++) {
+		row[0] = base.v[i];
+		for (size_t c = 1; c < nc; c++)
+			row[c] = other[c].v[i];
+		r = rtd_signals_append(s, base.t_s[i], row, 0);
+	}
+	for (size_t c = 1; c < nc; c++)
+		rt_csv_signal_clear(&other[c]);
+	rt_csv_signal_clear(&base);
+	if (r < 0) {
+		rtd_signals_unref(s);
+		return r;
+	}
+	*ret = s;
+	return 0;
+}
+
+static int table_signals(const struct rt_extract_table *t,
+			 struct rtd_signals **ret)
+{
+	struct rtd_signals *s = rtd_signals_new(t->n_cols, t->names);
+	int r = s ? 0 : -ENOMEM;
+
+	for (size_t i = 0; r == 0 && i < t->n; i++)
+		r = rtd_signals_append(s, t->t_s[i], &t->v[i * t->n_cols], t->gap[i]);
+	if (r < 0) {
+		rtd_signals_unref(s);
+		return r;
+	}
+	*ret = s;
+	return 0;
+}
+
+static int rtv_next(void *ctx, struct rt_frame *ret)
+{
+	return rt_rtv_next(ctx, ret);
+}
+
+static int extract_rtv(const char *path, struct import_data *id,
+		       struct rt_extract_table *t)
+{
+	const struct rt_rtv_header *h;
+	struct rt_extract_source src;
+	rt_rtv_reader *rd;
+	int r = rt_rtv_open(path, &rd);
+
+	if (r < 0)
+		return r;
+	h = rt_rtv_header(rd);
+	src = (struct rt_extract_source){ .fmt = h->fmt, .width = h->width,
+		.height = h->height,
+		.fps = h->fps_den ? (double)h->fps_num / h->fps_den : 0 };
+	r = rt_extract_frames(rtv_next, rd, &src, &id->opts, t);
+	rt_rtv_close(rd);
+	return r;
+}
+
+static int ends_with(const char *s, const char *suffix)
+{
+	size_t n = strlen(s), k = strlen(suffix);
+
+	return n >= k && !strcasecmp(s + n - k, suffix);
+}
+
+static void video_meta(struct import_data *id, const char *path,
+		       const struct rt_extract_table *t)
+{
+	struct rtd_take_meta *m = &id->meta;
+
+	m->has_camera = 1;
+	snprintf(m->camera.device, sizeof(m->camera.device), "%s", path);
+	m->camera.width = t->info.src.width;
+	m->camera.height = t->info.src.height;
+	snprintf(m->camera.format, sizeof(m->camera.format), "%s",
+		 rtd_pixfmt_fourcc(t->info.src.fmt));
+	m->camera.fps = t->info.src.fps;
+	for (size_t i = 0; i < m->n_rois; i++)
+		m->roi_named[i] = 0;
+}
+
+static int path_error(int r, const char *path, struct rt_rpc_err *err)
+{
+	if (r == RT_ESHORT || r == RT_ETOOBIG)
+		rt_rpc_err_msg(err, r, "%s: %s", path, rt_strerror(r));
+	else
+		rt_rpc_err_msg(err, RT_EINPUT, "%s: %s", path, rt_strerror(r));
+	rt_rpc_err_data(err, "where", json_string("params.path"));
+	return r == RT_ESHORT || r == RT_ETOOBIG ? r : RT_EINPUT;
+}
+
+static int from_path(const char *path, struct import_data *id,
+		     const char **frames_from, struct rt_rpc_err *err)
+{
+	struct rt_extract_table t = { 0 };
+	int r;
+
+	if (ends_with(path, ".csv")) {
+		struct rt_fmt_err fe = { 0 };
+		size_t len;
+		char *text;
+
+		r = rt_fmt_slurp_path(path, RT_CSV_MAX_BYTES, &text, &len, &fe);
+		if (r < 0)
+			return path_error(r, path, err);
+		r = csv_table(text, len, "params.path", &id->sig, err);
+		free(text);
+		return r;
+	}
+	r = ends_with(path, ".rtv") ? extract_rtv(path, id, &t) :
+				      rt_extract_file(path, &id->opts, &t);
+	if (r == 0)
+		r = table_signals(&t, &id->sig);
+	if (r == 0) {
+		video_meta(id, path, &t);
+		if (ends_with(path, ".rtv") && id->keep_frames) {
+			*frames_from = path;
+			id->meta.has_frames = 1;
+		}
+	}
+	rt_extract_table_clear(&t);
+	return r < 0 && r != -ENOMEM ? path_error(r, path, err) : r;
+}
+
+int rtd_m_take_import(void *ctx, const struct rt_rpc_request *req,
+		      json_t **ret, struct rt_rpc_err *err)
+{
+	struct rtd_call *call = ctx;
+	struct import_data *id = call->data;
+	const char *path = json_string_value(json_object_get(req->params, "path"));
+	const char *csv = json_string_value(json_object_get(req->params, "csv"));
+	const char *frames_from = NULL;
+	int r;
+
+	r = csv ? csv_table(csv, strlen(csv), "params.csv", &id->sig, err) :
+		  from_path(path, id, &frames_from, err);
+	if (r == 0 && id->sig->n < 2) {
+		rt_rpc_err_msg(err, RT_ESHORT, "fewer than 2 samples");
+		r = RT_ESHORT;
+	}
+	if (r == 0) {
+		rtd_take_meta_from_signals(&id->meta, id->sig);
+		id->meta.state = RTD_TAKE_SAVED;
+		r = rtd_store_save(id->state_dir, &id->meta, id->sig, frames_from);
+		if (r < 0) {
+			char p[RTD_PATH_BUF];
+
+			rtd_store_path(id->state_dir, id->meta.id, NULL, p, sizeof(p));
+			rt_rpc_err_msg(err, r, "storage error: %s", rt_strerror(r));
+			rt_rpc_err_data(err, "path", json_string(p));
+		}
+	}
+	call->status = r;
+	if (r < 0)
+		return r;
+	*ret = json_pack("{s:o}", "take", rtd_take_meta_json(&id->meta));
+	return *ret ? 0 : -ENOMEM;
+}
+
+static void import_finish(struct rtd *d, struct rtd_call *call)
+{
+	struct import_data *id = call->data;
+
+	if (call->status < 0)
+		return;
+	rt_log(LOG_INFO, "take %s '%s' imported: %zu samples", id->meta.id,
+	       id->meta.name, id->meta.n_samples);
+	rtd_take_add(d, &id->meta, rtd_signals_ref(id->sig));
+	rtd_event_take(d, "imported", &id->meta);
+}
+
+const struct rtd_method_ext rtd_ext_take_import = {
+	.kind = RTD_LONG, .prepare = import_prepare, .finish = import_finish,
+	.free_data = import_free,
+};

@@ -1,0 +1,648 @@
+/* methods_take.c: take.start, take.stop, take.list, take.get, take.rename,
+ * take.delete, take.export, and the take list they share (oldest first,
+ * a singly linked list: tens to hundreds of takes, O(n) lookups).
+ * start/list/get/export are quick; stop/rename/delete write to disk on the
+ * storage thread (call.h): prepare() checks and snapshots on the loop,
+ * the handler writes, finish() updates the list and sends the event. */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define RT_LOG_TAG "take"
+#include "base/rt_err.h"
+#include "base/rt_log.h"
+#include "daemon/call.h"
+#include "daemon/store.h"
+#include "formats/fmt_common.h"
+
+/* ---- the list ---- */
+
+struct rtd_take *rtd_take_find(struct rtd *d, const char *id)
+{
+	for (struct rtd_take *t = d->takes; t; t = t->next)
+		if (!strcmp(t->meta.id, id))
+			return t;
+	return NULL;
+}
+
+void rtd_take_add(struct rtd *d, const struct rtd_take_meta *m,
+		  struct rtd_signals *s)
+{
+	struct rtd_take *t = calloc(1, sizeof(*t)), **p;
+
+	if (!t) {
+		rtd_signals_unref(s);
+		rt_log(LOG_ERR, "take %s: out of memory, not listed", m->id);
+		return;
+	}
+	t->meta = *m;
+	t->sig = s;
+	/* Oldest first: ids start with the creation time, but a take saved
+	 * late (a long one) still goes after those saved before it. */
+	for (p = &d->takes; *p; p = &(*p)->next)
+		;
+	*p = t;
+	d->n_takes++;
+}
+
+static void take_remove(struct rtd *d, struct rtd_take *t)
+{
+	for (struct rtd_take **p = &d->takes; *p; p = &(*p)->next)
+		if (*p == t) {
+			*p = t->next;
+			d->n_takes--;
+			rtd_signals_unref(t->sig);
+			free(t);
+			return;
+		}
+}
+
+/* Take id param: -ENOENT with data.id when unknown. */
+static int find_param(struct rtd *d, const struct rt_rpc_request *req,
+		      struct rtd_take **ret, struct rt_rpc_err *err)
+{
+	struct rt_rpc_field f = { req->params, NULL, err };
+	const char *id;
+	int r = rt_rpc_get_string(&f, "id", RT_RPC_REQUIRED, &id);
+
+	if (r < 0)
+		return r;
+	*ret = rtd_take_find(d, id);
+	if (*ret)
+		return 0;
+	rt_rpc_err_msg(err, -ENOENT, "no such take '%.64s'", id);
+	rt_rpc_err_data(err, "id", json_string(id));
+	return -ENOENT;
+}
+
+static json_t *take_result(const struct rtd_take_meta *m)
+{
+	return json_pack("{s:o}", "take", rtd_take_meta_json(m));
+}
+
+/* 1..128 bytes of UTF-8 (jansson checked it), no control characters. */
+static int check_name(const char *name, struct rt_rpc_err *err)
+{
+	size_t n = strlen(name);
+
+	if (n == 0 || n > 128)
+		return rt_rpc_err_param(err, "name", "1..128 bytes of text");
+	for (size_t i = 0; i < n; i++)
+		if ((unsigned char)name[i] < 0x20 || name[i] == 0x7f)
+			return rt_rpc_err_param(err, "name", "text without control characters");
+	return 0;
+}
+
+/* ---- take.start ---- */
+
+/* A named ROI: the built-in halves or one from [analysis]. */
+static int named_roi(struct rtd *d, const char *name, struct rt_roi *ret)
+{
+	struct rt_roi def[3];
+
+	rt_flow_default_rois(def);
+	for (size_t i = 0; i < 3; i++)
+		if (!strcmp(def[i].name, name)) {
+			*ret = def[i];
+			return 0;
+		}
+	for (size_t i = 0; i < d->cfg.n_rois; i++)
+		if (!strcmp(d->cfg.rois[i].name, name)) {
+			*ret = d->cfg.rois[i];
+			return 0;
+		}
+	return -ENOENT;
+}
+
+static int roi_object(const json_t *o, const char *field, struct rt_roi *roi,
+		      struct rt_rpc_err *err)
+{
+	static const char *const known[] = { "name", "x", "y", "w", "h", NULL };
+	struct rt_rpc_field f = { o, field, err };
+	const char *name;
+	int r;
+
+	memset(roi, 0, sizeof(*roi));
+	if ((r = rt_rpc_check_keys(&f, known)) < 0 ||
+	    (r = rt_rpc_get_string(&f, "name", RT_RPC_REQUIRED, &name)) < 0 ||
+	    (r = rt_rpc_get_number(&f, "x", RT_RPC_REQUIRED, 0, 1, &roi->x)) < 0 ||
+	    (r = rt_rpc_get_number(&f, "y", RT_RPC_REQUIRED, 0, 1, &roi->y)) < 0 ||
+	    (r = rt_rpc_get_number(&f, "w", RT_RPC_REQUIRED | RT_RPC_MIN_EXCLUSIVE, 0, 1, &roi->w)) < 0 ||
+	    (r = rt_rpc_get_number(&f, "h", RT_RPC_REQUIRED | RT_RPC_MIN_EXCLUSIVE, 0, 1, &roi->h)) < 0)
+		return r;
+	snprintf(roi->name, sizeof(roi->name), "%.15s", name);
+	if (strlen(name) >= sizeof(roi->name) || rt_roi_check(roi) < 0 ||
+	    !strcmp(name, "full") || !strcmp(name, "s")) {
+		char fld[48];
+
+		snprintf(fld, sizeof(fld), "%sname", field);
+		return rt_rpc_err_param(err, fld, "1..15 characters of [A-Za-z0-9_-], not \"full\" or \"s\", inside the frame");
+	}
+	return 0;
+}
+
+/* rois param into meta (as given) and the analysis set (whole frame
+ * first). Default: left and right. */
+static int parse_rois(struct rtd *d, const json_t *a,
+		      struct rtd_take_meta *m, struct rt_roi *set,
+		      size_t *ret_n, struct rt_rpc_err *err)
+{
+	struct rt_roi def[3];
+	const json_t *v;
+	size_t i, n = 1;
+
+	rt_flow_default_rois(def);
+	set[0] = def[0];
+	if (!a) {
+		m->n_rois = 2;
+		m->rois[0] = def[1];
+		m->rois[1] = def[2];
+		m->roi_named[0] = m->roi_named[1] = 1;
+		set[1] = def[1];
+		set[2] = def[2];
+		*ret_n = 3;
+		return 0;
+	}
+	if (json_array_size(a) > RT_FLOW_MAX_ROIS - 1)
+		return rt_rpc_err_param(err, "rois", "at most 7 ROIs");
+	json_array_foreach(a, i, v) {
+		char field[32];
+		struct rt_roi roi;
+		int r, named = json_is_string(v);
+
+		snprintf(field, sizeof(field), "rois[%zu]", i);
+		if (named && named_roi(d, json_string_value(v), &roi) < 0)
+			return rt_rpc_err_param(err, field, "\"full\", \"left\", \"right\", an [analysis] ROI name or {name,x,y,w,h}");
+		if (!named && !json_is_object(v))
+			return rt_rpc_err_param(err, field, "a string or {name,x,y,w,h}");
+		strcat(field, ".");
+		if (!named && (r = roi_object(v, field, &roi, err)) < 0)
+			return r;
+		m->rois[m->n_rois] = roi;
+		m->roi_named[m->n_rois++] = (uint8_t)named;
+		if (!strcmp(roi.name, "full"))
+			continue;	/* always analysed, always first */
+		for (size_t k = 1; k < n; k++)
+			if (!strcmp(set[k].name, roi.name)) {
+				field[strlen(field) - 1] = '\0';
+				return rt_rpc_err_param(err, field, "ROI names given once");
+			}
+		set[n++] = roi;
+	}
+	*ret_n = n;
+	return 0;
+}
+
+static int start_params(struct rtd *d, const struct rt_rpc_request *req,
+			struct rtd_take_meta *m, struct rt_roi *set,
+			size_t *n_set, int64_t *t0, struct rt_rpc_err *err)
+{
+	static const char *const known[] = {
+		"role", "name", "rois", "playback_start_us", "scene_fps",
+		"frame_at_t0", "keep_frames", NULL,
+	};
+	static const char *const roles[] = { "reference", "new", NULL };
+	struct rt_rpc_field f = { req->params, NULL, err };
+	const json_t *rois = NULL;
+	const char *name;
+	int role, keep = 0, r;
+	int64_t now = rtd_now_us();
+
+	*t0 = now;
+	if ((r = rt_rpc_check_keys(&f, known)) < 0 ||
+	    (r = rt_rpc_get_enum(&f, "role", RT_RPC_REQUIRED, roles, &role)) < 0 ||
+	    (r = rt_rpc_get_string(&f, "name", RT_RPC_REQUIRED, &name)) < 0 ||
+	    (r = check_name(name, err)) < 0 ||
+	    (r = rt_rpc_get_array(&f, "rois", 0, &rois)) < 0 ||
+	    (r = rt_rpc_get_int(&f, "playback_start_us", 0, 0,
+				now + RTD_FUTURE_MAX_US, t0)) < 0 ||
+	    (r = rt_rpc_get_number(&f, "scene_fps", RT_RPC_MIN_EXCLUSIVE, 0, 1e6,
+				   &m->scene_fps)) < 0 ||
+	    (r = rt_rpc_get_number(&f, "frame_at_t0", 0, -1e12, 1e12,
+				   &m->frame_at_t0)) < 0 ||
+	    (r = rt_rpc_get_bool(&f, "keep_frames", 0, &keep)) < 0)
+		return r;
+	m->role = (enum rtd_role)role;
+	snprintf(m->name, sizeof(m->name), "%s", name);
+	m->playback_start_us = *t0;
+	if (keep) {
+		/* capture/live.h hands the daemon no frames (only their flow
+		 * means), so a live take cannot keep them yet. */
+		rt_rpc_err_param(err, "keep_frames", "false: this server cannot keep the raw frames of a live take");
+		return -EINVAL;
+	}
+	return parse_rois(d, rois, m, set, n_set, err);
+}
+
+int rtd_m_take_start(void *ctx, const struct rt_rpc_request *req,
+		     json_t **ret, struct rt_rpc_err *err)
+{
+	struct rtd_client *c = ctx;
+	struct rtd *d = c->d;
+	struct rtd_take_meta m, out;
+	struct rt_roi set[RT_FLOW_MAX_ROIS];
+	size_t n_set = 0;
+	int64_t t0;
+	int r;
+
+	rtd_take_meta_init(&m);
+	while (rtd_take_find(d, m.id))
+		rtd_take_make_id(m.id);
+	r = start_params(d, req, &m, set, &n_set, &t0, err);
+	if (r == 0)
+		r = rtd_record_start(d, &m, set, n_set, t0, &out, err);
+	if (r < 0)
+		return r;
+	rtd_event_take(d, "started", &out);
+	*ret = take_result(&out);
+	return *ret ? 0 : -ENOMEM;
+}
+
+/* ---- take.stop and saves ---- */
+
+struct save_data {
+	struct rtd_take_meta meta;
+	struct rtd_signals *sig;
+	char		state_dir[RTD_PATH_MAX];
+};
+
+static void save_free(void *p)
+{
+	struct save_data *s = p;
+
+	rtd_signals_unref(s->sig);
+	free(s);
+}
+
+int rtd_take_save(struct rtd *d, const struct rtd_take_meta *m,
+		  struct rtd_signals *s)
+{
+	struct rtd_call *call = calloc(1, sizeof(*call));
+	struct save_data *sd = calloc(1, sizeof(*sd));
+	int r;
+
+	if (!call || !sd) {
+		free(call);
+		free(sd);
+		rtd_signals_unref(s);
+		return -ENOMEM;
+	}
+	sd->meta = *m;
+	sd->meta.state = RTD_TAKE_SAVED;
+	sd->sig = s;
+	snprintf(sd->state_dir, sizeof(sd->state_dir), "%s", d->cfg.state_dir);
+	call->kind = RTD_STORE;
+	call->ext = &rtd_ext_take_stop;
+	call->data = sd;
+	/* A save the daemon decided (exit, interruption, max_take_s): a
+	 * take.stop without id or client, so nothing is answered. */
+	call->req.def = rt_rpc_lookup(&d->table, "take.stop");
+	/* Listed at once (state "stopped") so nobody sees it vanish. */
+	rtd_take_add(d, m, rtd_signals_ref(s));
+	r = rtd_call_submit(d, call);
+	if (r < 0) {
+		take_remove(d, rtd_take_find(d, m->id));
+		save_free(sd);
+		free(call);
+	}
+	return r;
+}
+
+static int stop_prepare(struct rtd *d, struct rtd_call *call,
+			struct rt_rpc_err *err)
+{
+	static const char *const known[] = { NULL };
+	struct rt_rpc_field f = { call->req.params, NULL, err };
+	struct save_data *sd;
+	int r = rt_rpc_check_keys(&f, known);
+
+	if (r < 0)
+		return r;
+	sd = calloc(1, sizeof(*sd));
+	if (!sd)
+		return -ENOMEM;
+	r = rtd_record_stop(d, &sd->meta, &sd->sig);
+	if (r == -ESRCH && d->have_interrupted) {
+		d->have_interrupted = 0;
+		rt_rpc_err_msg(err, -ENOLINK, "interrupted: the camera went away during the take");
+		rt_rpc_err_data(err, "take", rtd_take_meta_json(&d->interrupted));
+		r = -ENOLINK;
+	} else if (r == -ESRCH) {
+		rt_rpc_err_msg(err, -ESRCH, "not recording");
+	} else if (r == RT_ESHORT) {
+		rt_rpc_err_msg(err, r, "too short: the take has fewer than 2 samples and was dropped");
+		rt_rpc_err_data(err, "take", rtd_take_meta_json(&sd->meta));
+		rtd_event_take(d, "stopped", &sd->meta);
+	}
+	if (r < 0) {
+		free(sd);
+		return r;
+	}
+	rtd_event_take(d, "stopped", &sd->meta);
+	snprintf(sd->state_dir, sizeof(sd->state_dir), "%s", d->cfg.state_dir);
+	rtd_take_add(d, &sd->meta, rtd_signals_ref(sd->sig));
+	sd->meta.state = RTD_TAKE_SAVED;
+	call->data = sd;
+	return 0;
+}
+
+static int storage_error(int r, const char *state_dir, const char *id,
+			 struct rt_rpc_err *err)
+{
+	char path[RTD_PATH_BUF];
+
+	rtd_store_path(state_dir, id, NULL, path, sizeof(path));
+	rt_rpc_err_msg(err, r, "storage error: %s", rt_strerror(r));
+	rt_rpc_err_data(err, "path", json_string(path));
+	/* Codes the map does not treat as storage errors still are here. */
+	if (r != -ENOSPC && r != -EDQUOT && r != -EROFS && r != -EIO &&
+	    r != -EFBIG && r != -ENOMEM)
+		return -EIO;
+	return r;
+}
+
+/* The storage thread: the take to disk. */
+int rtd_m_take_stop(void *ctx, const struct rt_rpc_request *req,
+		    json_t **ret, struct rt_rpc_err *err)
+{
+	struct rtd_call *call = ctx;
+	struct save_data *sd = call->data;
+	int r = rtd_store_save(sd->state_dir, &sd->meta, sd->sig, NULL);
+
+	(void)req;
+	call->status = r;
+	if (r < 0)
+		return storage_error(r, sd->state_dir, sd->meta.id, err);
+	*ret = take_result(&sd->meta);
+	return *ret ? 0 : -ENOMEM;
+}
+
+static void stop_finish(struct rtd *d, struct rtd_call *call)
+{
+	struct save_data *sd = call->data;
+	struct rtd_take *t = rtd_take_find(d, sd->meta.id);
+
+	if (call->status < 0) {
+		rt_log(LOG_ERR, "take %s '%s' could not be saved: %s", sd->meta.id,
+		       sd->meta.name, rt_strerror(call->status));
+		if (t)
+			take_remove(d, t);
+		return;
+	}
+	if (t)
+		t->meta.state = RTD_TAKE_SAVED;
+	rt_log(LOG_INFO, "take %s '%s' saved: %zu samples, %.3f s%s", sd->meta.id,
+	       sd->meta.name, sd->meta.n_samples, sd->meta.duration_s,
+	       sd->meta.interrupted ? " (interrupted)" : "");
+	if (sd->meta.interrupted && d->have_interrupted &&
+	    !strcmp(d->interrupted.id, sd->meta.id))
+		d->interrupted = sd->meta;
+	rtd_event_take(d, sd->meta.interrupted ? "interrupted" : "saved", &sd->meta);
+}
+
+const struct rtd_method_ext rtd_ext_take_stop = {
+	.kind = RTD_STORE, .prepare = stop_prepare, .finish = stop_finish,
+	.free_data = save_free,
+};
+
+/* ---- list, get, export ---- */
+
+int rtd_m_take_list(void *ctx, const struct rt_rpc_request *req,
+		    json_t **ret, struct rt_rpc_err *err)
+{
+	static const char *const known[] = { NULL };
+	struct rt_rpc_field f = { req->params, NULL, err };
+	struct rtd *d = ((struct rtd_client *)ctx)->d;
+	const struct rtd_take_meta *rec = rtd_record_meta(d);
+	json_t *a;
+	int r = rt_rpc_check_keys(&f, known);
+
+	if (r < 0)
+		return r;
+	a = json_array();
+	for (struct rtd_take *t = d->takes; a && t; t = t->next)
+		json_array_append_new(a, rtd_take_meta_json(&t->meta));
+	if (a && rec)
+		json_array_append_new(a, rtd_take_meta_json(rec));
+	*ret = json_pack("{s:o}", "takes", a);
+	return *ret ? 0 : -ENOMEM;
+}
+
+static json_t *signals_json(const struct rtd_signals *s)
+{
+	json_t *t = json_array(), *cols = json_object();
+
+	for (size_t i = 0; t && i < s->n; i++)
+		json_array_append_new(t, rt_json_number(s->t[i]));
+	for (size_t c = 0; cols && c < s->n_cols; c++) {
+		json_t *a = json_array();
+
+		for (size_t i = 0; a && i < s->n; i++)
+			json_array_append_new(a, rt_json_number(s->v[i * s->n_cols + c]));
+		json_object_set_new(cols, s->names[c], a);
+	}
+	return json_pack("{s:o,s:o}", "t", t, "columns", cols);
+}
+
+int rtd_m_take_get(void *ctx, const struct rt_rpc_request *req,
+		   json_t **ret, struct rt_rpc_err *err)
+{
+	static const char *const known[] = { "id", "signals", NULL };
+	struct rt_rpc_field f = { req->params, NULL, err };
+	struct rtd *d = ((struct rtd_client *)ctx)->d;
+	struct rtd_take *t;
+	int sig = 0, r;
+
+	if ((r = rt_rpc_check_keys(&f, known)) < 0 ||
+	    (r = rt_rpc_get_bool(&f, "signals", 0, &sig)) < 0 ||
+	    (r = find_param(d, req, &t, err)) < 0)
+		return r;
+	*ret = take_result(&t->meta);
+	if (*ret && sig)
+		json_object_set_new(*ret, "signals", signals_json(t->sig));
+	return *ret ? 0 : -ENOMEM;
+}
+
+int rtd_m_take_export(void *ctx, const struct rt_rpc_request *req,
+		      json_t **ret, struct rt_rpc_err *err)
+{
+	static const char *const known[] = { "id", NULL };
+	struct rt_rpc_field f = { req->params, NULL, err };
+	struct rtd *d = ((struct rtd_client *)ctx)->d;
+	struct rtd_take *t;
+	char *text = NULL;
+	size_t len = 0;
+	FILE *mem;
+	int r;
+
+	if ((r = rt_rpc_check_keys(&f, known)) < 0 ||
+	    (r = find_param(d, req, &t, err)) < 0)
+		return r;
+	mem = open_memstream(&text, &len);
+	if (!mem)
+		return -ENOMEM;
+	r = rtd_store_write_csv(t->sig, t->meta.id, mem);
+	if (fclose(mem) != 0 && r == 0)
+		r = -ENOMEM;
+	if (r == 0)
+		*ret = json_pack("{s:s%,s:o}", "csv", text, len, "meta",
+				 rtd_take_meta_json(&t->meta));
+	free(text);
+	if (r < 0)
+		return r;
+	return *ret ? 0 : -ENOMEM;
+}
+
+/* ---- rename, delete ---- */
+
+struct meta_data {
+	struct rtd_take_meta meta;
+	char		state_dir[RTD_PATH_MAX];
+};
+
+/* A take being saved, renamed or deleted waits for that first. */
+static int check_idle(struct rtd *d, struct rtd_take *t, struct rt_rpc_err *err)
+{
+	(void)d;
+	if (t->meta.state == RTD_TAKE_SAVED && !t->busy)
+		return 0;
+	rt_rpc_err_msg(err, -EBUSY, "busy: take '%s' is being written", t->meta.id);
+	return -EBUSY;
+}
+
+static int rename_prepare(struct rtd *d, struct rtd_call *call,
+			  struct rt_rpc_err *err)
+{
+	static const char *const known[] = { "id", "name", NULL };
+	struct rt_rpc_field f = { call->req.params, NULL, err };
+	struct rtd_take *t;
+	struct meta_data *md;
+	const char *name;
+	int r;
+
+	if ((r = rt_rpc_check_keys(&f, known)) < 0 ||
+	    (r = rt_rpc_get_string(&f, "name", RT_RPC_REQUIRED, &name)) < 0 ||
+	    (r = check_name(name, err)) < 0 ||
+	    (r = find_param(d, &call->req, &t, err)) < 0 ||
+	    (r = check_idle(d, t, err)) < 0)
+		return r;
+	md = calloc(1, sizeof(*md));
+	if (!md)
+		return -ENOMEM;
+	md->meta = t->meta;
+	snprintf(md->meta.name, sizeof(md->meta.name), "%s", name);
+	snprintf(md->state_dir, sizeof(md->state_dir), "%s", d->cfg.state_dir);
+	t->busy = 1;
+	call->data = md;
+	return 0;
+}
+
+int rtd_m_take_rename(void *ctx, const struct rt_rpc_request *req,
+		      json_t **ret, struct rt_rpc_err *err)
+{
+	struct rtd_call *call = ctx;
+	struct meta_data *md = call->data;
+	int r = rtd_store_write_meta(md->state_dir, &md->meta);
+
+	(void)req;
+	call->status = r;
+	if (r < 0)
+		return storage_error(r, md->state_dir, md->meta.id, err);
+	*ret = take_result(&md->meta);
+	return *ret ? 0 : -ENOMEM;
+}
+
+static void rename_finish(struct rtd *d, struct rtd_call *call)
+{
+	struct meta_data *md = call->data;
+	struct rtd_take *t = rtd_take_find(d, md->meta.id);
+
+	if (!t)
+		return;
+	t->busy = 0;
+	if (call->status < 0) {
+		rt_log(LOG_ERR, "take %s: rename failed: %s", md->meta.id,
+		       rt_strerror(call->status));
+		return;
+	}
+	memcpy(t->meta.name, md->meta.name, sizeof(t->meta.name));
+	rtd_event_take(d, "renamed", &t->meta);
+}
+
+const struct rtd_method_ext rtd_ext_take_rename = {
+	.kind = RTD_STORE, .prepare = rename_prepare, .finish = rename_finish,
+	.free_data = free,
+};
+
+static int delete_prepare(struct rtd *d, struct rtd_call *call,
+			  struct rt_rpc_err *err)
+{
+	static const char *const known[] = { "id", NULL };
+	struct rt_rpc_field f = { call->req.params, NULL, err };
+	const struct rtd_take_meta *rec = rtd_record_meta(d);
+	const char *id = NULL;
+	struct rtd_take *t;
+	struct meta_data *md;
+	int r;
+
+	if ((r = rt_rpc_check_keys(&f, known)) < 0 ||
+	    (r = rt_rpc_get_string(&f, "id", RT_RPC_REQUIRED, &id)) < 0)
+		return r;
+	if (rec && !strcmp(rec->id, id)) {
+		rt_rpc_err_msg(err, -EBUSY, "busy: take '%s' is recording", id);
+		rt_rpc_err_data(err, "recording", rtd_take_meta_json(rec));
+		return -EBUSY;
+	}
+	if ((r = find_param(d, &call->req, &t, err)) < 0 ||
+	    (r = check_idle(d, t, err)) < 0)
+		return r;
+	md = calloc(1, sizeof(*md));
+	if (!md)
+		return -ENOMEM;
+	md->meta = t->meta;
+	snprintf(md->state_dir, sizeof(md->state_dir), "%s", d->cfg.state_dir);
+	t->busy = 1;
+	call->data = md;
+	return 0;
+}
+
+int rtd_m_take_delete(void *ctx, const struct rt_rpc_request *req,
+		      json_t **ret, struct rt_rpc_err *err)
+{
+	struct rtd_call *call = ctx;
+	struct meta_data *md = call->data;
+	int r = rtd_store_delete(md->state_dir, md->meta.id);
+
+	(void)req;
+	call->status = r;
+	if (r < 0)
+		return storage_error(r, md->state_dir, md->meta.id, err);
+	*ret = json_pack("{s:s}", "deleted", md->meta.id);
+	return *ret ? 0 : -ENOMEM;
+}
+
+static void delete_finish(struct rtd *d, struct rtd_call *call)
+{
+	struct meta_data *md = call->data;
+	struct rtd_take *t = rtd_take_find(d, md->meta.id);
+
+	if (!t)
+		return;
+	t->busy = 0;
+	if (call->status < 0) {
+		rt_log(LOG_ERR, "take %s: delete failed: %s", md->meta.id,
+		       rt_strerror(call->status));
+		return;
+	}
+	rtd_cache_forget(d->cache, md->meta.id);
+	take_remove(d, t);
+	rt_log(LOG_INFO, "take %s deleted", md->meta.id);
+	rtd_event_take(d, "deleted", &md->meta);
+}
+
+const struct rtd_method_ext rtd_ext_take_delete = {
+	.kind = RTD_STORE, .prepare = delete_prepare, .finish = delete_finish,
+	.free_data = free,
+};

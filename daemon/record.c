@@ -1,0 +1,407 @@
+/* record.c: the live samples on the main loop: every raw sample from the
+ * camera queue is dated at its frame pair's midpoint (as capture/extract.h
+ * dates offline samples), kept in a short history (so a take whose t = 0
+ * lies a little in the past still starts at t = 0), differentiated into the
+ * live signal for subscribers, and, while a take records, differentiated
+ * on the take's own time base (core/stream.h) into its signal table.
+ * Health events update the camera state, go to subscribers, and an unplug
+ * ends the recording (saved as far as it went, marked interrupted).
+ *
+ * Layout: the history is RTD_HISTORY raw samples, circular (~70 s at
+ * 60 Hz); the recording holds its growing table (take.h). Costs per
+ * sample: O(columns) for each derivative stream, one row append. */
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define RT_LOG_TAG "record"
+#include "base/rt_err.h"
+#include "base/rt_log.h"
+#include "daemon/call.h"
+
+#define DRAIN_BATCH 256
+
+struct rtd_rec {
+	struct rtd_take_meta meta;
+	int64_t		t0_us;		/* the take's t = 0, CLOCK_MONOTONIC */
+	size_t		n_rois;		/* the take's, whole frame first */
+	size_t		live_idx[RT_FLOW_MAX_ROIS];	/* in the pipeline's set */
+	struct rt_stream stream;
+	struct rtd_signals *sig;
+	uint8_t		gap_prev;	/* raw gaps of the last two inputs */
+	uint8_t		gap_cur;
+	uint64_t	ring0;		/* pipeline counters at the start */
+	uint64_t	cap0;
+	int64_t		started_us;	/* when take.start ran */
+};
+
+static void column_names(const struct rt_roi *rois, size_t n_rois,
+			 char names[RTD_MAX_COLS][RT_EXTRACT_NAME_MAX],
+			 size_t *ret_n)
+{
+	static const char *const what[3] = { "s_mag", "s_vy", "s_vx" };
+
+	snprintf(names[0], RT_EXTRACT_NAME_MAX, "s");
+	for (size_t i = 0; i < n_rois; i++)
+		for (size_t c = 0; c < 3; c++)
+			snprintf(names[1 + 3 * i + c], RT_EXTRACT_NAME_MAX,
+				 "%s%s%.15s", what[c], i ? "_" : "",
+				 i ? rois[i].name : "");
+	*ret_n = 1 + 3 * n_rois;
+}
+
+/* ---- feeding ---- */
+
+static void feed_rec(struct rtd_rec *rec, const struct rtd_raw *raw)
+{
+	double v[RT_STREAM_MAX_CHANNELS], row[RTD_MAX_COLS];
+	struct rt_stream_sample out;
+	double t;
+	int r;
+
+	if (raw->mid_us < rec->t0_us)
+		return;
+	t = (double)(raw->mid_us - rec->t0_us) * 1e-6;
+	for (size_t i = 0; i < rec->n_rois; i++) {
+		const struct rt_flow_means *m = &raw->means[rec->live_idx[i]];
+
+		v[3 * i] = m->m;
+		v[3 * i + 1] = m->vy;
+		v[3 * i + 2] = m->vx;
+	}
+	rec->gap_prev = rec->gap_cur;
+	rec->gap_cur = (uint8_t)(raw->gap != 0);
+	r = rt_stream_push(&rec->stream, t, v, &out);
+	if (r != 1)
+		return;	/* the first sample, or a time not after the last */
+	row[0] = out.d[0];
+	memcpy(&row[1], out.d, 3 * rec->n_rois * sizeof(double));
+	if (rtd_signals_append(rec->sig, out.t_s, row,
+			       out.gap || rec->gap_prev || rec->gap_cur) < 0)
+		rt_log(LOG_ERR, "take %s: out of memory, a sample lost",
+		       rec->meta.id);
+}
+
+static void feed_live(struct rtd *d, const struct rtd_raw *raw)
+{
+	double v[RT_STREAM_MAX_CHANNELS];
+	struct rt_stream_sample out;
+	size_t n = d->cam.n_rois;
+
+	if (!d->live_ok)
+		return;
+	for (size_t i = 0; i < n; i++) {
+		v[3 * i] = raw->means[i].m;
+		v[3 * i + 1] = raw->means[i].vy;
+		v[3 * i + 2] = raw->means[i].vx;
+	}
+	if (rt_stream_push(&d->live, (double)raw->mid_us * 1e-6, v, &out) == 1)
+		rtd_event_signal(d, &out);
+}
+
+/* Midpoint of the pair: the previous sample's frame is the pair's first
+ * when they are close; after a pause or a restart, half a nominal frame. */
+static int64_t midpoint(struct rtd *d, const struct rt_live_sample *s)
+{
+	double fps = d->cam.info.fps > 0 ? d->cam.info.fps : 30;
+	int64_t half = (int64_t)(0.5e6 / fps), mid;
+
+	if (d->prev_ts_us >= 0 && s->ts_us > d->prev_ts_us &&
+	    s->ts_us - d->prev_ts_us < 250000)
+		mid = d->prev_ts_us + (s->ts_us - d->prev_ts_us) / 2;
+	else
+		mid = s->ts_us - half;
+	d->prev_ts_us = s->ts_us;
+	return mid;
+}
+
+static void on_sample(struct rtd *d, const struct rt_live_sample *s)
+{
+	struct rtd_raw *raw = &d->history[(d->hist_head + d->hist_n) % RTD_HISTORY];
+
+	/* The first pair's first frame came one nominal interval earlier. */
+	if (d->cam.stream_start_us < 0 && d->cam.info.fps > 0)
+		d->cam.stream_start_us = s->ts_us - (int64_t)(1e6 / d->cam.info.fps + 0.5);
+
+	raw->mid_us = midpoint(d, s);
+	raw->gap = s->gap;
+	memcpy(raw->means, s->means, sizeof(raw->means));
+	if (d->hist_n < RTD_HISTORY)
+		d->hist_n++;
+	else
+		d->hist_head = (d->hist_head + 1) % RTD_HISTORY;
+	feed_live(d, raw);
+	if (d->rec)
+		feed_rec(d->rec, raw);
+}
+
+static void on_health(struct rtd *d, const struct rt_live_event *e)
+{
+	static const char *const reasons[] = {
+		[RT_LIVE_UNPLUG] = "unplugged", [RT_LIVE_REPLUG] = "replugged",
+		[RT_LIVE_FPS_LOW] = "fps_low", [RT_LIVE_FPS_OK] = "fps_ok",
+		[RT_LIVE_END] = "ended", [RT_LIVE_ERROR] = "error",
+	};
+
+	rtd_camera_on_event(&d->cam, e);
+	if (e->kind == RT_LIVE_UNPLUG || e->kind == RT_LIVE_REPLUG) {
+		rt_log(LOG_WARNING, "camera %s", reasons[e->kind]);
+		d->prev_ts_us = -1;
+		d->cam.stream_start_us = -1;
+	}
+	if (e->kind == RT_LIVE_ERROR)
+		rt_log(LOG_ERR, "camera failed: %s", rt_strerror(e->error));
+	rtd_event_health(d, reasons[e->kind]);
+	if (d->rec && (e->kind == RT_LIVE_UNPLUG || e->kind == RT_LIVE_ERROR ||
+		       e->kind == RT_LIVE_END))
+		rtd_record_end(d, 1);
+}
+
+void rtd_record_items(struct rtd *d)
+{
+	static struct rtd_cam_item items[DRAIN_BATCH];
+	size_t n;
+
+	do {
+		n = rtd_camera_drain(&d->cam, items, DRAIN_BATCH);
+		for (size_t i = 0; i < n; i++) {
+			if (items[i].generation != d->cam.generation)
+				continue;	/* from a pipeline since replaced */
+			if (items[i].kind == RTD_CAM_SAMPLE)
+				on_sample(d, &items[i].sample);
+			else
+				on_health(d, &items[i].event);
+		}
+	} while (n == DRAIN_BATCH);
+}
+
+/* ---- start / stop ---- */
+
+/* Index of roi in the pipeline's set (same name and rectangle), or -1. */
+static int live_index(const struct rtd_camera *cam, const struct rt_roi *roi)
+{
+	for (size_t i = 0; i < cam->n_rois; i++) {
+		const struct rt_roi *l = &cam->rois[i];
+
+		if (!strcmp(l->name, roi->name) && l->x == roi->x &&
+		    l->y == roi->y && l->w == roi->w && l->h == roi->h)
+			return (int)i;
+	}
+	return -1;
+}
+
+/* The pipeline must analyse every ROI of the take: when one is missing,
+ * it restarts with the take's set (the others kept while room remains). */
+static int ensure_rois(struct rtd *d, const struct rt_roi *rois, size_t n)
+{
+	struct rt_roi want[RT_FLOW_MAX_ROIS];
+	size_t k = n;
+	int r;
+
+	for (size_t i = 0; i < n; i++)
+		if (live_index(&d->cam, &rois[i]) < 0)
+			goto rebuild;
+	return 0;
+rebuild:
+	memcpy(want, rois, n * sizeof(*rois));
+	for (size_t i = 0; i < d->cam.n_rois && k < RT_FLOW_MAX_ROIS; i++) {
+		int have = 0;
+
+		for (size_t j = 0; j < n; j++)
+			have |= !strcmp(d->cam.rois[i].name, want[j].name);
+		if (!have)
+			want[k++] = d->cam.rois[i];
+	}
+	r = rtd_camera_set_rois(&d->cam, want, k);
+	/* Samples of the old set are no use to the new one. */
+	d->hist_n = 0;
+	d->prev_ts_us = -1;
+	d->live_ok = rt_stream_init(&d->live, 3 * d->cam.n_rois,
+				    d->cam.info.fps > 0 ? 1.0 / d->cam.info.fps : 0) == 0;
+	return r;
+}
+
+static void replay_history(struct rtd *d, struct rtd_rec *rec)
+{
+	for (size_t i = 0; i < d->hist_n; i++) {
+		const struct rtd_raw *raw = &d->history[(d->hist_head + i) % RTD_HISTORY];
+
+		if (raw->mid_us >= rec->t0_us)
+			feed_rec(rec, raw);
+	}
+}
+
+static void camera_meta(struct rtd *d, struct rtd_take_meta *m)
+{
+	const struct rt_capture_info *in = &d->cam.info;
+
+	m->has_camera = 1;
+	snprintf(m->camera.device, sizeof(m->camera.device), "%s", in->device);
+	m->camera.width = in->width;
+	m->camera.height = in->height;
+	snprintf(m->camera.format, sizeof(m->camera.format), "%s",
+		 rtd_pixfmt_fourcc(in->fmt));
+	m->camera.fps = in->fps;
+}
+
+static struct rtd_rec *new_rec(struct rtd *d, const struct rtd_take_meta *m,
+			       const struct rt_roi *rois, size_t n,
+			       int64_t t0_us)
+{
+	char names[RTD_MAX_COLS][RT_EXTRACT_NAME_MAX];
+	struct rtd_rec *rec = calloc(1, sizeof(*rec));
+	struct rt_live_stats st = { 0 };
+	size_t n_cols;
+
+	if (!rec)
+		return NULL;
+	rec->meta = *m;
+	rec->t0_us = t0_us;
+	rec->started_us = rtd_now_us();
+	rec->n_rois = n;
+	for (size_t i = 0; i < n; i++)
+		rec->live_idx[i] = (size_t)live_index(&d->cam, &rois[i]);
+	column_names(rois, n, names, &n_cols);
+	rec->sig = rtd_signals_new(n_cols, (const char (*)[RT_EXTRACT_NAME_MAX])names);
+	if (!rec->sig || rt_stream_init(&rec->stream, 3 * n,
+			d->cam.info.fps > 0 ? 1.0 / d->cam.info.fps : 0) < 0) {
+		rtd_signals_unref(rec->sig);
+		free(rec);
+		return NULL;
+	}
+	if (d->cam.live)
+		rt_live_get_stats(d->cam.live, &st);
+	rec->ring0 = st.ring_drops;
+	rec->cap0 = st.capture_drops;
+	camera_meta(d, &rec->meta);
+	rtd_take_meta_from_signals(&rec->meta, rec->sig);
+	rec->meta.state = RTD_TAKE_RECORDING;
+	snprintf(rec->meta.source, sizeof(rec->meta.source), "live");
+	return rec;
+}
+
+int rtd_record_start(struct rtd *d, const struct rtd_take_meta *m,
+		     const struct rt_roi *rois, size_t n_rois, int64_t t0_us,
+		     struct rtd_take_meta *ret, struct rt_rpc_err *err)
+{
+	struct rtd_rec *rec;
+	int r;
+
+	if (d->rec) {
+		rt_rpc_err_msg(err, -EBUSY, "busy: a take is recording");
+		rt_rpc_err_data(err, "recording", rtd_take_meta_json(&d->rec->meta));
+		return -EBUSY;
+	}
+	if (d->cam.state != RTD_CAM_STREAMING || !d->cam.live) {
+		rt_rpc_err_msg(err, -ENODEV, "camera unavailable (%s)",
+			       rtd_camera_state_name(d->cam.state));
+		rt_rpc_err_data(err, "device", d->cam.state == RTD_CAM_NONE ?
+				json_null() : json_string(d->cfg.device));
+		rt_rpc_err_data(err, "errno", json_string("ENODEV"));
+		return -ENODEV;
+	}
+	r = ensure_rois(d, rois, n_rois);
+	if (r < 0)
+		return rt_rpc_err_msg(err, -ENODEV, "the camera's analysis could not take these ROIs: %s",
+				      rt_strerror(r));
+	rec = new_rec(d, m, rois, n_rois, t0_us);
+	if (!rec)
+		return -ENOMEM;
+	replay_history(d, rec);
+	d->rec = rec;
+	d->have_interrupted = 0;
+	*ret = rec->meta;
+	rt_log(LOG_INFO, "take %s '%s' (%s) recording, t = 0 at %+.3f s from now",
+	       rec->meta.id, rec->meta.name, rtd_role_name(rec->meta.role),
+	       (double)(t0_us - rtd_now_us()) * 1e-6);
+	return 0;
+}
+
+int64_t rtd_record_t0_us(const struct rtd *d)
+{
+	return d->rec ? d->rec->t0_us : 0;
+}
+
+const struct rtd_take_meta *rtd_record_meta(struct rtd *d)
+{
+	struct rtd_rec *rec = d->rec;
+
+	if (!rec)
+		return NULL;
+	rtd_take_meta_from_signals(&rec->meta, rec->sig);
+	return &rec->meta;
+}
+
+int rtd_record_stop(struct rtd *d, struct rtd_take_meta *ret_meta,
+		    struct rtd_signals **ret_sig)
+{
+	struct rtd_rec *rec = d->rec;
+	struct rt_stream_sample out;
+	struct rt_live_stats st = { 0 };
+	double row[RTD_MAX_COLS];
+	int r = 0;
+
+	if (!rec)
+		return -ESRCH;
+	d->rec = NULL;
+	if (rt_stream_flush(&rec->stream, &out) == 1) {
+		row[0] = out.d[0];
+		memcpy(&row[1], out.d, 3 * rec->n_rois * sizeof(double));
+		rtd_signals_append(rec->sig, out.t_s, row, out.gap || rec->gap_cur);
+	}
+	rtd_take_meta_from_signals(&rec->meta, rec->sig);
+	if (d->cam.live)
+		rt_live_get_stats(d->cam.live, &st);
+	rec->meta.ring_drops = st.ring_drops - rec->ring0;
+	rec->meta.capture_drops = st.capture_drops - rec->cap0;
+	rec->meta.state = RTD_TAKE_STOPPED;
+	if (rec->sig->n < 2) {
+		rt_log(LOG_NOTICE, "take %s '%s': %zu sample%s, too short to keep",
+		       rec->meta.id, rec->meta.name, rec->sig->n,
+		       rec->sig->n == 1 ? "" : "s");
+		*ret_meta = rec->meta;
+		rtd_signals_unref(rec->sig);
+		r = RT_ESHORT;
+	} else {
+		*ret_meta = rec->meta;
+		*ret_sig = rec->sig;
+	}
+	free(rec);
+	return r;
+}
+
+void rtd_record_end(struct rtd *d, int interrupted)
+{
+	struct rtd_take_meta m;
+	struct rtd_signals *s = NULL;
+	int r = rtd_record_stop(d, &m, &s);
+
+	if (r == -ESRCH)
+		return;
+	m.interrupted = interrupted;
+	if (interrupted) {
+		/* take.stop answers -32009 with it, once. */
+		d->have_interrupted = 1;
+		d->interrupted = m;
+	}
+	if (r < 0) {
+		rtd_event_take(d, interrupted ? "interrupted" : "stopped", &m);
+		return;
+	}
+	rtd_event_take(d, "stopped", &m);
+	if (rtd_take_save(d, &m, s) < 0)
+		rt_log(LOG_ERR, "take %s could not be queued for saving: lost", m.id);
+}
+
+void rtd_record_tick(struct rtd *d, int64_t now_us)
+{
+	struct rtd_rec *rec = d->rec;
+
+	/* Counted from take.start: a t = 0 far in the past is no reason. */
+	if (rec && (double)(now_us - rec->started_us) * 1e-6 > d->cfg.max_take_s) {
+		rt_log(LOG_NOTICE, "take %s reached max_take_s (%g s): stopped",
+		       rec->meta.id, d->cfg.max_take_s);
+		rtd_record_end(d, 0);
+	}
+}
