@@ -349,6 +349,8 @@ $(GEN_FIXTURES): $(GEN_VIDEO) tests/gen/fixtures.sh
 
 $(BUILD)/tests/test_synth_video: | $(GEN_FIXTURES)
 
+$(BUILD)/obj/tests/bench_vision/%.o: RT_CFLAGS += $(call pc_sys,libturbojpeg) \
+	-DRT_TJ_VERSION='"$(shell pkg-config --modversion libturbojpeg 2>/dev/null)"'
 $(ACCSIG_BIN): $(call obj,$(ACCSIG_SRC) tests/synth/synth_machine.c) $(LIBS_ALL)
 $(BENCHVIS_BIN): $(call obj,$(BENCHVIS_SRC) tests/synth/synth_machine.c) $(LIBS_ALL)
 $(ACCSIG_BIN) $(BENCHVIS_BIN):

@@ -15,6 +15,7 @@ libturbojpeg0-dev
 libusb-1.0-0-dev
 libcamera-dev
 v4l-utils
+blender xvfb xauth
 "
 
 missing=""

@@ -1,0 +1,245 @@
+"""The one place the add-on meets the Python client (``retimed_client``,
+client/python/ in the repository).
+
+Why an adapter: the add-on must not grow its own protocol client, and the
+rest of the add-on should not care where the client package comes from or
+how its exceptions are spelled. Everything here is plain Python (no bpy)
+and runs on the session's worker threads.
+
+Where ``retimed_client`` is found, first hit wins:
+1. the copy bundled in the add-on zip (``retimed_blender/vendor/``,
+   put there by ``make blender-addon``), so Blender's Python finds it
+   without pip;
+2. ``$RETIMED_CLIENT_PATH`` (a directory holding ``retimed_client/``);
+3. the repository's ``client/python/`` when the add-on runs from the
+   source tree (tests, development);
+4. whatever Blender's Python can already import.
+"""
+
+import os
+import sys
+
+_HERE = os.path.dirname(os.path.abspath(__file__))
+_CANDIDATES = [
+    os.path.join(_HERE, "vendor"),
+    os.environ.get("RETIMED_CLIENT_PATH", ""),
+    os.path.normpath(os.path.join(_HERE, "..", "..", "python")),
+]
+
+_client = None
+_import_error = None
+
+
+def _load():
+    """Imports retimed_client once; remembers why it failed."""
+    global _client, _import_error
+    if _client is not None or _import_error is not None:
+        return _client
+    for d in _CANDIDATES:
+        if d and os.path.isdir(os.path.join(d, "retimed_client")):
+            if d not in sys.path:
+                sys.path.insert(0, d)
+            break
+    try:
+        import retimed_client
+    except Exception as e:  # ImportError, or a syntax error in a copy
+        _import_error = "the Python client 'retimed_client' cannot be " \
+            "imported (%s); reinstall the add-on zip" % e
+        return None
+    _client = retimed_client
+    return _client
+
+
+def available():
+    """(True, "") or (False, why) - for the panel."""
+    return (_load() is not None, _import_error or "")
+
+
+# JSON-RPC and retimed error codes (docs/protocol.md, "Errors").
+PARSE_ERROR = -32700
+INVALID_REQUEST = -32600
+METHOD_NOT_FOUND = -32601
+INVALID_PARAMS = -32602
+INTERNAL = -32603
+BUSY = -32000
+NO_SUCH_TAKE = -32001
+CAMERA_UNAVAILABLE = -32002
+TOO_SHORT = -32003
+NO_IMPULSES = -32004
+STORAGE = -32005
+INVALID_DATA = -32006
+LIMIT = -32007
+NOT_RECORDING = -32008
+INTERRUPTED = -32009
+UNSUPPORTED_PROTOCOL = -32010
+# Ours, never on the wire: the daemon could not be reached at all.
+NO_DAEMON = -1
+CLIENT_MISSING = -2
+TIMEOUT = -3        # no answer in time (the connection stays usable)
+PROTOCOL = -4       # the daemon sent something that is not the protocol
+
+
+class RetimedError(Exception):
+    """A failure to show the user: ``code`` (a protocol code above, or
+    NO_DAEMON / CLIENT_MISSING), the server's ``message`` and ``data``."""
+
+    def __init__(self, code, message, data=None):
+        super().__init__(message)
+        self.code = code
+        self.message = message
+        self.data = data or {}
+
+    def user_message(self):
+        """One sentence that says what happened and what to do."""
+        c, d = self.code, self.data
+        if c == NO_DAEMON:
+            return ("No retimed daemon answers at %s (%s). Start it "
+                    "('retimed', or 'systemctl --user start retimed') or set "
+                    "the socket path in the add-on's preferences."
+                    % (d.get("path", "?"), self.message))
+        if c == CLIENT_MISSING:
+            return self.message
+        if c == TIMEOUT:
+            return "The daemon did not answer in time (%s)." % self.message
+        if c == PROTOCOL:
+            return ("The daemon's answer could not be read (%s): are the "
+                    "add-on and the daemon of the same version?" % self.message)
+        if c == CAMERA_UNAVAILABLE:
+            why = ", ".join(str(x) for x in (d.get("device"), d.get("errno")) if x)
+            return ("Camera unavailable%s: plug it in, or check the daemon's "
+                    "camera setting." % (" (%s)" % why if why else ""))
+        if c == BUSY:
+            rec = d.get("recording") or {}
+            return ("A take is already recording%s: stop it first."
+                    % (" ('%s')" % rec["name"] if rec.get("name") else ""))
+        if c == TOO_SHORT:
+            return ("Take too short to analyse%s: record a longer take."
+                    % (" (%s)" % d["field"] if d.get("field") else ""))
+        if c == NO_IMPULSES:
+            return ("No impulses found: the gestures were not found in the "
+                    "signal. Make sharper stops, check the ROI, or record again.")
+        if c == NO_SUCH_TAKE:
+            return "No such take %s (deleted?): pick another one." % d.get("id", "")
+        if c == INTERRUPTED:
+            return "The camera went away during the take; what was recorded is kept."
+        if c == NOT_RECORDING:
+            return "No take is recording."
+        if c == STORAGE:
+            return "The daemon cannot write its takes (%s): %s" % (
+                d.get("errno", "storage error"), d.get("path", ""))
+        if c == INVALID_DATA:
+            return "The daemon refused the data at %s: %s" % (
+                d.get("where", "?"), d.get("message", self.message))
+        if c == LIMIT:
+            return "Over the daemon's limit %s: %s" % (d.get("limit", "?"), self.message)
+        if c == UNSUPPORTED_PROTOCOL:
+            return ("This add-on and the daemon speak different protocol "
+                    "versions (daemon: %s): update one of them." % d.get("supported"))
+        if c in (PARSE_ERROR, INVALID_REQUEST, METHOD_NOT_FOUND, INVALID_PARAMS,
+                 INTERNAL):
+            return "Protocol error %d from the daemon: %s%s" % (
+                c, self.message, (" (%s)" % d) if d else "")
+        return "%s (code %s)" % (self.message, c)
+
+
+def _errors():
+    """retimed_client's exception classes (its errors module)."""
+    try:
+        from retimed_client import errors
+        return errors
+    except Exception:
+        return None
+
+
+def _translate(exc, path):
+    """Any exception of the client as a RetimedError: RPCError keeps the
+    daemon's code, message and data; ConnectionClosed (cannot connect, or
+    the daemon went away) is NO_DAEMON; Timeout and ProtocolError get
+    codes of ours, never seen on the wire."""
+    if isinstance(exc, RetimedError):
+        return exc
+    err = _errors()
+    if err is not None and isinstance(exc, err.RPCError):
+        return RetimedError(exc.code, exc.message, exc.data)
+    if err is not None and isinstance(exc, err.Timeout):
+        return RetimedError(TIMEOUT, str(exc))
+    if err is not None and isinstance(exc, err.ProtocolError):
+        return RetimedError(PROTOCOL, str(exc))
+    if isinstance(exc, (ConnectionError, OSError, EOFError)):
+        return RetimedError(NO_DAEMON, str(exc) or exc.__class__.__name__,
+                            {"path": path})
+    return RetimedError(INTERNAL, "%s: %s" % (exc.__class__.__name__, exc))
+
+
+def default_socket_path():
+    """The path clients look at (docs/protocol.md, "Transport"), without
+    the explicit one: $RETIMED_SOCKET, the user daemon's, the system's."""
+    mod = _load()
+    fn = getattr(mod, "default_socket_path", None) if mod else None
+    if callable(fn):
+        try:
+            return fn()
+        except Exception:
+            pass
+    env = os.environ.get("RETIMED_SOCKET")
+    if env:
+        return env
+    run = os.environ.get("XDG_RUNTIME_DIR")
+    if run and os.path.exists(os.path.join(run, "retimed.sock")):
+        return os.path.join(run, "retimed.sock")
+    return "/run/retimed/retimed.sock"
+
+
+def _client_class(mod):
+    cls = getattr(mod, "Client", None)
+    if cls is None:
+        from retimed_client.client import Client as cls
+    return cls
+
+
+class Connection:
+    """One connection to the daemon through retimed_client (poll style:
+    no reader thread of its own; our worker threads do the waiting).
+    Blocking: only the session's worker threads use it, never Blender's
+    main thread."""
+
+    def __init__(self, path, client_name, timeout=30.0):
+        mod = _load()
+        if mod is None:
+            raise RetimedError(CLIENT_MISSING, _import_error)
+        self.path = path or default_socket_path()
+        try:
+            self._c = _client_class(mod)(path=self.path, timeout=timeout,
+                                         name=client_name)
+        except Exception as e:
+            raise _translate(e, self.path)
+        self.server_info = self._c.server_info or {}
+
+    def call(self, method, params=None, timeout=None):
+        try:
+            return self._c.call(method, params or {}, timeout=timeout)
+        except Exception as e:
+            raise _translate(e, self.path)
+
+    def subscribe(self, events, signal_rate_hz=None, roi=None):
+        try:
+            return self._c.subscribe(events, signal_rate_hz=signal_rate_hz, roi=roi)
+        except Exception as e:
+            raise _translate(e, self.path)
+
+    def next_event(self, timeout):
+        """(method, params) of the next server notification, or None after
+        ``timeout`` seconds."""
+        try:
+            ev = self._c.next_event(timeout=timeout)
+        except Exception as e:
+            raise _translate(e, self.path)
+        if ev is None:
+            return None
+        return ev[0], ev[1]
+
+    def close(self):
+        try:
+            self._c.close()
+        except Exception:
+            pass

@@ -1,0 +1,327 @@
+"""The sidebar (N panel, tab "Retime") of the Graph Editor and the Dope
+Sheet: connection and camera, the live signal meter, recording, takes,
+bindings, retime and its results.
+
+Panels only read state (the session's, the scene's) and call operators;
+they never wait on the daemon. The session tells ``on_session_change``
+when something changed, which tags these regions for redraw, so the meter
+moves at the signal's event rate without polling from draw().
+"""
+
+import json
+import textwrap
+
+import bpy
+
+from . import client_adapter, props, recording, retiming, session
+
+SPACES = ("GRAPH_EDITOR", "DOPESHEET_EDITOR")
+_ROLE_ICON = {"reference": 'PLAY', "new": 'TIME'}
+_CAM_ICON = {"streaming": 'OUTLINER_OB_CAMERA', "idle": 'CAMERA_DATA',
+             "absent": 'ERROR', "error": 'ERROR'}
+
+
+_ICONS = None
+
+
+def _i(name):
+    """The icon if this Blender has it, else none: icon names come and go
+    between versions, and an unknown one is an error in draw()."""
+    global _ICONS
+    if _ICONS is None:
+        fn = bpy.types.UILayout.bl_rna.functions["label"]
+        _ICONS = set(fn.parameters["icon"].enum_items.keys())
+    return name if name in _ICONS else 'NONE'
+
+
+def _wrap(layout, text, icon='NONE', context=None, width_px=None):
+    """Labels do not wrap in Blender: split by the region's width."""
+    w = width_px or (context.region.width if context and context.region else 300)
+    chars = max(16, int((w - 40) / (7.2 * bpy.context.preferences.system.ui_scale)))
+    lines = textwrap.wrap(text, chars) or [""]
+    col = layout.column(align=True)
+    for i, line in enumerate(lines):
+        col.label(text=line, icon=_i(icon if i == 0 else 'BLANK1' if icon != 'NONE' else 'NONE'))
+
+
+def _take_label(s, tid):
+    if not tid:
+        return "none chosen"
+    t = s.take(tid) if s else None
+    if t is None:
+        return tid
+    return t.get("name", tid)
+
+
+def _meter(layout, factor, text):
+    if hasattr(layout, "progress"):          # Blender 4.0+
+        layout.progress(factor=factor, type='BAR', text=text)
+    else:
+        layout.prop(bpy.context.window_manager, "retimed_meter", text=text, slider=True)
+
+
+class _Base:
+    bl_region_type = 'UI'
+    bl_category = "Retime"
+
+
+class RETIMED_UL_takes(bpy.types.UIList):
+    """The daemon's takes, newest first; double-click a name to rename
+    it. The take chosen as reference shows R, the new one N."""
+
+    def draw_item(self, context, layout, data, item, icon, active_data, active_propname, index=0):
+        st = context.scene.retimed
+        row = layout.row(align=True)
+        row.label(text="", icon=_i(_ROLE_ICON.get(item.role, 'QUESTION')))
+        row.prop(item, "name", text="", emboss=False)
+        mark = "R" if item.take_id == st.ref_take else ("N" if item.take_id == st.new_take else "")
+        if mark:
+            sub = row.row(align=True)
+            sub.alignment = 'RIGHT'
+            sub.label(text=mark)
+
+
+def _short_channel(b):
+    """'Z Location' style, as Blender's channel list names them, with the
+    bone for pose channels: short enough for the sidebar."""
+    dp, idx = b.data_path, b.array_index
+    bone = ""
+    if dp.startswith("pose.bones["):
+        bone = dp[len("pose.bones[") + 1:dp.index("]") - 1] + " "
+        dp = dp[dp.index("]") + 2:]
+    prop = dp.rsplit(".", 1)[-1]
+    axes = "WXYZ" if "quaternion" in prop or "axis_angle" in prop else "XYZ"
+    ax = axes[idx] if idx < len(axes) else str(idx)
+    return "%s%s %s" % (bone, ax, prop.replace("_", " ").title())
+
+
+class RETIMED_UL_bindings(bpy.types.UIList):
+    def draw_item(self, context, layout, data, item, icon, active_data, active_propname, index=0):
+        split = layout.split(factor=0.7, align=True)
+        ob = item.object
+        act = context.active_object
+        name = _short_channel(item) if ob is not None and ob == act else \
+            "%s: %s" % (ob.name if ob else "(deleted)", _short_channel(item))
+        split.label(text=name, icon=_i('FCURVE'))
+        split.prop(item, "roi", text="")
+
+
+def _make(space):
+    """The panel set for one editor (Blender wants one class per space)."""
+    tag = space.split("_")[0].lower()
+    main_id = "RETIMED_PT_%s_main" % tag
+
+    class Main(_Base, bpy.types.Panel):
+        bl_space_type = space
+        bl_label = "Retime"
+        bl_idname = main_id
+
+        def draw(self, context):
+            lay = self.layout
+            s = session.get()
+            ok, why = client_adapter.available()
+            if not ok:
+                _wrap(lay, why, 'ERROR', context)
+                return
+            if s is None:
+                lay.label(text="Add-on not running", icon=_i('ERROR'))
+                return
+            box = lay.box()
+            col = box.column(align=True)
+            row = col.row()
+            if s.connected:
+                row.label(text=s.server.get("server", "retimed"), icon=_i('LINKED'))
+            elif s.connected is None:
+                row.label(text="Connecting...", icon=_i('SORTTIME'))
+            else:
+                row.label(text="Not connected", icon=_i('UNLINKED'))
+            row.operator("retimed.reconnect", text="", icon=_i('FILE_REFRESH'), emboss=False)
+            if s.connected is False and s.error:
+                _wrap(col, s.error, context=context)
+            cam = s.camera
+            if cam:
+                state = cam.get("state", "?")
+                col.label(text="Camera %s" % state, icon=_i(_CAM_ICON.get(state, 'QUESTION')))
+                if cam.get("width"):
+                    drops = cam.get("drops") or {}
+                    nd = int(drops.get("ring") or 0) + int(drops.get("capture") or 0)
+                    col.label(text="%dx%d %s, %.1f fps" % (
+                        cam.get("width", 0), cam.get("height", 0), cam.get("format") or "",
+                        float(cam.get("fps") or 0.0)), icon=_i('BLANK1'))
+                    col.label(text="%d frames dropped" % nd, icon=_i('BLANK1') if nd == 0 else 'ERROR')
+            elif s.connected:
+                col.label(text="Camera unknown", icon=_i('QUESTION'))
+            sc = context.scene.retimed
+            col = lay.column(align=True)
+            row = col.row(align=True)
+            row.label(text="Signal", icon=_i('RNDCURVE'))
+            row.prop(sc, "meter_roi", text="")
+            c = props.signal_column(sc.meter_roi, sc.feature)
+            v = s.signal.get(c)
+            peak = max(s.peaks.get(c, 0.0), 1e-9)
+            f = min(1.0, abs(v) / peak) if isinstance(v, (int, float)) else 0.0
+            what = "%s, %s" % (props.feature_label(sc.feature), props.roi_name(sc.meter_roi))
+            _meter(col, f, what if isinstance(v, (int, float)) else "%s: no signal" % what)
+            for level, text in list(s.messages)[-2:]:
+                _wrap(lay, text, {'ERROR': 'ERROR', 'WARNING': 'ERROR'}.get(level, 'INFO'), context)
+
+    class Record(_Base, bpy.types.Panel):
+        bl_space_type = space
+        bl_label = "Record"
+        bl_idname = "RETIMED_PT_%s_record" % tag
+        bl_parent_id = main_id
+
+        def draw(self, context):
+            lay = self.layout
+            st = context.scene.retimed
+            rec = recording.current()
+            if rec is not None and rec.active:
+                box = lay.box()
+                cd = rec.countdown_s()
+                txt = ("Count-in %.1f s" % cd) if cd > 0 else \
+                    "Recording %s" % rec.role
+                box.label(text=txt, icon=_i('REC'))
+                box.label(text=rec.name, icon=_i('BLANK1'))
+                row = box.row()
+                row.scale_y = 1.4
+                row.operator("retimed.record_stop", text="Stop", icon=_i('SNAP_FACE'))
+                return
+            col = lay.column(align=True)
+            col.scale_y = 1.3
+            op = col.operator("retimed.record", text="Record Reference", icon=_i('REC'))
+            op.role = 'REFERENCE'
+            op = col.operator("retimed.record", text="Record New Timing", icon=_i('TIME'))
+            op.role = 'NEW'
+            row = lay.row(align=True)
+            row.label(text="Name")
+            row.prop(st, "take_name", text="")
+            col = lay.column(align=True)
+            col.label(text="New timing:")
+            col.prop(st, "count_in")
+            col.prop(st, "new_max_s")
+            col.prop(st, "new_plays_animation")
+
+    class Takes(_Base, bpy.types.Panel):
+        bl_space_type = space
+        bl_label = "Takes"
+        bl_idname = "RETIMED_PT_%s_takes" % tag
+        bl_parent_id = main_id
+
+        def draw(self, context):
+            lay = self.layout
+            wm = context.window_manager
+            st = context.scene.retimed
+            s = session.get()
+            row = lay.row()
+            row.template_list("RETIMED_UL_takes", "", wm, "retimed_takes", wm,
+                              "retimed_takes_index", rows=3)
+            col = row.column(align=True)
+            col.operator("retimed.take_import", text="", icon=_i('IMPORT'))
+            col.operator("retimed.take_delete", text="", icon=_i('X'))
+            col.separator()
+            col.operator("retimed.reconnect", text="", icon=_i('FILE_REFRESH'))
+            row = lay.row(align=True)
+            row.label(text="Use as")
+            row.operator("retimed.take_use", text="R", icon=_i('PLAY')).role = 'REFERENCE'
+            row.operator("retimed.take_use", text="N", icon=_i('TIME')).role = 'NEW'
+            col = lay.column(align=True)
+            _wrap(col, "R: " + _take_label(s, st.ref_take), context=context)
+            _wrap(col, "N: " + _take_label(s, st.new_take), context=context)
+
+    class Bindings(_Base, bpy.types.Panel):
+        bl_space_type = space
+        bl_label = "Bindings"
+        bl_idname = "RETIMED_PT_%s_bindings" % tag
+        bl_parent_id = main_id
+
+        def draw(self, context):
+            lay = self.layout
+            st = context.scene.retimed
+            row = lay.row(align=True)
+            row.operator("retimed.bind", text="Bind", icon=_i('LINKED')).roi = st.bind_roi
+            row.prop(st, "bind_roi", text="")
+            row = lay.row()
+            row.template_list("RETIMED_UL_bindings", "", st, "bindings", st,
+                              "bindings_index", rows=3)
+            col = row.column(align=True)
+            col.operator("retimed.unbind", text="", icon=_i('REMOVE'))
+            col.operator("retimed.bind_clear", text="", icon=_i('TRASH'))
+
+    class Retime(_Base, bpy.types.Panel):
+        bl_space_type = space
+        bl_label = "Retime"
+        bl_idname = "RETIMED_PT_%s_retime" % tag
+        bl_parent_id = main_id
+
+        def draw(self, context):
+            lay = self.layout
+            st = context.scene.retimed
+            col = lay.column(align=True)
+            row = col.row(align=True)
+            row.label(text="Signal")
+            row.prop(st, "feature", text="")
+            col.prop(st, "regularization")
+            col.prop(st, "markers")
+            row = lay.row()
+            row.scale_y = 1.4
+            row.operator("retimed.retime", icon=_i('MOD_TIME'))
+            row = lay.row(align=True)
+            row.operator("retimed.compare", icon=_i('UV_SYNC_SELECT'), text="Compare")
+            row.operator("retimed.revert", icon=_i('LOOP_BACK'), text="Revert")
+            if st.last_result:
+                try:
+                    summary = json.loads(st.last_result)
+                except ValueError:
+                    return
+                box = lay.box()
+                box.label(text="Last retime, %s" % summary.get("time", ""), icon=_i('INFO'))
+                for line in retiming.summary_lines(summary):
+                    _wrap(box, line.strip(), context=context)
+
+    class Advanced(_Base, bpy.types.Panel):
+        bl_space_type = space
+        bl_label = "Advanced"
+        bl_idname = "RETIMED_PT_%s_advanced" % tag
+        bl_parent_id = "RETIMED_PT_%s_retime" % tag
+        bl_options = {'DEFAULT_CLOSED'}
+
+        def draw(self, context):
+            lay = self.layout
+            st = context.scene.retimed
+            lay.prop(st, "time_only_handles")
+            lay.label(text="Daemon parameters (NAME=VALUE):")
+            lay.prop(st, "daemon_params", text="")
+
+    return (Main, Record, Takes, Bindings, Retime, Advanced)
+
+
+CLASSES = (RETIMED_UL_takes, RETIMED_UL_bindings) + _make(SPACES[0]) + _make(SPACES[1])
+
+
+def on_session_change(kind):
+    """Session listener (main thread): mirrors the take list and redraws."""
+    wm = bpy.context.window_manager
+    if wm is None:
+        return
+    s = session.get()
+    if kind == "takes" and s is not None:
+        props.sync_takes(wm, s.takes)
+    for win in wm.windows:
+        scr = win.screen
+        if scr is None:
+            continue
+        for area in scr.areas:
+            if area.type in SPACES:
+                for region in area.regions:
+                    if region.type == 'UI':
+                        region.tag_redraw()
+
+
+def register():
+    for c in CLASSES:
+        bpy.utils.register_class(c)
+
+
+def unregister():
+    for c in reversed(CLASSES):
+        bpy.utils.unregister_class(c)
