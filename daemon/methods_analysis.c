@@ -304,6 +304,7 @@ struct retime_opts {
 	double		new_at0;
 	double		reg;
 	int		time_only;
+	int		amplitude;
 	const char	**channels;
 	size_t		n_channels;
 };
@@ -323,7 +324,8 @@ static int retime_params(const struct rt_rpc_request *req,
 	    (r = rt_rpc_get_number(&f, "ref_frame_at_t0", 0, -1e12, 1e12, &o->ref_at0)) < 0 ||
 	    (r = rt_rpc_get_number(&f, "new_frame_at_t0", 0, -1e12, 1e12, &o->new_at0)) < 0 ||
 	    (r = rt_rpc_get_number(&f, "regularization", 0, 0, 1e12, &o->reg)) < 0 ||
-	    (r = rt_rpc_get_bool(&f, "time_only_handles", 0, &o->time_only)) < 0)
+	    (r = rt_rpc_get_bool(&f, "time_only_handles", 0, &o->time_only)) < 0 ||
+	    (r = rt_rpc_get_bool(&f, "amplitude", 0, &o->amplitude)) < 0)
 		return r;
 	return channels_param(req, &o->channels, &o->n_channels, err);
 }
@@ -367,7 +369,7 @@ int rtd_m_retime(void *ctx, const struct rt_rpc_request *req, json_t **ret,
 	static const char *const known[] = {
 		"ref", "new", "curves", "column", "ref_frame_at_t0",
 		"new_frame_at_t0", "regularization", "channels",
-		"time_only_handles", "params", NULL,
+		"time_only_handles", "amplitude", "params", NULL,
 	};
 	struct rt_rpc_field f = { req->params, NULL, err };
 	struct rtd_call *call = ctx;
@@ -386,6 +388,8 @@ int rtd_m_retime(void *ctx, const struct rt_rpc_request *req, json_t **ret,
 		p.regularization = o.reg;
 	if (o.time_only)
 		p.handle_mode = RT_HANDLES_TIME_ONLY;
+	if (o.amplitude)
+		p.amplitude = 1;
 	r = params_key(&p, pk, sizeof(pk));
 	/* One dump: the parser's input and the cache key's hash. */
 	if (r == 0 && !(text = rt_json_dumps(o.curves, 0)))

@@ -261,6 +261,7 @@ def _make(space):
             row.label(text="Signal")
             row.prop(st, "feature", text="")
             col.prop(st, "regularization")
+            col.prop(st, "amplitude")
             col.prop(st, "markers")
             row = lay.row()
             row.scale_y = 1.4

@@ -85,6 +85,9 @@ class RetimedSettings(bpy.types.PropertyGroup):
     regularization: FloatProperty(
         name="Smoothness", default=1.0, min=0.0, soft_max=10.0,
         description="Weight of the tangent smoothness terms: 0 scales each interval on its own, higher values even out the handle scales across keys")
+    amplitude: BoolProperty(
+        name="Amplitude from gestures", default=False,
+        description="Also scale values by the impulses' strength: a harder tap makes a higher bounce (contact keys stay put; stepped channels never scale)")
     time_only_handles: BoolProperty(
         name="Scale handle time only", default=False,
         description="Scale only the time part of handles (values and slopes keep their height) instead of keeping each handle's angle")

@@ -102,6 +102,7 @@ class RetimeRun:
                 "column": props.signal_column(g.roi, st.feature),
                 "regularization": float(st.regularization),
                 "time_only_handles": bool(st.time_only_handles),
+                "amplitude": bool(st.amplitude),
             }
             if extra:
                 params["params"] = extra

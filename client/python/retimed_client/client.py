@@ -556,16 +556,18 @@ class Client:
     def retime(self, ref, new, curves, ref_frame_at_t0=None,
                new_frame_at_t0=None, regularization=None, channels=None,
                time_only_handles=None, params=None, column=None,
-               timeout=None):
+               timeout=None, amplitude=None):
         """Returns the retime document (curves + matches, edits, warp,
-        tangent_scales, unmatched)."""
+        tangent_scales, unmatched). amplitude=True also scales values by
+        the impulses' strength (each match then carries its gain)."""
         return self.call("retime", _drop_none({
             "ref": ref, "new": new, "curves": curves, "column": column,
             "ref_frame_at_t0": ref_frame_at_t0,
             "new_frame_at_t0": new_frame_at_t0,
             "regularization": regularization,
             "channels": list(channels) if channels is not None else None,
-            "time_only_handles": time_only_handles, "params": params}),
+            "time_only_handles": time_only_handles,
+            "amplitude": amplitude, "params": params}),
             timeout=timeout)
 
     def subscribe(self, events=("take", "health", "signal"),
