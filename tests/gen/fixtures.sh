@@ -1,7 +1,7 @@
 #!/bin/sh
 # fixtures.sh: renders the synthetic gesture clips that test_synth_video
 # reads besides the committed ones (fixtures/synth/, fixtures/demo/): too
-# big to commit (up to 1280x720, raw YUYV: ~230 MB), cheap to make
+# big to commit (up to 1280x720, raw YUYV: ~210 MB), cheap to make
 # (~40 s of CPU, in two parallel lanes; the 720p clips dominate).
 # Usage: fixtures.sh GEN_VIDEO OUT_DIR. Each clip: OUT_DIR/NAME.rtv + .json.
 set -eu

@@ -23,9 +23,12 @@ struct kind_info {
 static const struct kind_info kinds[GEN_N_KINDS] = {
 	/* tap: lift, fall (constant acceleration) onto the desk, stop */
 	[GEN_TAP] = { "tap", -0.5, 0.18, 0.004, 0.14, -0.05, 0, 0 },
-	/* snap: short counter-motion, fast flick sideways, stop */
+	/* snap: short counter-motion, fast flick sideways, stop; little
+	 * rotation, since the forearm turns with the hand about the palm and
+	 * DIS answers a large sweep of it with spurious bumps (README.md) */
 	[GEN_SNAP] = { "snap", -0.2, 0.07, 0.06, 0.015, 0.05, 0, 0 },
-	/* open: close the fist slowly, spread the fingers fast, stop */
+	/* open: close the fist slowly, then spread the fingers and grow fast
+	 * (0.67 -> 1.11 of the size: a fast scale change), stop */
 	[GEN_OPEN] = { "open", -3.0, 0.12, 0, -0.004, 0, 0.16, 0.11 },
 };
 

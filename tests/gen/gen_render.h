@@ -51,7 +51,8 @@ struct gen_clip {
 int gen_clip_init(struct gen_clip *c, const struct gen_config *cfg);
 /* Fits every track's phases. 0 or -ERANGE (*bad_track, *bad_index). */
 int gen_clip_plan(struct gen_clip *c, int *bad_track, size_t *bad_index);
-/* Renders frame k into c->frame. Cost at 320x180: ~1 ms; 1080p: ~40 ms. */
+/* Renders frame k into c->frame. Cost, with the encoding (measured):
+ * ~2 ms at 320x180, ~40 ms at 1280x720, ~70 ms at 1920x1080. */
 void gen_clip_render(struct gen_clip *c, uint64_t k);
 void gen_clip_free(struct gen_clip *c);
 

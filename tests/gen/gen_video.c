@@ -11,7 +11,7 @@
  *
  * See gen_motion.h for what instant an impulse's frame is. Usage: --help.
  * Costs: the frames' rendering and encoding, ~2 ms a frame at 320x180,
- * ~60 ms at 1080p; memory: two RGB frames and one encoded frame. */
+ * ~40 ms at 720p, ~70 ms at 1080p; memory: two RGB frames and one encoded frame. */
 #include <errno.h>
 #include <getopt.h>
 #include <math.h>

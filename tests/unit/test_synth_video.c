@@ -108,6 +108,7 @@ static void load_truth(const char *path, struct truth *t)
 {
 	json_error_t err;
 	json_t *root = json_load_file(path, 0, &err), *imps, *v;
+	json_int_t frames;
 	size_t i;
 
 	if (!root)
@@ -115,9 +116,11 @@ static void load_truth(const char *path, struct truth *t)
 			 "synthetic fixtures)", path, err.line, err.text);
 	memset(t, 0, sizeof(*t));
 	assert_int_equal(json_unpack(root, "{s:F, s:I, s:i, s:i, s:o}",
-				     "fps", &t->fps, "frames", &t->frames,
+				     "fps", &t->fps, "frames", &frames,
 				     "width", &t->width, "height", &t->height,
 				     "impulses", &imps), 0);
+	assert_true(frames > 1);
+	t->frames = (uint64_t)frames;
 	assert_true(json_array_size(imps) <= MAX_IMP);
 	json_array_foreach(imps, i, v) {
 		const char *hand, *kind;
