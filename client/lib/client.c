@@ -352,8 +352,9 @@ static int take_lines(rt_client *c, int64_t want, struct rt_rpc_msg *ret,
 /* ---- writing ---- */
 
 /* Writes buf whole before deadline, reading meanwhile. 0; -EPIPE (the
- * daemon closed: its last words may be in the framer); -ETIMEDOUT with
- * part of the line written (the stream is then broken); <0. */
+ * daemon closed: its last words may be in the framer); -EAGAIN (nothing
+ * written in time); -ETIMEDOUT (part of the line written: the stream is
+ * then broken); <0. */
 static int send_line(rt_client *c, const char *buf, size_t len,
 		     int64_t deadline, struct rt_client_error *err)
 {
@@ -367,7 +368,7 @@ static int send_line(rt_client *c, const char *buf, size_t len,
 		if (r < 0 && errno != EINTR)
 			return client_fail(err, -errno, "poll: %s", strerror(errno));
 		if (r == 0)
-			return -ETIMEDOUT;
+			return off ? -ETIMEDOUT : -EAGAIN;
 		if (r < 0)
 			continue;
 		if ((p.revents & POLLIN) && (r = fill(c, err)) < 0)
@@ -459,9 +460,13 @@ int rt_client_call(rt_client *c, const char *method, json_t *params,
 	deadline = deadline_of(timeout_ms);
 	r = send_line(c, line, len, deadline, err);
 	free(line);
+	if (r == -EAGAIN)
+		return client_fail(err, -ETIMEDOUT,
+				   "could not send '%s' to retimed within %d ms",
+				   method, timeout_ms);
 	if (r == -ETIMEDOUT)
 		return broken(c, err, r,
-			      "could not send '%s' to retimed within %d ms",
+			      "could not send all of '%s' to retimed within %d ms",
 			      method, timeout_ms);
 	if (r < 0 && r != -EPIPE) {
 		c->broken = r;	/* err says why already */

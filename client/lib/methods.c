@@ -322,6 +322,7 @@ int rt_client_retime(rt_client *c, const struct rt_client_retime *a,
 	put_real(&b, "regularization", a->regularization);
 	put_channels(&b, a->channels, a->n_channels);
 	put_bool(&b, "time_only_handles", a->time_only_handles);
+	put_bool(&b, "amplitude", a->amplitude);
 	put_json(&b, "params", a->params);
 	return call_build(c, "retime", &b, NULL, ret, err);
 }

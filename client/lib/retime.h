@@ -98,8 +98,9 @@ RT_CLIENT_API void rt_client_set_timeout(rt_client *c, int timeout_ms);
 /* Any method: params stolen (NULL = none); *ret_result a new reference.
  * timeout_ms 0 = the client's default, < 0 = forever. After -ETIMEDOUT
  * the connection stays usable (the late reply is recognised by its id and
- * dropped); after -ECONNRESET, -EPROTO or -EMSGSIZE it is broken and
- * every later call fails with -ENOTCONN. */
+ * dropped), unless the request itself could be sent only in part; after
+ * that, -ECONNRESET, -EPROTO or -EMSGSIZE it is broken and every later
+ * call fails with -ENOTCONN. */
 RT_CLIENT_API int rt_client_call(rt_client *c, const char *method,
 				 json_t *params, int timeout_ms,
 				 json_t **ret_result,
@@ -254,6 +255,9 @@ struct rt_client_retime {
 	size_t		n_channels;
 	const int	*time_only_handles;
 	const json_t	*params;
+	const int	*amplitude;		/* also scale values by the
+						 * impulses' gains (matches
+						 * then carry "gain") */
 };
 /* *ret: the retime document (curves + matches, edits, warp, ...). */
 RT_CLIENT_API int rt_client_retime(rt_client *c,

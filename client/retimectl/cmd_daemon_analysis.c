@@ -227,6 +227,7 @@ static void print_retime_summary(FILE *f, const struct ctl_opts *o,
 static int retime_call(const struct ctl_opts *o, struct dcall *d,
 		       json_t *curves, json_t **ret, struct rt_client_error *err)
 {
+	static const int yes = 1;
 	struct rt_client_retime a = { 0 };
 
 	a.ref = d->ref;
@@ -237,6 +238,7 @@ static int retime_call(const struct ctl_opts *o, struct dcall *d,
 	a.new_frame_at_t0 = o->new_at0_given ? &o->new_frame_at_t0 : NULL;
 	a.channels = o->n_channels ? o->channels : NULL;
 	a.n_channels = o->n_channels;
+	a.amplitude = o->params.amplitude ? &yes : NULL;
 	a.params = d->params;
 	return rt_client_retime(d->c, &a, ret, err);
 }

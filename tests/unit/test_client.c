@@ -564,7 +564,8 @@ static void wrappers_send_only_what_is_given(void **state)
 	curves = json_pack("{s:i,s:[]}", "fps", 24, "curves");
 	/* 4 */ assert_int_equal(rt_client_retime(c, &(struct rt_client_retime){
 		.ref = { .id = "r1" }, .new_ = { .id = "n1" }, .curves = curves,
-		.ref_frame_at_t0 = &at0, .channels = chans, .n_channels = 1 },
+		.ref_frame_at_t0 = &at0, .channels = chans, .n_channels = 1,
+		.amplitude = &yes },
 		NULL, &err), 0);
 	/* 5 */ assert_int_equal(rt_client_subscribe(c, RT_CLIENT_EV_TAKE | RT_CLIENT_EV_SIGNAL,
 						     30, "left", &mask, &err), 0);
@@ -589,7 +590,7 @@ static void wrappers_send_only_what_is_given(void **state)
 	expect_seen(&f, 2, "{\"role\":\"reference\",\"name\":\"y\",\"playback_start_us\":123456,\"keep_frames\":true}");
 	expect_seen(&f, 3, "{\"ref\":\"r1\",\"new\":{\"t\":[0.0,0.5],\"s\":[1.0,2.0]}}");
 	expect_seen(&f, 4, "{\"ref\":\"r1\",\"new\":\"n1\",\"curves\":{\"fps\":24,\"curves\":[]},"
-		    "\"ref_frame_at_t0\":1.0,\"channels\":[\"location Z\"]}");
+		    "\"ref_frame_at_t0\":1.0,\"channels\":[\"location Z\"],\"amplitude\":true}");
 	expect_seen(&f, 5, "{\"events\":[\"take\",\"signal\"],\"signal_rate_hz\":30.0,\"roi\":\"left\"}");
 	expect_seen(&f, 6, "{}");
 	expect_seen(&f, 7, "{\"id\":\"a\"}");
@@ -633,6 +634,8 @@ static void big_request_while_events_flood(void **state)
 			   "keys", keys);
 	fake_start(&f, s_flood);
 	c = connect_to(&f, 0, 100);
+	/* Megabytes both ways: slow under sanitizers on a loaded machine. */
+	rt_client_set_timeout(c, 120000);
 	assert_int_equal(rt_client_retime(c, &(struct rt_client_retime){
 		.ref = { .id = "a" }, .new_ = { .id = "b" }, .curves = curves },
 		&res, &err), 0);

@@ -41,6 +41,9 @@ _READ_CHUNK = 1 << 16
 # While other threads wait too, one reader never sleeps long in select():
 # a reply it did not read for itself may be waiting for someone.
 _SHARED_WAIT_S = 0.05
+# A host that embeds Python may leave SIGPIPE at its default (death):
+# never raise it on a closed socket.
+_NOSIGNAL = getattr(socket, "MSG_NOSIGNAL", 0)
 
 Event = collections.namedtuple("Event", "method params")
 Event.__doc__ = """A notification from the daemon: method ("event.take",
@@ -376,7 +379,7 @@ class Client:
                 if not w:
                     continue
                 try:
-                    view = view[self._sock.send(view):]
+                    view = view[self._sock.send(view, _NOSIGNAL):]
                 except (BlockingIOError, InterruptedError):
                     continue
                 except OSError:

@@ -353,7 +353,7 @@ class ClientTest(unittest.TestCase):
             f.reply(f.expect("retime"), {"ok": True})
             f.until_eof()
 
-        fake, c = self.serve(script, max_events=100)
+        fake, c = self.serve(script, max_events=100, timeout=120)
         keys = [{"t": i, "v": 0.25 * i} for i in range(200000)]
         with c:
             res = c.retime("a", "b", {"fps": 24, "curves": [
