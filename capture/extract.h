@@ -25,17 +25,9 @@
 #include "capture/frame.h"
 #include "vision/flow.h"
 
-/* The default (live) setting, chosen by measurement (docs/accuracy-signal.md,
- * docs/benchmarks-vision.md): DIS "fine" (ULTRAFAST's search carried down
- * to the full image) at 256 wide is the cheapest setting whose signal
- * correlates with DIS MEDIUM at full 1280x720 at r >= 0.95 on average and
- * >= 0.9 on every clip and half, and it keeps the synthetic fixtures'
- * impulses (tests/unit/test_synth_video.c; MEDIUM at 320 correlates a
- * little better but loses one there). It costs about 6 ms of CPU per 720p
- * MJPEG frame: ULTRAFAST at 320x180 costs 1.6 ms but falls to r = 0.49 on
- * a half-frame ROI. retimectl's option help quotes these values. */
-#define RT_EXTRACT_DEFAULT_WIDTH	256
-#define RT_EXTRACT_DEFAULT_PRESET	RT_FLOW_DIS_FINE
+/* The default (live) setting, chosen by measurement: docs/accuracy-signal.md. */
+#define RT_EXTRACT_DEFAULT_WIDTH	320
+#define RT_EXTRACT_DEFAULT_PRESET	RT_FLOW_DIS_ULTRAFAST
 
 #define RT_EXTRACT_MAX_COLS	(1 + 3 * RT_FLOW_MAX_ROIS)
 #define RT_EXTRACT_NAME_MAX	32	/* column name, with its NUL */
@@ -79,11 +71,8 @@ struct rt_extract_info {
 
 struct rt_extract_sample {
 	double		t_s;		/* seconds from the first frame */
-	uint64_t	frame;		/* k: the pair's first frame, counted
-					 * from the first frame used (by the
-					 * source's sequence numbers) */
-	int		gap;		/* 1: computed from a frame interval
-					 * over 1.5 nominal periods (a drop) */
+	uint64_t	frame;		/* k: the pair's first frame */
+	int		gap;
 	double		v[RT_EXTRACT_MAX_COLS];
 };
 
@@ -144,11 +133,8 @@ int rt_extract_frames(rt_extract_next_fn next, void *ctx,
 		      const struct rt_extract_opts *o,
 		      struct rt_extract_table *ret);
 
-/* A file through the capture file backend (capture.h, kind FILE): a
- * recorded take (.rtv, by its magic) or any video OpenCV's FFmpeg backend
- * reads, as fast as it decodes. Frames the backend skips (flagged,
- * truncated) are counted in info.skipped. Also -ENOENT (-errno), RT_EINPUT
- * (neither), reported by code only. */
+/* A video file (any file OpenCV's FFmpeg backend reads). Also -ENOENT,
+ * RT_EINPUT (not a video). */
 int rt_extract_file(const char *path, const struct rt_extract_opts *o,
 		    struct rt_extract_table *ret);
 
