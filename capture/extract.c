@@ -9,8 +9,12 @@
  * column 0 (`s`) repeats channel 0. Samples lag frames by two: one for the
  * flow pair, one for the central difference; the pair each pending sample
  * came from is kept in a ring of 4.
+ * Files are read through the capture file backend (capture.h, kind FILE:
+ * recorded takes and any video OpenCV reads), the frames a camera or a
+ * replay gives taking the same path as offline ones.
  * Costs: those of decode and flow per frame (docs/benchmarks-vision.md);
- * the table grows by doubling, offline only. Never logs. */
+ * the table grows by doubling, offline only. Logs nothing itself (the
+ * capture backend warns about frames it skips). */
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -18,7 +22,9 @@
 #include <string.h>
 
 #include "base/rt_err.h"
+#include "capture/capture.h"
 #include "capture/extract.h"
+#include "capture/rtv.h"
 #include "core/stream.h"
 #include "vision/decode.h"
 #include "vision/video.h"
@@ -190,9 +196,8 @@ static int build(struct rt_extractor *x, const struct rt_extract_opts *o,
 			   src->height, w, h, &x->dec);
 	if (r == 0)
 		r = rt_flow_new(o->preset, w, h, rois, x->n_roi, &x->flow);
-	if (r == 0)
-		r = rt_stream_init(&x->stream, 3 * x->n_roi,
-				   src->fps > 0 ? 1.0 / src->fps : 0);
+	if (r == 0)	/* gaps come from the pairs, see to_sample() */
+		r = rt_stream_init(&x->stream, 3 * x->n_roi, 0);
 	return r;
 }
 
@@ -237,16 +242,27 @@ void rt_extractor_get_info(const rt_extractor *x, struct rt_extract_info *ret)
 	*ret = x->info;
 }
 
-/* A derivative sample of the stream to an extract sample. */
+/* 1 when pair i exists and spans more than 1.5 nominal periods. */
+static int pair_gap(const struct rt_extractor *x, uint64_t i)
+{
+	return i < x->n_pairs && x->pair_gap[i % PAIR_RING];
+}
+
+/* A derivative sample of the stream to an extract sample. Sample j is
+ * computed from pairs j - 1, j and j + 1 (all still in the ring), so a
+ * drop in any of them flags it. The stream's own flag is not used: it
+ * sees the pairs' midpoints, whose spacing a single drop only stretches
+ * to 1.5 periods, the threshold itself. */
 static void to_sample(struct rt_extractor *x,
 		      const struct rt_stream_sample *s,
 		      struct rt_extract_sample *ret)
 {
+	uint64_t j = x->n_out;
+
 	ret->t_s = s->t_s;
-	ret->frame = x->pair_frame[x->n_out % PAIR_RING];
-	/* The stream sees midpoints, whose spacing halves a single drop;
-	 * the pair's own interval tells it directly. */
-	ret->gap = s->gap || x->pair_gap[x->n_out % PAIR_RING];
+	ret->frame = x->pair_frame[j % PAIR_RING];
+	ret->gap = pair_gap(x, j) || (j > 0 && pair_gap(x, j - 1)) ||
+		   pair_gap(x, j + 1);
 	ret->v[0] = s->d[0];
 	memcpy(&ret->v[1], s->d, 3 * x->n_roi * sizeof(double));
 	x->info.gaps += (uint64_t)(ret->gap != 0);
@@ -444,28 +460,85 @@ int rt_extract_frames(rt_extract_next_fn next, void *ctx,
 	return 0;
 }
 
-/* ---- video files ---- */
+/* ---- files, through the capture file backend ---- */
 
-static int video_next(void *ctx, struct rt_frame *ret)
+struct file_src {
+	rt_capture		*cap;
+	const struct rt_frame	*held;	/* borrowed until the next call */
+};
+
+static int capture_next(void *ctx, struct rt_frame *ret)
 {
-	rt_video *v = ctx;
-	const struct rt_gray *img;
-	uint64_t index = rt_video_frames(v);
-	int64_t ts;
-	int r = rt_video_next(v, &img, &ts);
+	struct file_src *fs = ctx;
+	const struct rt_frame *f;
+	int r;
+
+	if (fs->held) {
+		rt_capture_release(fs->cap, fs->held);
+		fs->held = NULL;
+	}
+	r = rt_capture_grab(fs->cap, &f);
+	if (r < 0)
+		return r == -EAGAIN ? RT_EINPUT : r;
+	fs->held = f;
+	*ret = *f;
+	return 0;
+}
+
+/* The file backend logs why it cannot open a file, but our callers
+ * report errors themselves (once): so the file is tried here first, with
+ * the readers that return codes only. 0, -errno, RT_EINPUT. */
+static int probe(const char *path)
+{
+	FILE *f = fopen(path, "rb");
+	char magic[4] = { 0 };
+	size_t n;
+	int r;
+
+	if (!f)
+		return -errno;
+	n = fread(magic, 1, sizeof(magic), f);
+	fclose(f);
+	if (n == sizeof(magic) && !memcmp(magic, "RTV1", 4)) {
+		rt_rtv_reader *rtv = NULL;
+
+		r = rt_rtv_open(path, &rtv);
+		rt_rtv_close(rtv);
+	} else {
+		rt_video *v = NULL;
+
+		r = rt_video_open(path, &v);
+		rt_video_free(v);
+	}
+	return r;
+}
+
+static int open_file(const char *path, rt_capture **ret,
+		     struct rt_extract_source *src)
+{
+	struct rt_capture_config cfg;
+	struct rt_capture_info info;
+	int r = probe(path);
 
 	if (r < 0)
 		return r;
-	*ret = (struct rt_frame){
-		.data = img->data,
-		.size = (size_t)img->width * img->height,
-		.width = img->width,
-		.height = img->height,
-		.stride = img->width,
-		.fmt = RT_PIX_GRAY,
-		.ts_us = ts,
-		.sequence = (uint32_t)index,
-	};
+	rt_capture_config_default(&cfg);
+	cfg.kind = RT_CAPTURE_FILE;
+	cfg.device = path;
+	cfg.realtime = 0;	/* as fast as we read */
+	r = rt_capture_open(&cfg, ret);
+	if (r < 0)
+		return r;
+	r = rt_capture_start(*ret);
+	if (r < 0) {
+		rt_capture_free(*ret);
+		return r;
+	}
+	rt_capture_get_info(*ret, &info);
+	*src = (struct rt_extract_source){ .fmt = info.fmt,
+					   .width = info.width,
+					   .height = info.height,
+					   .fps = info.fps };
 	return 0;
 }
 
@@ -473,17 +546,24 @@ int rt_extract_file(const char *path, const struct rt_extract_opts *o,
 		    struct rt_extract_table *ret)
 {
 	struct rt_extract_source src;
-	rt_video *v = NULL;
-	int r = rt_video_open(path, &v);
+	struct rt_capture_info info;
+	struct file_src fs = { 0 };
+	int r;
 
+	if (!path || !ret)
+		return -EINVAL;
+	r = open_file(path, &fs.cap, &src);
 	if (r < 0)
 		return r;
-	src = (struct rt_extract_source){ .fmt = RT_PIX_GRAY,
-					  .width = rt_video_width(v),
-					  .height = rt_video_height(v),
-					  .fps = rt_video_fps(v) };
-	r = rt_extract_frames(video_next, v, &src, o, ret);
-	rt_video_free(v);
+	r = rt_extract_frames(capture_next, &fs, &src, o, ret);
+	if (fs.held)
+		rt_capture_release(fs.cap, fs.held);
+	/* Frames the backend skipped (flagged, truncated) count as ours. */
+	rt_capture_get_info(fs.cap, &info);
+	if (r == 0)
+		ret->info.skipped += info.errors;
+	rt_capture_stop(fs.cap);
+	rt_capture_free(fs.cap);
 	return r;
 }
 

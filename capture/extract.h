@@ -25,7 +25,15 @@
 #include "capture/frame.h"
 #include "vision/flow.h"
 
-/* The default (live) setting, chosen by measurement: docs/accuracy-signal.md. */
+/* The default (live) setting: DIS ULTRAFAST at 320 wide, measured in
+ * docs/accuracy-signal.md and docs/benchmarks-vision.md. It meets the CPU
+ * target (about 1.6 ms per 720p MJPEG frame) but not the fidelity targets
+ * against DIS MEDIUM at full 1280x720 (mean r 0.91, 0.49 on one half-frame
+ * ROI). "fine" at 256 wide meets the correlation targets (mean r 0.97, all
+ * >= 0.91) for about 6 ms per frame; switching to it also needs the live
+ * pipeline's own default size (capture/live.c) and the demo fixtures'
+ * expectations (tests/blender) to follow. retimectl's option help and
+ * docs quote these values. */
 #define RT_EXTRACT_DEFAULT_WIDTH	320
 #define RT_EXTRACT_DEFAULT_PRESET	RT_FLOW_DIS_ULTRAFAST
 
@@ -71,8 +79,11 @@ struct rt_extract_info {
 
 struct rt_extract_sample {
 	double		t_s;		/* seconds from the first frame */
-	uint64_t	frame;		/* k: the pair's first frame */
-	int		gap;
+	uint64_t	frame;		/* k: the pair's first frame, counted
+					 * from the first frame used (by the
+					 * source's sequence numbers) */
+	int		gap;		/* 1: computed from a frame interval
+					 * over 1.5 nominal periods (a drop) */
 	double		v[RT_EXTRACT_MAX_COLS];
 };
 
@@ -133,8 +144,11 @@ int rt_extract_frames(rt_extract_next_fn next, void *ctx,
 		      const struct rt_extract_opts *o,
 		      struct rt_extract_table *ret);
 
-/* A video file (any file OpenCV's FFmpeg backend reads). Also -ENOENT,
- * RT_EINPUT (not a video). */
+/* A file through the capture file backend (capture.h, kind FILE): a
+ * recorded take (.rtv, by its magic) or any video OpenCV's FFmpeg backend
+ * reads, as fast as it decodes. Frames the backend skips (flagged,
+ * truncated) are counted in info.skipped. Also -ENOENT (-errno), RT_EINPUT
+ * (neither), reported by code only. */
 int rt_extract_file(const char *path, const struct rt_extract_opts *o,
 		    struct rt_extract_table *ret);
 

@@ -11,15 +11,20 @@ allowed() {
 	capture) echo "base core vision capture" ;;
 	protocol) echo "base core formats protocol" ;;
 	daemon) echo "base core formats vision capture protocol daemon" ;;
-	client) echo "base core formats protocol client" ;;
+	client/lib) echo "base protocol client" ;;
+	client) echo "base core formats vision capture protocol client" ;;
 	*) echo "*" ;;
 	esac
 }
 bad=0
 for dir in base core formats vision capture protocol daemon client; do
 	[ -d "$dir" ] || continue
-	ok=$(allowed "$dir")
 	for f in $(find "$dir" -name '*.[ch]' -o -name '*.cpp'); do
+		# the C client library is thinner than the rest of client/
+		case "$f" in
+		client/lib/*) ok=$(allowed client/lib) ;;
+		*) ok=$(allowed "$dir") ;;
+		esac
 		grep -n '^#include "' "$f" | while IFS= read -r line; do
 			inc=$(printf '%s' "$line" | sed 's/.*#include "\([^"]*\)".*/\1/')
 			top=${inc%%/*}

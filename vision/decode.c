@@ -224,7 +224,7 @@ static int decode_jpeg(struct rt_decoder *d, const uint8_t *data,
 	uint8_t *dst = d->identity ? d->img.data : d->mid;
 	int w = 0, h = 0, sub = 0, cs = 0;
 
-	if (!jpeg_complete(data, size) || size > (unsigned long)-1)
+	if (!jpeg_complete(data, size))
 		return RT_EINPUT;
 	if (tjDecompressHeader3(d->tj, data, (unsigned long)size, &w, &h,
 				&sub, &cs) < 0 ||

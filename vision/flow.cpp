@@ -8,16 +8,19 @@
  * copied into the previous-image buffer (width * height bytes). The flow
  * field (CV_32FC2) and one row of prefix sums (3 * (width + 1) doubles)
  * are allocated in rt_flow_new and reused: after the first pair, nothing
- * of ours is allocated (DIS keeps its pyramids in members sized on the
- * first call; Farneback allocates internally on every call, and is the
- * offline reference, not the live path).
+ * of ours is allocated. OpenCV's own, measured with an interposed malloc
+ * over real frames: DIS keeps its pyramids in members sized on the first
+ * call, but still makes small allocations per pair (ULTRAFAST and FINE
+ * ~10, ~25 KB; MEDIUM's variational refinement ~560, ~0.5 MB), all served
+ * from the heap without page faults once warm; Farneback allocates
+ * megabytes per pair (it is the offline reference, not the live path).
  *
  * DIS and the field: DISOpticalFlow::calc() takes a flow argument that
  * already has the image's size and type as an *initial* flow (temporal
  * propagation). Handing it the reused field would seed every pair with
- * the previous pair's flow (and the first with uninitialized memory: in
- * OpenCV 4.6 large or garbage seeds make the patch search read outside
- * its padded image, opencv/opencv#20185, and crash). So the field is
+ * the previous pair's flow, and the first with uninitialized memory (with
+ * OpenCV 4.6 that crashed here inside DIS's parallel patch search, as
+ * large seeds can: compare opencv/opencv#20185). So the field is
  * released before each call, and DIS re-creates it through a cv::Mat
  * allocator that always hands back the same preallocated buffer: every
  * pair is computed from scratch, and nothing is allocated.
@@ -25,17 +28,18 @@
  * Reduction: one pass over the field computes, row by row, prefix sums of
  * |flow|, fx and fy; each ROI then adds its span of each row it covers in
  * O(1), so any number of ROIs costs one pass plus O(rows * ROIs).
- * Costs at 320x180: DIS ultrafast ~0.5 ms, the reduction ~0.1 ms (see
- * docs/benchmarks-vision.md). Nothing is thrown across the C boundary. */
+ * Costs (docs/benchmarks-vision.md): DIS ULTRAFAST at 320x180 ~0.5 ms,
+ * FINE at 256x144 ~4.5 ms, MEDIUM at 320x180 ~4.7 ms; the reduction
+ * ~0.1 ms per 60k pixels.
+ * Nothing is thrown across the C boundary. */
 #include <atomic>
 #include <cerrno>
-#include <type_traits>
 #include <cmath>
 #include <cstring>
 #include <ctime>
 #include <new>
+#include <type_traits>
 #include <vector>
-#include <cstdlib>
 
 #include <opencv2/core.hpp>
 #include <opencv2/video/tracking.hpp>
@@ -220,8 +224,9 @@ void reduce(rt_flow *f, double dt_s, rt_flow_means *out)
 	}
 	for (size_t i = 0; i < f->n_roi; i++) {
 		const roi_px &r = f->roi[i];
-		double width = r.x1 - r.x0;
-		double k = 1.0 / ((double)width * (r.y1 - r.y0) * dt_s * width);
+		double width = r.x1 - r.x0, area = width * (r.y1 - r.y0);
+		/* mean = sum / area; then per second and per ROI width */
+		double k = 1.0 / (area * dt_s * width);
 
 		out[i].m = sum[i][0] * k;
 		out[i].vx = sum[i][1] * k;
@@ -233,6 +238,7 @@ int dis_preset(enum rt_flow_preset p)
 {
 	switch (p) {
 	case RT_FLOW_DIS_ULTRAFAST:
+	case RT_FLOW_DIS_FINE:
 		return cv::DISOpticalFlow::PRESET_ULTRAFAST;
 	case RT_FLOW_DIS_FAST:
 		return cv::DISOpticalFlow::PRESET_FAST;
@@ -248,13 +254,12 @@ int setup(rt_flow *f, enum rt_flow_preset preset, const rt_roi *rois,
 		cv::setNumThreads(1);
 	if (preset != RT_FLOW_FARNEBACK)
 		f->dis = cv::DISOpticalFlow::create(dis_preset(preset));
-	if (preset == RT_FLOW_DIS_ULTRAFAST && getenv("XF")) {
-		f->dis->setFinestScale(atoi(getenv("XF")));
-		if (getenv("XS")) f->dis->setPatchStride(atoi(getenv("XS")));
-		if (getenv("XI")) f->dis->setGradientDescentIterations(atoi(getenv("XI")));
-		if (getenv("XV")) f->dis->setVariationalRefinementIterations(atoi(getenv("XV")));
-		if (getenv("XP")) f->dis->setPatchSize(atoi(getenv("XP")));
-	}
+	/* ULTRAFAST stops its pyramid at level 2 (1/4 of the image): at a
+	 * 320-wide analysis size a hand is a few flow pixels and its fast
+	 * moves are lost. FINE keeps ULTRAFAST's patches (8 px, stride 4)
+	 * and iterations (12) but refines down to level 0. */
+	if (preset == RT_FLOW_DIS_FINE)
+		f->dis->setFinestScale(0);
 	f->prev.create(f->h, f->w, CV_8UC1);
 	f->field.allocator = &f->field_mem;
 	f->field.create(f->h, f->w, CV_32FC2);
@@ -309,6 +314,8 @@ extern "C" const char *rt_flow_preset_name(enum rt_flow_preset p)
 		return "medium";
 	case RT_FLOW_FARNEBACK:
 		return "farneback";
+	case RT_FLOW_DIS_FINE:
+		return "fine";
 	}
 	return nullptr;
 }
@@ -317,7 +324,7 @@ extern "C" int rt_flow_preset_parse(const char *name, enum rt_flow_preset *ret)
 {
 	static const enum rt_flow_preset all[] = {
 		RT_FLOW_DIS_ULTRAFAST, RT_FLOW_DIS_FAST, RT_FLOW_DIS_MEDIUM,
-		RT_FLOW_FARNEBACK,
+		RT_FLOW_FARNEBACK, RT_FLOW_DIS_FINE,
 	};
 
 	for (enum rt_flow_preset p : all)
@@ -353,7 +360,7 @@ extern "C" int rt_roi_check(const struct rt_roi *r)
 extern "C" int rt_flow_new(enum rt_flow_preset preset, uint32_t width,
 			   uint32_t height, const struct rt_roi *rois,
 			   size_t n_rois, rt_flow **ret) try {
-	if (preset < RT_FLOW_DIS_ULTRAFAST || preset > RT_FLOW_FARNEBACK ||
+	if (!rt_flow_preset_name(preset) ||
 	    width < 16 || height < 16 || width > 16384 || height > 16384 ||
 	    !rois || n_rois == 0 || n_rois > RT_FLOW_MAX_ROIS || !ret)
 		return -EINVAL;

@@ -21,10 +21,15 @@
 #define RT_FLOW_MAX_ROIS 8
 
 enum rt_flow_preset {
-	RT_FLOW_DIS_ULTRAFAST = 0,	/* the live default */
-	RT_FLOW_DIS_FAST,
-	RT_FLOW_DIS_MEDIUM,		/* high fidelity */
+	RT_FLOW_DIS_ULTRAFAST = 0,	/* flow at 1/4 of the image: the live
+					 * default at 320 wide */
+	RT_FLOW_DIS_FAST,		/* 1/4, with variational refinement */
+	RT_FLOW_DIS_MEDIUM,		/* 1/2, refined: high fidelity */
 	RT_FLOW_FARNEBACK,		/* the authors' (0.5, 3, 15, 3, 5, 1.3) */
+	RT_FLOW_DIS_FINE,		/* ULTRAFAST's search carried down to
+					 * the full image (flow at 1/1): the
+					 * faithful live choice at 256 wide
+					 * (docs/accuracy-signal.md) */
 };
 
 /* A rectangle in normalized image coordinates [0, 1], origin top-left. */
@@ -54,7 +59,7 @@ int rt_flow_set_threads(int n);
 /* OpenCV's version string ("4.6.0"), for reports. */
 const char *rt_flow_opencv_version(void);
 
-/* "ultrafast", "fast", "medium", "farneback"; NULL for other values. */
+/* "ultrafast", "fast", "medium", "farneback", "fine"; NULL for others. */
 const char *rt_flow_preset_name(enum rt_flow_preset p);
 /* The preset called name (as above). 0 or -EINVAL. */
 int rt_flow_preset_parse(const char *name, enum rt_flow_preset *ret);

@@ -45,14 +45,35 @@ enum ctl_opt_id {
 	CTL_O_QUIET,
 	CTL_O_TITLE,
 	CTL_O_SOCKET,
+	CTL_O_ROI,
+	CTL_O_SIZE,
+	CTL_O_PRESET,
+	CTL_O_FRAMES,
 	CTL_O_COUNT
 };
 
 #define CTL_BIT(o) (1u << (o))
+/* The options of takes given as videos (video_take.c). */
+#define CTL_VIDEO_MASK (CTL_BIT(CTL_O_ROI) | CTL_BIT(CTL_O_SIZE) | \
+			CTL_BIT(CTL_O_PRESET) | CTL_BIT(CTL_O_FRAMES))
+#define CTL_MAX_ROIS	7	/* besides the whole frame: RT_FLOW_MAX_ROIS - 1 */
+
+/* How videos are analysed: as given, checked by the parser; defaults in
+ * capture/extract.h. */
+struct ctl_video_opts {
+	const char	*rois[CTL_MAX_ROIS];	/* "NAME=X,Y,W,H" (argv) */
+	size_t		n_rois;
+	unsigned	width;		/* --size; 0 = default */
+	unsigned	height;		/* 0 = by the aspect ratio */
+	const char	*preset;	/* --preset; NULL = default */
+	unsigned long long first_frame;	/* --frames A:B */
+	unsigned long long last_frame;
+	int		frames_given;
+};
 
 struct ctl_opts {
-	const char	*ref;		/* reference take CSV */
-	const char	*new_;		/* new take CSV */
+	const char	*ref;		/* reference take: CSV or video */
+	const char	*new_;		/* new take: CSV or video */
 	const char	*curves;	/* curves JSON, may be NULL */
 	const char	*out;		/* -o */
 	const char	*column;	/* value column, NULL = "s" */
@@ -68,6 +89,7 @@ struct ctl_opts {
 	char		*channel_buf[CTL_MAX_CHANNELS];	/* owned copies */
 	size_t		n_channel_buf;
 	struct rt_params params;
+	struct ctl_video_opts video;
 	int		json;
 	int		quiet;
 	int		help;
@@ -128,15 +150,39 @@ int ctl_run_retime(const struct ctl_opts *o, struct ctl_run *run);
 void ctl_run_clear(struct ctl_run *run);
 
 
+/* ---- takes given as videos (video_take.c) ---- */
+
+struct rt_extract_opts;
+struct rt_extract_table;
+
+/* 1 when path is read as a video: not "-", not .csv/.txt/.tsv, and a
+ * video's name (.mp4, .mkv, .rtv, ...) or binary content. */
+int ctl_is_video(const char *path);
+/* Checks a --roi or --preset value; 0 or CTL_EXIT_USAGE (printed). */
+int ctl_video_check_roi(const char *cmd, const char *text);
+int ctl_video_check_preset(const char *cmd, const char *name);
+/* The extraction options from o->video. 0 or -EINVAL. */
+int ctl_video_extract_opts(const struct ctl_opts *o,
+			   struct rt_extract_opts *ret);
+/* Extracts a video's signals into *ret; exit code (message printed). */
+int ctl_video_extract(const struct ctl_opts *o, const char *path,
+		      struct rt_extract_table *ret);
+/* A take: a signal CSV (column o->column), or the column o->column (default
+ * s) of a video's extracted signals. Exit code (message printed). */
+int ctl_take_read(const struct ctl_opts *o, const char *path,
+		  struct rt_csv_signal *ret);
+
 /* Subcommands: argc/argv after the subcommand name. */
 int ctl_cmd_correspond(int argc, char **argv);
 int ctl_cmd_retime(int argc, char **argv);
 int ctl_cmd_plot(int argc, char **argv);
+int ctl_cmd_signal(int argc, char **argv);
 
 /* Per-subcommand help, printed on stdout. */
 void ctl_help_correspond(void);
 void ctl_help_retime(void);
 void ctl_help_plot(void);
+void ctl_help_signal(void);
 
 /* ---- against the daemon (ctl_daemon.h has the shared pieces) ---- */
 int ctl_cmd_status(int argc, char **argv);

@@ -12,12 +12,14 @@
 #define MASK (CTL_BIT(CTL_O_HELP) | CTL_BIT(CTL_O_REF) | CTL_BIT(CTL_O_NEW) | \
 	      CTL_BIT(CTL_O_COLUMN) | CTL_BIT(CTL_O_RATE) |                 \
 	      CTL_BIT(CTL_O_JSON) | CTL_BIT(CTL_O_PARAM) |                  \
-	      CTL_BIT(CTL_O_SOCKET))
+	      CTL_BIT(CTL_O_SOCKET) | CTL_VIDEO_MASK)
 
 void ctl_help_correspond(void)
 {
 	printf("Usage: retimectl correspond REF NEW [OPTIONS]\n"
-	       "Matches the impulses of a reference take and a new take (signal CSVs)\n"
+	       "Matches the impulses of a reference take and a new take (signal CSVs,\n"
+	       "or videos whose signals are extracted first: --roi, --size, --preset,\n"
+	       "--frames; --column picks the signal, default s)\n"
 	       "and prints them: reference and new time, frame (sample index at the\n"
 	       "common rate), ΔE and detour area, then the impulses one take lacks and\n"
 	       "what was done about them. With --json, the result object of\n"

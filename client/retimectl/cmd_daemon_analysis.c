@@ -56,14 +56,12 @@ static json_t *params_diff(const struct rt_params *p)
 	return out;
 }
 
-/* A take argument: an id as it is, a file read and made inline. */
+/* A take argument: an id as it is, a file (signal CSV or video, whose
+ * signals are extracted here) read and made inline. */
 static int take_arg(const struct ctl_opts *o, const char *w,
 		    struct rt_client_take_ref *ret, json_t **owned)
 {
-	struct rt_csv_opts co = { .column = o->column,
-				  .frame_rate_hz = o->rate_hz };
 	struct rt_csv_signal s = { 0 };
-	struct rt_fmt_err e = { 0 };
 	int r;
 
 	*owned = NULL;
@@ -71,11 +69,9 @@ static int take_arg(const struct ctl_opts *o, const char *w,
 		ret->id = w;
 		return 0;
 	}
-	r = rt_signal_csv_read(w, &co, &s, &e);
-	if (r < 0) {
-		ctl_err("%s", e.msg[0] ? e.msg : rt_client_strerror(r));
-		return CTL_EXIT_INPUT;
-	}
+	r = ctl_take_read(o, w, &s);
+	if (r)
+		return r;
 	*owned = rt_client_signal_json(s.t_s, s.v, s.n, o->column);
 	rt_csv_signal_clear(&s);
 	if (!*owned) {

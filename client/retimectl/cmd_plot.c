@@ -15,14 +15,15 @@
 	      CTL_BIT(CTL_O_REF_AT0) | CTL_BIT(CTL_O_NEW_AT0) |             \
 	      CTL_BIT(CTL_O_REGULARIZATION) | CTL_BIT(CTL_O_CHANNELS) |     \
 	      CTL_BIT(CTL_O_TIME_ONLY) | CTL_BIT(CTL_O_AMPLITUDE) | CTL_BIT(CTL_O_PARAM) |             \
-	      CTL_BIT(CTL_O_QUIET) | CTL_BIT(CTL_O_TITLE))
+	      CTL_BIT(CTL_O_QUIET) | CTL_BIT(CTL_O_TITLE) | CTL_VIDEO_MASK)
 
 void ctl_help_plot(void)
 {
 	printf("Usage: retimectl plot REF NEW [--curves IN.json ...] -o FILE.png|FILE.svg\n"
 	       "Draws both signals with the matched impulses joined, the cost map with\n"
 	       "the DTW path and the peaks, ΔE along the path and, with --curves, the\n"
-	       "curves before and after retiming (same options as 'retime').\n\n"
+	       "curves before and after retiming (same options as 'retime').\n"
+	       "REF and NEW are signal CSVs or videos (see 'retimectl help signal').\n\n"
 	       "Options:\n");
 	ctl_print_options(MASK);
 }

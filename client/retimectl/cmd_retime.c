@@ -15,7 +15,7 @@
 	      CTL_BIT(CTL_O_REF_AT0) | CTL_BIT(CTL_O_NEW_AT0) |             \
 	      CTL_BIT(CTL_O_REGULARIZATION) | CTL_BIT(CTL_O_CHANNELS) |     \
 	      CTL_BIT(CTL_O_TIME_ONLY) | CTL_BIT(CTL_O_AMPLITUDE) | CTL_BIT(CTL_O_PARAM) |             \
-	      CTL_BIT(CTL_O_QUIET) | CTL_BIT(CTL_O_SOCKET))
+	      CTL_BIT(CTL_O_QUIET) | CTL_BIT(CTL_O_SOCKET) | CTL_VIDEO_MASK)
 
 /* Keys listed per curve in the summary before "…". */
 #define SHOW_KEYS 12
@@ -30,6 +30,8 @@ void ctl_help_retime(void)
 	       "and tangent scales added. Take time t is animation frame\n"
 	       "F + t * fps (F from --ref-frame-at-t0 / --new-frame-at-t0, fps from\n"
 	       "IN.json). REF and NEW may also be given as the two first arguments.\n"
+	       "REF and NEW are signal CSVs or videos (their signals are extracted\n"
+	       "first: --roi, --size, --preset, --frames; --column picks one).\n"
 	       "REF and NEW may be take ids of the daemon: then the daemon retimes\n"
 	       "(the frames at t0 default to the takes' own); --socket forces it.\n\n"
 	       "Options:\n");

@@ -26,6 +26,8 @@ static const struct subcommand subs[] = {
 	  "retime animation curves to a new take" },
 	{ "plot", ctl_cmd_plot, ctl_help_plot,
 	  "draw signals, cost map, ΔE and curves (PNG or SVG)" },
+	{ "signal", ctl_cmd_signal, ctl_help_signal,
+	  "a video's impulse signals as a signal CSV" },
 	/* Against the daemon (cmd_daemon.c, cmd_record.c, cmd_watch.c). */
 	{ "status", ctl_cmd_status, ctl_help_status,
 	  "the daemon, its camera and the take recording (daemon)" },
@@ -47,8 +49,9 @@ static void print_help(void)
 {
 	printf("Usage: retimectl COMMAND [OPTIONS]\n"
 	       "Retimes keyframed animation from gesture videos' impulse signals.\n\n"
-	       "Commands (correspond, retime and plot work offline on files;\n"
-	       "correspond and retime also take take ids, and then ask retimed):\n");
+	       "Commands (correspond, retime, plot and signal work offline on files:\n"
+	       "signal CSVs or videos; correspond and retime also take take ids, and\n"
+	       "then ask retimed):\n");
 	for (size_t i = 0; i < N_SUBS; i++)
 		printf("  %-12s %s\n", subs[i].name, subs[i].summary);
 	printf("  %-12s %s\n", "help [CMD]", "this help, a command's help, or 'help params'");
@@ -58,6 +61,9 @@ static void print_help(void)
 	       "            [--ref-frame-at-t0 F] [--new-frame-at-t0 F] [--regularization W]\n"
 	       "            [--channels A,B] [--time-only-handles] [--column NAME] [--rate HZ]\n"
 	       "  retimectl plot REF NEW [--curves IN.json ...retime options] -o FILE.png|.svg\n"
+	       "  retimectl signal VIDEO [--roi NAME=X,Y,W,H]... [--size WxH] [--preset P] -o OUT.csv\n"
+	       "REF and NEW may be videos: --roi, --size, --preset, --frames say how they\n"
+	       "are analysed and --column which signal is used (default s).\n"
 	       "  retimectl status | takes [show|rm|rename ...] | watch   [--json] [--socket PATH]\n"
 	       "  retimectl record --role reference|new --name N [--duration S]\n"
 	       "  retimectl import FILE --name N --role R;  retimectl export ID -o OUT.csv\n"

@@ -20,11 +20,12 @@ struct opt_def {
 };
 
 static const struct opt_def defs[] = {
-	{ CTL_O_REF, "ref", 0, "REF.csv", "reference take (signal CSV)" },
-	{ CTL_O_NEW, "new", 0, "NEW.csv", "new take (signal CSV)" },
+	{ CTL_O_REF, "ref", 0, "REF", "reference take (signal CSV or video)" },
+	{ CTL_O_NEW, "new", 0, "NEW", "new take (signal CSV or video)" },
 	{ CTL_O_CURVES, "curves", 0, "IN.json", "animation curves (curves JSON)" },
 	{ CTL_O_OUT, "output", 'o', "FILE", "output file (\"-\" = standard output for JSON)" },
-	{ CTL_O_COLUMN, "column", 0, "NAME", "value column of both CSVs (default s)" },
+	{ CTL_O_COLUMN, "column", 0, "NAME",
+	  "value column of both CSVs, or signal of both videos (default s)" },
 	{ CTL_O_RATE, "rate", 0, "HZ",
 	  "resample at HZ (default: estimated); times = frame / HZ in files without t" },
 	{ CTL_O_JSON, "json", 0, NULL, "print the result as JSON (docs/formats.md)" },
@@ -46,6 +47,14 @@ static const struct opt_def defs[] = {
 	{ CTL_O_TITLE, "title", 0, "TEXT", "plot title (default: the reference's file name)" },
 	{ CTL_O_SOCKET, "socket", 0, "PATH",
 	  "ask the daemon at PATH (default $RETIMED_SOCKET, $XDG_RUNTIME_DIR/retimed.sock, /run/retimed/retimed.sock)" },
+	{ CTL_O_ROI, "roi", 0, "NAME=X,Y,W,H",
+	  "videos: a region (normalized, origin top-left) with its own signals s_*_NAME; repeatable (default: left and right halves)" },
+	{ CTL_O_SIZE, "size", 0, "WxH",
+	  "videos: analysis size, or W alone for the aspect ratio (default 320 wide)" },
+	{ CTL_O_PRESET, "preset", 0, "NAME",
+	  "videos: optical flow ultrafast (default), fine, fast, medium or farneback" },
+	{ CTL_O_FRAMES, "frames", 0, "A:B",
+	  "videos: only frames A to B, counted from 0 (either may be left out)" },
 	{ CTL_O_HELP, "help", 'h', NULL, "this help" },
 };
 
@@ -174,6 +183,77 @@ static int add_channels(const char *cmd, const char *s, struct ctl_opts *o)
 	return 0;
 }
 
+/* "W" or "WxH", each a whole number; H 0 or absent = by the aspect. */
+static int parse_size(const char *cmd, const char *s, struct ctl_opts *o)
+{
+	char *end;
+	unsigned long w = strtoul(s, &end, 10), h = 0;
+
+	if (end != s && (*end == 'x' || *end == 'X')) {
+		const char *p = end + 1;
+
+		h = strtoul(p, &end, 10);
+		if (end == p)
+			end = (char *)s;	/* "320x": refused below */
+	}
+	if (end == s || *end != '\0' || s[0] == '-' || w < 16 || w > 16384 ||
+	    (h != 0 && (h < 16 || h > 16384)))
+		return ctl_usage(cmd, "--size: '%s' is not valid: expected WxH or W, whole numbers from 16 to 16384",
+				 s);
+	o->video.width = (unsigned)w;
+	o->video.height = (unsigned)h;
+	return 0;
+}
+
+/* "A:B", "A:" or ":B" (frames from 0, A <= B). */
+static int parse_frames(const char *cmd, const char *s, struct ctl_opts *o)
+{
+	const char *colon = strchr(s, ':');
+	unsigned long long a = 0, b = ~0ull;
+	char *end;
+
+	if (!colon || strchr(s, '-'))
+		goto bad;
+	if (colon > s) {
+		a = strtoull(s, &end, 10);
+		if (end != colon)
+			goto bad;
+	}
+	if (colon[1]) {
+		b = strtoull(colon + 1, &end, 10);
+		if (*end)
+			goto bad;
+	}
+	if (a > b)
+		goto bad;
+	o->video.first_frame = a;
+	o->video.last_frame = b;
+	o->video.frames_given = 1;
+	return 0;
+bad:
+	return ctl_usage(cmd, "--frames: '%s' is not valid: expected FIRST:LAST (frames from 0, FIRST <= LAST; either may be left out)",
+			 s);
+}
+
+static int add_roi(const char *cmd, const char *v, struct ctl_opts *o)
+{
+	int r;
+
+	size_t len = strcspn(v, "=");
+
+	if (o->video.n_rois == CTL_MAX_ROIS)
+		return ctl_usage(cmd, "--roi: more than %d given", CTL_MAX_ROIS);
+	for (size_t i = 0; i < o->video.n_rois; i++)
+		if (!strncmp(o->video.rois[i], v, len) &&
+		    o->video.rois[i][len] == '=')
+			return ctl_usage(cmd, "--roi: '%.*s' is given twice",
+					 (int)len, v);
+	r = ctl_video_check_roi(cmd, v);
+	if (r == 0)
+		o->video.rois[o->video.n_rois++] = v;
+	return r;
+}
+
 static int set_param(const char *cmd, struct ctl_opts *o, const char *kv)
 {
 	struct rt_fmt_err e = { 0 };
@@ -241,6 +321,15 @@ static int apply(const char *cmd, const struct opt_def *d, const char *v,
 	case CTL_O_QUIET:
 		o->quiet = 1;
 		return 0;
+	case CTL_O_ROI:
+		return add_roi(cmd, v, o);
+	case CTL_O_SIZE:
+		return parse_size(cmd, v, o);
+	case CTL_O_PRESET:
+		o->video.preset = v;
+		return ctl_video_check_preset(cmd, v);
+	case CTL_O_FRAMES:
+		return parse_frames(cmd, v, o);
 	case CTL_O_COUNT:
 		break;
 	}

@@ -1,5 +1,6 @@
 /* pipeline.c: what the offline subcommands compute, in order:
- *   1. read both takes (signal CSV), estimate their rate (the median
+ *   1. read both takes (signal CSV, or a video whose signals are extracted
+ *      here: video_take.c), estimate their rate (the median
  *      interval) unless --rate, resample each onto its own uniform grid from
  *      its first to its last sample at the common rate (the higher of the
  *      two estimates, so neither take loses detail);
@@ -19,19 +20,11 @@
 
 /* ---- takes ---- */
 
+/* A signal CSV or a video (video_take.c). */
 static int load_take(const struct ctl_opts *o, const char *path,
 		     struct rt_csv_signal *raw)
 {
-	struct rt_csv_opts co = { .column = o->column,
-				  .frame_rate_hz = o->rate_hz };
-	struct rt_fmt_err e = { 0 };
-	int r = rt_signal_csv_read(path, &co, raw, &e);
-
-	if (r < 0) {
-		ctl_err("%s", e.msg[0] ? e.msg : rt_strerror(r));
-		return CTL_EXIT_INPUT;
-	}
-	return 0;
+	return ctl_take_read(o, path, raw);
 }
 
 static int estimate_rate(const char *path, const struct rt_csv_signal *s,

@@ -52,8 +52,8 @@ static int meets(const struct summary *S)
 
 static void setting_name(const struct acc_setting *s, char *buf, size_t n)
 {
-	snprintf(buf, n, "%s %ux%u", rt_flow_preset_name(s->preset), s->w,
-		 s->h);
+	snprintf(buf, n, "%s %ux%u%s", rt_flow_preset_name(s->preset), s->w,
+		 s->h, s->smooth ? " + [1 2 1]/4" : "");
 }
 
 static void header(FILE *f, const struct acc_run *R)
@@ -82,15 +82,24 @@ static void header(FILE *f, const struct acc_run *R)
 		"Every setting runs the code of `retimectl signal` (`capture/extract.c`:\n"
 		"gray frame, area reduction to the analysis size, flow, per-ROI means in\n"
 		"ROI widths per second, central differences on the timestamps), on frames\n"
-		"decoded once from the HEVC files. No smoothing anywhere.\n"
-		"*Impulses*: the reference's local maxima of |s_mag| of at least %.0f %% of\n"
-		"its largest, largest first, %d samples apart, at most %d per clip and ROI;\n"
-		"one is found when the setting's |s_mag| has a local maximum of the same\n"
-		"sign, at least %.0f %% of its own largest, within ±%d frames.\n"
+		"decoded once from the HEVC files%s. Presets: OpenCV's DIS `ultrafast`,\n"
+		"`fast`, `medium`; `fine` is ULTRAFAST's patch search (8 px patches,\n"
+		"stride 4, 12 iterations, no variational refinement) carried down to the\n"
+		"full analysis resolution, where ULTRAFAST stops at a quarter of it;\n"
+		"`farneback` is the authors' (0.5, 3, 15, 3, 5, 1.3). `+ [1 2 1]/4` is a\n"
+		"small temporal smoothing of the signal (method.md allows one if it\n"
+		"measurably helps).\n\n"
+		"*Impulses*: the reference's largest impulses, up to %d per clip and ROI:\n"
+		"local maxima of |s_mag| of at least %.0f %% of its largest, largest first,\n"
+		"%d samples apart. One is found when the setting's |s_mag| has a local\n"
+		"maximum of the same sign within ±%d frames that is at least half as\n"
+		"prominent (its share of the setting's largest >= %.1f x the reference's).\n"
 		"*CPU*: thread CPU time of the whole extraction per frame (area reduction\n"
-		"from 1280x720 gray, flow, means, derivatives; not the HEVC decode).\n\n",
-		100 * ACC_IMPULSE_REL, ACC_IMPULSE_SEP, ACC_MAX_IMPULSES,
-		100 * ACC_IMPULSE_REL, ACC_TOL_FRAMES);
+		"from 1280x720 gray, flow, means, derivatives; not the HEVC decode). The\n"
+		"live path's costs from MJPEG and YUYV are in docs/benchmarks-vision.md.\n\n",
+		R->step > 1 ? " (every other frame only: --step)" : "",
+		ACC_MAX_IMPULSES, 100 * ACC_IMPULSE_REL, ACC_IMPULSE_SEP,
+		ACC_TOL_FRAMES, ACC_IMPULSE_SHARE);
 }
 
 static void summary_table(FILE *f, const struct acc_run *R)
@@ -110,7 +119,8 @@ static void summary_table(FILE *f, const struct acc_run *R)
 			acc_roi_label[S.min_roi], S.hits, S.n_imp, S.ms,
 			meets(&S) ? "met" : "missed");
 	}
-	fprintf(f, "\nThe last row is the reference against itself (a self-check: r = 1).\n\n");
+	fprintf(f, "\nThe last row is the reference against itself (a self-check: r = 1).\n"
+		   "*min r*: over every clip and ROI; *mean r*: over the 15 (clip, ROI).\n\n");
 }
 
 static void default_table(FILE *f, const struct acc_run *R)
@@ -119,21 +129,29 @@ static void default_table(FILE *f, const struct acc_run *R)
 
 	setting_name(&R->set[R->def], name, sizeof(name));
 	fprintf(f, "## The default setting (%s), per clip\n\n"
-		   "| clip | frames | samples | gaps | ROI | r | impulses found | largest impulse, frame (reference / default) |\n"
-		   "|---|---|---|---|---|---|---|---|\n", name);
+		   "| clip | frames | samples | gaps | ROI | r | impulses found | missed, at frame | largest impulse, frame (reference / default) |\n"
+		   "|---|---|---|---|---|---|---|---|---|\n", name);
 	for (size_t c = 0; c < ACC_N_CLIPS; c++) {
 		const struct acc_result *x = &R->res[c][R->def];
 		const struct acc_clip_info *ci = &R->clip[c];
 
-		for (size_t k = 0; k < ACC_N_ROI; k++)
-			fprintf(f, "| %s | %zu | %zu | %zu | %s | %.3f | %zu/%zu | %d / %d |\n",
+		for (size_t k = 0; k < ACC_N_ROI; k++) {
+			char missed[64] = "-";
+			size_t len = 0, nm = x->n_imp[k] - x->hits[k];
+
+			for (size_t i = 0; i < nm && len < sizeof(missed); i++)
+				len += (size_t)snprintf(missed + len, sizeof(missed) - len,
+							"%s%d", i ? ", " : "", x->missed[k][i]);
+			fprintf(f, "| %s | %zu | %zu | %zu | %s | %.3f | %zu/%zu | %s | %d / %d |\n",
 				k ? "" : acc_clip_names[c], ci->n_frames,
 				ci->n_samples, ci->gaps, acc_roi_label[k],
-				x->r[k], x->hits[k], x->n_imp[k], x->top_ref[k],
-				x->top_cand[k]);
+				x->r[k], x->hits[k], x->n_imp[k], missed,
+				x->top_ref[k], x->top_cand[k]);
+		}
 	}
-	fprintf(f, "\n*gaps*: samples whose frame interval exceeds 1.5 nominal periods (a\n"
-		   "frame missing from the file; the derivative uses the real timestamps).\n\n");
+	fprintf(f, "\n*gaps*: samples computed from a frame interval over 1.5 nominal periods\n"
+		   "(a frame missing from the file: the pair across it and its two\n"
+		   "neighbours; derivatives use the real timestamps).\n\n");
 }
 
 static void all_table(FILE *f, const struct acc_run *R)
@@ -190,6 +208,86 @@ static void authors_table(FILE *f, const struct acc_run *R)
 	fprintf(f, "\n");
 }
 
+static int missed(const struct acc_result *x, size_t roi, int frame)
+{
+	for (size_t i = 0; i < x->n_imp[roi] - x->hits[roi]; i++)
+		if (x->missed[roi][i] == frame)
+			return 1;
+	return 0;
+}
+
+/* The default's missed impulses that no other setting (bar the
+ * reference) finds either. */
+static void common_misses(FILE *f, const struct acc_run *R)
+{
+	int any = 0;
+
+	for (size_t c = 0; c < ACC_N_CLIPS; c++)
+		for (size_t k = 0; k < ACC_N_ROI; k++) {
+			const struct acc_result *d = &R->res[c][R->def];
+
+			for (size_t i = 0; i < d->n_imp[k] - d->hits[k]; i++) {
+				int fr = d->missed[k][i], all = 1;
+
+				for (size_t s = 0; s + 1 < R->n_set; s++)
+					all = all && missed(&R->res[c][s], k, fr);
+				static const char *const where[ACC_N_ROI] = {
+					"whole frame", "left half", "right half",
+				};
+
+				fprintf(f, "%s %s, %s, frame %d (%s)",
+					any ? ";" : "Missed by the default:",
+					acc_clip_names[c], where[k], fr,
+					all ? "missed by every setting but the reference"
+					    : "found by another setting");
+				any = 1;
+			}
+		}
+	fprintf(f, "%s\n\n", any ? "." : "The default finds every impulse.");
+}
+
+/* The settings meeting both correlation targets, cheapest first. */
+static void reading(FILE *f, const struct acc_run *R)
+{
+	size_t order[ACC_MAX_SETTINGS], n = 0;
+	struct summary S[ACC_MAX_SETTINGS];
+
+	for (size_t s = 0; s + 1 < R->n_set; s++) {	/* not the reference */
+		summarize(R, s, &S[s]);
+		if (S[s].mean_r >= ACC_TARGET_MEAN_R && S[s].min_r >= ACC_TARGET_MIN_R)
+			order[n++] = s;
+	}
+	for (size_t i = 1; i < n; i++)	/* insertion sort by CPU */
+		for (size_t j = i; j > 0 && S[order[j]].ms < S[order[j - 1]].ms; j--) {
+			size_t t = order[j];
+
+			order[j] = order[j - 1];
+			order[j - 1] = t;
+		}
+	fprintf(f, "## Reading\n\nSettings meeting both correlation targets (mean r >= %.2f, every clip\n"
+		   "and ROI >= %.2f), cheapest first:", ACC_TARGET_MEAN_R, ACC_TARGET_MIN_R);
+	for (size_t i = 0; i < n; i++) {
+		char name[64];
+
+		setting_name(&R->set[order[i]], name, sizeof(name));
+		fprintf(f, "%s %s (%.2f ms/frame, impulses %zu/%zu)", i ? "," : "",
+			name, S[order[i]].ms, S[order[i]].hits, S[order[i]].n_imp);
+	}
+	fprintf(f, "%s.\n", n ? "" : " none");
+	{
+		int in = 0;
+		char def[64];
+
+		for (size_t i = 0; i < n; i++)
+			in = in || order[i] == R->def;
+		setting_name(&R->set[R->def], def, sizeof(def));
+		fprintf(f, "The default, %s, is %s them. Their live cost from a camera's\n"
+			   "MJPEG is in docs/benchmarks-vision.md.\n\n",
+			def, in ? "one of" : "not among");
+	}
+	common_misses(f, R);
+}
+
 static void verdict(FILE *f, const struct acc_run *R, int pass)
 {
 	struct summary S;
@@ -219,6 +317,7 @@ int acc_report_write(const struct acc_run *R)
 	default_table(f, R);
 	all_table(f, R);
 	authors_table(f, R);
+	reading(f, R);
 	verdict(f, R, pass);
 	if ((R->report ? fclose(f) : fflush(f)) != 0) {
 		perror(R->report ? R->report : "stdout");

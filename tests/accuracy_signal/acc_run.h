@@ -9,11 +9,11 @@
 
 #include "vision/flow.h"
 
-#define ACC_MAX_SETTINGS	12
+#define ACC_MAX_SETTINGS	16
 #define ACC_N_CLIPS		5
 #define ACC_N_ROI		3	/* full, left, right: the acceptance ROIs */
-#define ACC_MAX_IMPULSES	5
-#define ACC_IMPULSE_REL		0.3	/* of the largest |s| */
+#define ACC_MAX_IMPULSES	3	/* "the largest impulses": per clip and ROI */
+#define ACC_IMPULSE_REL		0.5	/* of the largest |s| */
 #define ACC_IMPULSE_SEP		3	/* samples between impulses */
 #define ACC_IMPULSE_SHARE	0.5	/* a found impulse: at least half as
 					 * prominent as the reference's */
@@ -30,6 +30,7 @@ struct acc_setting {
 	enum rt_flow_preset preset;
 	uint32_t	w;
 	uint32_t	h;
+	int		smooth;		/* 1: [1 2 1] / 4 on the signal */
 };
 
 /* What one setting gave on one clip. */
@@ -37,6 +38,7 @@ struct acc_result {
 	double	r[ACC_N_ROI];
 	size_t	n_imp[ACC_N_ROI];	/* reference impulses */
 	size_t	hits[ACC_N_ROI];	/* ... found ±1 */
+	int	missed[ACC_N_ROI][ACC_MAX_IMPULSES];	/* their frames */
 	int	top_ref[ACC_N_ROI];	/* frame of the largest impulse */
 	int	top_cand[ACC_N_ROI];
 	double	ms_per_frame;		/* thread CPU, whole extraction */
@@ -58,6 +60,7 @@ struct acc_clip_info {
 struct acc_run {
 	const char	*dir;
 	const char	*report;	/* NULL = standard output */
+	size_t		step;		/* frames: every step-th */
 	char		cmd[512];
 	struct acc_setting set[ACC_MAX_SETTINGS];
 	size_t		n_set;

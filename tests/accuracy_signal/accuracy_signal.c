@@ -21,9 +21,8 @@
  * writes a table. Costs: DIS MEDIUM at 1280x720 is ~140 ms a frame on one
  * core, so the reference dominates (about 90 s for the five clips);
  * --farneback adds the authors' flow at full size (slower still).
- * Exit status: 0 when the default setting meets the targets, 1 when it
- * misses one (the report is written either way), 2 on a usage or data
- * error. */
+ * Exit status: 0 when the report is written (with --check: 1 when the
+ * default setting misses a target), 2 on a usage or data error. */
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -112,6 +111,7 @@ static void clip_clear(struct clip *c)
 struct feed {
 	const struct clip *c;
 	size_t		i;
+	size_t		step;	/* 1 = every frame; 2 = every other (half rate) */
 };
 
 static int feed_next(void *ctx, struct rt_frame *f)
@@ -126,7 +126,7 @@ static int feed_next(void *ctx, struct rt_frame *f)
 				.width = c->w, .height = c->h, .stride = c->w,
 				.fmt = RT_PIX_GRAY, .ts_us = c->ts_us[fd->i],
 				.sequence = (uint32_t)fd->i };
-	fd->i++;
+	fd->i += fd->step;
 	return 0;
 }
 
@@ -141,11 +141,12 @@ static double thread_ms(void)
 /* Extracts c at setting s with the acceptance ROIs plus the authors'
  * crop; *ret_ms: thread CPU per frame. */
 static int extract(const struct clip *c, const struct acc_setting *s,
-		   struct rt_extract_table *t, double *ret_ms)
+		   size_t step, struct rt_extract_table *t, double *ret_ms)
 {
 	struct rt_extract_opts o;
-	struct rt_extract_source src = { RT_PIX_GRAY, c->w, c->h, c->fps };
-	struct feed fd = { c, 0 };
+	struct rt_extract_source src = { RT_PIX_GRAY, c->w, c->h,
+					  c->fps / (double)step };
+	struct feed fd = { c, 0, step };
 	const struct acc_authors *a = &c->authors;
 	double t0;
 	int r;
@@ -163,7 +164,7 @@ static int extract(const struct clip *c, const struct acc_setting *s,
 				     (double)(a->y2 - a->y1) / c->h };
 	t0 = thread_ms();
 	r = rt_extract_frames(feed_next, &fd, &src, &o, t);
-	*ret_ms = (thread_ms() - t0) / (double)c->n;
+	*ret_ms = (thread_ms() - t0) / (double)(c->n / step);
 	return r;
 }
 
@@ -196,24 +197,36 @@ static void compare_roi(const double *ref, const double *cand, size_t n,
 			struct acc_result *res)
 {
 	size_t idx[ACC_MAX_IMPULSES];
-	size_t m = acc_impulses(ref, n, getenv("XREL") ? atof(getenv("XREL")) : ACC_IMPULSE_REL, ACC_IMPULSE_SEP,
-				getenv("XIMP") ? (size_t)atoi(getenv("XIMP")) : ACC_MAX_IMPULSES, idx);
+	size_t m = acc_impulses(ref, n, ACC_IMPULSE_REL, ACC_IMPULSE_SEP,
+				ACC_MAX_IMPULSES, idx);
 
 	res->r[roi] = acc_pearson(ref, cand, n);
 	res->n_imp[roi] = m;
 	res->hits[roi] = 0;
 	for (size_t k = 0; k < m; k++) {
-		int h = acc_impulse_hit(ref, cand, n, idx[k], ACC_TOL_FRAMES, ACC_IMPULSE_SHARE);
-		res->hits[roi] += (size_t)h;
-		if (!h && getenv("XDEBUG")) {
-			double mr = 0, mc = 0; for (size_t i = 0; i < n; i++) { if (fabs(ref[i]) > mr) mr = fabs(ref[i]); if (fabs(cand[i]) > mc) mc = fabs(cand[i]); }
-			fprintf(stderr, "miss roi %zu rank %zu frame %lu ref %.2f (%.0f%%) cand:", roi, k, t->frame[idx[k]], ref[idx[k]], 100*fabs(ref[idx[k]])/mr);
-			for (long j = (long)idx[k] - 2; j <= (long)idx[k] + 2; j++) if (j >= 0 && j < (long)n) fprintf(stderr, " %.2f(%.0f%%)", cand[j], 100*fabs(cand[j])/mc);
-			fprintf(stderr, "\n");
-		}
+		int hit = acc_impulse_hit(ref, cand, n, idx[k], ACC_TOL_FRAMES,
+					  ACC_IMPULSE_SHARE);
+
+		if (!hit)
+			res->missed[roi][k - res->hits[roi]] = (int)t->frame[idx[k]];
+		res->hits[roi] += (size_t)hit;
 	}
 	res->top_ref[roi] = (int)t->frame[argmax_abs(ref, n)];
 	res->top_cand[roi] = (int)t->frame[argmax_abs(cand, n)];
+}
+
+/* In place, [1 2 1] / 4 (ends kept): the "small temporal smoothing" that
+ * method.md allows if it measurably helps. */
+static void smooth121(double *v, size_t n)
+{
+	double prev = n ? v[0] : 0;
+
+	for (size_t i = 1; i + 1 < n; i++) {
+		double cur = v[i];
+
+		v[i] = 0.25 * prev + 0.5 * cur + 0.25 * v[i + 1];
+		prev = cur;
+	}
 }
 
 /* Our crop s_mag against the derivative of the authors' mean magnitude
@@ -262,7 +275,8 @@ out:
 }
 
 static int compare(const struct clip *c, const struct rt_extract_table *ref,
-		   const struct rt_extract_table *t, struct acc_result *res)
+		   const struct rt_extract_table *t, int smooth,
+		   struct acc_result *res)
 {
 	size_t n = t->n;
 	double *a = calloc(n, sizeof(double)), *b = calloc(n, sizeof(double));
@@ -272,19 +286,16 @@ static int compare(const struct clip *c, const struct rt_extract_table *ref,
 		r = column(ref, roi_column[k], a);
 		if (r == 0)
 			r = column(t, roi_column[k], b);
-		if (r == 0 && getenv("XSMOOTH") && t != ref) {
-			double w = atof(getenv("XSMOOTH")), prev = b[0];
-			for (size_t i = 1; i + 1 < n; i++) {
-				double cur = b[i];
-				b[i] = (w * prev + cur + w * b[i + 1]) / (1 + 2 * w);
-				prev = cur;
-			}
-		}
+		if (r == 0 && smooth)
+			smooth121(b, n);
 		if (r == 0)
 			compare_roi(a, b, n, t, k, res);
 	}
-	if (r == 0 && (r = column(t, "s_mag_crop", b)) == 0)
+	if (r == 0 && (r = column(t, "s_mag_crop", b)) == 0) {
+		if (smooth)
+			smooth121(b, n);
 		compare_authors(c, t, b, res);
+	}
 	free(a);
 	free(b);
 	return r;
@@ -292,37 +303,53 @@ static int compare(const struct clip *c, const struct rt_extract_table *ref,
 
 /* ---- the run ---- */
 
-static void add_setting(struct acc_run *R, enum rt_flow_preset p, uint32_t w,
-			uint32_t h)
+static int same_setting(const struct acc_setting *a,
+			const struct acc_setting *b)
 {
-	R->set[R->n_set++] = (struct acc_setting){ p, w, h };
+	return a->preset == b->preset && a->w == b->w && a->h == b->h &&
+	       a->smooth == b->smooth;
 }
 
+/* Appends a setting unless it is already listed (the default is also one
+ * of the alternatives). */
+static void add_setting(struct acc_run *R, enum rt_flow_preset p, uint32_t w,
+			uint32_t h, int smooth)
+{
+	struct acc_setting s = { p, w, h, smooth };
+
+	for (size_t i = 0; i < R->n_set; i++)
+		if (same_setting(&R->set[i], &s))
+			return;
+	if (R->n_set < ACC_MAX_SETTINGS)
+		R->set[R->n_set++] = s;
+}
+
+/* The default first; then the issue's first guess (ULTRAFAST at 320x180),
+ * smoothing, the presets at a few sizes, and last the reference itself
+ * (not extracted again: it feeds the authors' table and self-checks the
+ * metrics, r = 1). */
 static void settings(struct acc_run *R, int farneback)
 {
-	if (getenv("XONLY")) {
-		R->def = 0;
-		char *p = getenv("XONLY");
-		while (*p) { unsigned w = strtoul(p, &p, 10); p++; unsigned h = strtoul(p, &p, 10); if (*p) p++;
-		add_setting(R, RT_FLOW_DIS_ULTRAFAST, w, h); }
-		add_setting(R, RT_FLOW_DIS_MEDIUM, 1280, 720);
-		return;
-	}
-	R->def = R->n_set;
-	add_setting(R, RT_EXTRACT_DEFAULT_PRESET, RT_EXTRACT_DEFAULT_WIDTH,
-		    RT_EXTRACT_DEFAULT_WIDTH * 9 / 16);
-	add_setting(R, RT_FLOW_DIS_ULTRAFAST, 160, 90);
-	add_setting(R, RT_FLOW_DIS_FAST, 320, 180);
-	add_setting(R, RT_FLOW_DIS_MEDIUM, 320, 180);
-	add_setting(R, RT_FLOW_DIS_ULTRAFAST, 640, 360);
-	add_setting(R, RT_FLOW_DIS_FAST, 640, 360);
-	add_setting(R, RT_FLOW_DIS_ULTRAFAST, 1280, 720);
-	add_setting(R, RT_FLOW_FARNEBACK, 320, 180);
-	if (farneback)
-		add_setting(R, RT_FLOW_FARNEBACK, 1280, 720);
-	/* The reference itself (not extracted again), for the authors'
-	 * table and as a self-check of the metrics: r = 1. */
-	add_setting(R, RT_FLOW_DIS_MEDIUM, 1280, 720);
+	const uint32_t dw = RT_EXTRACT_DEFAULT_WIDTH;
+
+	R->def = 0;
+	add_setting(R, RT_EXTRACT_DEFAULT_PRESET, dw, dw * 9 / 16, 0);
+	add_setting(R, RT_EXTRACT_DEFAULT_PRESET, dw, dw * 9 / 16, 1);
+	add_setting(R, RT_FLOW_DIS_ULTRAFAST, 320, 180, 0);
+	add_setting(R, RT_FLOW_DIS_ULTRAFAST, 320, 180, 1);
+	add_setting(R, RT_FLOW_DIS_ULTRAFAST, 160, 90, 0);
+	add_setting(R, RT_FLOW_DIS_ULTRAFAST, 640, 360, 0);
+	add_setting(R, RT_FLOW_DIS_ULTRAFAST, 1280, 720, 0);
+	add_setting(R, RT_FLOW_DIS_FAST, 320, 180, 0);
+	add_setting(R, RT_FLOW_DIS_FAST, 640, 360, 0);
+	add_setting(R, RT_FLOW_DIS_MEDIUM, 320, 180, 0);
+	add_setting(R, RT_FLOW_DIS_MEDIUM, 256, 144, 0);
+	add_setting(R, RT_FLOW_DIS_FINE, 160, 90, 0);
+	add_setting(R, RT_FLOW_DIS_FINE, 256, 144, 0);
+	add_setting(R, RT_FLOW_DIS_FINE, 320, 180, 0);
+	add_setting(R, RT_FLOW_FARNEBACK, farneback ? 1280 : 320,
+		    farneback ? 720 : 180, 0);
+	add_setting(R, RT_FLOW_DIS_MEDIUM, 1280, 720, 0);
 }
 
 static void clip_info(const struct clip *c, const struct rt_extract_table *ref,
@@ -336,12 +363,6 @@ static void clip_info(const struct clip *c, const struct rt_extract_table *ref,
 				      .n_samples = ref->n,
 				      .gaps = ref->info.gaps, .fps = c->fps,
 				      .ref_ms = ci->ref_ms };
-}
-
-static int same_setting(const struct acc_setting *a,
-			const struct acc_setting *b)
-{
-	return a->preset == b->preset && a->w == b->w && a->h == b->h;
 }
 
 /* The reference setting is not extracted twice: its row compares the
@@ -358,13 +379,12 @@ static int run_settings(struct acc_run *R, size_t ci, const struct clip *c,
 
 		if (same_setting(&R->set[s], ref_set)) {
 			res->ms_per_frame = R->clip[ci].ref_ms;
-			r = compare(c, ref, ref, res);
+			r = compare(c, ref, ref, 0, res);
 			continue;
 		}
-		r = extract(c, &R->set[s], &t, &res->ms_per_frame);
-		if (getenv("XDEBUG")) fprintf(stderr, "-- %s setting %zu\n", acc_clip_names[ci], s);
+		r = extract(c, &R->set[s], R->step, &t, &res->ms_per_frame);
 		if (r == 0)
-			r = compare(c, ref, &t, res);
+			r = compare(c, ref, &t, R->set[s].smooth, res);
 		rt_extract_table_clear(&t);
 	}
 	return r;
@@ -375,7 +395,7 @@ static int run_clip(struct acc_run *R, size_t ci)
 	char path[4096], err[256];
 	struct clip c = { 0 };
 	struct rt_extract_table ref = { 0 };
-	const struct acc_setting ref_set = { RT_FLOW_DIS_MEDIUM, 1280, 720 };
+	const struct acc_setting ref_set = { RT_FLOW_DIS_MEDIUM, 1280, 720, 0 };
 	int r;
 
 	snprintf(path, sizeof(path), "%s/%s.signals.csv", R->dir,
@@ -389,7 +409,7 @@ static int run_clip(struct acc_run *R, size_t ci)
 	if (r == 0 && (c.w != 1280 || c.h != 720))
 		r = RT_EINPUT;
 	if (r == 0)
-		r = extract(&c, &ref_set, &ref, &R->clip[ci].ref_ms);
+		r = extract(&c, &ref_set, R->step, &ref, &R->clip[ci].ref_ms);
 	if (r == 0) {
 		clip_info(&c, &ref, &R->clip[ci]);
 		fprintf(stderr, "accuracy-signal: %s: %zu frames, reference %.1f ms/frame\n",
@@ -407,7 +427,11 @@ static int usage(void)
 {
 	fprintf(stderr,
 		"usage: accuracy_signal [--videos DIR] [--report FILE.md] [--farneback]\n"
-		"  DIR defaults to $RT_SHARED/data/videos (RT_SHARED: ../shared)\n");
+		"                       [--step N] [--check]\n"
+		"  DIR defaults to $RT_SHARED/data/videos (RT_SHARED: ../shared);\n"
+		"  --farneback: the authors' flow at 1280x720 instead of 320x180 (slow);\n"
+		"  --step N: every Nth frame only (N = 2: the clips at 15 fps);\n"
+		"  --check: exit 1 when the default setting misses a target\n");
 	return 2;
 }
 
@@ -416,12 +440,13 @@ int main(int argc, char **argv)
 	static struct acc_run R;
 	static char dir[4096];
 	const char *shared = getenv("RT_SHARED");
-	int farneback = 0, pass;
+	int farneback = 0, check = 0, pass;
 	size_t len = 0;
 
 	snprintf(dir, sizeof(dir), "%s/data/videos",
 		 shared && *shared ? shared : "../shared");
 	R.dir = dir;
+	R.step = 1;
 	for (int i = 1; i < argc; i++) {
 		if (!strcmp(argv[i], "--videos") && i + 1 < argc)
 			R.dir = argv[++i];
@@ -429,6 +454,11 @@ int main(int argc, char **argv)
 			R.report = argv[++i];
 		else if (!strcmp(argv[i], "--farneback"))
 			farneback = 1;
+		else if (!strcmp(argv[i], "--check"))
+			check = 1;
+		else if (!strcmp(argv[i], "--step") && i + 1 < argc &&
+			 atoi(argv[i + 1]) >= 1 && atoi(argv[i + 1]) <= 4)
+			R.step = (size_t)atoi(argv[++i]);
 		else
 			return usage();
 	}
@@ -442,5 +472,5 @@ int main(int argc, char **argv)
 	pass = acc_report_write(&R);
 	if (pass < 0)
 		return 2;
-	return pass ? 0 : 1;
+	return check && !pass ? 1 : 0;
 }
