@@ -14,7 +14,7 @@ libopencv-dev
 libturbojpeg0-dev
 libusb-1.0-0-dev
 libcamera-dev
-v4l-utils
+v4l-utils valgrind
 blender xvfb xauth
 "
 

@@ -28,6 +28,7 @@
 
 #include "base/rt_err.h"
 #include "capture/capture.h"
+#include "capture/extract.h"
 #include "capture/live.h"
 #include "capture/rtv.h"
 #include "vision/video.h"
@@ -43,6 +44,8 @@ struct opts {
 	uint32_t	height;
 	int		yuyv;
 	int		rt_priority;
+	enum rt_flow_preset preset;
+	uint32_t	analysis_width;	/* 0 = the live default */
 };
 
 static uint32_t hash32(uint32_t x)
@@ -250,6 +253,8 @@ static int measure(const struct opts *o)
 	lc.on_event = on_event;
 	lc.user = &t;
 	lc.rt_priority = o->rt_priority;
+	lc.preset = o->preset;
+	lc.analysis_width = o->analysis_width;
 	r = rt_capture_open(&cc, &cap);
 	if (r == 0)
 		r = rt_live_new(cap, &lc, &l);
@@ -298,6 +303,7 @@ static int parse(int argc, char **argv, struct opts *o)
 	o->so = "build/libvv4l2.so";
 	o->width = 1280;
 	o->height = 720;
+	o->preset = RT_EXTRACT_DEFAULT_PRESET;
 	for (int i = 1; i < argc; i++) {
 		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
 
@@ -321,7 +327,12 @@ static int parse(int argc, char **argv, struct opts *o)
 			o->width = (uint32_t)atoi(v);
 		else if (!strcmp(a, "--height"))
 			o->height = (uint32_t)atoi(v);
-		else
+		else if (!strcmp(a, "--analysis-width"))
+			o->analysis_width = (uint32_t)atoi(v);
+		else if (!strcmp(a, "--preset")) {
+			if (rt_flow_preset_parse(v, &o->preset) < 0)
+				return -EINVAL;
+		} else
 			return -EINVAL;
 		i++;
 	}
@@ -364,7 +375,8 @@ int main(int argc, char **argv)
 	if (parse(argc, argv, &o) < 0) {
 		fprintf(stderr, "usage: latency [--seconds S] [--take FILE.rtv | --video CLIP] "
 				"[--vv4l2 PATH.so] [--width W --height H] [--yuyv] "
-				"[--rt-priority P]\n");
+				"[--rt-priority P] [--preset NAME] "
+				"[--analysis-width W]\n");
 		return 2;
 	}
 	if (!getenv("RT_VV4L2_SOURCE"))
