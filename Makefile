@@ -413,9 +413,15 @@ accuracy-signal: $(ACCSIG_BIN)
 bench-vision: $(BENCHVIS_BIN)
 	$(Q)RT_SHARED=$(SHARED) $(BENCHVIS_BIN) --out docs/benchmarks-vision.md
 
+# One run: the core (docs/benchmarks.md), the daemon's latency and
+# requests (appended to it), the vision costs (docs/benchmarks-vision.md).
 bench: deps
-	$(Q)$(MAKE) --no-print-directory $(BENCH_BIN)
+	$(Q)$(MAKE) --no-print-directory all $(BENCH_BIN) $(BENCH_CAPTURE) \
+		$(BENCHVIS_BIN)
 	$(Q)RT_SHARED=$(SHARED) $(BENCH_BIN) --out docs/benchmarks.md
+	$(Q)RT_SHARED=$(SHARED) RT_BUILD=$(BUILD) python3 tests/bench/bench_daemon.py \
+		--out docs/benchmarks.md
+	$(Q)RT_SHARED=$(SHARED) $(BENCHVIS_BIN) --out docs/benchmarks-vision.md
 
 demo: deps
 	$(Q)$(MAKE) --no-print-directory all

@@ -95,6 +95,39 @@ struct ctl_opts {
 	int		help;
 };
 
+/* One option of a table. The offline subcommands' table (options.c) and
+ * the daemon subcommands' (ctl_daemon.c) share one parser and one help
+ * printer, so --opt=value, --opt value, -o FILE and -oFILE behave and are
+ * refused the same everywhere. */
+struct ctl_optdef {
+	int		id;		/* its bit in a subcommand's mask */
+	const char	*name;		/* long name, without "--" */
+	char		short_name;	/* 0 = none */
+	const char	*arg;		/* argument's name, NULL = a flag */
+	const char	*help;
+};
+
+struct ctl_optset {
+	const struct ctl_optdef *defs;
+	size_t		n;
+	/* Stores d's value v (NULL for a flag) in o; 0 or CTL_EXIT_USAGE. */
+	int		(*apply)(const char *cmd, const struct ctl_optdef *d,
+				 const char *v, void *o);
+	/* Stores the n-th positional word (n < max_pos) in o; 0 or
+	 * CTL_EXIT_USAGE. */
+	int		(*positional)(const char *cmd, size_t n, const char *w,
+				      void *o);
+};
+
+/* Parses argv[0..argc) with set, accepting the options in mask and up to
+ * max_pos positional words; "--" ends the options. O(argc x options).
+ * 0 or CTL_EXIT_USAGE after printing why (naming cmd and the word). */
+int ctl_parse_set(const char *cmd, const struct ctl_optset *set,
+		  unsigned mask, size_t max_pos, int argc, char **argv,
+		  void *o);
+/* Prints the options of set in mask, one per line with their help. */
+void ctl_print_set(const struct ctl_optset *set, unsigned mask);
+
 /* Parses argv[0..argc) (after the subcommand name) into o, accepting the
  * options in mask and up to max_pos positional arguments, which fill
  * ref and new in order. Returns 0 or CTL_EXIT_USAGE after printing why. */

@@ -1,7 +1,6 @@
-/* ctl_daemon.c: the daemon subcommands' option table and parser (as
- * options.c's: --opt=value, --opt value, -o FILE, -oFILE; every refusal
- * names the subcommand and the word), connecting, reporting failures and
- * printing takes. O(argc x options) to parse. */
+/* ctl_daemon.c: the daemon subcommands' option table (parsed by
+ * options.c's ctl_parse_set, as the offline subcommands' are), connecting,
+ * reporting failures and printing takes. */
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -12,15 +11,7 @@
 #include "client/retimectl/ctl_daemon.h"
 #include "formats/fmt_common.h"
 
-struct dopt_def {
-	enum ctl_dopt_id id;
-	const char	*name;
-	char		short_name;
-	const char	*arg;
-	const char	*help;
-};
-
-static const struct dopt_def defs[] = {
+static const struct ctl_optdef defs[] = {
 	{ CTL_D_NAME, "name", 0, "NAME", "the take's name" },
 	{ CTL_D_ROLE, "role", 0, "ROLE", "reference or new" },
 	{ CTL_D_OUT, "output", 'o', "FILE", "output file (\"-\" = standard output)" },
@@ -43,36 +34,6 @@ static const struct dopt_def defs[] = {
 	{ CTL_D_HELP, "help", 'h', NULL, "this help" },
 };
 
-#define N_DEFS (sizeof(defs) / sizeof(defs[0]))
-
-void ctl_dprint_options(unsigned mask)
-{
-	for (size_t i = 0; i < N_DEFS; i++) {
-		const struct dopt_def *d = &defs[i];
-		char left[64];
-
-		if (!(mask & CTL_DBIT(d->id)))
-			continue;
-		snprintf(left, sizeof(left), "%s%c%s--%s%s%s",
-			 d->short_name ? "-" : "  ",
-			 d->short_name ? d->short_name : ' ',
-			 d->short_name ? ", " : "  ", d->name,
-			 d->arg ? " " : "", d->arg ? d->arg : "");
-		printf("  %-30s %s\n", left, d->help);
-	}
-}
-
-static const struct dopt_def *find_def(const char *w, size_t len, char c)
-{
-	for (size_t i = 0; i < N_DEFS; i++) {
-		if (c ? defs[i].short_name == c
-		      : strlen(defs[i].name) == len &&
-				!strncmp(defs[i].name, w, len))
-			return &defs[i];
-	}
-	return NULL;
-}
-
 /* A finite number; positive when pos. */
 static int number(const char *cmd, const char *opt, const char *s, int pos,
 		  double *ret)
@@ -87,13 +48,13 @@ static int number(const char *cmd, const char *opt, const char *s, int pos,
 	return 0;
 }
 
-static int apply_num(const char *cmd, const struct dopt_def *d,
+static int apply_num(const char *cmd, const struct ctl_optdef *d,
 		     const char *v, struct ctl_dopts *o)
 {
 	long long us;
 	char *end;
 
-	switch (d->id) {
+	switch ((enum ctl_dopt_id)d->id) {
 	case CTL_D_DURATION:
 		return number(cmd, d->name, v, 1, &o->duration_s);
 	case CTL_D_SCENE_FPS:
@@ -120,10 +81,12 @@ static int apply_num(const char *cmd, const struct dopt_def *d,
 	}
 }
 
-static int apply(const char *cmd, const struct dopt_def *d, const char *v,
-		 struct ctl_dopts *o)
+static int apply(const char *cmd, const struct ctl_optdef *d, const char *v,
+		 void *vo)
 {
-	switch (d->id) {
+	struct ctl_dopts *o = vo;
+
+	switch ((enum ctl_dopt_id)d->id) {
 	case CTL_D_HELP:
 		o->help = 1;
 		return 0;
@@ -161,65 +124,34 @@ static int apply(const char *cmd, const struct dopt_def *d, const char *v,
 	}
 }
 
-static int parse_word(const char *cmd, unsigned mask, int argc, char **argv,
-		      int *i, struct ctl_dopts *o)
+static int positional(const char *cmd, size_t n, const char *w, void *vo)
 {
-	const char *w = argv[*i], *val = NULL;
-	const struct dopt_def *d;
-	char shown[80];
+	struct ctl_dopts *o = vo;
 
-	if (w[1] == '-') {
-		const char *eq = strchr(w + 2, '=');
-		size_t len = eq ? (size_t)(eq - w - 2) : strlen(w + 2);
+	(void)cmd;
+	o->pos[n] = w;
+	o->n_pos = n + 1;
+	return 0;
+}
 
-		d = find_def(w + 2, len, 0);
-		val = eq ? eq + 1 : NULL;
-		snprintf(shown, sizeof(shown), "--%.*s", (int)len, w + 2);
-	} else {
-		d = find_def(NULL, 0, w[1]);
-		val = w[2] ? w + 2 : NULL;
-		snprintf(shown, sizeof(shown), "-%c", w[1]);
-	}
-	if (!d || !(mask & CTL_DBIT(d->id)))
-		return ctl_usage(cmd, "unknown option '%s'", shown);
-	if (!d->arg && val)
-		return ctl_usage(cmd, "option '%s' takes no value", shown);
-	if (d->arg && !val) {
-		if (*i + 1 >= argc)
-			return ctl_usage(cmd, "option '%s' needs a value (%s)",
-					 shown, d->arg);
-		val = argv[++*i];
-	}
-	return apply(cmd, d, val, o);
+static const struct ctl_optset daemon_set = {
+	defs, sizeof(defs) / sizeof(defs[0]), apply, positional
+};
+
+void ctl_dprint_options(unsigned mask)
+{
+	ctl_print_set(&daemon_set, mask);
 }
 
 int ctl_dparse(const char *cmd, unsigned mask, size_t max_pos, int argc,
 	       char **argv, struct ctl_dopts *o)
 {
-	int only_pos = 0, r;
-
 	memset(o, 0, sizeof(*o));
 	o->keep_frames = -1;
-	mask |= CTL_DBIT(CTL_D_HELP);
-	for (int i = 0; i < argc; i++) {
-		const char *w = argv[i];
-
-		if (!only_pos && !strcmp(w, "--")) {
-			only_pos = 1;
-			continue;
-		}
-		if (!only_pos && w[0] == '-' && w[1]) {
-			r = parse_word(cmd, mask, argc, argv, &i, o);
-		} else if (o->n_pos >= max_pos || o->n_pos >= CTL_D_MAX_POS) {
-			r = ctl_usage(cmd, "unexpected argument '%s'", w);
-		} else {
-			o->pos[o->n_pos++] = w;
-			r = 0;
-		}
-		if (r)
-			return r;
-	}
-	return 0;
+	if (max_pos > CTL_D_MAX_POS)
+		max_pos = CTL_D_MAX_POS;
+	return ctl_parse_set(cmd, &daemon_set, mask | CTL_DBIT(CTL_D_HELP),
+			     max_pos, argc, argv, o);
 }
 
 /* ---- talking to the daemon ---- */

@@ -1,4 +1,5 @@
-/* options.c: retimectl's option table and parser. Hand-written rather than
+/* options.c: retimectl's option parser (ctl_parse_set, for every option
+ * table) and the offline subcommands' table. Hand-written rather than
  * getopt_long so every refusal names the subcommand and the offending
  * word, and so --opt=value, --opt value, -o FILE and -oFILE all work the
  * same for every option. O(argc x options). */
@@ -11,15 +12,7 @@
 #include "client/retimectl/cli.h"
 #include "formats/params_text.h"
 
-struct opt_def {
-	enum ctl_opt_id	id;
-	const char	*name;		/* long name, without "--" */
-	char		short_name;	/* 0 = none */
-	const char	*arg;		/* argument's name, NULL = a flag */
-	const char	*help;
-};
-
-static const struct opt_def defs[] = {
+static const struct ctl_optdef defs[] = {
 	{ CTL_O_REF, "ref", 0, "REF", "reference take (signal CSV or video)" },
 	{ CTL_O_NEW, "new", 0, "NEW", "new take (signal CSV or video)" },
 	{ CTL_O_CURVES, "curves", 0, "IN.json", "animation curves (curves JSON)" },
@@ -58,8 +51,6 @@ static const struct opt_def defs[] = {
 	{ CTL_O_HELP, "help", 'h', NULL, "this help" },
 };
 
-#define N_DEFS (sizeof(defs) / sizeof(defs[0]))
-
 void ctl_err(const char *fmt, ...)
 {
 	va_list ap;
@@ -84,13 +75,13 @@ int ctl_usage(const char *cmd, const char *fmt, ...)
 	return CTL_EXIT_USAGE;
 }
 
-void ctl_print_options(unsigned mask)
+void ctl_print_set(const struct ctl_optset *set, unsigned mask)
 {
-	for (size_t i = 0; i < N_DEFS; i++) {
-		const struct opt_def *d = &defs[i];
+	for (size_t i = 0; i < set->n; i++) {
+		const struct ctl_optdef *d = &set->defs[i];
 		char left[64];
 
-		if (!(mask & CTL_BIT(d->id)))
+		if (!(mask & (1u << d->id)))
 			continue;
 		if (d->short_name)
 			snprintf(left, sizeof(left), "-%c, --%s%s%s",
@@ -120,20 +111,22 @@ void ctl_print_params(void)
 	       "number >= 0, switch = 0/1 (true/false), mode = keep_angle|time_only.\n");
 }
 
-static const struct opt_def *find_long(const char *name, size_t len)
+static const struct ctl_optdef *find_long(const struct ctl_optset *set,
+					  const char *name, size_t len)
 {
-	for (size_t i = 0; i < N_DEFS; i++)
-		if (strlen(defs[i].name) == len &&
-		    strncmp(defs[i].name, name, len) == 0)
-			return &defs[i];
+	for (size_t i = 0; i < set->n; i++)
+		if (strlen(set->defs[i].name) == len &&
+		    strncmp(set->defs[i].name, name, len) == 0)
+			return &set->defs[i];
 	return NULL;
 }
 
-static const struct opt_def *find_short(char c)
+static const struct ctl_optdef *find_short(const struct ctl_optset *set,
+					   char c)
 {
-	for (size_t i = 0; i < N_DEFS; i++)
-		if (defs[i].short_name && defs[i].short_name == c)
-			return &defs[i];
+	for (size_t i = 0; i < set->n; i++)
+		if (set->defs[i].short_name && set->defs[i].short_name == c)
+			return &set->defs[i];
 	return NULL;
 }
 
@@ -263,10 +256,12 @@ static int set_param(const char *cmd, struct ctl_opts *o, const char *kv)
 	return 0;
 }
 
-static int apply(const char *cmd, const struct opt_def *d, const char *v,
-		 struct ctl_opts *o)
+static int apply(const char *cmd, const struct ctl_optdef *d, const char *v,
+		 void *vo)
 {
-	switch (d->id) {
+	struct ctl_opts *o = vo;
+
+	switch ((enum ctl_opt_id)d->id) {
 	case CTL_O_HELP:
 		o->help = 1;
 		return 0;
@@ -337,28 +332,28 @@ static int apply(const char *cmd, const struct opt_def *d, const char *v,
 }
 
 /* One option word at argv[*i]; may consume the next word as its value. */
-static int parse_option(const char *cmd, unsigned mask, int argc, char **argv,
-			int *i, struct ctl_opts *o)
+static int parse_option(const char *cmd, const struct ctl_optset *set,
+			unsigned mask, int argc, char **argv, int *i, void *o)
 {
 	const char *w = argv[*i], *val = NULL;
-	const struct opt_def *d;
+	const struct ctl_optdef *d;
 	char shown[80];
 
 	if (w[1] == '-') {
 		const char *eq = strchr(w + 2, '=');
 		size_t len = eq ? (size_t)(eq - w - 2) : strlen(w + 2);
 
-		d = find_long(w + 2, len);
+		d = find_long(set, w + 2, len);
 		if (eq)
 			val = eq + 1;
 		snprintf(shown, sizeof(shown), "--%.*s", (int)len, w + 2);
 	} else {
-		d = find_short(w[1]);
+		d = find_short(set, w[1]);
 		if (w[2])
 			val = w + 2;
 		snprintf(shown, sizeof(shown), "-%c", w[1]);
 	}
-	if (!d || !(mask & CTL_BIT(d->id)))
+	if (!d || !(mask & (1u << d->id)))
 		return ctl_usage(cmd, "unknown option '%s'", shown);
 	if (!d->arg && val)
 		return ctl_usage(cmd, "option '%s' takes no value", shown);
@@ -368,35 +363,16 @@ static int parse_option(const char *cmd, unsigned mask, int argc, char **argv,
 					 shown, d->arg);
 		val = argv[++*i];
 	}
-	return apply(cmd, d, val, o);
+	return set->apply(cmd, d, val, o);
 }
 
-static int add_positional(const char *cmd, size_t *n_pos, size_t max_pos,
-			  const char *w, struct ctl_opts *o)
-{
-	if (*n_pos >= max_pos)
-		return ctl_usage(cmd, "unexpected argument '%s'", w);
-	if (*n_pos == 0) {
-		if (o->ref)
-			return ctl_usage(cmd, "the reference is given twice ('%s')", w);
-		o->ref = w;
-	} else {
-		if (o->new_)
-			return ctl_usage(cmd, "the new take is given twice ('%s')", w);
-		o->new_ = w;
-	}
-	(*n_pos)++;
-	return 0;
-}
-
-int ctl_parse(const char *cmd, unsigned mask, size_t max_pos, int argc,
-	      char **argv, struct ctl_opts *o)
+int ctl_parse_set(const char *cmd, const struct ctl_optset *set,
+		  unsigned mask, size_t max_pos, int argc, char **argv,
+		  void *o)
 {
 	size_t n_pos = 0;
 	int only_pos = 0, r;
 
-	memset(o, 0, sizeof(*o));
-	rt_params_default(&o->params);
 	for (int i = 0; i < argc; i++) {
 		const char *w = argv[i];
 
@@ -405,13 +381,49 @@ int ctl_parse(const char *cmd, unsigned mask, size_t max_pos, int argc,
 			continue;
 		}
 		if (!only_pos && w[0] == '-' && w[1] != '\0')
-			r = parse_option(cmd, mask, argc, argv, &i, o);
+			r = parse_option(cmd, set, mask, argc, argv, &i, o);
+		else if (n_pos >= max_pos)
+			r = ctl_usage(cmd, "unexpected argument '%s'", w);
 		else
-			r = add_positional(cmd, &n_pos, max_pos, w, o);
+			r = set->positional(cmd, n_pos++, w, o);
 		if (r)
 			return r;
 	}
 	return 0;
+}
+
+/* Positional words fill ref, then new. */
+static int add_positional(const char *cmd, size_t n, const char *w, void *vo)
+{
+	struct ctl_opts *o = vo;
+
+	if (n == 0) {
+		if (o->ref)
+			return ctl_usage(cmd, "the reference is given twice ('%s')", w);
+		o->ref = w;
+	} else {
+		if (o->new_)
+			return ctl_usage(cmd, "the new take is given twice ('%s')", w);
+		o->new_ = w;
+	}
+	return 0;
+}
+
+static const struct ctl_optset offline_set = {
+	defs, sizeof(defs) / sizeof(defs[0]), apply, add_positional
+};
+
+int ctl_parse(const char *cmd, unsigned mask, size_t max_pos, int argc,
+	      char **argv, struct ctl_opts *o)
+{
+	memset(o, 0, sizeof(*o));
+	rt_params_default(&o->params);
+	return ctl_parse_set(cmd, &offline_set, mask, max_pos, argc, argv, o);
+}
+
+void ctl_print_options(unsigned mask)
+{
+	ctl_print_set(&offline_set, mask);
 }
 
 void ctl_opts_clear(struct ctl_opts *o)

@@ -1,0 +1,179 @@
+"""bench_daemon.py: the daemon-side figures of `make bench` (issue 5),
+appended to docs/benchmarks.md after the core benchmark has written it.
+
+1. Frame-to-sample latency: the live pipeline (capture thread -> ring ->
+   analysis) over a real-time replay of 720p MJPEG through the virtual
+   V4L2 device: build/tests/bench-capture-latency, its p50/p99/max, drops
+   and CPU per frame.
+2. End-to-end retime requests: the real daemon (no camera) on a Unix
+   socket, the authors' signal pairs of $RT_SHARED/data/pairs imported as
+   takes; each request timed at the client from the request line sent to
+   the reply parsed, cold (fresh takes, so no cached correspondence) and
+   cached (the same request again), beside the authors' Python time for
+   the correspondence (`authors_seconds_for_correspondence` in
+   expected.json). A scene without curves.json times `correspond` instead.
+
+Usage: python3 tests/bench/bench_daemon.py [--out FILE.md] [--seconds S]
+(run from the repo root; RT_BUILD, RT_SHARED as for the tests)."""
+
+import json
+import os
+import platform
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, os.path.join(os.getcwd(), "tests", "integration"))
+import harness as h  # noqa: E402
+
+SHARED = os.environ.get("RT_SHARED", os.path.join("..", "shared"))
+PAIRS = os.path.join(SHARED, "data", "pairs")
+REPEATS = 5
+
+
+def machine():
+    model = "unknown CPU"
+    with open("/proc/cpuinfo") as f:
+        for line in f:
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    return "%s, %d cores online, Linux %s" % (model, os.cpu_count(),
+                                                platform.release())
+
+
+def latency_section(seconds):
+    exe = os.path.join(h.BUILD, "tests", "bench-capture-latency")
+    cmd = [exe, "--vv4l2", h.VV4L2, "--seconds", str(seconds)]
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    line = next((ln for ln in p.stdout.splitlines() + p.stderr.splitlines()
+                 if ln.startswith("latency:")), None)
+    if line is None:
+        raise SystemExit("bench_daemon: %s gave no figures:\n%s%s" %
+                         (exe, p.stdout, p.stderr))
+    num = lambda k: re.search(k + r" ([\d.]+)", line).group(1)  # noqa: E731
+    rows = [("frames", num("real time:")), ("latency p50, ms", num("p50")),
+            ("latency p99, ms", num("p99")), ("latency max, ms", num("max")),
+            ("ring drops", num("ring drops")),
+            ("capture drops", num("capture drops")),
+            ("analysis CPU per frame, ms", num("analysis thread")),
+            ("process CPU per frame, ms", num("process"))]
+    out = ["## Frame to sample latency (live pipeline)", "",
+           "`%s --vv4l2 %s --seconds %s`: 1280x720 MJPEG at 60 fps "
+           "replayed in real time through the virtual V4L2 device, default "
+           "analysis (%s). Latency: from the frame's driver timestamp to its "
+           "sample leaving the analysis thread." %
+           (os.path.relpath(exe), os.path.relpath(h.VV4L2), seconds,
+            "DIS ultrafast, 320x180, three ROIs"), "",
+           "| figure | value |", "|---|---|"]
+    out += ["| %s | %s |" % r for r in rows]
+    out += ["", "Raw: `%s`" % line.strip(), ""]
+    return out
+
+
+def frame_at_t0(path):
+    with open(path) as f:
+        m = re.search(r"t = \(frame - (\d+)\)", f.readline())
+    return int(m.group(1)) if m else None
+
+
+def timed(fn, *args, **kw):
+    t0 = time.perf_counter()
+    fn(*args, **kw)
+    return (time.perf_counter() - t0) * 1e3
+
+
+def import_pair(c, scene):
+    ids = []
+    for role, name in (("reference", "ref.csv"), ("new", "new.csv")):
+        path = os.path.join(PAIRS, scene, name)
+        with open(path) as f:
+            ids.append(c.take_import(scene + "/" + name, role, csv=f.read(),
+                                     frame_at_t0=frame_at_t0(path))["id"])
+    return ids
+
+
+def bench_scene(c, scene):
+    with open(os.path.join(PAIRS, scene, "expected.json")) as f:
+        authors = json.load(f)["runs"][0].get(
+            "authors_seconds_for_correspondence")
+    curves_path = os.path.join(PAIRS, scene, "curves.json")
+    curves = None
+    if os.path.exists(curves_path):
+        with open(curves_path) as f:
+            curves = json.load(f)
+    call = (lambda a, b: c.retime(a, b, curves)) if curves else \
+        (lambda a, b: c.correspond(a, b))
+    cold, cached = [], []
+    for _ in range(REPEATS):
+        ids = import_pair(c, scene)
+        cold.append(timed(call, *ids))
+        cached.append(timed(call, *ids))
+        for i in ids:
+            c.take_delete(i)
+    n = sum(1 for _ in open(os.path.join(PAIRS, scene, "ref.csv")))
+    return (scene, "retime" if curves else "correspond", n,
+            statistics.median(cold), max(cold), statistics.median(cached),
+            authors)
+
+
+def e2e_section(tmp):
+    d = h.Daemon(tmp).start()
+    c = d.client(timeout=120)
+    rows = [bench_scene(c, s) for s in sorted(os.listdir(PAIRS))
+            if os.path.exists(os.path.join(PAIRS, s, "ref.csv"))]
+    c.close()
+    d.stop()
+    out = ["## Retime requests on the daemon, the real pairs", "",
+           "`python3 tests/bench/bench_daemon.py`: `build/retimed -d none` on "
+           "a Unix socket, the Python client; the pair's ref.csv/new.csv "
+           "imported as takes (`take.import`, inline CSV), then the request "
+           "(`retime` with the scene's curves.json, or `correspond` where "
+           "the scene has none) timed at the client, %d times on fresh "
+           "takes (cold: no cached correspondence) and once more on the same "
+           "takes each time (cached). The authors' time is their Python "
+           "correspondence alone, from expected.json (their machine)." %
+           REPEATS, "",
+           "| scene | request | ref rows | cold median ms | cold max ms | "
+           "cached median ms | authors' s | authors / cold |",
+           "|---|---|---|---|---|---|---|---|"]
+    for s, kind, n, med, mx, cac, auth in rows:
+        ratio = "%.0fx" % (auth * 1e3 / med) if auth else "-"
+        out.append("| %s | %s | %d | %.1f | %.1f | %.2f | %s | %s |" %
+                   (s, kind, n - 2, med, mx, cac,
+                    "%.1f" % auth if auth else "-", ratio))
+    return out + [""]
+
+
+def main():
+    out_path, seconds = None, 20
+    args = sys.argv[1:]
+    while args:
+        a = args.pop(0)
+        if a == "--out" and args:
+            out_path = args.pop(0)
+        elif a == "--seconds" and args:
+            seconds = float(args.pop(0))
+        else:
+            raise SystemExit(__doc__)
+    tmp = tempfile.mkdtemp(prefix="rt-bench-")
+    lines = ["", "# Daemon benchmarks", "",
+             "Written by `python3 tests/bench/bench_daemon.py` (`make bench`) "
+             "on %s. Machine: %s. The machine is shared: read ratios within "
+             "one run." % (time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+                           machine()), ""]
+    lines += latency_section(seconds)
+    lines += e2e_section(tmp)
+    subprocess.run(["rm", "-rf", tmp])
+    text = "\n".join(lines) + "\n"
+    sys.stdout.write(text)
+    if out_path:
+        with open(out_path, "a") as f:
+            f.write(text)
+
+
+if __name__ == "__main__":
+    main()
