@@ -193,3 +193,58 @@ void rt_series_clear(struct rt_series *s)
 	free(s->gap);
 	*s = (struct rt_series){ 0 };
 }
+
+static int pair_rate(const struct rt_samples take[2], double rate_hz,
+		     struct rt_pair_grid *g)
+{
+	g->rate_hz = rate_hz;
+	if (rate_hz > 0)
+		return 0;
+	for (int k = 0; k < 2; k++) {
+		int r = rt_signal_rate(take[k].t_s, take[k].n, &g->est_hz[k]);
+
+		if (r < 0) {
+			g->which = k;
+			g->stage = RT_GRID_RATE;
+			return r;
+		}
+	}
+	g->rate_hz = g->est_hz[0] > g->est_hz[1] ? g->est_hz[0] : g->est_hz[1];
+	return 0;
+}
+
+int rt_signal_resample_pair(const struct rt_samples take[2], double rate_hz,
+			    size_t max_samples, struct rt_series out[2],
+			    struct rt_pair_grid *g)
+{
+	struct rt_series tmp[2];
+	int r;
+
+	memset(g, 0, sizeof(*g));
+	memset(tmp, 0, sizeof(tmp));
+	if ((r = pair_rate(take, rate_hz, g)) < 0)
+		return r;
+	for (int k = 0; k < 2; k++) {
+		const struct rt_samples *s = &take[k];
+		double t0 = s->n ? s->t_s[0] : 0;
+		double t1 = s->n ? s->t_s[s->n - 1] : 0;
+
+		g->which = k;
+		if ((t1 - t0) * g->rate_hz + 1 > (double)max_samples) {
+			g->stage = RT_GRID_LIMIT;
+			g->want = (uint64_t)((t1 - t0) * g->rate_hz + 1);
+			r = RT_ETOOBIG;
+		} else {
+			g->stage = RT_GRID_RESAMPLE;
+			r = rt_signal_resample(s->t_s, s->v, s->n, t0, t1,
+					       g->rate_hz, &tmp[k]);
+		}
+		if (r < 0) {
+			rt_series_clear(&tmp[0]);
+			return r;
+		}
+	}
+	out[0] = tmp[0];
+	out[1] = tmp[1];
+	return 0;
+}

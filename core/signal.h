@@ -36,6 +36,35 @@ int rt_signal_resample(const double *t_s, const double *v, size_t n,
 		       double start_s, double stop_s, double rate_hz,
 		       struct rt_series *out);
 
+/* Raw samples of one take: n timestamps and values. */
+struct rt_samples {
+	const double	*t_s;
+	const double	*v;
+	size_t		n;
+};
+
+/* How rt_signal_resample_pair chose its grid, and where it stopped. */
+struct rt_pair_grid {
+	double	rate_hz;	/* the rate used (or tried) */
+	double	est_hz[2];	/* estimated rates (ref, new); 0 when forced */
+	int	which;		/* on failure: the take at fault, 0 = ref */
+	enum { RT_GRID_RATE, RT_GRID_LIMIT, RT_GRID_RESAMPLE } stage;
+	uint64_t want;		/* RT_GRID_LIMIT: the samples it would take */
+};
+
+/* Puts the two takes of a pair (take[0] the reference, take[1] the new
+ * take) on uniform grids at one rate, each over its own span: rate_hz > 0
+ * forces the rate; 0 takes the faster of the two estimated rates, so
+ * neither take loses detail. A grid of more than max_samples samples is
+ * refused before anything is allocated. On success out[0], out[1] own
+ * fresh series; on failure neither is set and g says at which stage and
+ * take it stopped. 0, RT_ESHORT (stage RATE: fewer than 2 samples or no
+ * usable interval), RT_ETOOBIG (stage LIMIT), or rt_signal_resample's
+ * error (stage RESAMPLE). */
+int rt_signal_resample_pair(const struct rt_samples take[2], double rate_hz,
+			    size_t max_samples, struct rt_series out[2],
+			    struct rt_pair_grid *g);
+
 /* Central-difference derivative on timestamps (one-sided at the ends):
  * dv[i] = (v[i+1] - v[i-1]) / (t[i+1] - t[i-1]). dv may not alias v. */
 int rt_signal_derivative(const double *t_s, const double *v, size_t n,

@@ -78,46 +78,28 @@ int rtd_analysis_params(const json_t *obj, struct rt_params *p,
 
 /* ---- correspondence ---- */
 
-static int estimate_rate(const struct rtd_sig_in *s, double *ret,
-			 struct rt_rpc_err *err)
+/* The error of a failed rt_signal_resample_pair, naming the field. */
+static void grid_error(const struct rtd_sig_in *s, int r,
+		       const struct rt_pair_grid *g, struct rt_rpc_err *err)
 {
-	int r;
-
-	if (s->n < 2) {
-		rt_rpc_err_msg(err, RT_ESHORT, "%s: %zu sample%s: at least 2 are needed",
-			       s->field, s->n, s->n == 1 ? "" : "s");
-		rt_rpc_err_data(err, "field", json_string(s->field));
-		return RT_ESHORT;
-	}
-	r = rt_signal_rate(s->t, s->n, ret);
-	if (r < 0) {
-		rt_rpc_err_msg(err, r, "%s: cannot estimate the sample rate",
-			       s->field);
-		rt_rpc_err_data(err, "field", json_string(s->field));
-	}
-	return r;
-}
-
-static int resample(const struct rtd_sig_in *s, double rate_hz,
-		    struct rt_series *out, struct rt_rpc_err *err)
-{
-	double span = s->t[s->n - 1] - s->t[0];
-	int r;
-
-	/* The grid obeys the CSV sample limit, as retimectl's does. */
-	if (span * rate_hz + 1 > (double)RT_CSV_MAX_SAMPLES) {
-		rt_rpc_err_limit(err, "samples", RT_CSV_MAX_SAMPLES,
-				 (uint64_t)(span * rate_hz + 1));
-		return RT_ETOOBIG;
-	}
-	r = rt_signal_resample(s->t, s->v, s->n, s->t[0], s->t[s->n - 1],
-			       rate_hz, out);
-	if (r < 0) {
+	switch (g->stage) {
+	case RT_GRID_LIMIT:
+		rt_rpc_err_limit(err, "samples", RT_CSV_MAX_SAMPLES, g->want);
+		return;
+	case RT_GRID_RATE:
+		if (s->n < 2)
+			rt_rpc_err_msg(err, r, "%s: %zu sample%s: at least 2 are needed",
+				       s->field, s->n, s->n == 1 ? "" : "s");
+		else
+			rt_rpc_err_msg(err, r, "%s: cannot estimate the sample rate",
+				       s->field);
+		break;
+	case RT_GRID_RESAMPLE:
 		rt_rpc_err_msg(err, r, "%s: cannot resample at %.6g Hz: %s",
-			       s->field, rate_hz, rt_strerror(r));
-		rt_rpc_err_data(err, "field", json_string(s->field));
+			       s->field, g->rate_hz, rt_strerror(r));
+		break;
 	}
-	return r;
+	rt_rpc_err_data(err, "field", json_string(s->field));
 }
 
 static int check_values(const struct rtd_sig_in *s, struct rt_rpc_err *err)
@@ -138,17 +120,22 @@ static int correspond(const struct rtd_sig_in *ref,
 		      const struct rtd_sig_in *new_, const struct rt_params *p,
 		      struct run *run, struct rt_rpc_err *err)
 {
-	double rr, rn, rate;
+	const struct rt_samples take[2] = { { ref->t, ref->v, ref->n },
+					    { new_->t, new_->v, new_->n } };
+	struct rt_series grid[2];
+	struct rt_pair_grid g;
 	int r;
 
-	if ((r = check_values(ref, err)) < 0 || (r = check_values(new_, err)) < 0 ||
-	    (r = estimate_rate(ref, &rr, err)) < 0 ||
-	    (r = estimate_rate(new_, &rn, err)) < 0)
+	if ((r = check_values(ref, err)) < 0 || (r = check_values(new_, err)) < 0)
 		return r;
-	rate = rr > rn ? rr : rn;
-	if ((r = resample(ref, rate, &run->ref, err)) < 0 ||
-	    (r = resample(new_, rate, &run->new_, err)) < 0)
+	/* The grids obey the CSV sample limit, as retimectl's do. */
+	r = rt_signal_resample_pair(take, 0, RT_CSV_MAX_SAMPLES, grid, &g);
+	if (r < 0) {
+		grid_error(g.which ? new_ : ref, r, &g, err);
 		return r;
+	}
+	run->ref = grid[0];
+	run->new_ = grid[1];
 	r = rt_correspond(&run->ref, &run->new_, p, &run->corr);
 	if (r < 0)
 		rt_rpc_err_msg(err, r, "correspondence failed: %s", rt_strerror(r));

@@ -1,9 +1,8 @@
 /* pipeline.c: what the offline subcommands compute, in order:
  *   1. read both takes (signal CSV, or a video whose signals are extracted
- *      here: video_take.c), estimate their rate (the median
- *      interval) unless --rate, resample each onto its own uniform grid from
- *      its first to its last sample at the common rate (the higher of the
- *      two estimates, so neither take loses detail);
+ *      here: video_take.c) and put both on uniform grids at one rate
+ *      (rt_signal_resample_pair: --rate, or the faster take's estimate),
+ *      as the daemon does;
  *   2. rt_correspond();
  *   3. with curves: read them, select the channels, and rt_apply_corr()
  *      (core/apply.h: the edits applied to a copy, the warp pairs in
@@ -27,58 +26,49 @@ static int load_take(const struct ctl_opts *o, const char *path,
 	return ctl_take_read(o, path, raw);
 }
 
-static int estimate_rate(const char *path, const struct rt_csv_signal *s,
-			 double *ret)
+static void grid_error(const char *path, const struct rt_csv_signal *s,
+		       int r, const struct rt_pair_grid *g)
 {
-	int r = rt_signal_rate(s->t_s, s->n, ret);
+	double span = s->n ? s->t_s[s->n - 1] - s->t_s[0] : 0;
 
-	if (r < 0) {
+	if (g->stage == RT_GRID_RATE)
 		ctl_err("%s: cannot estimate the sample rate: %s", path,
 			rt_strerror(r));
-		return CTL_EXIT_INPUT;
-	}
-	return 0;
+	else if (g->stage == RT_GRID_LIMIT)
+		ctl_err("%s: resampling %.6g s at %.6g Hz gives more than %zu samples, the limit",
+			path, span, g->rate_hz, (size_t)RT_CSV_MAX_SAMPLES);
+	else
+		ctl_err("%s: cannot resample at %.6g Hz: %s", path, g->rate_hz,
+			rt_strerror(r));
 }
 
-static int common_rate(const struct ctl_opts *o, struct ctl_run *run)
+/* Both takes on one grid: --rate, or the faster take's rate. A tiny
+ * --rate on a long take, or a huge one, must not allocate without bound:
+ * the grids obey the CSV sample limit. */
+static int resample_pair(const struct ctl_opts *o, struct ctl_run *run)
 {
-	double rr, rn;
+	const struct rt_csv_signal *raw[2] = { &run->ref_raw, &run->new_raw };
+	const char *path[2] = { o->ref, o->new_ };
+	const struct rt_samples take[2] = {
+		{ raw[0]->t_s, raw[0]->v, raw[0]->n },
+		{ raw[1]->t_s, raw[1]->v, raw[1]->n } };
+	struct rt_series grid[2];
+	struct rt_pair_grid g;
+	int r = rt_signal_resample_pair(take, o->rate_hz > 0 ? o->rate_hz : 0,
+					RT_CSV_MAX_SAMPLES, grid, &g);
 
-	if (o->rate_hz > 0) {
-		run->rate_hz = o->rate_hz;
-		return 0;
-	}
-	if (estimate_rate(o->ref, &run->ref_raw, &rr) ||
-	    estimate_rate(o->new_, &run->new_raw, &rn))
+	if (r < 0) {
+		grid_error(path[g.which], raw[g.which], r, &g);
 		return CTL_EXIT_INPUT;
-	run->rate_hz = rr > rn ? rr : rn;
-	if (fabs(rr - rn) > 0.01 * run->rate_hz && !o->quiet)
+	}
+	run->rate_hz = g.rate_hz;
+	run->ref = grid[0];
+	run->new_ = grid[1];
+	if (o->rate_hz <= 0 && !o->quiet &&
+	    fabs(g.est_hz[0] - g.est_hz[1]) > 0.01 * g.rate_hz)
 		fprintf(stderr,
 			"retimectl: note: the takes' rates differ (%.4g Hz and %.4g Hz): both resampled at %.4g Hz\n",
-			rr, rn, run->rate_hz);
-	return 0;
-}
-
-static int resample(const char *path, const struct rt_csv_signal *s,
-		    double rate_hz, struct rt_series *out)
-{
-	double span = s->t_s[s->n - 1] - s->t_s[0];
-	int r;
-
-	/* A tiny --rate on a long take, or a huge one, must not allocate
-	 * without bound: the grid obeys the CSV sample limit. */
-	if (span * rate_hz + 1 > (double)RT_CSV_MAX_SAMPLES) {
-		ctl_err("%s: resampling %.6g s at %.6g Hz gives more than %zu samples, the limit",
-			path, span, rate_hz, RT_CSV_MAX_SAMPLES);
-		return CTL_EXIT_INPUT;
-	}
-	r = rt_signal_resample(s->t_s, s->v, s->n, s->t_s[0], s->t_s[s->n - 1],
-			       rate_hz, out);
-	if (r < 0) {
-		ctl_err("%s: cannot resample at %.6g Hz: %s", path, rate_hz,
-			rt_strerror(r));
-		return CTL_EXIT_INPUT;
-	}
+			g.est_hz[0], g.est_hz[1], g.rate_hz);
 	return 0;
 }
 
@@ -87,9 +77,7 @@ int ctl_run_correspond(const struct ctl_opts *o, struct ctl_run *run)
 	int r;
 
 	if (load_take(o, o->ref, &run->ref_raw) ||
-	    load_take(o, o->new_, &run->new_raw) || common_rate(o, run) ||
-	    resample(o->ref, &run->ref_raw, run->rate_hz, &run->ref) ||
-	    resample(o->new_, &run->new_raw, run->rate_hz, &run->new_))
+	    load_take(o, o->new_, &run->new_raw) || resample_pair(o, run))
 		return CTL_EXIT_INPUT;
 	r = rt_correspond(&run->ref, &run->new_, &o->params, &run->corr);
 	if (r < 0) {

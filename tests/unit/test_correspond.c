@@ -14,6 +14,7 @@
 
 #include "base/rt_err.h"
 #include "core/correspond.h"
+#include "core/signal.h"
 #include "formats/signal_csv.h"
 #include "rt_test_data.h"
 
@@ -425,6 +426,54 @@ static void matches_strictly_increasing(void **st)
 	rt_series_clear(&b);
 }
 
+/* rt_signal_resample_pair: the faster take's rate, each over its own
+ * span; a forced rate; the limit and a short take name the take. */
+static void pair_grid_rate_limit_and_fault(void **st)
+{
+	double t30[31], v30[31], t60[61], v60[61];
+	struct rt_series out[2];
+	struct rt_pair_grid g;
+
+	(void)st;
+	for (int i = 0; i <= 60; i++) {
+		t60[i] = 0.5 + i / 60.0;
+		v60[i] = sin(i * 0.3);
+		if (i <= 30) {
+			t30[i] = i / 30.0;
+			v30[i] = cos(i * 0.2);
+		}
+	}
+	struct rt_samples take[2] = { { t30, v30, 31 }, { t60, v60, 61 } };
+
+	assert_int_equal(rt_signal_resample_pair(take, 0, 1000, out, &g), 0);
+	assert_true(fabs(g.rate_hz - 60) < 1e-9);
+	assert_true(fabs(g.est_hz[0] - 30) < 1e-9);
+	assert_int_equal(out[0].n, 61);
+	assert_true(fabs(out[0].t0_s) < 1e-12 && fabs(out[1].t0_s - 0.5) < 1e-12);
+	assert_int_equal(out[1].n, 61);
+	rt_series_clear(&out[0]);
+	rt_series_clear(&out[1]);
+	assert_int_equal(rt_signal_resample_pair(take, 10, 1000, out, &g), 0);
+	assert_int_equal(out[0].n, 11);
+	assert_true(g.est_hz[0] == 0 && g.rate_hz == 10);
+	rt_series_clear(&out[0]);
+	rt_series_clear(&out[1]);
+	/* Both 1 s takes at 60 Hz need exactly 61 samples. */
+	assert_int_equal(rt_signal_resample_pair(take, 0, 61, out, &g), 0);
+	rt_series_clear(&out[0]);
+	rt_series_clear(&out[1]);
+	assert_int_equal(rt_signal_resample_pair(take, 120, 61, out, &g),
+			 RT_ETOOBIG);
+	assert_int_equal(g.which, 0);
+	assert_int_equal(g.stage, RT_GRID_LIMIT);
+	assert_int_equal(g.want, 121);
+	take[1].n = 1;
+	assert_int_equal(rt_signal_resample_pair(take, 0, 1000, out, &g),
+			 RT_ESHORT);
+	assert_int_equal(g.which, 1);
+	assert_int_equal(g.stage, RT_GRID_RATE);
+}
+
 static void bad_input_is_an_error(void **st)
 {
 	(void)st;
@@ -462,6 +511,7 @@ int main(void)
 		cmocka_unit_test(extra_at_ref_end_crops),
 		cmocka_unit_test(band_matches_full_on_60s),
 		cmocka_unit_test(matches_strictly_increasing),
+		cmocka_unit_test(pair_grid_rate_limit_and_fault),
 		cmocka_unit_test(bad_input_is_an_error),
 	};
 
