@@ -21,6 +21,7 @@
 
 #include "base/rt_err.h"
 #include "capture/rtv.h"
+#include "gen/gen_cli.h"
 #include "gen/gen_out.h"
 #include "gen/gen_render.h"
 
@@ -80,19 +81,6 @@ static int parse_kinds(const char *s, unsigned *ret)
 	return 0;
 }
 
-static int parse_num(const char *s, double lo, double hi, double *ret)
-{
-	char *end;
-	double v;
-
-	errno = 0;
-	v = strtod(s, &end);
-	if (errno || end == s || *end || !(v >= lo && v <= hi))
-		return -EINVAL;
-	*ret = v;
-	return 0;
-}
-
 static int parse_size(const char *s, int *w, int *h)
 {
 	char tail;
@@ -103,30 +91,31 @@ static int parse_size(const char *s, int *w, int *h)
 	return 0;
 }
 
-static int parse_opt(struct opts *o, int c, const char *arg)
+static int parse_opt(void *vo, int c, const char *arg)
 {
+	struct opts *o = vo;
 	struct gen_config *g = &o->cfg;
 	double v;
 	int r = 0;
 
 	switch (c) {
 	case 's':
-		r = parse_num(arg, 0, 1e15, &v);
+		r = gen_parse_num(arg, 0, 1e15, &v);
 		g->seed = (uint64_t)v;
 		return r;
 	case 'c':
-		r = parse_num(arg, 0, 1e15, &v);
+		r = gen_parse_num(arg, 0, 1e15, &v);
 		g->scene_seed = (uint64_t)v;
 		o->scene_set = 1;
 		return r;
 	case 'S':
 		return parse_size(arg, &g->w, &g->h);
 	case 'f':
-		return parse_num(arg, 1, 1000, &g->fps);
+		return gen_parse_num(arg, 1, 1000, &g->fps);
 	case 't':
-		return parse_num(arg, 0.1, 36000, &g->seconds);
+		return gen_parse_num(arg, 0.1, 36000, &g->seconds);
 	case 'H':
-		r = parse_num(arg, 1, 2, &v);
+		r = gen_parse_num(arg, 1, 2, &v);
 		g->hands = (int)v;
 		return r || v != g->hands ? -EINVAL : 0;
 	case 'F':
@@ -135,7 +124,7 @@ static int parse_opt(struct opts *o, int c, const char *arg)
 		g->fmt = strcmp(arg, "mjpeg") ? RT_PIX_YUYV : RT_PIX_MJPEG;
 		return 0;
 	case 'q':
-		r = parse_num(arg, 1, 100, &v);
+		r = gen_parse_num(arg, 1, 100, &v);
 		g->quality = (int)v;
 		return r;
 	case 'i':
@@ -145,18 +134,18 @@ static int parse_opt(struct opts *o, int c, const char *arg)
 	case 'k':
 		return parse_kinds(arg, &o->kinds);
 	case 'g':
-		return parse_num(arg, GEN_MIN_GAP_S, 3600, &o->min_gap);
+		return gen_parse_num(arg, GEN_MIN_GAP_S, 3600, &o->min_gap);
 	case 'n':
-		return parse_num(arg, 0, 64, &g->noise);
+		return gen_parse_num(arg, 0, 64, &g->noise);
 	case 'l':
-		return parse_num(arg, 0, 0.5, &g->flicker);
+		return gen_parse_num(arg, 0, 0.5, &g->flicker);
 	case 'e':
-		return parse_num(arg, 0, 1, &g->exposure);
+		return gen_parse_num(arg, 0, 1, &g->exposure);
 	case 'p':
 		o->png_dir = arg;
 		return 0;
 	case 'P':
-		r = parse_num(arg, 1, 1e9, &v);
+		r = gen_parse_num(arg, 1, 1e9, &v);
 		o->png_every = (int)v;
 		return r;
 	case 'o':
@@ -180,23 +169,11 @@ static int parse_args(int argc, char **argv, struct opts *o)
 		{ "png", 1, NULL, 'p' }, { "png-every", 1, NULL, 'P' },
 		{ "help", 0, NULL, 'h' }, { NULL, 0, NULL, 0 },
 	};
-	int c, idx = -1;
+	int ind = gen_getopt(argc, argv, lo, "gen-video", parse_opt, usage, o);
 
-	while ((c = getopt_long(argc, argv, "o:h", lo, &idx)) != -1) {
-		if (c == 'h') {
-			usage(stdout);
-			exit(0);
-		}
-		if (c == '?' || parse_opt(o, c, optarg) < 0) {
-			if (c != '?')
-				fprintf(stderr, "gen-video: bad value for "
-					"%s%s: '%s'\n", idx >= 0 ? "--" : "-",
-					idx >= 0 ? lo[idx].name : "o", optarg);
-			return -EINVAL;
-		}
-		idx = -1;
-	}
-	if (optind != argc || !o->out) {
+	if (ind < 0)
+		return ind;
+	if (ind != argc || !o->out) {
 		usage(stderr);
 		return -EINVAL;
 	}
@@ -235,7 +212,7 @@ static int add_list(struct gen_track *tr, const char *list, double fps,
 		double t;
 		if (colon)
 			*colon = 0;
-		if (parse_num(tok, 0, o->cfg.seconds, &t) < 0 ||
+		if (gen_parse_num(tok, 0, o->cfg.seconds, &t) < 0 ||
 		    (colon && gen_kind_parse(colon + 1, &k) < 0)) {
 			fprintf(stderr, "gen-video: bad impulse '%s'\n", tok);
 			r = -EINVAL;

@@ -26,6 +26,7 @@
 
 #include "base/rt_err.h"
 #include "capture/rtv.h"
+#include "gen/gen_cli.h"
 #include "gen/gen_out.h"
 #include "gen/gen_resize.h"
 #include "vision/video.h"
@@ -62,21 +63,9 @@ static void usage(FILE *f)
 	      f);
 }
 
-static int parse_num(const char *s, double lo, double hi, double *ret)
+static int parse_opt(void *vo, int c, const char *arg)
 {
-	char *end;
-	double v;
-
-	errno = 0;
-	v = strtod(s, &end);
-	if (errno || end == s || *end || !(v >= lo && v <= hi))
-		return -EINVAL;
-	*ret = v;
-	return 0;
-}
-
-static int parse_opt(struct opts *o, int c, const char *arg)
-{
+	struct opts *o = vo;
 	double v;
 	char tail;
 	int r;
@@ -89,20 +78,20 @@ static int parse_opt(struct opts *o, int c, const char *arg)
 			return -EINVAL;
 		return 0;
 	case 'f':
-		return parse_num(arg, 1, 1000, &o->fps);
+		return gen_parse_num(arg, 1, 1000, &o->fps);
 	case 'F':
 		if (strcmp(arg, "mjpeg") && strcmp(arg, "yuyv"))
 			return -EINVAL;
 		o->fmt = strcmp(arg, "mjpeg") ? RT_PIX_YUYV : RT_PIX_MJPEG;
 		return 0;
 	case 'q':
-		r = parse_num(arg, 1, 100, &v);
+		r = gen_parse_num(arg, 1, 100, &v);
 		o->quality = (int)v;
 		return r;
 	case 's':
-		return parse_num(arg, 0, 1e6, &o->start_s);
+		return gen_parse_num(arg, 0, 1e6, &o->start_s);
 	case 't':
-		return parse_num(arg, 0.001, 1e6, &o->seconds);
+		return gen_parse_num(arg, 0.001, 1e6, &o->seconds);
 	case 'o':
 		o->out = arg;
 		return 0;
@@ -118,27 +107,15 @@ static int parse_args(int argc, char **argv, struct opts *o)
 		{ "start", 1, NULL, 's' }, { "seconds", 1, NULL, 't' },
 		{ "help", 0, NULL, 'h' }, { NULL, 0, NULL, 0 },
 	};
-	int c, idx = -1;
+	int ind = gen_getopt(argc, argv, lo, "rtv-convert", parse_opt, usage, o);
 
-	while ((c = getopt_long(argc, argv, "o:h", lo, &idx)) != -1) {
-		if (c == 'h') {
-			usage(stdout);
-			exit(0);
-		}
-		if (c == '?' || parse_opt(o, c, optarg) < 0) {
-			if (c != '?')
-				fprintf(stderr, "rtv-convert: bad value for "
-					"%s%s: '%s'\n", idx >= 0 ? "--" : "-",
-					idx >= 0 ? lo[idx].name : "o", optarg);
-			return -EINVAL;
-		}
-		idx = -1;
-	}
-	if (optind + 1 != argc || !o->out) {
+	if (ind < 0)
+		return ind;
+	if (ind + 1 != argc || !o->out) {
 		usage(stderr);
 		return -EINVAL;
 	}
-	o->in = argv[optind];
+	o->in = argv[ind];
 	return 0;
 }
 
