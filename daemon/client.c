@@ -6,10 +6,14 @@
  * is queued (the common case costs one write); what the kernel does not
  * take is queued and EPOLLOUT armed until the queue drains. The queue is
  * one contiguous buffer [out_off, out_len), compacted when its front half
- * is spent, so a slow reader costs memory up to client_out_bytes and
- * nothing else: past that it is disconnected, and neither capture nor
- * other clients ever wait for it. Reads are bounded per wakeup (64 KiB at
- * a time, 16 reads) so one busy client cannot hold the loop. */
+ * is spent. A client that does not read costs neither capture nor other
+ * clients anything: once BACKLOG bytes wait for it (256 KiB, or half its
+ * cap if smaller) its requests are no longer read or run, so the loop
+ * spends no time building replies nobody takes; it is disconnected when
+ * its queue would pass client_out_bytes (events still arrive) or when it
+ * has taken nothing for client_stall_s seconds. Reads are bounded per
+ * wakeup (64 KiB at a time, 16 reads) so one busy client cannot hold the
+ * loop. */
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
@@ -25,6 +29,17 @@
 #define READ_CHUNK	((size_t)64 << 10)
 #define READS_PER_WAKE	16
 #define CLOSE_GRACE_US	(5 * 1000000LL)
+#define BACKLOG		((size_t)256 << 10)
+
+/* Enough waits for c that its requests should wait too. */
+static int backlogged(const struct rtd_client *c)
+{
+	size_t cap = c->d->cfg.client_out_bytes / 2;
+
+	return c->out_len - c->out_off >= (cap < BACKLOG ? cap : BACKLOG);
+}
+
+static int run_lines(struct rtd_client *c);
 
 /* ---- accept ---- */
 
@@ -185,7 +200,7 @@ static uint32_t wanted_events(const struct rtd_client *c)
 {
 	uint32_t ev = 0;
 
-	if (!c->paused && !c->closing && !c->eof)
+	if (!c->paused && !c->closing && !c->eof && !backlogged(c))
 		ev |= EPOLLIN;
 	if (c->out_len > c->out_off)
 		ev |= EPOLLOUT;
@@ -208,6 +223,7 @@ static int flush_out(struct rtd_client *c)
 			return -ECONNRESET;
 		}
 		c->out_off += (size_t)n;
+		c->out_moved_us = rtd_now_us();
 	}
 	if (c->out_off == c->out_len)
 		c->out_off = c->out_len = 0;
@@ -216,6 +232,9 @@ static int flush_out(struct rtd_client *c)
 		return -ECONNRESET;
 	}
 	if (rtd_client_settle(c) < 0)
+		return -ECONNRESET;
+	/* Lines held back while the queue was full run now it drained. */
+	if (!backlogged(c) && run_lines(c) < 0)
 		return -ECONNRESET;
 	return set_events(c, wanted_events(c));
 }
@@ -235,6 +254,8 @@ static int queue_bytes(struct rtd_client *c, const char *line, size_t len)
 
 	/* One message bigger than the cap still goes to a client that keeps
 	 * up (nothing queued); a client that does not is cut off. */
+	if (!queued)
+		c->out_moved_us = rtd_now_us();
 	if (queued && queued + len > c->d->cfg.client_out_bytes) {
 		rt_log(LOG_WARNING, "client %llu (pid %d) stopped reading: %zu bytes queued, cap %zu",
 		       (unsigned long long)c->id, (int)c->pid, queued,
@@ -331,7 +352,7 @@ static int run_lines(struct rtd_client *c)
 	size_t len;
 	int r;
 
-	while (!c->paused && !c->closing && !c->dead) {
+	while (!c->paused && !c->closing && !c->dead && !backlogged(c)) {
 		r = rt_framer_next(&c->in, &line, &len);
 		if (r == 0)
 			return 0;
@@ -416,11 +437,22 @@ void rtd_client_tick(struct rtd *d, int64_t now_us)
 {
 	struct rtd_client *c, *next;
 
-	/* A client told to go that never reads its error goes anyway. */
+	int64_t stall_us = (int64_t)(d->cfg.client_stall_s * 1e6);
+
+	/* A client told to go that never reads its error goes anyway; one
+	 * that takes nothing of its output for client_stall_s goes too. */
 	for (c = d->clients; c; c = next) {
 		next = c->next;
-		if (!c->dead && c->closing &&
-		    now_us - c->closing_since_us > CLOSE_GRACE_US)
+		if (c->dead)
+			continue;
+		if (c->closing && now_us - c->closing_since_us > CLOSE_GRACE_US)
 			rtd_client_close(c, "did not read its error in time");
+		else if (c->out_len > c->out_off &&
+			 now_us - c->out_moved_us > stall_us) {
+			rt_log(LOG_WARNING, "client %llu (pid %d) stopped reading: %zu bytes untaken for %.3g s",
+			       (unsigned long long)c->id, (int)c->pid,
+			       c->out_len - c->out_off, d->cfg.client_stall_s);
+			rtd_client_close(c, "output untaken for client_stall_s");
+		}
 	}
 }

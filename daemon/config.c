@@ -70,6 +70,7 @@ static const struct key keys[] = {
 	{ "server", "max_line_bytes", K_SIZE, F(max_line_bytes), 4096, (double)((size_t)1 << 30) },
 	{ "server", "max_clients", K_UINT, F(max_clients), 1, 4096 },
 	{ "server", "client_out_bytes", K_SIZE, F(client_out_bytes), 65536, (double)((size_t)4 << 30) },
+	{ "server", "client_stall_s", K_DOUBLE, F(client_stall_s), 0.5, 3600 },
 	{ "storage", "state_dir", K_STR, F(state_dir), 0, 0 },
 	{ "storage", "keep_frames", K_BOOL, F(keep_frames), 0, 1 },
 	{ "storage", "max_take_s", K_DOUBLE, F(max_take_s), 1, 86400 },
@@ -150,6 +151,7 @@ void rtd_config_default(struct rtd_config *c)
 	c->max_line_bytes = (size_t)64 << 20;
 	c->max_clients = 64;
 	c->client_out_bytes = (size_t)16 << 20;
+	c->client_stall_s = 30;
 	c->max_take_s = 3600;
 	default_paths(c);
 }

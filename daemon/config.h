@@ -10,7 +10,7 @@
  *   [analysis] size (WxH or W), preset, roi (NAME=X,Y,W,H; repeatable),
  *              fps_low_ratio
  *   [server]   socket, group, mode, max_line_bytes, max_clients,
- *              client_out_bytes
+ *              client_out_bytes, client_stall_s
  *   [storage]  state_dir, keep_frames, max_take_s
  * The struct is plain data (no heap), copied freely. */
 #ifndef RT_DAEMON_CONFIG_H
@@ -55,6 +55,7 @@ struct rtd_config {
 	size_t		max_line_bytes;
 	unsigned	max_clients;
 	size_t		client_out_bytes;
+	double		client_stall_s;	/* output untaken that long: cut */
 
 	/* [storage] */
 	char		state_dir[RTD_PATH_MAX];

@@ -80,6 +80,8 @@ struct rtd_client {
 	int		eof;		/* the client shut its side: close once
 					 * its pending replies are written */
 	int64_t		closing_since_us;
+	int64_t		out_moved_us;	/* output last taken (or queued
+					 * into an empty queue) */
 	unsigned	subs;		/* RTD_SUB_* */
 	double		signal_rate_hz;
 	char		signal_roi[16];	/* "" = every column */

@@ -237,6 +237,7 @@ void rtd_reload(struct rtd *d)
 	d->limits.max_line_bytes = c.max_line_bytes;
 	d->limits.max_clients = c.max_clients;
 	d->limits.client_out_bytes = c.client_out_bytes;
+	d->limits.client_stall_s = c.client_stall_s;
 	d->cam.controls = c.controls;
 	/* A new camera setting takes effect now, unless a take records. */
 	if (!d->rec && d->cam.state != RTD_CAM_NONE)
@@ -262,6 +263,7 @@ static int start(struct rtd *d)
 	d->limits.max_line_bytes = d->cfg.max_line_bytes;
 	d->limits.max_clients = d->cfg.max_clients;
 	d->limits.client_out_bytes = d->cfg.client_out_bytes;
+	d->limits.client_stall_s = d->cfg.client_stall_s;
 	d->history = calloc(RTD_HISTORY, sizeof(*d->history));
 	if (!d->history)
 		return -ENOMEM;

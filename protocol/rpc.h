@@ -30,6 +30,7 @@
 #define RT_RPC_MAX_LINE_DEFAULT		((size_t)64 << 20)
 #define RT_RPC_MAX_CLIENTS_DEFAULT	64
 #define RT_RPC_CLIENT_OUT_DEFAULT	((size_t)16 << 20)
+#define RT_RPC_CLIENT_STALL_DEFAULT	30.0	/* s: output untaken, cut */
 #define RT_RPC_CLIENT_INFLIGHT_DEFAULT	4
 #define RT_RPC_SIGNAL_RATE_MAX_HZ	60.0
 #define RT_RPC_SIGNAL_RATE_DEFAULT_HZ	20.0
@@ -233,6 +234,7 @@ struct rt_rpc_limits {
 	size_t	max_line_bytes;
 	size_t	max_clients;
 	size_t	client_out_bytes;
+	double	client_stall_s;
 	size_t	client_inflight;
 	double	signal_rate_hz_max;
 };

@@ -231,6 +231,7 @@ void rt_rpc_limits_default(struct rt_rpc_limits *l)
 	l->max_line_bytes = RT_RPC_MAX_LINE_DEFAULT;
 	l->max_clients = RT_RPC_MAX_CLIENTS_DEFAULT;
 	l->client_out_bytes = RT_RPC_CLIENT_OUT_DEFAULT;
+	l->client_stall_s = RT_RPC_CLIENT_STALL_DEFAULT;
 	l->client_inflight = RT_RPC_CLIENT_INFLIGHT_DEFAULT;
 	l->signal_rate_hz_max = RT_RPC_SIGNAL_RATE_MAX_HZ;
 }
@@ -285,12 +286,13 @@ json_t *rt_rpc_hello_result(int64_t protocol, const char *server,
 		}
 	if (!c)
 		return NULL;
-	return json_pack("{s:I,s:s,s:o,s:{s:I,s:I,s:I,s:I,s:f}}",
+	return json_pack("{s:I,s:s,s:o,s:{s:I,s:I,s:I,s:f,s:I,s:f}}",
 			 "protocol", (json_int_t)protocol, "server", server,
 			 "capabilities", c, "limits",
 			 "max_line_bytes", (json_int_t)l->max_line_bytes,
 			 "max_clients", (json_int_t)l->max_clients,
 			 "client_out_bytes", (json_int_t)l->client_out_bytes,
+			 "client_stall_s", l->client_stall_s,
 			 "client_inflight", (json_int_t)l->client_inflight,
 			 "signal_rate_hz_max", l->signal_rate_hz_max);
 }

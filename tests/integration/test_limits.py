@@ -17,6 +17,7 @@ import retimed_client as rc
 LINE_CAP = 65536
 OUT_CAP = 65536
 MAX_CLIENTS = 4
+STALL_S = 1
 
 
 def csv_text(n, cols=("s",)):
@@ -151,9 +152,12 @@ def client_cap(d):
 
 
 def slow_reader(d, take_id, reply_bytes):
-    """A client that never reads is cut off at client_out_bytes."""
+    """A client that sends requests and never reads: once its queue holds
+    half its cap its requests are no longer run (so it costs the loop
+    nothing), and it is cut off after client_stall_s with nothing taken."""
     s = h.raw_socket(d.sock)
     s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+    s.settimeout(2)
     req = (b'{"jsonrpc":"2.0","id":1,"method":"take.get","params":{"id":"' +
            take_id.encode() + b'","signals":true}}\n')
     sent = 0
@@ -163,7 +167,7 @@ def slow_reader(d, take_id, reply_bytes):
             sent += 1
     except (BrokenPipeError, ConnectionResetError, socket.timeout):
         pass
-    time.sleep(1.0)
+    time.sleep(STALL_S + 1.5)
     got, closed = 0, False
     try:
         while True:
@@ -181,7 +185,9 @@ def slow_reader(d, take_id, reply_bytes):
             "the slow reader was not cut off (sent %d requests, read %d "
             "bytes, replies of %d)" % (sent, got, reply_bytes))
     with open(d.log) as f:
-        h.check("client_out_bytes" in f.read(), "no log of the cut-off")
+        log = f.read()
+    h.check("stopped reading" in log and "client_stall_s" in log,
+            "no log of the cut-off")
 
 
 def inflight(d):
@@ -261,12 +267,14 @@ def main(tmp):
     d = h.Daemon(tmp, args=[
         "--set", "server.max_line_bytes=%d" % LINE_CAP,
         "--set", "server.client_out_bytes=%d" % OUT_CAP,
-        "--set", "server.max_clients=%d" % MAX_CLIENTS]).start()
+        "--set", "server.max_clients=%d" % MAX_CLIENTS,
+        "--set", "server.client_stall_s=%d" % STALL_S]).start()
     c = d.client()
     info = c.server_info["limits"]
     h.check(info["max_line_bytes"] == LINE_CAP and
             info["max_clients"] == MAX_CLIENTS and
-            info["client_out_bytes"] == OUT_CAP, "hello limits %r" % info)
+            info["client_out_bytes"] == OUT_CAP and
+            info["client_stall_s"] == STALL_S, "hello limits %r" % info)
     # By path: the CSV is bigger than the line cap.
     path = os.path.join(tmp, "big.csv")
     with open(path, "w") as f:
