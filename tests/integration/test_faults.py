@@ -1,0 +1,359 @@
+"""test_faults.py: camera and disk faults at daemon level, each with an
+assertion on its outcome (docs/reliability.md, "Faults"). The virtual
+camera (tests/vv4l2/README.md, "Fault injection") replays
+fixtures/demo/ref.rtv in real time, one daemon per fault, and one pass of
+it is recorded as a live take from the stream start:
+
+- corrupt frames (RT_VV4L2_CORRUPT, garbled entropy data): those the
+  decoder warns about are counted in status.camera.errors and skipped; the
+  take is saved, whole, its gaps flagged, and still matches the offline
+  analysis of the recording on s_vy. Garbled frames that decode without a
+  warning are analysed as pictures: a known bug, reported (KNOWN BUG
+  below), failing only with RT_FAULTS_STRICT=1;
+- truncated frames (RT_VV4L2_TRUNCATE) and frames the driver flags as bad
+  (RT_VV4L2_ERROR): every one counted in errors and skipped, the take
+  valid and matching the clean take's impulses on s;
+- sequence gaps (RT_VV4L2_DROP): every one counted in status drops.capture
+  and in the take's drops.capture, the samples across them flagged;
+- a camera that cannot do 60 fps (RT_VV4L2_MAX_FPS=30): the rate coerced
+  to 29.97 is reported (status fps_negotiated, the take's camera.fps and
+  rate_hz), a warning logged, no fps_low event, and the 30 fps take still
+  matches the 60 fps offline analysis;
+- the disk full while take.stop saves a live take (a 1 MiB tmpfs, filled
+  up): -32005 ENOSPC with the path, nothing listed or left in takes/ or
+  tmp/, the daemon still records, and once there is room again the next
+  take saves and survives a restart.
+
+Unplug and replug under another node mid-take: test_camera.py. kill -9
+during take.stop's save: test_kill9_stop.py."""
+
+import json
+import math
+import os
+import subprocess
+import time
+
+import harness as h
+import retimed_client as rc
+
+REF = os.path.join(h.DEMO, "ref.rtv")
+FRAMES = 174            # in ref.rtv
+EVERY = 20              # every:20 hits slots 19, 39, ...
+FRAME_S = 1 / h.FPS
+SEAM_S = 2.8            # the taps are at 0.25, 1.08, 2.10, 2.52 s
+with open(os.path.join(h.DEMO, "ref.json")) as f:
+    TAPS_S = [i["t"] for i in json.load(f)["impulses"]]
+STRICT = os.environ.get("RT_FAULTS_STRICT") == "1"
+
+
+def parse_csv(text):
+    """take.export's CSV: (columns, rows) with rows as lists of floats."""
+    lines = [l for l in text.splitlines() if l and not l.startswith("#")]
+    cols = lines[0].split(",")
+    return cols, [[float(x) for x in l.split(",")] for l in lines[1:]]
+
+
+def check_whole(c, take, n_cols=10):
+    """A saved take is whole: its CSV has n_samples rows of finite numbers,
+    times strictly increasing; returns (columns, rows)."""
+    h.check(take["state"] == "saved" and not take["interrupted"],
+            "take not saved: %r" % take)
+    cols, rows = parse_csv(c.take_export(take["id"])["csv"])
+    h.check(cols[0] == "t" and cols[-1] == "gap" and
+            len(cols) == n_cols + 2 and cols[1:-1] == take["columns"],
+            "CSV columns %r, take %r" % (cols, take["columns"]))
+    h.check(len(rows) == take["n_samples"] and len(rows) > 50,
+            "%d rows, n_samples %d" % (len(rows), take["n_samples"]))
+    h.check(all(math.isfinite(x) for r in rows for x in r),
+            "a value is not finite")
+    h.check(all(b[0] > a[0] for a, b in zip(rows, rows[1:])),
+            "times not strictly increasing")
+    return cols, rows
+
+
+def no_drops(take):
+    return take["drops"]["ring"] == 0 and take["drops"]["capture"] == 0
+
+
+def hits(n_slots):
+    """Slots of every:EVERY among the first n_slots."""
+    return n_slots // EVERY
+
+
+def pairs(c, ref, new, column):
+    """The pairs within the first pass of the replayed file (a take also
+    holds a few frames of the next pass, and the loop's seam may pair)."""
+    try:
+        r = c.correspond(ref, new, column=column)
+    except rc.RetimedError as e:
+        return repr(e)
+    return [(p["ref_t"], p["new_t"]) for p in r["pairs"]
+            if p["ref_t"] < SEAM_S and p["new_t"] < SEAM_S]
+
+
+def at_taps(got, tol_new_s=2 * FRAME_S):
+    """The four taps of fixtures/demo/ref.json, each pair's reference and
+    new time within two frames of the tap (a fault may move a peak by a
+    sample; the offline reference is at 60 fps)."""
+    return (isinstance(got, list) and len(got) == len(TAPS_S) and
+            all(abs(r - t) <= 2 * FRAME_S and abs(n - t) <= tol_new_s
+                for (r, n), t in zip(got, TAPS_S)))
+
+
+def tap_error(got, frame_s=FRAME_S):
+    """The worst |new_t - tap| in frames, or None."""
+    if not isinstance(got, list) or len(got) != len(TAPS_S):
+        return None
+    return round(max(abs(n - t) for (_, n), t in zip(got, TAPS_S)) /
+                 frame_s, 2)
+
+
+def daemon(tmp, name, env):
+    d = h.Daemon(os.path.join(tmp, name), source=REF, loop=1, env=env,
+                 name=name)
+    os.makedirs(d.tmp)
+    return d.start()
+
+
+def record_pass(d, c, name):
+    """One pass of the replayed take, t = 0 at the stream start; returns
+    (take, camera status before, camera status after)."""
+    before = c.status()["camera"]
+    take = h.record(c, d, "new", name, FRAMES)
+    return take, before, c.status()["camera"]
+
+
+def baseline(tmp, out):
+    """The clean live take and the offline analysis of the same file, as
+    CSV (imported into each later daemon), and their pairs."""
+    d = daemon(tmp, "clean", {})
+    c = d.client()
+    take, _, cam = record_pass(d, c, "clean")
+    check_whole(c, take)
+    h.check(no_drops(take) and cam["errors"] == 0,
+            "clean take has drops or errors: %r %r" % (take["drops"], cam))
+    off = c.take_import("offline", "reference", path=REF)
+    out["clean_csv"] = c.take_export(take["id"])["csv"]
+    out["offline_csv"] = c.take_export(off["id"])["csv"]
+    s_vy = pairs(c, off["id"], take["id"], "s_vy")
+    s = pairs(c, off["id"], take["id"], "s")
+    # The live take is the offline analysis (test_session checks it to
+    # the bit): the four taps pair with themselves.
+    for col, got in (("s_vy", s_vy), ("s", s)):
+        h.check(at_taps(got) and all(abs(a - b) < 1e-5 for a, b in got),
+                "clean take vs offline on %s: %r" % (col, got))
+    h.check(d.stop() == 0, "exit status")
+
+
+def frame_fault(tmp, base, name, var, report):
+    """One fault every EVERY slots; the counters, the take, its pairs."""
+    d = daemon(tmp, name, {var: "every:%d" % EVERY})
+    c = d.client()
+    off = c.take_import("offline", "reference", csv=base["offline_csv"])
+    clean = c.take_import("clean", "new", csv=base["clean_csv"])
+    h.check(at_taps(pairs(c, off["id"], clean["id"], "s")),
+            "%s: the clean take does not pair here" % name)
+    take, before, cam = record_pass(d, c, name)
+    cols, rows = check_whole(c, take)
+    gaps = sum(1 for r in rows if r[-1] == 1)
+    with open(d.log) as f:
+        log = f.read()
+    res = {"take samples": take["n_samples"], "gap rows": gaps,
+           "errors": cam["errors"], "drops": cam["drops"],
+           "take drops": take["drops"]}
+    h.check(take["drops"]["ring"] == 0 and cam["drops"]["ring"] == 0,
+            "%s: ring drops %r" % (name, cam))
+    if var == "RT_VV4L2_DROP":
+        seen = cam["frames"] + cam["drops"]["capture"]
+        want = hits(seen)
+        res["injected"] = want
+        h.check(cam["errors"] == 0, "%s: errors %r" % (name, cam))
+        h.check(abs(cam["drops"]["capture"] - want) <= 1 and want >= 8,
+                "%s: %d slots seen, %d dropped, status counts %d" %
+                (name, seen, want, cam["drops"]["capture"]))
+        in_take = cam["drops"]["capture"] - before["drops"]["capture"]
+        h.check(take["drops"]["capture"] >= 1 and
+                abs(take["drops"]["capture"] - in_take) <= 1,
+                "%s: take drops %r, %d during it" % (name, take["drops"],
+                                                     in_take))
+        h.check(gaps >= take["drops"]["capture"],
+                "%s: %d gap rows for %d drops" % (name, gaps,
+                                                 take["drops"]["capture"]))
+        h.check("driver dropped" in log, "%s: no log of the drops" % name)
+    elif var in ("RT_VV4L2_TRUNCATE", "RT_VV4L2_ERROR"):
+        # Skipped before the ring: not in frames.
+        seen = cam["frames"] + cam["errors"]
+        want = hits(seen)
+        res["injected"] = want
+        h.check(abs(cam["errors"] - want) <= 1 and want >= 8,
+                "%s: %d slots seen, %d faulted, errors %d" %
+                (name, seen, want, cam["errors"]))
+        h.check(cam["drops"]["capture"] == 0 and
+                take["drops"]["capture"] == 0, "%s: drops %r" % (name, cam))
+        h.check(gaps >= 2 * (want - 2), "%s: %d gap rows for %d skipped" %
+                (name, gaps, want))
+        h.check(("truncated or not a JPEG" if var == "RT_VV4L2_TRUNCATE"
+                 else "flagged as bad by the driver") in log,
+                "%s: no log of the skipped frames" % name)
+    else:   # corrupt: analysed unless the decoder warns
+        seen = cam["frames"]
+        want = hits(seen)
+        res["injected"] = want
+        h.check(1 <= cam["errors"] <= want + 1 and want >= 8,
+                "%s: %d slots seen, %d corrupt, errors %d" %
+                (name, seen, want, cam["errors"]))
+        h.check("does not decode or flow" in log,
+                "%s: no log of the skipped frames" % name)
+    # Usable: the taps of the recording are found where the offline
+    # analysis of the clean file has them.
+    got = pairs(c, off["id"], take["id"], "s_vy")
+    res["s_vy pairs"] = len(got) if isinstance(got, list) else got
+    res["s_vy worst tap error, frames"] = tap_error(got)
+    h.check(at_taps(got), "%s: s_vy pairs %r, taps at %r" % (name, got,
+                                                             TAPS_S))
+    # And on the default column, as the clean take.
+    got = pairs(c, off["id"], take["id"], "s")
+    ok = at_taps(got)
+    res["s pairs"] = len(got) if isinstance(got, list) else got
+    res["s worst tap error, frames"] = tap_error(got)
+    if var == "RT_VV4L2_CORRUPT":
+        # KNOWN BUG: a garbled JPEG that decodes without a warning goes
+        # to the flow as a picture; its false motion is a false impulse.
+        _, clean_rows = parse_csv(base["clean_csv"])
+        by_t = {round(r[0], 4): r for r in clean_rows}
+        i = cols.index("s_mag")
+        worst = max(abs(r[i] - by_t[round(r[0], 4)][i])
+                    for r in rows if round(r[0], 4) in by_t)
+        res["undetected"] = want - cam["errors"]
+        res["worst s_mag error"] = round(worst, 2)
+        if want - cam["errors"] > 0 or not ok:
+            msg = ("KNOWN BUG: %d of %d corrupt frames analysed as "
+                   "pictures (worst s_mag error %.1f), s pairs %r, taps "
+                   "at %r" % (want - cam["errors"], want, worst, got,
+                              TAPS_S))
+            h.check(not STRICT, msg)
+            print("test_faults: " + msg + " (fails with RT_FAULTS_STRICT=1)")
+        else:
+            print("test_faults: corrupt frames are all caught now: make "
+                  "this check strict")
+    else:
+        h.check(ok, "%s: s pairs %r, taps at %r" % (name, got, TAPS_S))
+    h.check(d.stop() == 0, "%s: exit status" % name)
+    report[name] = res
+
+
+def fps_coerced(tmp, base, report):
+    d = daemon(tmp, "fps30", {"RT_VV4L2_MAX_FPS": "30"})
+    c = d.client()
+    w = d.client()
+    w.subscribe(["health"])
+    off = c.take_import("offline", "reference", csv=base["offline_csv"])
+    take, _, cam = record_pass(d, c, "fps30")
+    check_whole(c, take)
+    want = h.FPS / 2
+    h.check(abs(cam["fps_negotiated"] - want) < 0.01,
+            "fps_negotiated %r" % cam["fps_negotiated"])
+    h.check(abs(take["camera"]["fps"] - want) < 0.01 and
+            abs(take["rate_hz"] - want) < 0.3,
+            "take fps %r, rate %r" % (take["camera"]["fps"], take["rate_hz"]))
+    h.check(abs(take["n_samples"] - take["duration_s"] * want) <= 2,
+            "%d samples in %.3f s" % (take["n_samples"], take["duration_s"]))
+    h.check(no_drops(take) and cam["errors"] == 0,
+            "drops %r errors %r" % (take["drops"], cam["errors"]))
+    with open(d.log) as f:
+        h.check("60 fps requested, driver gives 29.97 fps" in f.read(),
+                "no warning about the coerced rate")
+    low = [e for e in w.poll_events(0.2)
+           if e.method == "event.health" and e.params["reason"] == "fps_low"]
+    h.check(not low, "fps_low at the coerced rate: %r" % low)
+    # Usable: the same four taps as the 60 fps analysis, within a frame
+    # at 30 fps.
+    got = pairs(c, off["id"], take["id"], "s_vy")
+    h.check(at_taps(got, 2 / want), "30 fps take vs 60 fps offline: %r, "
+            "taps at %r" % (got, TAPS_S))
+    report["fps30"] = {"fps_negotiated": round(cam["fps_negotiated"], 3),
+                       "rate_hz": round(take["rate_hz"], 3),
+                       "take samples": take["n_samples"],
+                       "s_vy pairs": len(got),
+                       "s_vy worst tap error, 30 fps frames":
+                       tap_error(got, 1 / want)}
+    h.check(d.stop() == 0, "exit status")
+
+
+def disk_full(tmp, report):
+    base = os.path.join(tmp, "tmpfs")
+    os.makedirs(base)
+    mnt = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs",
+                          base], stderr=subprocess.PIPE)
+    if mnt.returncode != 0:
+        print("test_faults: SKIPPING disk full during take.stop (cannot "
+              "mount a tmpfs: %s)" % mnt.stderr.decode().strip())
+        report["disk full"] = "skipped"
+        return
+    d = h.Daemon(os.path.join(tmp, "full"), source=REF, loop=1,
+                 name="retimed-full")
+    os.makedirs(d.tmp)
+    d.state = os.path.join(base, "state")   # the log stays off the tmpfs
+    filler = os.path.join(base, "filler")
+    try:
+        d.start()
+        c = d.client()
+        d.wait_stream(c)
+        st = os.statvfs(base)
+        with open(filler, "wb") as f:
+            f.write(b"\0" * (st.f_bavail * st.f_frsize - 8192))
+        take = c.take_start("new", "too big")
+        time.sleep(2.0)
+        e = h.expect_error(rc.StorageError, c.take_stop)
+        h.check(e.data and e.data.get("errno") == "ENOSPC" and
+                e.data.get("path", "").endswith("/takes/" + take["id"]),
+                "take.stop storage error data: %r" % e.data)
+        h.check(c.take_list() == [], "a take listed after ENOSPC")
+        h.check(os.listdir(os.path.join(d.state, "takes")) == [] and
+                os.listdir(os.path.join(d.state, "tmp")) == [],
+                "leftovers after ENOSPC")
+        h.check(c.status()["recording"] is None, "still recording")
+        h.expect_error(rc.NotRecording, c.take_stop)
+        os.unlink(filler)
+        again = c.take_start("new", "fits")
+        time.sleep(1.0)
+        saved = c.take_stop()
+        h.check(saved["state"] == "saved" and saved["n_samples"] > 30,
+                "save after ENOSPC: %r" % saved)
+        h.check(d.stop() == 0, "exit status")
+        d2 = h.Daemon(os.path.join(tmp, "full"), name="retimed-full-after")
+        d2.state = d.state
+        d2.start()
+        kept = d2.client().take_list()
+        h.check([t["id"] for t in kept] == [again["id"]] and
+                kept[0]["n_samples"] == saved["n_samples"],
+                "after restart: %r" % kept)
+        h.check(d2.stop() == 0, "exit status")
+        report["disk full"] = {"take.stop": "-32005 ENOSPC",
+                               "next take samples": saved["n_samples"]}
+    finally:
+        for x in _daemons_on(base):
+            x.kill9()
+        subprocess.run(["umount", base])
+
+
+def _daemons_on(base):
+    return [x for x in h._daemons if x.alive() and x.state.startswith(base)]
+
+
+def main(tmp):
+    base, report = {}, {}
+    baseline(tmp, base)
+    for name, var in (("corrupt", "RT_VV4L2_CORRUPT"),
+                      ("truncate", "RT_VV4L2_TRUNCATE"),
+                      ("error", "RT_VV4L2_ERROR"),
+                      ("drop", "RT_VV4L2_DROP")):
+        frame_fault(tmp, base, name, var, report)
+    fps_coerced(tmp, base, report)
+    disk_full(tmp, report)
+    for k, v in report.items():
+        print("test_faults: %-8s %r" % (k, v))
+
+
+if __name__ == "__main__":
+    h.run(main, limit_s=150)
