@@ -207,6 +207,13 @@ void rt_capture_get_info(const rt_capture *c, struct rt_capture_info *ret)
 	*ret = c->info;
 }
 
+int rt_capture_read_controls(rt_capture *c, struct rt_capture_readback *ret)
+{
+	if (!c->ops->read_controls)
+		return -ENOTSUP;
+	return c->ops->read_controls(c, ret);
+}
+
 void rt_capture_free(rt_capture *c)
 {
 	if (!c)

@@ -3,7 +3,9 @@
  * the newest), each with its driver timestamp and sequence number; the
  * caller copies what it keeps and releases the frame promptly.
  *
- * Threading: one capture object is used from one thread at a time. */
+ * Threading: one capture object is used from one thread at a time, but
+ * for rt_capture_read_controls, which another thread may call while one
+ * grabs. */
 #ifndef RT_CAPTURE_CAPTURE_H
 #define RT_CAPTURE_CAPTURE_H
 
@@ -30,6 +32,16 @@ struct rt_capture_controls {
 					 * dim rooms); 0: auto, with
 					 * exposure_auto_priority off */
 	int32_t	exposure_max_100us;	/* cap on the manual exposure, 100 µs units */
+	int	focus_lock;		/* 1: continuous autofocus off, 0: on */
+};
+
+/* The camera controls as the device reports them now, read back (not what
+ * was asked for); each is -1 when the device lacks the control (or it is
+ * disabled or write-only). */
+struct rt_capture_readback {
+	int	auto_exposure_off;	/* 1: manual exposure, 0: an auto mode */
+	int32_t	exposure_100us;		/* exposure time in use, 100 µs units */
+	int	exposure_auto_priority;	/* 1: auto exposure may lower the rate */
 	int	focus_lock;		/* 1: continuous autofocus off, 0: on */
 };
 
@@ -106,6 +118,15 @@ void rt_capture_release(rt_capture *c, const struct rt_frame *f);
 int rt_capture_reopen(rt_capture *c);
 
 void rt_capture_get_info(const rt_capture *c, struct rt_capture_info *ret);
+
+/* Reads the controls back from the device (V4L2: VIDIOC_QUERYCTRL to see
+ * which it has, then one VIDIOC_G_EXT_CTRLS, or VIDIOC_G_CTRL each for a
+ * driver without extended controls). May run on another thread while one
+ * grabs: the teardown of an unplugged device waits for it (a few ioctls).
+ * 0, -ENODEV (unplugged, or not open), -ENOTSUP (files and libcamera:
+ * nothing to read back; libcamera reports controls per request, which
+ * this interface does not keep), or the ioctl's -errno. */
+int rt_capture_read_controls(rt_capture *c, struct rt_capture_readback *ret);
 void rt_capture_free(rt_capture *c);
 
 #endif

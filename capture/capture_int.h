@@ -21,6 +21,8 @@ struct rt_capture_ops {
 	int (*grab)(rt_capture *c, const struct rt_frame **ret_frame);
 	void (*release)(rt_capture *c, const struct rt_frame *f);
 	int (*reopen)(rt_capture *c);
+	/* NULL: -ENOTSUP. Called from any thread (capture.h). */
+	int (*read_controls)(rt_capture *c, struct rt_capture_readback *ret);
 	void (*destroy)(rt_capture *c);	/* frees the whole object */
 };
 

@@ -13,7 +13,8 @@
  * Costs per frame, measured (README.md): the capture thread 0.06-0.09 ms
  * for 720p MJPEG (one copy into the ring), 0.24 ms for 720p YUYV; the
  * analysis thread about 2 ms for 720p MJPEG (TurboJPEG scaled decode, DIS
- * ultrafast at 320x180, three ROIs), 1.1 ms for YUYV. No allocation after
+ * ultrafast at 320x180, three ROIs), 1.1 ms for YUYV; with on_frame, plus
+ * the hook's own cost (keep.h: one copy of the frame). No allocation after
  * rt_live_new. */
 #include <errno.h>
 #include <pthread.h>
@@ -28,6 +29,7 @@
 #include "base/rt_err.h"
 #include "base/rt_log.h"
 #include "capture/capture_int.h"
+#include "capture/extract.h"
 #include "capture/live.h"
 #include "vision/decode.h"
 
@@ -128,7 +130,7 @@ struct rt_live {
 void rt_live_config_default(struct rt_live_config *c)
 {
 	memset(c, 0, sizeof(*c));
-	c->preset = RT_FLOW_DIS_ULTRAFAST;
+	c->preset = RT_EXTRACT_DEFAULT_PRESET;
 	c->n_rois = rt_flow_default_rois(c->rois);
 	c->ring_slots = 16;
 	c->fps_window_s = 2;
@@ -155,11 +157,14 @@ static void fill_defaults(struct rt_live_config *c)
 		c->max_gap_s = 0.25;
 }
 
-/* 320 wide (or less, never upscaling), height from the aspect, even. */
+/* RT_EXTRACT_DEFAULT_WIDTH wide, as offline extraction (capture/extract.h)
+ * so a live take and the import of its recording agree; never upscaling;
+ * height from the aspect, even. */
 static void analysis_size(const struct rt_live_config *c, uint32_t w,
 			  uint32_t h, uint32_t *ret_w, uint32_t *ret_h)
 {
-	uint32_t aw = c->analysis_width ? c->analysis_width : 320;
+	uint32_t aw = c->analysis_width ? c->analysis_width
+					 : RT_EXTRACT_DEFAULT_WIDTH;
 	uint32_t ah = c->analysis_height;
 
 	if (aw > w)
@@ -516,8 +521,9 @@ static void note_continuity(struct rt_live *l, const struct rt_frame *f)
 	}
 }
 
+/* first_us: the earlier frame of the pair (the flow's previous image). */
 static void emit_sample(struct rt_live *l, const struct slot *s,
-			const struct rt_flow_means *m)
+			const struct rt_flow_means *m, int64_t first_us)
 {
 	struct rt_live_sample out;
 	int64_t now = rt_capture_now_us();
@@ -525,6 +531,7 @@ static void emit_sample(struct rt_live *l, const struct slot *s,
 	memset(&out, 0, sizeof(out));
 	out.ts_us = s->f.ts_us;
 	out.sequence = s->f.sequence;
+	out.first_ts_us = first_us;
 	out.n_rois = l->cfg.n_rois;
 	memcpy(out.means, m, l->cfg.n_rois * sizeof(*m));
 	out.gap = l->gap_next;
@@ -588,9 +595,12 @@ static void analyse(struct rt_live *l, const struct slot *s)
 		decode_failed(l, s, r);
 		return;
 	}
-	l->prev_ts_us = s->f.ts_us;
+	/* A pair (r == 1) starts at the last image pushed, stamped prev_ts_us:
+	 * a failed decode pushes nothing, and a reset makes the next push a
+	 * first image again. */
 	if (r == 1)
-		emit_sample(l, s, m);
+		emit_sample(l, s, m, l->prev_ts_us);
+	l->prev_ts_us = s->f.ts_us;
 }
 
 /* An event is due once every frame pushed before it has been analysed or
@@ -637,6 +647,8 @@ static void *analysis_main(void *arg)
 			l->q_head = (l->q_head + 1) % l->cfg.ring_slots;
 			l->q_count--;
 			pthread_mutex_unlock(&l->mu);
+			if (l->cfg.on_frame)
+				l->cfg.on_frame(l->cfg.user, &l->slots[s].f);
 			analyse(l, &l->slots[s]);
 			atomic_store(&l->cpu_analysis_ns, thread_cpu_ns());
 			pthread_mutex_lock(&l->mu);

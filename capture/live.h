@@ -13,10 +13,14 @@
  *     (vision/flow.h) and hands out one sample per frame pair with the
  *     per-ROI means, in order, through on_sample; health events go through
  *     on_event, ordered with the samples (an UNPLUG comes after the
- *     samples of the frames captured before it).
+ *     samples of the frames captured before it). With on_frame set, each
+ *     frame it takes from the ring is first handed out raw (bytes, format,
+ *     timestamp, sequence), so a caller can keep the frames a take's
+ *     samples came from (capture/keep.h).
  *
- * Both callbacks run on the analysis thread only; they may be slow (that
- * shows up as ring drops, counted), but must not call rt_live_stop.
+ * Every callback runs on the analysis thread only, never on the capture
+ * thread (which must never wait); they may be slow (that shows up as ring
+ * drops, counted), but must not call rt_live_stop.
  * Threads stop on an atomic flag and block every signal. */
 #ifndef RT_CAPTURE_LIVE_H
 #define RT_CAPTURE_LIVE_H
@@ -32,6 +36,7 @@ typedef struct rt_live rt_live;
 struct rt_live_sample {
 	int64_t		ts_us;		/* the later frame of the pair */
 	uint32_t	sequence;	/* its sequence number */
+	int64_t		first_ts_us;	/* the earlier frame of the pair */
 	size_t		n_rois;
 	struct rt_flow_means means[RT_FLOW_MAX_ROIS];	/* config order */
 	int		gap;		/* 1: frames are missing between the
@@ -86,6 +91,11 @@ struct rt_live_config {
 					 * scheduling */
 	void		(*on_sample)(void *user, const struct rt_live_sample *s);
 	void		(*on_event)(void *user, const struct rt_live_event *e);
+	/* Optional: every frame the analysis takes from the ring, before it
+	 * is decoded, in order (frames the ring dropped never come here;
+	 * frames that then fail to decode do). f->data is valid during the
+	 * call only. Called before the on_sample of the pair it ends. */
+	void		(*on_frame)(void *user, const struct rt_frame *f);
 	void		*user;
 };
 

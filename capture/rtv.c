@@ -172,26 +172,52 @@ static uint32_t frame_stride(const struct rt_rtv_header *h)
 
 /* ---- reader ---- */
 
+static int parse_header(const uint8_t *b, uint64_t file_size,
+			struct rt_rtv_header *h)
+{
+	if (memcmp(b, RTV_MAGIC, 4))
+		return RT_EINPUT;
+	h->fmt = (enum rt_pixfmt)get32(b + 4);
+	h->width = get32(b + 8);
+	h->height = get32(b + 12);
+	h->fps_num = get32(b + 16);
+	h->fps_den = get32(b + 20);
+	h->n_frames = get64(b + RTV_COUNT_OFF);
+	if (!header_valid(h))
+		return RT_EINPUT;
+	/* A finished take cannot claim more frames than its bytes hold. */
+	if (h->n_frames > (file_size - RTV_HDR_SIZE) / (RTV_REC_SIZE + 1))
+		return RT_EINPUT;
+	return 0;
+}
+
 static int read_header(rt_rtv_reader *r)
 {
 	uint8_t b[RTV_HDR_SIZE];
 
 	if (fread(b, 1, sizeof(b), r->f) != sizeof(b))
 		return ferror(r->f) ? -EIO : RT_EINPUT;
-	if (memcmp(b, RTV_MAGIC, 4))
-		return RT_EINPUT;
-	r->h.fmt = (enum rt_pixfmt)get32(b + 4);
-	r->h.width = get32(b + 8);
-	r->h.height = get32(b + 12);
-	r->h.fps_num = get32(b + 16);
-	r->h.fps_den = get32(b + 20);
-	r->h.n_frames = get64(b + RTV_COUNT_OFF);
-	if (!header_valid(&r->h))
-		return RT_EINPUT;
-	/* A finished take cannot claim more frames than its bytes hold. */
-	if (r->h.n_frames > (r->file_size - RTV_HDR_SIZE) / (RTV_REC_SIZE + 1))
-		return RT_EINPUT;
-	return 0;
+	return parse_header(b, r->file_size, &r->h);
+}
+
+int rt_rtv_probe(const char *path, struct rt_rtv_header *ret)
+{
+	uint8_t b[RTV_HDR_SIZE];
+	struct stat st;
+	int fd = open(path, O_RDONLY | O_CLOEXEC), e = 0;
+
+	if (fd < 0)
+		return -errno;
+	if (fstat(fd, &st) < 0)
+		e = -errno;
+	else if (!S_ISREG(st.st_mode) || st.st_size < RTV_HDR_SIZE)
+		e = RT_EINPUT;
+	else if (pread(fd, b, sizeof(b), 0) != (ssize_t)sizeof(b))
+		e = -EIO;
+	else
+		e = parse_header(b, (uint64_t)st.st_size, ret);
+	close(fd);
+	return e;
 }
 
 int rt_rtv_open(const char *path, rt_rtv_reader **ret)
@@ -528,4 +554,38 @@ void rt_rtv_abort(rt_rtv_writer *w)
 	free(w->path);
 	free(w->buf);
 	free(w);
+}
+
+/* ---- rate ---- */
+
+void rt_rtv_rate(double fps, uint32_t *ret_num, uint32_t *ret_den)
+{
+	/* Convergents p/q of fps's continued fraction, from p-2/q-2 = 0/1
+	 * and p-1/q-1 = 1/0. */
+	uint64_t p0 = 0, q0 = 1, p1 = 1, q1 = 0;
+	double x = fps;
+
+	/* No libm: the preload links none (x > 0, so a cast is a floor). */
+	if (!(fps > 0) || fps > UINT32_MAX) {
+		*ret_num = 30;
+		*ret_den = 1;
+		return;
+	}
+	for (int i = 0; i < 40; i++) {
+		double a = (double)(uint64_t)x, err;
+		uint64_t p2 = (uint64_t)a * p1 + p0, q2 = (uint64_t)a * q1 + q0;
+
+		if (p2 > UINT32_MAX || q2 > 100000)
+			break;
+		p0 = p1;
+		q0 = q1;
+		p1 = p2;
+		q1 = q2;
+		err = fps - (double)p1 / (double)q1;
+		if ((err < 0 ? -err : err) <= 1e-9 * fps || x - a < 1e-12)
+			break;
+		x = 1 / (x - a);
+	}
+	*ret_num = (uint32_t)p1;
+	*ret_den = (uint32_t)q1;
 }

@@ -37,6 +37,9 @@ typedef struct rt_rtv_writer rt_rtv_writer;
 
 /* 0, -errno from open, RT_EINPUT (not an .rtv, or a bad header). */
 int rt_rtv_open(const char *path, rt_rtv_reader **ret);
+/* The header alone (32 bytes read, no buffer), checked as rt_rtv_open
+ * does: a cheap look at many takes. 0, -errno, RT_EINPUT. */
+int rt_rtv_probe(const char *path, struct rt_rtv_header *ret);
 /* n_frames is 0 for a take whose writer never finished. */
 const struct rt_rtv_header *rt_rtv_header(const rt_rtv_reader *r);
 /* Next frame; *ret_frame (data included) valid until the next call or
@@ -58,5 +61,11 @@ int rt_rtv_append(rt_rtv_writer *w, const struct rt_frame *f);
 int rt_rtv_finish(rt_rtv_writer *w);
 /* Discards the take: closes, removes the file, frees w. NULL does nothing. */
 void rt_rtv_abort(rt_rtv_writer *w);
+
+/* A frame rate as the header's fraction: the first convergent of its
+ * continued fraction within 1e-9 of it (denominator at most 100000), so
+ * a rate known as a double (59.94005994...) comes back as the driver's
+ * 60000/1001 and a replay keeps its exact period. fps <= 0 gives 30/1. */
+void rt_rtv_rate(double fps, uint32_t *ret_num, uint32_t *ret_den);
 
 #endif

@@ -10,10 +10,12 @@
  * and that buffer is queued again on release.
  *
  * Costs: one DQBUF (and at most one poll) per frame, one QBUF per release;
- * no copy and no allocation while streaming. Opening scans sysfs once for
- * the camera's identity (a few file reads). Reopen after unplug rescans
- * (or waits for a libusb hotplug event) and renegotiates the recorded
- * format: a few ms.
+ * no copy and no allocation while streaming. Reading the controls back
+ * (another thread) costs four QUERYCTRL and one G_EXT_CTRLS; fd_mu makes
+ * the capture thread's teardown of an unplugged node wait for it, and is
+ * never taken per frame. Opening scans sysfs once for the camera's
+ * identity (a few file reads). Reopen after unplug rescans (or waits for
+ * a libusb hotplug event) and renegotiates the recorded format: a few ms.
  *
  * Limits: single-planar capture only (what UVC gives); RT_V4L2_MAX_BUFS
  * buffers; one frame held by the caller at a time. */
@@ -21,6 +23,7 @@
 #include <fcntl.h>
 #include <linux/videodev2.h>
 #include <poll.h>
+#include <pthread.h>
 #include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -55,6 +58,7 @@ enum {
 struct rt_v4l2 {
 	rt_capture	base;
 	int		fd;		/* -1 once torn down */
+	pthread_mutex_t	fd_mu;		/* fd changes vs. read_controls */
 	char		node[PATH_MAX];	/* node opened ("/dev/videoN") */
 	char		byid[PATH_MAX];	/* by-id name asked for, or "" */
 	struct rt_usb_id id;		/* USB identity, when known */
@@ -168,7 +172,9 @@ static int open_path(struct rt_v4l2 *v, const char *path)
 
 	if (fd < 0)
 		return fd;
+	pthread_mutex_lock(&v->fd_mu);
 	v->fd = fd;
+	pthread_mutex_unlock(&v->fd_mu);
 	resolve_node(path, v->node, sizeof(v->node));
 	return 0;
 }
@@ -548,9 +554,11 @@ static void teardown(struct rt_v4l2 *v)
 {
 	stream_off(v);
 	unmap_bufs(v);
+	pthread_mutex_lock(&v->fd_mu);
 	if (v->fd >= 0)
 		close(v->fd);
 	v->fd = -1;
+	pthread_mutex_unlock(&v->fd_mu);
 }
 
 static void fill_info(struct rt_v4l2 *v)
@@ -882,7 +890,101 @@ static void v4l2_destroy(rt_capture *c)
 
 	teardown(v);
 	rt_usb_free(v->usb);
+	pthread_mutex_destroy(&v->fd_mu);
 	free(v);
+}
+
+/* ---- controls read back ---- */
+
+static const uint32_t readback_ids[] = {
+	V4L2_CID_EXPOSURE_AUTO, V4L2_CID_EXPOSURE_ABSOLUTE,
+	V4L2_CID_EXPOSURE_AUTO_PRIORITY, V4L2_CID_FOCUS_AUTO,
+};
+#define N_READBACK (sizeof(readback_ids) / sizeof(readback_ids[0]))
+
+/* 1 when the device has control id and it can be read. */
+static int readable_ctrl(int fd, uint32_t id)
+{
+	struct v4l2_queryctrl q = { .id = id };
+
+	return xioctl(fd, VIDIOC_QUERYCTRL, &q) == 0 &&
+	       !(q.flags & (V4L2_CTRL_FLAG_DISABLED | V4L2_CTRL_FLAG_WRITE_ONLY));
+}
+
+/* The values of the controls in ec[n], in one call when the driver has
+ * extended controls (one consistent snapshot), else one by one. */
+static int get_values(int fd, struct v4l2_ext_control *ec, uint32_t n)
+{
+	struct v4l2_ext_controls cs = {
+		.which = V4L2_CTRL_WHICH_CUR_VAL, .count = n, .controls = ec,
+	};
+	int r;
+
+	if (!n)
+		return 0;
+	r = xioctl(fd, VIDIOC_G_EXT_CTRLS, &cs);
+	if (r != -ENOTTY)
+		return r;
+	for (uint32_t i = 0; i < n; i++) {
+		struct v4l2_control c = { .id = ec[i].id };
+
+		r = xioctl(fd, VIDIOC_G_CTRL, &c);
+		if (r < 0)
+			return r;
+		ec[i].value = c.value;
+	}
+	return 0;
+}
+
+static void readback_store(struct rt_capture_readback *rb, uint32_t id,
+			   int32_t value)
+{
+	switch (id) {
+	case V4L2_CID_EXPOSURE_AUTO:
+		rb->auto_exposure_off = value == V4L2_EXPOSURE_MANUAL;
+		break;
+	case V4L2_CID_EXPOSURE_ABSOLUTE:
+		rb->exposure_100us = value;
+		break;
+	case V4L2_CID_EXPOSURE_AUTO_PRIORITY:
+		rb->exposure_auto_priority = value != 0;
+		break;
+	case V4L2_CID_FOCUS_AUTO:
+		rb->focus_lock = value == 0;
+		break;
+	}
+}
+
+static int read_locked(int fd, struct rt_capture_readback *ret)
+{
+	struct v4l2_ext_control ec[N_READBACK];
+	struct rt_capture_readback rb = { -1, -1, -1, -1 };
+	uint32_t n = 0;
+	int r;
+
+	memset(ec, 0, sizeof(ec));
+	for (size_t i = 0; i < N_READBACK; i++)
+		if (readable_ctrl(fd, readback_ids[i]))
+			ec[n++].id = readback_ids[i];
+	r = get_values(fd, ec, n);
+	if (r < 0)
+		return r;
+	for (uint32_t i = 0; i < n; i++)
+		readback_store(&rb, ec[i].id, ec[i].value);
+	*ret = rb;
+	return 0;
+}
+
+static int v4l2_read_controls(rt_capture *c, struct rt_capture_readback *ret)
+{
+	struct rt_v4l2 *v = V4L2_OF(c);
+	int r = -ENODEV;
+
+	pthread_mutex_lock(&v->fd_mu);
+	if (v->fd >= 0)
+		r = read_locked(v->fd, ret);
+	pthread_mutex_unlock(&v->fd_mu);
+	return r;
 }
 
 static const struct rt_capture_ops v4l2_ops = {
@@ -892,6 +994,7 @@ static const struct rt_capture_ops v4l2_ops = {
 	.grab = v4l2_grab,
 	.release = v4l2_release,
 	.reopen = v4l2_reopen,
+	.read_controls = v4l2_read_controls,
 	.destroy = v4l2_destroy,
 };
 
@@ -943,6 +1046,7 @@ int rt_v4l2_open(const struct rt_capture_config *cfg, rt_capture **ret)
 		rt_capture_strcpy(v->base.device, sizeof(v->base.device),
 				  "/dev/video0");
 	v->fd = -1;
+	pthread_mutex_init(&v->fd_mu, NULL);
 	r = rt_usb_new(v->base.sysfs_root, &v->usb);
 	if (r < 0)
 		goto out_free;
@@ -962,6 +1066,7 @@ out_close:
 	teardown(v);
 out_free:
 	rt_usb_free(v->usb);
+	pthread_mutex_destroy(&v->fd_mu);
 	free(v);
 	return r;
 }

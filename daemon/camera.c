@@ -4,9 +4,12 @@
  * 9 MB, allocated once), one mutex, one eventfd written only when the queue
  * goes from empty to non-empty (the main loop drains it all when woken).
  * Costs on the analysis thread per sample: one lock, one memcpy, at most
- * one eventfd write. Opening a camera runs on the main loop (a V4L2 open
- * and format negotiation: tens of ms), only at start, on replug after an
- * absence, on reconfiguration and every few seconds while absent. */
+ * one eventfd write; per frame, one uncontended lock, plus the keeper's
+ * copy of the frame while a take keeps its frames. Opening a camera runs
+ * on the main loop (a V4L2 open and format negotiation: tens of ms), only
+ * at start, on replug after an absence, on reconfiguration and every few
+ * seconds while absent; camera.get reads the controls back there (a few
+ * ioctls). */
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -105,6 +108,23 @@ static void on_event(void *user, const struct rt_live_event *e)
 	push_item(c, &it);
 }
 
+static void on_frame(void *user, const struct rt_frame *f)
+{
+	struct rtd_camera *c = user;
+
+	pthread_mutex_lock(&c->keep_mu);
+	if (c->keep)
+		rt_keep_push(c->keep, f);
+	pthread_mutex_unlock(&c->keep_mu);
+}
+
+void rtd_camera_keep(struct rtd_camera *c, rt_keep *k)
+{
+	pthread_mutex_lock(&c->keep_mu);
+	c->keep = k;
+	pthread_mutex_unlock(&c->keep_mu);
+}
+
 size_t rtd_camera_drain(struct rtd_camera *c, struct rtd_cam_item *out,
 			size_t max)
 {
@@ -141,6 +161,7 @@ int rtd_camera_init(struct rtd_camera *c, struct rtd_config *cfg)
 		return -errno;
 	}
 	pthread_mutex_init(&c->mu, NULL);
+	pthread_mutex_init(&c->keep_mu, NULL);
 	atomic_init(&c->heartbeat_us, rtd_now_us());
 	c->stream_start_us = -1;
 	return 0;
@@ -152,6 +173,7 @@ void rtd_camera_fini(struct rtd_camera *c)
 	if (c->efd >= 0)
 		close(c->efd);
 	pthread_mutex_destroy(&c->mu);
+	pthread_mutex_destroy(&c->keep_mu);
 	free(c->queue);
 	c->queue = NULL;
 	c->efd = -1;
@@ -169,6 +191,7 @@ static void live_config(const struct rtd_camera *c, const struct rt_roi *rois,
 	lc->fps_low_ratio = c->cfg->fps_low_ratio;
 	lc->on_sample = on_sample;
 	lc->on_event = on_event;
+	lc->on_frame = on_frame;
 	lc->user = (void *)c;
 }
 
@@ -371,13 +394,51 @@ static json_t *control_json(int v)
 	return v < 0 ? json_null() : json_boolean(v);
 }
 
-json_t *rtd_camera_controls_json(const struct rtd_camera *c)
+static json_t *int_json(int32_t v)
 {
-	const struct rt_capture_controls *k = &c->controls;
+	return v < 0 ? json_null() : json_integer(v);
+}
 
+static json_t *requested_json(const struct rt_capture_controls *k)
+{
 	return json_pack("{s:o,s:o,s:o}",
 			 "auto_exposure_off", control_json(k->auto_exposure_off),
-			 "exposure_max_100us", k->exposure_max_100us < 0 ?
-				json_null() : json_integer(k->exposure_max_100us),
+			 "exposure_max_100us", int_json(k->exposure_max_100us),
 			 "focus_lock", control_json(k->focus_lock));
+}
+
+/* Why nothing was read back, for the answer. */
+static const char *unreadable(const struct rtd_camera *c, int r)
+{
+	if (r == -ENOTSUP)
+		return c->info.kind == RT_CAPTURE_LIBCAMERA ?
+		       "not readable: libcamera reports controls per request, not read back" :
+		       "not readable: a file source has no controls";
+	if (!c->cap || r == -ENODEV)
+		return "not readable: the camera is absent";
+	return rt_strerror(r);
+}
+
+/* The controls are read from the device at each call, not remembered:
+ * a driver may clamp, refuse or change them (auto exposure moves the
+ * exposure time), and what it holds is what counts. */
+json_t *rtd_camera_controls_json(const struct rtd_camera *c)
+{
+	struct rt_capture_readback rb = { -1, -1, -1, -1 };
+	int r = c->cap ? rt_capture_read_controls(c->cap, &rb) : -ENODEV;
+	json_t *j;
+
+	if (r < 0)
+		rb = (struct rt_capture_readback){ -1, -1, -1, -1 };
+	j = json_pack("{s:o,s:o,s:o,s:o,s:o,s:b,s:o}",
+		      "auto_exposure_off", control_json(rb.auto_exposure_off),
+		      "exposure_100us", int_json(rb.exposure_100us),
+		      "exposure_auto_priority", control_json(rb.exposure_auto_priority),
+		      "focus_lock", control_json(rb.focus_lock),
+		      "exposure_max_100us", int_json(c->controls.exposure_max_100us),
+		      "read_back", r == 0,
+		      "requested", requested_json(&c->controls));
+	if (j && r < 0)
+		json_object_set_new(j, "read_back_error", json_string(unreadable(c, r)));
+	return j;
 }

@@ -4,9 +4,11 @@
  * through a bounded queue and an eventfd.
  *
  * Ownership: the main loop owns struct rtd_camera and calls every
- * function here; the analysis thread only runs the two callbacks, which
- * copy into the queue (under a mutex held for a memcpy) and never block
- * on the main loop. A full queue (the loop stalled for more than
+ * function here; the analysis thread only runs the callbacks, which copy
+ * into the queue (under a mutex held for a memcpy) and never block on the
+ * main loop. While a take keeps its frames, the frame callback hands each
+ * frame to that take's keeper (capture/keep.h: a copy into its queue,
+ * never file I/O), under keep_mu so that detaching it is immediate. A full queue (the loop stalled for more than
  * RTD_CAM_QUEUE samples) drops the newest item, counted and logged once.
  *
  * Liveness: every callback stamps a heartbeat; while streaming, no
@@ -23,6 +25,7 @@
 #include <stdint.h>
 
 #include "capture/capture.h"
+#include "capture/keep.h"
 #include "capture/live.h"
 #include "daemon/config.h"
 
@@ -71,6 +74,9 @@ struct rtd_camera {
 	int		efd;		/* eventfd: items waiting */
 	atomic_llong	heartbeat_us;
 	atomic_int	warned_full;
+
+	pthread_mutex_t	keep_mu;	/* guards keep against the analysis thread */
+	rt_keep		*keep;		/* borrowed: the recording's, or NULL */
 };
 
 /* Allocates the queue and the eventfd; opens nothing yet. 0 or -errno. */
@@ -94,6 +100,10 @@ int rtd_camera_set_rois(struct rtd_camera *c, const struct rt_roi *rois,
 int rtd_camera_set_controls(struct rtd_camera *c,
 			    const struct rt_capture_controls *ctl);
 
+/* Frames from now on go to k (NULL: to nobody). When it returns, the
+ * analysis thread no longer touches the previous keeper. */
+void rtd_camera_keep(struct rtd_camera *c, rt_keep *k);
+
 /* Moves up to max queued items into out; returns how many. Reads the
  * eventfd first, so call it until it returns less than max. */
 size_t rtd_camera_drain(struct rtd_camera *c, struct rtd_cam_item *out,
@@ -108,7 +118,8 @@ int rtd_camera_alive(struct rtd_camera *c, int64_t now_us);
 
 /* The protocol's camera object. New reference or NULL. */
 json_t *rtd_camera_json(struct rtd_camera *c);
-/* {auto_exposure_off, exposure_max_100us, focus_lock} as requested. */
+/* camera.get's answer: the controls read back from the device, the cap
+ * and what was requested (docs/protocol.md). */
 json_t *rtd_camera_controls_json(const struct rtd_camera *c);
 const char *rtd_camera_state_name(enum rtd_cam_state s);
 /* "MJPG", "YUYV", "GREY" (V4L2 fourcc spelling, as docs/protocol.md). */

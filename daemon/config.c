@@ -73,6 +73,7 @@ static const struct key keys[] = {
 	{ "server", "client_stall_s", K_DOUBLE, F(client_stall_s), 0.5, 3600 },
 	{ "storage", "state_dir", K_STR, F(state_dir), 0, 0 },
 	{ "storage", "keep_frames", K_BOOL, F(keep_frames), 0, 1 },
+	{ "storage", "frame_queue", K_SIZE, F(frame_queue_bytes), (double)((size_t)1 << 20), (double)((size_t)4 << 30) },
 	{ "storage", "max_take_s", K_DOUBLE, F(max_take_s), 1, 86400 },
 };
 
@@ -152,6 +153,7 @@ void rtd_config_default(struct rtd_config *c)
 	c->max_clients = 64;
 	c->client_out_bytes = (size_t)16 << 20;
 	c->client_stall_s = 30;
+	c->frame_queue_bytes = (size_t)32 << 20;
 	c->max_take_s = 3600;
 	default_paths(c);
 }

@@ -11,7 +11,7 @@
  *              fps_low_ratio
  *   [server]   socket, group, mode, max_line_bytes, max_clients,
  *              client_out_bytes, client_stall_s
- *   [storage]  state_dir, keep_frames, max_take_s
+ *   [storage]  state_dir, keep_frames, frame_queue, max_take_s
  * The struct is plain data (no heap), copied freely. */
 #ifndef RT_DAEMON_CONFIG_H
 #define RT_DAEMON_CONFIG_H
@@ -60,6 +60,7 @@ struct rtd_config {
 	/* [storage] */
 	char		state_dir[RTD_PATH_MAX];
 	int		keep_frames;
+	size_t		frame_queue_bytes;	/* frames waiting for the disk */
 	double		max_take_s;		/* a take stops itself here */
 
 	/* Where it came from, for --check-config and the logs. */

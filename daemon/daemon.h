@@ -96,6 +96,8 @@ struct rtd_client {
 /* A raw sample as the loop keeps it, with its interval's midpoint. */
 struct rtd_raw {
 	int64_t		mid_us;		/* CLOCK_MONOTONIC */
+	int64_t		first_us;	/* the pair's frames' stamps */
+	int64_t		ts_us;
 	int		gap;
 	struct rt_flow_means means[RT_FLOW_MAX_ROIS];
 };
@@ -217,14 +219,19 @@ void rtd_event_signal(struct rtd *d, const struct rt_stream_sample *s);
 /* Camera items: samples to history, the live signal and the recording;
  * health events to the camera state, subscribers and the recording. */
 void rtd_record_items(struct rtd *d);
-/* Starts a take (params already checked). 0, -EBUSY, -ENODEV, -ENOMEM. */
+/* Starts a take (params already checked); keep_frames: its raw frames
+ * stream to STATE/tmp/<id>/frames.rtv while it records. 0, -EBUSY,
+ * -ENODEV, -ENOMEM, a storage error (the frames file). */
 int rtd_record_start(struct rtd *d, const struct rtd_take_meta *m,
 		     const struct rt_roi *rois, size_t n_rois, int64_t t0_us,
-		     struct rtd_take_meta *ret, struct rt_rpc_err *err);
-/* Ends the take: *ret_meta and *ret_sig (one reference) to save. 0 or
- * -ESRCH (none), RT_ESHORT (fewer than 2 samples: dropped). */
+		     int keep_frames, struct rtd_take_meta *ret,
+		     struct rt_rpc_err *err);
+/* Ends the take: *ret_meta and *ret_sig (one reference) to save, and
+ * *ret_keep, the frame keeper (NULL when frames are not kept), which the
+ * caller owns in every case, RT_ESHORT included. 0 or -ESRCH (none),
+ * RT_ESHORT (fewer than 2 samples: dropped). */
 int rtd_record_stop(struct rtd *d, struct rtd_take_meta *ret_meta,
-		    struct rtd_signals **ret_sig);
+		    struct rtd_signals **ret_sig, rt_keep **ret_keep);
 /* The recording's meta so far, or NULL. */
 const struct rtd_take_meta *rtd_record_meta(struct rtd *d);
 /* The recording's t = 0 (CLOCK_MONOTONIC, us); only while d->rec. */
@@ -238,10 +245,15 @@ struct rtd_take *rtd_take_find(struct rtd *d, const char *id);
 void rtd_take_add(struct rtd *d, const struct rtd_take_meta *m,
 		  struct rtd_signals *s);
 /* Queues the save of a finished take the daemon stopped itself (exit,
- * interruption, max_take_s): no client, no reply. Takes s's reference.
- * 0, -EAGAIN, -ENOMEM. */
+ * interruption, max_take_s): no client, no reply. Takes s's reference
+ * and keep (its frames, or NULL). 0, -EAGAIN, -ENOMEM. */
 int rtd_take_save(struct rtd *d, const struct rtd_take_meta *m,
-		  struct rtd_signals *s);
+		  struct rtd_signals *s, rt_keep *keep);
+/* The frames of a take that will not be saved are removed, on the
+ * storage thread (joining the writer may wait for the disk). */
+void rtd_take_discard_frames(struct rtd *d, const char *id, rt_keep *keep);
+/* 1 when id names a take, listed or recording. */
+int rtd_take_id_taken(struct rtd *d, const char *id);
 
 /* ---- notify.c ---- */
 void rtd_notify_ready(struct rtd *d);

@@ -91,7 +91,8 @@ static int import_prepare(struct rtd *d, struct rtd_call *call,
 		return -ENOMEM;
 	call->data = id;
 	rtd_take_meta_init(&id->meta);
-	while (rtd_take_find(d, id->meta.id))
+	/* Not the recording's either: its frames stage under its id. */
+	while (rtd_take_id_taken(d, id->meta.id))
 		rtd_take_make_id(id->meta.id);
 	if ((r = rt_rpc_check_keys(&f, known)) < 0 ||
 	    (r = rt_rpc_get_string(&f, "name", RT_RPC_REQUIRED, &name)) < 0 ||
@@ -238,9 +239,18 @@ static int table_signals(const struct rt_extract_table *t,
 	return 0;
 }
 
+struct rtv_src {
+	rt_rtv_reader	*rd;
+	uint64_t	n;		/* frames read */
+};
+
 static int rtv_next(void *ctx, struct rt_frame *ret)
 {
-	return rt_rtv_next(ctx, ret);
+	struct rtv_src *s = ctx;
+	int r = rt_rtv_next(s->rd, ret);
+
+	s->n += r == 0;
+	return r;
 }
 
 static int extract_rtv(const char *path, struct import_data *id,
@@ -248,17 +258,19 @@ static int extract_rtv(const char *path, struct import_data *id,
 {
 	const struct rt_rtv_header *h;
 	struct rt_extract_source src;
-	rt_rtv_reader *rd;
-	int r = rt_rtv_open(path, &rd);
+	struct rtv_src rs = { 0 };
+	int r = rt_rtv_open(path, &rs.rd);
 
 	if (r < 0)
 		return r;
-	h = rt_rtv_header(rd);
+	h = rt_rtv_header(rs.rd);
 	src = (struct rt_extract_source){ .fmt = h->fmt, .width = h->width,
 		.height = h->height,
 		.fps = h->fps_den ? (double)h->fps_num / h->fps_den : 0 };
-	r = rt_extract_frames(rtv_next, rd, &src, &id->opts, t);
-	rt_rtv_close(rd);
+	r = rt_extract_frames(rtv_next, &rs, &src, &id->opts, t);
+	rt_rtv_close(rs.rd);
+	/* What frames.rtv will hold when kept (the copy is the file). */
+	id->meta.n_frames = rs.n;
 	return r;
 }
 
@@ -322,6 +334,8 @@ static int from_path(const char *path, struct import_data *id,
 		if (ends_with(path, ".rtv") && id->keep_frames) {
 			*frames_from = path;
 			id->meta.has_frames = 1;
+		} else {
+			id->meta.n_frames = 0;
 		}
 	}
 	rt_extract_table_clear(&t);

@@ -273,8 +273,6 @@ static int start(struct rtd *d)
 	    (r = rtd_worker_new(RTD_JOBS_MAX, &d->store)) < 0 ||
 	    (r = rtd_camera_init(&d->cam, &d->cfg)) < 0)
 		return r;
-	if (d->cfg.keep_frames)
-		rt_log(LOG_WARNING, "keep_frames: only imported .rtv takes keep their frames (the live pipeline hands out no frames), ignoring for live takes");
 	if (d->cam.state != RTD_CAM_NONE)
 		rtd_open_camera(d);	/* absent is fine: retried */
 	if ((r = rtd_listen_open(d)) < 0)

@@ -33,7 +33,8 @@ int rtd_m_hello(void *ctx, const struct rt_rpc_request *req, json_t **ret,
 		struct rt_rpc_err *err)
 {
 	static const char *const caps_cam[] = {
-		"camera", "takes", "import.video", "import.csv", "correspond",
+		"camera", "takes", "takes.frames", "import.video", "import.csv",
+		"correspond",
 		"retime", "events.take", "events.health", "events.signal", NULL,
 	};
 	struct rtd_client *c = client_of(ctx);

@@ -3,12 +3,16 @@
  * a singly linked list: tens to hundreds of takes, O(n) lookups).
  * start/list/get/export are quick; stop/rename/delete write to disk on the
  * storage thread (call.h): prepare() checks and snapshots on the loop,
- * the handler writes, finish() updates the list and sends the event. */
+ * the handler writes, finish() updates the list and sends the event. A
+ * save of a take with frames first finishes its frames file (the rest of
+ * its queue, the count, fsync) on the storage thread, then stages the
+ * signals and meta.json beside it and renames the whole directory. */
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #define RT_LOG_TAG "take"
 #include "base/rt_err.h"
@@ -45,6 +49,13 @@ void rtd_take_add(struct rtd *d, const struct rtd_take_meta *m,
 		;
 	*p = t;
 	d->n_takes++;
+}
+
+int rtd_take_id_taken(struct rtd *d, const char *id)
+{
+	const struct rtd_take_meta *rec = rtd_record_meta(d);
+
+	return rtd_take_find(d, id) || (rec && !strcmp(rec->id, id));
 }
 
 static void take_remove(struct rtd *d, struct rtd_take *t)
@@ -195,9 +206,11 @@ static int parse_rois(struct rtd *d, const json_t *a,
 	return 0;
 }
 
+/* keep: in, the default (the config's); out, what was asked. */
 static int start_params(struct rtd *d, const struct rt_rpc_request *req,
 			struct rtd_take_meta *m, struct rt_roi *set,
-			size_t *n_set, int64_t *t0, struct rt_rpc_err *err)
+			size_t *n_set, int64_t *t0, int *keep,
+			struct rt_rpc_err *err)
 {
 	static const char *const known[] = {
 		"role", "name", "rois", "playback_start_us", "scene_fps",
@@ -207,7 +220,7 @@ static int start_params(struct rtd *d, const struct rt_rpc_request *req,
 	struct rt_rpc_field f = { req->params, NULL, err };
 	const json_t *rois = NULL;
 	const char *name;
-	int role, keep = 0, r;
+	int role, r;
 	int64_t now = rtd_now_us();
 
 	*t0 = now;
@@ -222,17 +235,11 @@ static int start_params(struct rtd *d, const struct rt_rpc_request *req,
 				   &m->scene_fps)) < 0 ||
 	    (r = rt_rpc_get_number(&f, "frame_at_t0", 0, -1e12, 1e12,
 				   &m->frame_at_t0)) < 0 ||
-	    (r = rt_rpc_get_bool(&f, "keep_frames", 0, &keep)) < 0)
+	    (r = rt_rpc_get_bool(&f, "keep_frames", 0, keep)) < 0)
 		return r;
 	m->role = (enum rtd_role)role;
 	snprintf(m->name, sizeof(m->name), "%s", name);
 	m->playback_start_us = *t0;
-	if (keep) {
-		/* capture/live.h hands the daemon no frames (only their flow
-		 * means), so a live take cannot keep them yet. */
-		rt_rpc_err_param(err, "keep_frames", "false: this server cannot keep the raw frames of a live take");
-		return -EINVAL;
-	}
 	return parse_rois(d, rois, m, set, n_set, err);
 }
 
@@ -245,14 +252,14 @@ int rtd_m_take_start(void *ctx, const struct rt_rpc_request *req,
 	struct rt_roi set[RT_FLOW_MAX_ROIS];
 	size_t n_set = 0;
 	int64_t t0;
-	int r;
+	int keep = d->cfg.keep_frames, r;
 
 	rtd_take_meta_init(&m);
 	while (rtd_take_find(d, m.id))
 		rtd_take_make_id(m.id);
-	r = start_params(d, req, &m, set, &n_set, &t0, err);
+	r = start_params(d, req, &m, set, &n_set, &t0, &keep, err);
 	if (r == 0)
-		r = rtd_record_start(d, &m, set, n_set, t0, &out, err);
+		r = rtd_record_start(d, &m, set, n_set, t0, keep, &out, err);
 	if (r < 0)
 		return r;
 	rtd_event_take(d, "started", &out);
@@ -265,6 +272,7 @@ int rtd_m_take_start(void *ctx, const struct rt_rpc_request *req,
 struct save_data {
 	struct rtd_take_meta meta;
 	struct rtd_signals *sig;
+	rt_keep		*keep;		/* its frames, until the save takes them */
 	char		state_dir[RTD_PATH_MAX];
 };
 
@@ -272,12 +280,60 @@ static void save_free(void *p)
 {
 	struct save_data *s = p;
 
+	if (s->keep) {
+		/* Never saved (a full job queue, or a failed prepare). */
+		rt_keep_abort(s->keep);
+		rtd_store_unstage(s->state_dir, s->meta.id);
+	}
 	rtd_signals_unref(s->sig);
 	free(s);
 }
 
+struct discard_job {
+	struct rtd_job	job;
+	rt_keep		*keep;
+	char		id[RTD_ID_MAX];
+	char		state_dir[RTD_PATH_MAX];
+};
+
+static void discard_run(struct rtd_job *j)
+{
+	struct discard_job *dj = (struct discard_job *)j;
+
+	rt_keep_abort(dj->keep);
+	rtd_store_unstage(dj->state_dir, dj->id);
+}
+
+static void discard_done(struct rtd_job *j, void *ctx)
+{
+	(void)ctx;
+	free(j);
+}
+
+void rtd_take_discard_frames(struct rtd *d, const char *id, rt_keep *keep)
+{
+	struct discard_job *dj;
+
+	if (!keep)
+		return;
+	dj = calloc(1, sizeof(*dj));
+	if (dj) {
+		dj->job.run = discard_run;
+		dj->job.done = discard_done;
+		dj->keep = keep;
+		snprintf(dj->id, sizeof(dj->id), "%s", id);
+		snprintf(dj->state_dir, sizeof(dj->state_dir), "%s", d->cfg.state_dir);
+		if (rtd_worker_submit(d->store, &dj->job) == 0)
+			return;
+		free(dj);
+	}
+	/* No room on the storage thread: here, then. */
+	rt_keep_abort(keep);
+	rtd_store_unstage(d->cfg.state_dir, id);
+}
+
 int rtd_take_save(struct rtd *d, const struct rtd_take_meta *m,
-		  struct rtd_signals *s)
+		  struct rtd_signals *s, rt_keep *keep)
 {
 	struct rtd_call *call = calloc(1, sizeof(*call));
 	struct save_data *sd = calloc(1, sizeof(*sd));
@@ -287,11 +343,13 @@ int rtd_take_save(struct rtd *d, const struct rtd_take_meta *m,
 		free(call);
 		free(sd);
 		rtd_signals_unref(s);
+		rtd_take_discard_frames(d, m->id, keep);
 		return -ENOMEM;
 	}
 	sd->meta = *m;
 	sd->meta.state = RTD_TAKE_SAVED;
 	sd->sig = s;
+	sd->keep = keep;
 	snprintf(sd->state_dir, sizeof(sd->state_dir), "%s", d->cfg.state_dir);
 	call->kind = RTD_STORE;
 	call->ext = &rtd_ext_take_stop;
@@ -310,44 +368,6 @@ int rtd_take_save(struct rtd *d, const struct rtd_take_meta *m,
 	return r;
 }
 
-static int stop_prepare(struct rtd *d, struct rtd_call *call,
-			struct rt_rpc_err *err)
-{
-	static const char *const known[] = { NULL };
-	struct rt_rpc_field f = { call->req.params, NULL, err };
-	struct save_data *sd;
-	int r = rt_rpc_check_keys(&f, known);
-
-	if (r < 0)
-		return r;
-	sd = calloc(1, sizeof(*sd));
-	if (!sd)
-		return -ENOMEM;
-	r = rtd_record_stop(d, &sd->meta, &sd->sig);
-	if (r == -ESRCH && d->have_interrupted) {
-		d->have_interrupted = 0;
-		rt_rpc_err_msg(err, -ENOLINK, "interrupted: the camera went away during the take");
-		rt_rpc_err_data(err, "take", rtd_take_meta_json(&d->interrupted));
-		r = -ENOLINK;
-	} else if (r == -ESRCH) {
-		rt_rpc_err_msg(err, -ESRCH, "not recording");
-	} else if (r == RT_ESHORT) {
-		rt_rpc_err_msg(err, r, "too short: the take has fewer than 2 samples and was dropped");
-		rt_rpc_err_data(err, "take", rtd_take_meta_json(&sd->meta));
-		rtd_event_take(d, "stopped", &sd->meta);
-	}
-	if (r < 0) {
-		free(sd);
-		return r;
-	}
-	rtd_event_take(d, "stopped", &sd->meta);
-	snprintf(sd->state_dir, sizeof(sd->state_dir), "%s", d->cfg.state_dir);
-	rtd_take_add(d, &sd->meta, rtd_signals_ref(sd->sig));
-	sd->meta.state = RTD_TAKE_SAVED;
-	call->data = sd;
-	return 0;
-}
-
 static int storage_error(int r, const char *state_dir, const char *id,
 			 struct rt_rpc_err *err)
 {
@@ -363,18 +383,123 @@ static int storage_error(int r, const char *state_dir, const char *id,
 	return r;
 }
 
-/* The storage thread: the take to disk. */
+/* A take saved, but without the frames it was to keep: -32005 (the
+ * disk's code), with the take as saved. */
+static int frames_lost(const struct rtd_take_meta *m, const char *state_dir,
+		       struct rt_rpc_err *err)
+{
+	int r = m->frames_errno ? m->frames_errno : -EIO;
+	int code = storage_error(r, state_dir, m->id, err);
+
+	rt_rpc_err_msg(err, code, "storage error: the frames could not be written (%s): the take was saved without them",
+		       m->frames_error);
+	rt_rpc_err_data(err, "take", rtd_take_meta_json(m));
+	return code;
+}
+
+/* take.stop after the daemon ended the take itself: the camera went away
+ * (-32009), or its frames could not be written (-32005). */
+static int interrupted_error(struct rtd *d, struct rt_rpc_err *err)
+{
+	if (d->interrupted.frames_errno)
+		return frames_lost(&d->interrupted, d->cfg.state_dir, err);
+	rt_rpc_err_msg(err, -ENOLINK, "interrupted: the camera went away during the take");
+	rt_rpc_err_data(err, "take", rtd_take_meta_json(&d->interrupted));
+	return -ENOLINK;
+}
+
+static int stop_prepare(struct rtd *d, struct rtd_call *call,
+			struct rt_rpc_err *err)
+{
+	static const char *const known[] = { NULL };
+	struct rt_rpc_field f = { call->req.params, NULL, err };
+	struct save_data *sd;
+	int r = rt_rpc_check_keys(&f, known);
+
+	if (r < 0)
+		return r;
+	sd = calloc(1, sizeof(*sd));
+	if (!sd)
+		return -ENOMEM;
+	r = rtd_record_stop(d, &sd->meta, &sd->sig, &sd->keep);
+	if (r == -ESRCH && d->have_interrupted) {
+		d->have_interrupted = 0;
+		r = interrupted_error(d, err);
+	} else if (r == -ESRCH) {
+		rt_rpc_err_msg(err, -ESRCH, "not recording");
+	} else if (r == RT_ESHORT) {
+		rt_rpc_err_msg(err, r, "too short: the take has fewer than 2 samples and was dropped");
+		rt_rpc_err_data(err, "take", rtd_take_meta_json(&sd->meta));
+		rtd_take_discard_frames(d, sd->meta.id, sd->keep);
+		rtd_event_take(d, "stopped", &sd->meta);
+	}
+	if (r < 0) {
+		free(sd);
+		return r;
+	}
+	rtd_event_take(d, "stopped", &sd->meta);
+	snprintf(sd->state_dir, sizeof(sd->state_dir), "%s", d->cfg.state_dir);
+	rtd_take_add(d, &sd->meta, rtd_signals_ref(sd->sig));
+	sd->meta.state = RTD_TAKE_SAVED;
+	call->data = sd;
+	return 0;
+}
+
+/* The frames file, finished in the staging directory (path), or dropped
+ * when it failed: then the take is saved without it. */
+static void save_frames(struct save_data *sd, char *path, size_t size)
+{
+	struct rt_keep_stats ks;
+	rt_keep *k = sd->keep;
+	int r;
+
+	path[0] = '\0';
+	if (!k)
+		return;
+	sd->keep = NULL;
+	if (sd->meta.frames_errno) {
+		rt_keep_abort(k);
+		return;
+	}
+	r = rt_keep_finish(k, &ks);
+	if (r == 0)
+		r = rtd_store_stage_frames(sd->state_dir, sd->meta.id, path, size);
+	if (r < 0) {
+		rtd_take_meta_frames_failed(&sd->meta, r);
+		path[0] = '\0';
+		rt_log(LOG_ERR, "take %s: its frames could not be written (%s): saving it without them",
+		       sd->meta.id, rt_strerror(r));
+		return;
+	}
+	sd->meta.has_frames = 1;
+	sd->meta.n_frames = ks.written;
+	sd->meta.frame_drops = ks.dropped;
+	rt_log(LOG_INFO, "take %s: %llu frames kept (%.1f MB), %llu not kept (queue full), copy %.3f ms a frame (max %.3f), queue peak %.1f of %.1f MB",
+	       sd->meta.id, (unsigned long long)ks.written, (double)ks.bytes / 1e6,
+	       (unsigned long long)ks.dropped,
+	       ks.pushed ? (double)ks.push_ns_total / (double)ks.pushed / 1e6 : 0,
+	       (double)ks.push_ns_max / 1e6, (double)ks.queue_peak / 1e6,
+	       (double)ks.queue_bytes / 1e6);
+}
+
+/* The storage thread: the take to disk, its frames first. */
 int rtd_m_take_stop(void *ctx, const struct rt_rpc_request *req,
 		    json_t **ret, struct rt_rpc_err *err)
 {
 	struct rtd_call *call = ctx;
 	struct save_data *sd = call->data;
-	int r = rtd_store_save(sd->state_dir, &sd->meta, sd->sig, NULL);
+	char frames[RTD_PATH_BUF];
+	int r;
 
 	(void)req;
+	save_frames(sd, frames, sizeof(frames));
+	r = rtd_store_save(sd->state_dir, &sd->meta, sd->sig,
+			   frames[0] ? frames : NULL);
 	call->status = r;
 	if (r < 0)
 		return storage_error(r, sd->state_dir, sd->meta.id, err);
+	if (sd->meta.frames_errno && !sd->meta.interrupted)
+		return frames_lost(&sd->meta, sd->state_dir, err);
 	*ret = take_result(&sd->meta);
 	return *ret ? 0 : -ENOMEM;
 }
@@ -391,10 +516,12 @@ static void stop_finish(struct rtd *d, struct rtd_call *call)
 			take_remove(d, t);
 		return;
 	}
+	/* The save settled the frames (kept, how many, or why not). */
 	if (t)
-		t->meta.state = RTD_TAKE_SAVED;
-	rt_log(LOG_INFO, "take %s '%s' saved: %zu samples, %.3f s%s", sd->meta.id,
+		t->meta = sd->meta;
+	rt_log(LOG_INFO, "take %s '%s' saved: %zu samples, %.3f s%s%s", sd->meta.id,
 	       sd->meta.name, sd->meta.n_samples, sd->meta.duration_s,
+	       sd->meta.has_frames ? ", with its frames" : "",
 	       sd->meta.interrupted ? " (interrupted)" : "");
 	if (sd->meta.interrupted && d->have_interrupted &&
 	    !strcmp(d->interrupted.id, sd->meta.id))
@@ -446,6 +573,31 @@ static json_t *signals_json(const struct rtd_signals *s)
 	return json_pack("{s:o,s:o}", "t", t, "columns", cols);
 }
 
+/* Where a saved take's frames are, for a replay (the file is the
+ * daemon's: read or copy it, never change it); NULL without frames. */
+static json_t *frames_json(struct rtd *d, const struct rtd_take *t)
+{
+	char p[RTD_PATH_BUF];
+	struct stat st;
+
+	if (!t->meta.has_frames || t->meta.state != RTD_TAKE_SAVED ||
+	    rtd_store_path(d->cfg.state_dir, t->meta.id, "frames.rtv", p,
+			   sizeof(p)) < 0 || stat(p, &st) < 0)
+		return NULL;
+	return json_pack("{s:s,s:I,s:I,s:s}", "path", p,
+			 "n_frames", (json_int_t)t->meta.n_frames,
+			 "bytes", (json_int_t)st.st_size,
+			 "format", t->meta.camera.format);
+}
+
+static void add_frames(struct rtd *d, const struct rtd_take *t, json_t *res)
+{
+	json_t *f = res ? frames_json(d, t) : NULL;
+
+	if (f)
+		json_object_set_new(res, "frames", f);
+}
+
 int rtd_m_take_get(void *ctx, const struct rt_rpc_request *req,
 		   json_t **ret, struct rt_rpc_err *err)
 {
@@ -462,6 +614,7 @@ int rtd_m_take_get(void *ctx, const struct rt_rpc_request *req,
 	*ret = take_result(&t->meta);
 	if (*ret && sig)
 		json_object_set_new(*ret, "signals", signals_json(t->sig));
+	add_frames(d, t, *ret);
 	return *ret ? 0 : -ENOMEM;
 }
 
@@ -489,6 +642,8 @@ int rtd_m_take_export(void *ctx, const struct rt_rpc_request *req,
 	if (r == 0)
 		*ret = json_pack("{s:s%,s:o}", "csv", text, len, "meta",
 				 rtd_take_meta_json(&t->meta));
+	if (r == 0)
+		add_frames(d, t, *ret);
 	free(text);
 	if (r < 0)
 		return r;

@@ -7,9 +7,19 @@
  * Health events update the camera state, go to subscribers, and an unplug
  * ends the recording (saved as far as it went, marked interrupted).
  *
+ * Frames (keep_frames): the camera hands every frame to the take's keeper
+ * (capture/keep.h) on the analysis thread; here each sample that enters
+ * the take commits the frames up to its later one, and a sample whose
+ * earlier frame precedes the first kept frame stays out of the take (its
+ * frames were analysed before the keeper was attached: a t = 0 in the
+ * past, or the pair around take.start). So frames.rtv holds exactly the
+ * frames of the take's samples, and replaying it gives them again. A
+ * write error ends the take (saved without frames, interrupted).
+ *
  * Layout: the history is RTD_HISTORY raw samples, circular (~70 s at
  * 60 Hz); the recording holds its growing table (take.h). Costs per
- * sample: O(columns) for each derivative stream, one row append. */
+ * sample: O(columns) for each derivative stream, one row append, and with
+ * frames one commit (a lock round trip). */
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
@@ -19,6 +29,7 @@
 #include "base/rt_err.h"
 #include "base/rt_log.h"
 #include "daemon/call.h"
+#include "daemon/store.h"
 
 #define DRAIN_BATCH 256
 
@@ -34,6 +45,7 @@ struct rtd_rec {
 	uint64_t	ring0;		/* pipeline counters at the start */
 	uint64_t	cap0;
 	int64_t		started_us;	/* when take.start ran */
+	rt_keep		*keep;		/* its frames, when kept */
 };
 
 static void column_names(const struct rt_roi *rois, size_t n_rois,
@@ -62,6 +74,10 @@ static void feed_rec(struct rtd_rec *rec, const struct rtd_raw *raw)
 
 	if (raw->mid_us < rec->t0_us)
 		return;
+	if (rec->keep && raw->first_us < rt_keep_first_us(rec->keep))
+		return;	/* its first frame is not in frames.rtv */
+	if (rec->keep)
+		rt_keep_commit(rec->keep, raw->ts_us);
 	t = (double)(raw->mid_us - rec->t0_us) * 1e-6;
 	for (size_t i = 0; i < rec->n_rois; i++) {
 		const struct rt_flow_means *m = &raw->means[rec->live_idx[i]];
@@ -125,6 +141,8 @@ static void on_sample(struct rtd *d, const struct rt_live_sample *s)
 		d->cam.stream_start_us = s->ts_us - (int64_t)(1e6 / d->cam.info.fps + 0.5);
 
 	raw->mid_us = midpoint(d, s);
+	raw->first_us = s->first_ts_us;
+	raw->ts_us = s->ts_us;
 	raw->gap = s->gap;
 	memcpy(raw->means, s->means, sizeof(raw->means));
 	if (d->hist_n < RTD_HISTORY)
@@ -134,6 +152,19 @@ static void on_sample(struct rtd *d, const struct rt_live_sample *s)
 	feed_live(d, raw);
 	if (d->rec)
 		feed_rec(d->rec, raw);
+}
+
+/* A frame write error (a full disk) ends the take here: what it has is
+ * saved, without frames, and take.stop says so (-32005). */
+static void check_keep(struct rtd *d)
+{
+	int e;
+
+	if (!d->rec || !d->rec->keep || !(e = rt_keep_error(d->rec->keep)))
+		return;
+	rt_log(LOG_ERR, "take %s '%s': its frames cannot be written (%s): the take stops here and is saved without them",
+	       d->rec->meta.id, d->rec->meta.name, rt_strerror(e));
+	rtd_record_end(d, 1);
 }
 
 static void on_health(struct rtd *d, const struct rt_live_event *e)
@@ -174,6 +205,7 @@ void rtd_record_items(struct rtd *d)
 				on_health(d, &items[i].event);
 		}
 	} while (n == DRAIN_BATCH);
+	check_keep(d);
 }
 
 /* ---- start / stop ---- */
@@ -245,6 +277,67 @@ static void camera_meta(struct rtd *d, struct rtd_take_meta *m)
 	m->camera.fps = in->fps;
 }
 
+static void free_rec(struct rtd_rec *rec)
+{
+	rtd_signals_unref(rec->sig);
+	free(rec);
+}
+
+/* -32005 with the path for what the disk refused, as a save would. */
+static int keep_error(struct rtd *d, const char *id, int r,
+		      struct rt_rpc_err *err)
+{
+	char p[RTD_PATH_BUF];
+
+	if (r == -ENOMEM)
+		return rt_rpc_err_msg(err, r, "cannot keep the frames: %s",
+				      rt_strerror(r));
+	if (r == -EINVAL)	/* a format or size .rtv cannot hold */
+		return rt_rpc_err_msg(err, RT_EINPUT, "cannot keep the frames: the camera's %ux%u %s frames do not fit an .rtv",
+				      d->cam.info.width, d->cam.info.height,
+				      rtd_pixfmt_fourcc(d->cam.info.fmt));
+	snprintf(p, sizeof(p), "%s/tmp/%s/frames.rtv", d->cfg.state_dir, id);
+	rt_rpc_err_msg(err, r, "storage error: cannot keep the frames: %s",
+		       rt_strerror(r));
+	rt_rpc_err_data(err, "path", json_string(p));
+	if (r != -ENOSPC && r != -EDQUOT && r != -EROFS && r != -EIO &&
+	    r != -EFBIG)
+		return -EIO;
+	return r;
+}
+
+/* The take's frames stream into its staging directory from now on. The
+ * frames of the pair that reaches back to t = 0 (up to two periods
+ * before it) are wanted too; earlier ones are not. */
+static int start_keep(struct rtd *d, struct rtd_rec *rec,
+		      struct rt_rpc_err *err)
+{
+	const struct rt_capture_info *in = &d->cam.info;
+	struct rt_rtv_header h = { .fmt = in->fmt, .width = in->width,
+				   .height = in->height };
+	size_t max = in->max_frame_size ? in->max_frame_size :
+		     (size_t)in->width * in->height * 2;
+	int64_t period = (int64_t)(1e6 / (in->fps > 0 ? in->fps : 30));
+	char path[RTD_PATH_BUF];
+	int r;
+
+	rt_rtv_rate(in->fps, &h.fps_num, &h.fps_den);
+	r = rtd_store_stage_frames(d->cfg.state_dir, rec->meta.id, path,
+				   sizeof(path));
+	if (r == 0)
+		r = rt_keep_new(path, &h, d->cfg.frame_queue_bytes, max,
+				rec->t0_us - 2 * period, &rec->keep);
+	if (r < 0) {
+		rtd_store_unstage(d->cfg.state_dir, rec->meta.id);
+		rt_log(LOG_ERR, "take %s: cannot keep its frames in %s: %s",
+		       rec->meta.id, path, rt_strerror(r));
+		return keep_error(d, rec->meta.id, r, err);
+	}
+	rec->meta.has_frames = 1;
+	rtd_camera_keep(&d->cam, rec->keep);
+	return 0;
+}
+
 static struct rtd_rec *new_rec(struct rtd *d, const struct rtd_take_meta *m,
 			       const struct rt_roi *rois, size_t n,
 			       int64_t t0_us)
@@ -283,7 +376,8 @@ static struct rtd_rec *new_rec(struct rtd *d, const struct rtd_take_meta *m,
 
 int rtd_record_start(struct rtd *d, const struct rtd_take_meta *m,
 		     const struct rt_roi *rois, size_t n_rois, int64_t t0_us,
-		     struct rtd_take_meta *ret, struct rt_rpc_err *err)
+		     int keep_frames, struct rtd_take_meta *ret,
+		     struct rt_rpc_err *err)
 {
 	struct rtd_rec *rec;
 	int r;
@@ -308,12 +402,17 @@ int rtd_record_start(struct rtd *d, const struct rtd_take_meta *m,
 	rec = new_rec(d, m, rois, n_rois, t0_us);
 	if (!rec)
 		return -ENOMEM;
+	if (keep_frames && (r = start_keep(d, rec, err)) < 0) {
+		free_rec(rec);
+		return r;
+	}
 	replay_history(d, rec);
 	d->rec = rec;
 	d->have_interrupted = 0;
 	*ret = rec->meta;
-	rt_log(LOG_INFO, "take %s '%s' (%s) recording, t = 0 at %+.3f s from now",
+	rt_log(LOG_INFO, "take %s '%s' (%s) recording%s, t = 0 at %+.3f s from now",
 	       rec->meta.id, rec->meta.name, rtd_role_name(rec->meta.role),
+	       rec->keep ? " with its frames" : "",
 	       (double)(t0_us - rtd_now_us()) * 1e-6);
 	return 0;
 }
@@ -323,6 +422,18 @@ int64_t rtd_record_t0_us(const struct rtd *d)
 	return d->rec ? d->rec->t0_us : 0;
 }
 
+/* Frames so far: queued for the file (written at the save). */
+static void keep_meta(struct rtd_rec *rec)
+{
+	struct rt_keep_stats ks;
+
+	if (!rec->keep)
+		return;
+	rt_keep_get_stats(rec->keep, &ks);
+	rec->meta.n_frames = ks.queued;
+	rec->meta.frame_drops = ks.dropped;
+}
+
 const struct rtd_take_meta *rtd_record_meta(struct rtd *d)
 {
 	struct rtd_rec *rec = d->rec;
@@ -330,11 +441,27 @@ const struct rtd_take_meta *rtd_record_meta(struct rtd *d)
 	if (!rec)
 		return NULL;
 	rtd_take_meta_from_signals(&rec->meta, rec->sig);
+	keep_meta(rec);
 	return &rec->meta;
 }
 
+/* No more frames for the keeper; a write error already there is the
+ * take's (the save then drops the frames). */
+static void stop_keep(struct rtd *d, struct rtd_rec *rec)
+{
+	int e;
+
+	if (!rec->keep)
+		return;
+	rtd_camera_keep(&d->cam, NULL);
+	keep_meta(rec);
+	e = rt_keep_error(rec->keep);
+	if (e)
+		rtd_take_meta_frames_failed(&rec->meta, e);
+}
+
 int rtd_record_stop(struct rtd *d, struct rtd_take_meta *ret_meta,
-		    struct rtd_signals **ret_sig)
+		    struct rtd_signals **ret_sig, rt_keep **ret_keep)
 {
 	struct rtd_rec *rec = d->rec;
 	struct rt_stream_sample out;
@@ -345,6 +472,8 @@ int rtd_record_stop(struct rtd *d, struct rtd_take_meta *ret_meta,
 	if (!rec)
 		return -ESRCH;
 	d->rec = NULL;
+	stop_keep(d, rec);
+	*ret_keep = rec->keep;
 	if (rt_stream_flush(&rec->stream, &out) == 1) {
 		row[0] = out.d[0];
 		memcpy(&row[1], out.d, 3 * rec->n_rois * sizeof(double));
@@ -375,7 +504,8 @@ void rtd_record_end(struct rtd *d, int interrupted)
 {
 	struct rtd_take_meta m;
 	struct rtd_signals *s = NULL;
-	int r = rtd_record_stop(d, &m, &s);
+	rt_keep *keep = NULL;
+	int r = rtd_record_stop(d, &m, &s, &keep);
 
 	if (r == -ESRCH)
 		return;
@@ -386,11 +516,12 @@ void rtd_record_end(struct rtd *d, int interrupted)
 		d->interrupted = m;
 	}
 	if (r < 0) {
+		rtd_take_discard_frames(d, m.id, keep);
 		rtd_event_take(d, interrupted ? "interrupted" : "stopped", &m);
 		return;
 	}
 	rtd_event_take(d, "stopped", &m);
-	if (rtd_take_save(d, &m, s) < 0)
+	if (rtd_take_save(d, &m, s, keep) < 0)
 		rt_log(LOG_ERR, "take %s could not be queued for saving: lost", m.id);
 }
 
@@ -398,6 +529,8 @@ void rtd_record_tick(struct rtd *d, int64_t now_us)
 {
 	struct rtd_rec *rec = d->rec;
 
+	check_keep(d);
+	rec = d->rec;
 	/* Counted from take.start: a t = 0 far in the past is no reason. */
 	if (rec && (double)(now_us - rec->started_us) * 1e-6 > d->cfg.max_take_s) {
 		rt_log(LOG_NOTICE, "take %s reached max_take_s (%g s): stopped",

@@ -19,6 +19,7 @@
 #define RT_LOG_TAG "store"
 #include "base/rt_err.h"
 #include "base/rt_log.h"
+#include "capture/rtv.h"
 #include "daemon/store.h"
 #include "formats/fmt_common.h"
 #include "formats/signal_csv.h"
@@ -273,6 +274,50 @@ out:
 	return r;
 }
 
+static int stage_dir(const char *state_dir, const char *id, char *buf,
+		     size_t size)
+{
+	int n = snprintf(buf, size, "%s/tmp/%s", state_dir, id);
+
+	return n < 0 || (size_t)n >= size ? -ENAMETOOLONG : 0;
+}
+
+int rtd_store_stage_frames(const char *state_dir, const char *id, char *buf,
+			   size_t size)
+{
+	char stage[RTD_PATH_BUF];
+	int n;
+
+	if (!rtd_take_id_valid(id) ||
+	    stage_dir(state_dir, id, stage, sizeof(stage)) < 0)
+		return -EINVAL;
+	n = snprintf(buf, size, "%s/frames.rtv", stage);
+	if (n < 0 || (size_t)n >= size)
+		return -ENAMETOOLONG;
+	if (mkdir(stage, 0750) < 0 && errno != EEXIST)
+		return -errno;
+	return 0;
+}
+
+void rtd_store_unstage(const char *state_dir, const char *id)
+{
+	char stage[RTD_PATH_BUF];
+
+	if (rtd_take_id_valid(id) &&
+	    stage_dir(state_dir, id, stage, sizeof(stage)) == 0)
+		rm_tree(stage, 0);
+}
+
+/* frames_from inside the staging directory already (a live take's
+ * streamed frames, fsynced by their writer): nothing to copy. */
+static int is_staged(const char *stage, const char *frames_from)
+{
+	size_t n = strlen(stage);
+
+	return !strncmp(frames_from, stage, n) &&
+	       !strcmp(frames_from + n, "/frames.rtv");
+}
+
 static int stage_take(const char *stage, const struct rtd_take_meta *m,
 		      const struct rtd_signals *s, const char *frames_from)
 {
@@ -284,7 +329,7 @@ static int stage_take(const char *stage, const struct rtd_take_meta *m,
 	if (dfd < 0)
 		return -errno;
 	r = write_signals(dfd, m, s);
-	if (r == 0 && frames_from)
+	if (r == 0 && frames_from && !is_staged(stage, frames_from))
 		r = copy_file(frames_from, dfd, "frames.rtv");
 	/* meta.json last: a staged take is complete once it is there. */
 	if (r == 0)
@@ -303,8 +348,7 @@ int rtd_store_save(const char *state_dir, const struct rtd_take_meta *m,
 
 	if (!rtd_take_id_valid(m->id))
 		return -EINVAL;
-	if ((size_t)snprintf(stage, sizeof(stage), "%s/tmp/%s", state_dir,
-			     m->id) >= sizeof(stage) ||
+	if (stage_dir(state_dir, m->id, stage, sizeof(stage)) < 0 ||
 	    rtd_store_path(state_dir, m->id, NULL, dst, sizeof(dst)) < 0 ||
 	    sub_path(state_dir, "takes", takes, sizeof(takes)) < 0)
 		return -ENAMETOOLONG;
@@ -500,6 +544,26 @@ static int same_columns(const struct rtd_signals *s,
 	return 1;
 }
 
+/* frames.rtv must be a finished take (its writer patched the count in):
+ * anything else is logged and the take keeps its signals only. The header
+ * alone is read: O(1) per take. */
+static void check_frames(const char *id, const char *path,
+			 struct rtd_take_meta *m)
+{
+	struct rt_rtv_header h;
+	int e = rt_rtv_probe(path, &h);
+	uint64_t n = e == 0 ? h.n_frames : 0;
+
+	if (e < 0 || n == 0 || (m->n_frames && n != m->n_frames)) {
+		rt_log(LOG_WARNING, "take %s: frames.rtv %s, ignoring the frames", id,
+		       e < 0 ? rt_strerror(e) : n == 0 ? "was never finished" :
+		       "does not hold the frame count meta.json says");
+		m->has_frames = 0;
+		return;
+	}
+	m->n_frames = n;
+}
+
 /* One take directory: meta.json and signals.csv, consistent. */
 static int load_take(const char *state_dir, const char *id,
 		     struct rtd_take_meta *m, struct rtd_signals **ret,
@@ -529,10 +593,8 @@ static int load_take(const char *state_dir, const char *id,
 		return -EINVAL;
 	}
 	rtd_store_path(state_dir, id, "frames.rtv", p, sizeof(p));
-	if (m->has_frames && access(p, R_OK) < 0) {
-		rt_log(LOG_WARNING, "take %s: frames.rtv missing, ignoring", id);
-		m->has_frames = 0;
-	}
+	if (m->has_frames)
+		check_frames(id, p, m);
 	*ret = s;
 	return 0;
 }

@@ -6,7 +6,8 @@
  *   STATE/takes/<id>/frames.rtv    the raw frames, when kept
  *   STATE/tmp/                     staging and deletion; wiped at start
  * Guarantees (each write: temp file or staging directory, fsync, rename,
- * fsync of the directory): a take is written whole in tmp/<id>/ and
+ * fsync of the directory): a take is written whole in tmp/<id>/ (a live
+ * take's frames stream there while it records) and
  * appears in takes/ by one rename, so after a crash or kill -9 at any
  * moment it is either whole or absent; a rename rewrites meta.json by
  * temp file + rename; a delete renames the take into tmp/ first. Full
@@ -38,9 +39,20 @@ int rtd_store_scan(const char *state_dir, rtd_store_found_fn found,
 		   void *user, size_t *ret_skipped);
 
 /* Writes a new take; frames_from (may be NULL) is an .rtv file copied in
- * as frames.rtv. 0 or -errno (-EEXIST when the id is taken). */
+ * as frames.rtv, or the staged path of rtd_store_stage_frames (then it is
+ * already in place and stays). 0 or -errno (-EEXIST when the id is taken). */
 int rtd_store_save(const char *state_dir, const struct rtd_take_meta *m,
 		   const struct rtd_signals *s, const char *frames_from);
+
+/* For a recording that streams its frames: makes the staging directory
+ * STATE/tmp/<id>/ and puts its frames.rtv path into buf. The take's save
+ * later renames that directory, frames included, into takes/; a crash
+ * before leaves it in tmp/, which the next start empties. 0 or -errno. */
+int rtd_store_stage_frames(const char *state_dir, const char *id, char *buf,
+			   size_t size);
+
+/* Removes the staging directory of a take that will not be saved. */
+void rtd_store_unstage(const char *state_dir, const char *id);
 
 /* Rewrites meta.json of an existing take. 0 or -errno. */
 int rtd_store_write_meta(const char *state_dir, const struct rtd_take_meta *m);

@@ -8,6 +8,7 @@
 #include <sys/random.h>
 #include <time.h>
 
+#include "base/rt_err.h"
 #include "core/signal.h"
 #include "daemon/take.h"
 #include "formats/fmt_common.h"
@@ -168,6 +169,17 @@ void rtd_take_meta_init(struct rtd_take_meta *m)
 	rtd_take_make_id(m->id);
 }
 
+void rtd_take_meta_frames_failed(struct rtd_take_meta *m, int err)
+{
+	const char *name = err < 0 && err > -4096 ? strerrorname_np(-err) : NULL;
+
+	m->has_frames = 0;
+	m->n_frames = 0;
+	m->frames_errno = err;
+	snprintf(m->frames_error, sizeof(m->frames_error), "%s%s%s",
+		 name ? name : "", name ? ": " : "", rt_strerror(err));
+}
+
 /* ---- JSON ---- */
 
 static json_t *opt_number(double x)
@@ -222,7 +234,7 @@ static const char *state_name(const struct rtd_take_meta *m)
 json_t *rtd_take_meta_json(const struct rtd_take_meta *m)
 {
 	return json_pack("{s:s,s:s,s:s,s:s,s:o,s:I,s:o,s:o,s:o,s:o,s:o,s:o,"
-			 "s:{s:I,s:I},s:b,s:b,s:o,s:s,s:s}",
+			 "s:{s:I,s:I,s:I},s:b,s:b,s:I,s:o,s:o,s:s,s:s}",
 		"id", m->id, "name", m->name, "role", rtd_role_name(m->role),
 		"created_utc", m->created_utc,
 		"duration_s", rt_json_number(m->duration_s),
@@ -235,7 +247,11 @@ json_t *rtd_take_meta_json(const struct rtd_take_meta *m)
 		"rois", rois_json(m), "camera", camera_json(m),
 		"drops", "ring", (json_int_t)m->ring_drops,
 		"capture", (json_int_t)m->capture_drops,
+		"frames", (json_int_t)m->frame_drops,
 		"interrupted", m->interrupted, "has_frames", m->has_frames,
+		"n_frames", (json_int_t)m->n_frames,
+		"frames_error", m->frames_error[0] ?
+			json_string(m->frames_error) : json_null(),
 		"columns", columns_json(m), "state", state_name(m),
 		"source", m->source);
 }
@@ -397,8 +413,14 @@ int rtd_take_meta_parse(const json_t *j, struct rtd_take_meta *m,
 		BAD("drops");
 	m->ring_drops = get_count(drops, "ring");
 	m->capture_drops = get_count(drops, "capture");
+	m->frame_drops = get_count(drops, "frames");
 	m->interrupted = json_is_true(json_object_get(j, "interrupted"));
 	m->has_frames = json_is_true(json_object_get(j, "has_frames"));
+	/* Both absent from takes saved before frames were counted. */
+	m->n_frames = get_count(j, "n_frames");
+	if (json_is_string(json_object_get(j, "frames_error")))
+		snprintf(m->frames_error, sizeof(m->frames_error), "%s",
+			 json_string_value(json_object_get(j, "frames_error")));
 	if (copy_str(j, "source", m->source, sizeof(m->source)) < 0)
 		BAD("source");
 	m->state = RTD_TAKE_SAVED;

@@ -69,8 +69,14 @@ struct rtd_take_meta {
 	struct rtd_cam_meta camera;
 	uint64_t	ring_drops;
 	uint64_t	capture_drops;
-	int		interrupted;		/* camera lost during the take */
+	uint64_t	frame_drops;		/* frames not kept: queue full */
+	int		interrupted;		/* ended before take.stop: camera
+						 * lost, or its frames failed */
 	int		has_frames;		/* frames.rtv kept */
+	uint64_t	n_frames;		/* in frames.rtv */
+	int		frames_errno;		/* why frames were not kept (run
+						 * time only; 0 = none) */
+	char		frames_error[96];	/* the same as text, stored; "" none */
 	char		source[16];		/* "live", "import" */
 	enum rtd_take_state state;		/* not stored: the daemon's view */
 };
@@ -107,6 +113,9 @@ void rtd_take_meta_from_signals(struct rtd_take_meta *m,
 				const struct rtd_signals *s);
 /* An empty meta: NAN/INT64_MIN for what is not given, created now. */
 void rtd_take_meta_init(struct rtd_take_meta *m);
+
+/* The frames could not be kept (err < 0): no frames, and why. */
+void rtd_take_meta_frames_failed(struct rtd_take_meta *m, int err);
 
 /* TakeMeta as the protocol sends it (also meta.json, plus "format").
  * New reference or NULL on ENOMEM. */

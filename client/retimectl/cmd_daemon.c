@@ -139,6 +139,18 @@ static int takes_list(rt_client *c, const struct ctl_dopts *o,
 	return r;
 }
 
+/* Where the daemon keeps the raw frames (for a replay), when it does. */
+static void print_frames(const json_t *fr)
+{
+	if (!json_is_object(fr))
+		return;
+	printf("%-18s %lld frames, %.1f MB: %s\n", "frames",
+	       (long long)json_integer_value(json_object_get(fr, "n_frames")),
+	       (double)json_integer_value(json_object_get(fr, "bytes")) / 1e6,
+	       json_string_value(json_object_get(fr, "path")) ?
+	       json_string_value(json_object_get(fr, "path")) : "?");
+}
+
 static int takes_show(rt_client *c, const struct ctl_dopts *o,
 		      struct rt_client_error *err)
 {
@@ -156,6 +168,7 @@ static int takes_show(rt_client *c, const struct ctl_dopts *o,
 			printf("%-18s %zu samples of %zu columns (use --json to see them)\n",
 			       "signals", json_array_size(json_object_get(sig, "t")),
 			       json_object_size(json_object_get(sig, "columns")));
+		print_frames(json_object_get(res, "frames"));
 	}
 	json_decref(res);
 	return r;

@@ -4,14 +4,19 @@ take and comes back under another node: subscribers get event.health
 unplugged then replugged, the take is saved as far as it went and marked
 interrupted, take.stop answers -32009 once with it (then -32008), and a
 take after the replug records normally. camera.get/set answer the
-controls; ROIs by name and by rectangle give their columns; a take still
-recording at SIGTERM is saved."""
+controls read back from the device (the daemon's defaults: manual
+exposure at what auto exposure had chosen, 156, under the 160 cap; focus
+locked), and after camera.set what the device then holds (the exposure
+clamped to a lower cap; auto exposure and autofocus on); without a camera
+camera.get is -32002; ROIs by name and by rectangle give their columns; a
+take still recording at SIGTERM is saved."""
 
 import os
 import time
 
 import harness as h
-from retimed_client import Interrupted, InvalidParams, NotRecording
+from retimed_client import (CameraUnavailable, Interrupted, InvalidParams,
+                            NotRecording)
 
 BYID = "usb-vv4l2-test-cam"
 
@@ -34,8 +39,13 @@ def main(tmp):
     w = d.client()
     w.subscribe(["take", "health"])
     ctl = c.camera_get()
-    h.check(set(ctl) == {"auto_exposure_off", "exposure_max_100us",
-                         "focus_lock"}, "camera.get %r" % ctl)
+    h.check(ctl["read_back"] and ctl["auto_exposure_off"] is True and
+            ctl["focus_lock"] is True and ctl["exposure_100us"] == 156 and
+            ctl["exposure_max_100us"] == 160 and
+            ctl["exposure_auto_priority"] is None and
+            ctl["requested"] == {"auto_exposure_off": True,
+                                 "exposure_max_100us": 160,
+                                 "focus_lock": True}, "camera.get %r" % ctl)
     take = c.take_start("reference", "cut", rois=[
         "left", {"name": "hand", "x": 0.5, "y": 0.2, "w": 0.3, "h": 0.4}])
     h.check(take["columns"][-3:] == ["s_mag_hand", "s_vy_hand", "s_vx_hand"],
@@ -59,7 +69,15 @@ def main(tmp):
     h.check(after["state"] == "saved" and after["n_samples"] > 20 and
             not after["interrupted"], "take after replug %r" % after)
     got = c.camera_set(exposure_max_100us=100)
-    h.check(got["exposure_max_100us"] == 100, "camera.set %r" % got)
+    h.check(got["read_back"] and got["exposure_max_100us"] == 100 and
+            got["exposure_100us"] == 100 and got["auto_exposure_off"],
+            "camera.set %r" % got)
+    h.check(c.camera_get() == got, "camera.get after camera.set")
+    got = c.camera_set(auto_exposure_off=False, focus_lock=False)
+    h.check(got["read_back"] and got["auto_exposure_off"] is False and
+            got["focus_lock"] is False and
+            got["requested"]["exposure_max_100us"] == 100,
+            "camera.set auto %r" % got)
     time.sleep(0.5)
     h.check(c.status()["camera"]["state"] == "streaming", "after camera.set")
     # SIGTERM while a take records: it is saved before the daemon exits.
@@ -67,6 +85,7 @@ def main(tmp):
     time.sleep(0.5)
     h.check(d.stop() == 0, "exit status")
     d2 = h.Daemon(tmp, name="retimed-after").start()
+    h.expect_error(CameraUnavailable, d2.client().camera_get)
     kept = {t["id"]: t for t in d2.client().take_list()}
     h.check(last["id"] in kept and kept[last["id"]]["state"] == "saved" and
             kept[last["id"]]["n_samples"] > 10, "take at exit: %r" %

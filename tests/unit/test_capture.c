@@ -12,7 +12,9 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
+#include <pthread.h>
 #include <setjmp.h>
+#include <stdatomic.h>
 #include <signal.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -680,7 +682,29 @@ struct collect {
 	size_t want_after_replug;	/* ... or this many after a REPLUG */
 	size_t at_replug;
 	double fps_window_s;	/* 0: the default */
+	struct frames_seen *frames;	/* on_frame too, when set */
 };
+
+/* What on_frame saw: each frame's stamp, size, a hash of its bytes, and
+ * how many samples had been handed out before it. */
+struct frames_seen {
+	uint32_t	seq[FIX_N * 2];
+	int64_t		ts[FIX_N * 2];
+	size_t		size[FIX_N * 2];
+	uint64_t	hash[FIX_N * 2];
+	size_t		samples_before[FIX_N * 2];
+	size_t		n;
+	int		wrong_thread;
+};
+
+static uint64_t fnv1a(const uint8_t *p, size_t n)
+{
+	uint64_t h = 1469598103934665603ull;
+
+	for (size_t i = 0; i < n; i++)
+		h = (h ^ p[i]) * 1099511628211ull;
+	return h;
+}
 
 static void on_sample(void *u, const struct rt_live_sample *s)
 {
@@ -702,6 +726,25 @@ static void on_event(void *u, const struct rt_live_event *e)
 		c->at_replug = c->n;
 	if (c->n_events < RT_ARRAY_SIZE(c->events))
 		c->events[c->n_events++] = (int)e->kind;
+}
+
+static void on_frame(void *u, const struct rt_frame *f)
+{
+	struct collect *c = u;
+	struct frames_seen *fs = c->frames;
+	char name[16] = "";
+
+	pthread_getname_np(pthread_self(), name, sizeof(name));
+	if (strcmp(name, "rt-analysis"))
+		fs->wrong_thread = 1;
+	if (fs->n == RT_ARRAY_SIZE(fs->seq))
+		return;
+	fs->seq[fs->n] = f->sequence;
+	fs->ts[fs->n] = f->ts_us;
+	fs->size[fs->n] = f->size;
+	fs->hash[fs->n] = fnv1a(f->data, f->size);
+	fs->samples_before[fs->n] = c->n;
+	fs->n++;
 }
 
 static int count_events(const struct collect *c, int kind)
@@ -733,6 +776,8 @@ static void run_live(rt_capture *cap, struct collect *col, unsigned ring,
 	lc.ring_slots = ring;
 	lc.on_sample = on_sample;
 	lc.on_event = on_event;
+	if (col->frames)
+		lc.on_frame = on_frame;
 	lc.user = col;
 	if (col->fps_window_s > 0)
 		lc.fps_window_s = col->fps_window_s;
@@ -902,6 +947,136 @@ static int sc_live_fps_low(void)
 	return 0;
 }
 
+/* Every frame reaches on_frame on the analysis thread, byte for byte as
+ * the take holds it, before the sample it ends; each sample names its
+ * pair's earlier frame. */
+static int sc_live_frames(void)
+{
+	static struct frames_seen fs;
+	static struct collect col = { .want = FIX_N - 1, .frames = &fs };
+	struct rt_live_stats st;
+	rt_capture *cap = open_started("/dev/video0");
+	rt_rtv_reader *rd;
+	struct rt_frame f;
+
+	rt_capture_stop(cap);
+	run_live(cap, &col, 16, 3000, &st);
+	rt_capture_free(cap);
+	CHECK_EQ(st.ring_drops, 0);
+	CHECK_EQ(fs.wrong_thread, 0);
+	CHECK_EQ(fs.n, FIX_N);
+	CHECK_EQ(col.n, FIX_N - 1);
+	CHECK_EQ(rt_rtv_open(getenv("RT_VV4L2_SOURCE"), &rd), 0);
+	for (size_t k = 0; k < fs.n; k++) {
+		CHECK_EQ(rt_rtv_next(rd, &f), 0);
+		CHECK_EQ(fs.seq[k], k);
+		CHECK_EQ(fs.size[k], f.size);
+		CHECK(fs.hash[k] == fnv1a(f.data, f.size));
+		if (k)
+			CHECK_OP(fs.ts[k], >, fs.ts[k - 1]);
+		/* Frame k ends sample k - 1: it came before that sample. */
+		CHECK_OP(fs.samples_before[k], <=, k ? k - 1 : 0);
+	}
+	rt_rtv_close(rd);
+	for (size_t i = 0; i < col.n; i++) {
+		CHECK_EQ(col.s[i].ts_us, fs.ts[i + 1]);
+		CHECK_EQ(col.s[i].first_ts_us, fs.ts[i]);
+	}
+	return 0;
+}
+
+/* The controls as the device holds them, read back: the daemon's
+ * defaults (manual exposure at what auto exposure had chosen, 156, under
+ * the 160 cap; focus locked), then a lower cap the device is set to, then
+ * auto modes. The virtual camera keeps its state across opens, as a real
+ * one does, and has no exposure_auto_priority control. */
+static int sc_controls_readback(void)
+{
+	struct rt_capture_config c;
+	struct rt_capture_readback rb;
+	rt_capture *cap = NULL;
+
+	base_config(&c, "/dev/video0");
+	CHECK_EQ(rt_capture_open(&c, &cap), 0);
+	CHECK_EQ(rt_capture_read_controls(cap, &rb), 0);
+	CHECK_EQ(rb.auto_exposure_off, 1);
+	CHECK_EQ(rb.exposure_100us, 156);
+	CHECK_EQ(rb.focus_lock, 1);
+	CHECK_EQ(rb.exposure_auto_priority, -1);
+	rt_capture_free(cap);
+	c.controls.exposure_max_100us = 100;
+	CHECK_EQ(rt_capture_open(&c, &cap), 0);
+	CHECK_EQ(rt_capture_read_controls(cap, &rb), 0);
+	CHECK_EQ(rb.auto_exposure_off, 1);
+	CHECK_EQ(rb.exposure_100us, 100);
+	rt_capture_free(cap);
+	c.controls.auto_exposure_off = 0;
+	c.controls.focus_lock = 0;
+	CHECK_EQ(rt_capture_open(&c, &cap), 0);
+	CHECK_EQ(rt_capture_read_controls(cap, &rb), 0);
+	CHECK_EQ(rb.auto_exposure_off, 0);
+	CHECK_EQ(rb.focus_lock, 0);
+	CHECK_EQ(rb.exposure_100us, 100);	/* inactive, still readable */
+	rt_capture_free(cap);
+	return 0;
+}
+
+struct reader {
+	rt_capture	*cap;
+	atomic_int	stop;
+	int		ok;
+	int		gone;
+	int		other;
+};
+
+static void *reader_main(void *arg)
+{
+	struct reader *rd = arg;
+	struct rt_capture_readback rb;
+
+	while (!atomic_load(&rd->stop)) {
+		int r = rt_capture_read_controls(rd->cap, &rb);
+
+		rd->ok += r == 0;
+		rd->gone += r == -ENODEV;
+		rd->other += r != 0 && r != -ENODEV;
+		usleep(300);
+	}
+	return NULL;
+}
+
+/* Another thread reads the controls while this one grabs, through the
+ * unplug's teardown: answers until then, -ENODEV after, nothing else. */
+static int sc_controls_concurrent(void)
+{
+	rt_capture *cap = open_started("/dev/video0");
+	struct reader rd = { .cap = cap };
+	struct rt_capture_readback rb;
+	pthread_t t;
+	int r = 0;
+
+	CHECK_EQ(pthread_create(&t, NULL, reader_main, &rd), 0);
+	for (int i = 0; i < 400; i++) {
+		const struct rt_frame *f;
+
+		r = rt_capture_grab(cap, &f);
+		if (r == 0)
+			rt_capture_release(cap, f);
+		else if (r != -EAGAIN)
+			break;
+	}
+	CHECK_EQ(r, -ENODEV);
+	usleep(20000);
+	atomic_store(&rd.stop, 1);
+	pthread_join(t, NULL);
+	CHECK_OP(rd.ok, >, 0);
+	CHECK_OP(rd.gone, >, 0);
+	CHECK_EQ(rd.other, 0);
+	CHECK_EQ(rt_capture_read_controls(cap, &rb), -ENODEV);
+	rt_capture_free(cap);
+	return 0;
+}
+
 struct scenario {
 	const char	*name;
 	int		(*body)(void);
@@ -930,6 +1105,9 @@ static const struct scenario scenarios[] = {
 	{ "live_unplug", sc_live_unplug },
 	{ "live_bad_frames", sc_live_bad_frames },
 	{ "live_fps_low", sc_live_fps_low },
+	{ "live_frames", sc_live_frames },
+	{ "controls_readback", sc_controls_readback },
+	{ "controls_concurrent", sc_controls_concurrent },
 };
 
 static int run_child_scenario(const char *name)
@@ -1169,7 +1347,36 @@ static void live_v4l2_fps_low(void **state)
 	run_scenario("live_fps_low", ENV("RT_VV4L2_DIM=1"));
 }
 
+static void live_v4l2_frames_hook(void **state)
+{
+	(void)state;
+	run_scenario("live_frames", ENV("RT_VV4L2_LOOP=0"));
+}
+
+static void v4l2_controls_readback(void **state)
+{
+	(void)state;
+	run_scenario("controls_readback", NULL);
+}
+
+static void v4l2_controls_concurrent(void **state)
+{
+	(void)state;
+	run_scenario("controls_concurrent", ENV("RT_VV4L2_UNPLUG_AT=40"));
+}
+
 /* ---- in-process: the file source ---- */
+
+/* A file has no controls to read back: -ENOTSUP, said, not faked. */
+static void file_controls_not_readable(void **state)
+{
+	struct rt_capture_readback rb;
+	rt_capture *cap = open_file(fix_mjpeg, 0);
+
+	(void)state;
+	assert_int_equal(rt_capture_read_controls(cap, &rb), -ENOTSUP);
+	rt_capture_free(cap);
+}
 
 static void file_rtv_every_frame(void **state)
 {
@@ -1455,6 +1662,10 @@ int main(int argc, char **argv)
 		cmocka_unit_test(live_v4l2_bad_frames),
 		cmocka_unit_test(live_v4l2_unplug),
 		cmocka_unit_test(live_v4l2_fps_low),
+		cmocka_unit_test(live_v4l2_frames_hook),
+		cmocka_unit_test(v4l2_controls_readback),
+		cmocka_unit_test(v4l2_controls_concurrent),
+		cmocka_unit_test(file_controls_not_readable),
 	};
 
 	if (argc == 3 && !strcmp(argv[1], "--scenario"))

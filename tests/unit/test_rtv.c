@@ -1,6 +1,7 @@
 /* test_rtv.c: the recorded-take container: round trip, the CRC (zlib's),
  * a crash's torn last frame dropped and never returned, corruption
- * elsewhere refused, header and frame validation, rewind, abort. Files
+ * elsewhere refused, header and frame validation, rewind, abort, the
+ * header alone (probe), the header's rate as a fraction. Files
  * live in a fresh temporary directory; takes are small synthetic frames
  * written through the writer, then damaged byte by byte. */
 #include <errno.h>
@@ -381,6 +382,56 @@ static int teardown(void **state)
 	return system(cmd) == 0 ? 0 : -1;
 }
 
+/* The header alone: a finished take's count, 0 for an unfinished one,
+ * the same refusals as opening. */
+static void probe_header(void **state)
+{
+	struct rt_rtv_header h;
+	const char *p = tmp_path("probe.rtv");
+	FILE *f;
+
+	(void)state;
+	write_take(p, 7, 1);
+	assert_int_equal(rt_rtv_probe(p, &h), 0);
+	assert_int_equal(h.n_frames, 7);
+	assert_int_equal(h.width, 8);
+	assert_int_equal(h.fmt, RT_PIX_MJPEG);
+	write_take(p, 7, 0);
+	assert_int_equal(rt_rtv_probe(p, &h), 0);
+	assert_int_equal(h.n_frames, 0);
+	assert_int_equal(rt_rtv_probe(tmp_path("none.rtv"), &h), -ENOENT);
+	assert_int_equal(rt_rtv_probe(dir, &h), RT_EINPUT);
+	f = fopen(p, "w");
+	assert_non_null(f);
+	fputs("RTV2 and more than thirty-two bytes of text", f);
+	fclose(f);
+	assert_int_equal(rt_rtv_probe(p, &h), RT_EINPUT);
+}
+
+/* Rates known as doubles come back as the fractions drivers use, so a
+ * replay of a kept take has the camera's exact period. */
+static void rate_fraction(void **state)
+{
+	static const struct { double fps; uint32_t num, den; } cases[] = {
+		{ 60000.0 / 1001, 60000, 1001 }, { 30000.0 / 1001, 30000, 1001 },
+		{ 60, 60, 1 }, { 25, 25, 1 }, { 59.94, 2997, 50 },
+		{ 7.5, 15, 2 }, { 0, 30, 1 }, { -1, 30, 1 },
+	};
+	uint32_t num, den;
+
+	(void)state;
+	for (size_t i = 0; i < sizeof(cases) / sizeof(cases[0]); i++) {
+		rt_rtv_rate(cases[i].fps, &num, &den);
+		assert_int_equal(num, cases[i].num);
+		assert_int_equal(den, cases[i].den);
+	}
+	/* Irrational: close, with a bounded denominator. */
+	rt_rtv_rate(3.14159265358979, &num, &den);
+	assert_true(den <= 100000);
+	assert_true((double)num / den - 3.14159265358979 < 1e-9 &&
+		    3.14159265358979 - (double)num / den < 1e-9);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -392,6 +443,8 @@ int main(void)
 		cmocka_unit_test(frames_validated),
 		cmocka_unit_test(big_frames),
 		cmocka_unit_test(abort_removes),
+		cmocka_unit_test(probe_header),
+		cmocka_unit_test(rate_fraction),
 	};
 
 	return cmocka_run_group_tests(tests, setup, teardown);

@@ -498,6 +498,37 @@ static int s_ctrl(int fd, uint32_t id, int32_t v, int32_t *ret)
 	return e;
 }
 
+/* What capture/v4l2.c's read-back does: every control in one
+ * G_EXT_CTRLS, current then default values; a control the device lacks
+ * fails the whole call before anything is read (error_idx = count). */
+static void read_back(int fd)
+{
+	struct v4l2_ext_control ec[3] = {
+		{ .id = V4L2_CID_EXPOSURE_AUTO },
+		{ .id = V4L2_CID_EXPOSURE_ABSOLUTE },
+		{ .id = V4L2_CID_FOCUS_AUTO },
+	};
+	struct v4l2_ext_controls cs = {
+		.which = V4L2_CTRL_WHICH_CUR_VAL, .count = 3, .controls = ec,
+	};
+
+	assert_int_equal(xioctl(fd, VIDIOC_G_EXT_CTRLS, &cs), 0);
+	assert_int_equal(ec[0].value, V4L2_EXPOSURE_MANUAL);
+	assert_int_equal(ec[1].value, 3);
+	assert_int_equal(ec[2].value, 0);
+	cs.which = V4L2_CTRL_WHICH_DEF_VAL;
+	assert_int_equal(xioctl(fd, VIDIOC_G_EXT_CTRLS, &cs), 0);
+	assert_int_equal(ec[0].value, V4L2_EXPOSURE_APERTURE_PRIORITY);
+	assert_int_equal(ec[1].value, 156);
+	assert_int_equal(ec[2].value, 1);
+	cs.which = V4L2_CTRL_WHICH_CUR_VAL;
+	ec[1].id = V4L2_CID_EXPOSURE_AUTO_PRIORITY;
+	ec[1].value = 77;
+	assert_int_equal(xioctl(fd, VIDIOC_G_EXT_CTRLS, &cs), -EINVAL);
+	assert_int_equal(cs.error_idx, 3);
+	assert_int_equal(ec[1].value, 77);
+}
+
 static void case_controls(void)
 {
 	struct v4l2_queryctrl q = { .id = V4L2_CID_EXPOSURE_AUTO };
@@ -551,6 +582,7 @@ static void case_controls(void)
 	assert_int_equal(xioctl(c.fd, VIDIOC_S_EXT_CTRLS, &cs), -EINVAL);
 	assert_int_equal(cs.error_idx, 2);
 	assert_int_equal(g_ctrl(c.fd, V4L2_CID_EXPOSURE_ABSOLUTE), 3);
+	read_back(c.fd);
 	close(c.fd);
 }
 
