@@ -23,7 +23,7 @@ void rt_capture_config_default(struct rt_capture_config *c)
 	c->height = 720;
 	c->fps = 60;
 	c->fmt = RT_PIX_MJPEG;
-	c->n_buffers = 8;
+	c->n_buffers = 16;
 	c->timeout_ms = 1000;
 	c->controls.auto_exposure_off = 1;
 	c->controls.exposure_max_100us = 160;
@@ -90,7 +90,7 @@ void rt_capture_base_init(rt_capture *c, const struct rt_capture_ops *ops,
 	c->cfg.device = c->device;
 	c->cfg.sysfs_root = c->sysfs_root;
 	if (!c->cfg.n_buffers)
-		c->cfg.n_buffers = 8;
+		c->cfg.n_buffers = 16;
 	if (c->cfg.timeout_ms <= 0)
 		c->cfg.timeout_ms = 1000;
 	if (!(c->cfg.fps > 0))

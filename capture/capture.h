@@ -55,7 +55,9 @@ struct rt_capture_config {
 	uint32_t	height;
 	double		fps;		/* requested frame rate, e.g. 60 */
 	enum rt_pixfmt	fmt;		/* MJPEG or YUYV for cameras */
-	unsigned	n_buffers;	/* mmap buffers, 0 = default (8) */
+	unsigned	n_buffers;	/* mmap buffers, 0 = default (16: 267 ms
+					 * of frames at 60 fps while the
+					 * capture thread is not scheduled) */
 	int		timeout_ms;	/* poll timeout per grab, 0 = 1000 */
 	struct rt_capture_controls controls;
 	const char	*sysfs_root;	/* "/sys" unless tests override */
@@ -80,7 +82,7 @@ struct rt_capture_info {
 					 * (for callers that preallocate copies) */
 };
 
-/* Defaults: AUTO, "/dev/video0", 1280x720 MJPEG at 60 fps, 8 buffers,
+/* Defaults: AUTO, "/dev/video0", 1280x720 MJPEG at 60 fps, 16 buffers,
  * 1000 ms timeout, manual exposure capped at 16 ms (under a 60 fps frame
  * period, so dim rooms cost brightness, not frames), focus locked,
  * "/sys", no pacing. */

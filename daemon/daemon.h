@@ -242,6 +242,10 @@ void rtd_record_tick(struct rtd *d, int64_t now_us);
 
 /* ---- takes (methods_take.c) ---- */
 struct rtd_take *rtd_take_find(struct rtd *d, const char *id);
+/* The saved (or being written) take id: 0; -EBUSY with data.recording
+ * when it is the take recording now; -ENOENT with data.id otherwise. */
+int rtd_take_lookup(struct rtd *d, const char *id, struct rtd_take **ret,
+		    struct rt_rpc_err *err);
 void rtd_take_add(struct rtd *d, const struct rtd_take_meta *m,
 		  struct rtd_signals *s);
 /* Queues the save of a finished take the daemon stopped itself (exit,

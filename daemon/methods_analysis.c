@@ -60,14 +60,17 @@ static int resolve(struct rtd *d, const json_t *params, const char *field,
 {
 	const json_t *v = json_object_get(params, field);
 	struct rtd_take *t;
+	int r;
 
 	s->frame_at_t0 = NAN;
 	if (json_is_object(v))
 		return 0;
 	if (!json_is_string(v))
 		return rt_rpc_err_param(err, field, "a take id or an inline signal {t: [...], COLUMN: [...]} (required)");
-	t = rtd_take_find(d, json_string_value(v));
-	if (!t || t->meta.state != RTD_TAKE_SAVED) {
+	r = rtd_take_lookup(d, json_string_value(v), &t, err);
+	if (r < 0)
+		return r;
+	if (t->meta.state != RTD_TAKE_SAVED) {
 		rt_rpc_err_msg(err, -ENOENT, "no such take '%.64s'", json_string_value(v));
 		rt_rpc_err_data(err, "id", json_string(json_string_value(v)));
 		return -ENOENT;

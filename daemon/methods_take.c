@@ -31,6 +31,26 @@ struct rtd_take *rtd_take_find(struct rtd *d, const char *id)
 	return NULL;
 }
 
+int rtd_take_lookup(struct rtd *d, const char *id, struct rtd_take **ret,
+		    struct rt_rpc_err *err)
+{
+	const struct rtd_take_meta *rec = rtd_record_meta(d);
+
+	*ret = rtd_take_find(d, id);
+	if (*ret)
+		return 0;
+	/* take.list shows the take recording now: name it, not "no such". */
+	if (rec && !strcmp(rec->id, id)) {
+		rt_rpc_err_msg(err, -EBUSY, "busy: take '%s' is recording (take.stop ends it)",
+			       id);
+		rt_rpc_err_data(err, "recording", rtd_take_meta_json(rec));
+		return -EBUSY;
+	}
+	rt_rpc_err_msg(err, -ENOENT, "no such take '%.64s'", id);
+	rt_rpc_err_data(err, "id", json_string(id));
+	return -ENOENT;
+}
+
 void rtd_take_add(struct rtd *d, const struct rtd_take_meta *m,
 		  struct rtd_signals *s)
 {
@@ -80,12 +100,7 @@ static int find_param(struct rtd *d, const struct rt_rpc_request *req,
 
 	if (r < 0)
 		return r;
-	*ret = rtd_take_find(d, id);
-	if (*ret)
-		return 0;
-	rt_rpc_err_msg(err, -ENOENT, "no such take '%.64s'", id);
-	rt_rpc_err_data(err, "id", json_string(id));
-	return -ENOENT;
+	return rtd_take_lookup(d, id, ret, err);
 }
 
 static json_t *take_result(const struct rtd_take_meta *m)
@@ -736,7 +751,6 @@ static int delete_prepare(struct rtd *d, struct rtd_call *call,
 {
 	static const char *const known[] = { "id", NULL };
 	struct rt_rpc_field f = { call->req.params, NULL, err };
-	const struct rtd_take_meta *rec = rtd_record_meta(d);
 	const char *id = NULL;
 	struct rtd_take *t;
 	struct meta_data *md;
@@ -745,11 +759,6 @@ static int delete_prepare(struct rtd *d, struct rtd_call *call,
 	if ((r = rt_rpc_check_keys(&f, known)) < 0 ||
 	    (r = rt_rpc_get_string(&f, "id", RT_RPC_REQUIRED, &id)) < 0)
 		return r;
-	if (rec && !strcmp(rec->id, id)) {
-		rt_rpc_err_msg(err, -EBUSY, "busy: take '%s' is recording", id);
-		rt_rpc_err_data(err, "recording", rtd_take_meta_json(rec));
-		return -EBUSY;
-	}
 	if ((r = find_param(d, &call->req, &t, err)) < 0 ||
 	    (r = check_idle(d, t, err)) < 0)
 		return r;

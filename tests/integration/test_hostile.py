@@ -369,15 +369,17 @@ def during_take(d, k):
                  "take.delete of the recording take")
     e = k.expect(req("camera.set", {"exposure_max_100us": 100}), -32000,
                  "camera.set while recording")
-    # Not a take yet: get, export, rename and correspond do not see it
-    # (take.list and status do). docs/reliability.md notes it.
+    # Every method naming the recording take says it is busy recording,
+    # with its metadata, as take.delete does (take.list and status list it).
     for line, what in ((req("take.get", {"id": tid}), "take.get"),
                        (req("take.export", {"id": tid}), "take.export"),
                        (req("take.rename", {"id": tid, "name": "n"}),
                         "take.rename"),
                        (req("correspond", {"ref": tid, "new": SIG}),
                         "correspond")):
-        k.expect(line, -32001, what + " of the recording take")
+        e = k.expect(line, -32000, what + " of the recording take")
+        h.check(e["data"]["recording"]["id"] == tid,
+                "%s busy data %r" % (what, e["data"]))
     listed = k.result(req("take.list"), "take.list")["takes"]
     h.check(listed[-1]["id"] == tid and listed[-1]["state"] == "recording",
             "take.list while recording: %r" % listed[-1])

@@ -1527,7 +1527,7 @@ static void dispatch_by_device_string(void **state)
 	assert_int_equal(rt_capture_backend_available(RT_CAPTURE_FILE), 1);
 	assert_string_equal(rt_capture_kind_name(RT_CAPTURE_V4L2), "v4l2");
 	rt_capture_config_default(&c);
-	assert_int_equal(c.n_buffers, 8);
+	assert_int_equal(c.n_buffers, 16);
 	assert_int_equal(llround(c.fps), 60);
 	/* No V4L2 here without the virtual device: a node is simply absent. */
 	c.device = "/dev/video9";
