@@ -23,6 +23,7 @@
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <time.h>
 
 #define RT_LOG_TAG "live"
@@ -59,6 +60,8 @@ struct rt_live {
 	struct rt_capture_info info;	/* at rt_live_new */
 	int		is_file;
 	size_t		slot_bytes;
+	uint8_t		*slab;		/* every slot's bytes, one mapping */
+	size_t		slab_bytes;
 
 	rt_decoder	*dec;
 	rt_flow		*flow;
@@ -190,12 +193,18 @@ static int alloc_ring(struct rt_live *l)
 	l->lat = calloc(LAT_BUCKETS, sizeof(*l->lat));
 	if (!l->slots || !l->free_list || !l->queue || !l->lat)
 		return -ENOMEM;
+	/* Every page populated now: faults are slow on these machines, and
+	 * a calloc + memset(0) would not do it (compilers drop the memset,
+	 * and calloc's fresh pages are only mapped on first touch). */
+	l->slab_bytes = l->n_slots * l->slot_bytes;
+	l->slab = mmap(NULL, l->slab_bytes, PROT_READ | PROT_WRITE,
+		       MAP_PRIVATE | MAP_ANONYMOUS | MAP_POPULATE, -1, 0);
+	if (l->slab == MAP_FAILED) {
+		l->slab = NULL;
+		return -ENOMEM;
+	}
 	for (size_t i = 0; i < l->n_slots; i++) {
-		/* Touch every page now: faults are slow on these machines. */
-		l->slots[i].data = calloc(1, l->slot_bytes);
-		if (!l->slots[i].data)
-			return -ENOMEM;
-		memset(l->slots[i].data, 0, l->slot_bytes);
+		l->slots[i].data = l->slab + i * l->slot_bytes;
 		l->free_list[i] = i;
 	}
 	l->n_free = l->n_slots;
@@ -204,8 +213,8 @@ static int alloc_ring(struct rt_live *l)
 
 static void free_ring(struct rt_live *l)
 {
-	for (size_t i = 0; l->slots && i < l->n_slots; i++)
-		free(l->slots[i].data);
+	if (l->slab)
+		munmap(l->slab, l->slab_bytes);
 	free(l->slots);
 	free(l->free_list);
 	free(l->queue);
