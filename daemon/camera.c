@@ -358,6 +358,16 @@ int rtd_camera_alive(struct rtd_camera *c, int64_t now_us)
 
 /* ---- JSON ---- */
 
+uint64_t rtd_camera_loop_drops(struct rtd_camera *c)
+{
+	uint64_t n;
+
+	pthread_mutex_lock(&c->mu);
+	n = c->q_dropped;
+	pthread_mutex_unlock(&c->mu);
+	return n;
+}
+
 json_t *rtd_camera_json(struct rtd_camera *c)
 {
 	struct rt_live_stats st = { 0 };
@@ -373,7 +383,7 @@ json_t *rtd_camera_json(struct rtd_camera *c)
 				 "card", "width", "height", "format",
 				 "fps_negotiated", "fps", "frames", "drops",
 				 "errors");
-	return json_pack("{s:s,s:s,s:s,s:I,s:I,s:s,s:o,s:o,s:I,s:{s:I,s:I},s:I,s:o}",
+	return json_pack("{s:s,s:s,s:s,s:I,s:I,s:s,s:o,s:o,s:I,s:{s:I,s:I,s:I},s:I,s:o}",
 			 "state", rtd_camera_state_name(c->state),
 			 "device", in->device, "card", in->card,
 			 "width", (json_int_t)in->width,
@@ -384,6 +394,7 @@ json_t *rtd_camera_json(struct rtd_camera *c)
 			 "frames", (json_int_t)st.frames,
 			 "drops", "ring", (json_int_t)st.ring_drops,
 			 "capture", (json_int_t)st.capture_drops,
+			 "loop", (json_int_t)rtd_camera_loop_drops(c),
 			 "errors", (json_int_t)st.errors,
 			 "stream_start_us", c->stream_start_us < 0 ? json_null() :
 				json_integer(c->stream_start_us));

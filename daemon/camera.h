@@ -70,7 +70,8 @@ struct rtd_camera {
 	struct rtd_cam_item *queue;	/* RTD_CAM_QUEUE, circular */
 	size_t		q_head;
 	size_t		q_count;
-	uint64_t	q_dropped;
+	uint64_t	q_dropped;	/* samples the main loop never saw:
+					 * it fell RTD_CAM_QUEUE behind */
 	int		efd;		/* eventfd: items waiting */
 	atomic_llong	heartbeat_us;
 	atomic_int	warned_full;
@@ -117,6 +118,8 @@ void rtd_camera_on_event(struct rtd_camera *c, const struct rt_live_event *e);
 int rtd_camera_alive(struct rtd_camera *c, int64_t now_us);
 
 /* The protocol's camera object. New reference or NULL. */
+/* Samples dropped because the main loop fell behind (q_dropped). */
+uint64_t rtd_camera_loop_drops(struct rtd_camera *c);
 json_t *rtd_camera_json(struct rtd_camera *c);
 /* camera.get's answer: the controls read back from the device, the cap
  * and what was requested (docs/protocol.md). */

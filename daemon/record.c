@@ -44,6 +44,7 @@ struct rtd_rec {
 	uint8_t		gap_cur;
 	uint64_t	ring0;		/* pipeline counters at the start */
 	uint64_t	cap0;
+	uint64_t	loop0;
 	int64_t		started_us;	/* when take.start ran */
 	rt_keep		*keep;		/* its frames, when kept */
 };
@@ -367,6 +368,7 @@ static struct rtd_rec *new_rec(struct rtd *d, const struct rtd_take_meta *m,
 		rt_live_get_stats(d->cam.live, &st);
 	rec->ring0 = st.ring_drops;
 	rec->cap0 = st.capture_drops;
+	rec->loop0 = rtd_camera_loop_drops(&d->cam);
 	camera_meta(d, &rec->meta);
 	rtd_take_meta_from_signals(&rec->meta, rec->sig);
 	rec->meta.state = RTD_TAKE_RECORDING;
@@ -484,6 +486,7 @@ int rtd_record_stop(struct rtd *d, struct rtd_take_meta *ret_meta,
 		rt_live_get_stats(d->cam.live, &st);
 	rec->meta.ring_drops = st.ring_drops - rec->ring0;
 	rec->meta.capture_drops = st.capture_drops - rec->cap0;
+	rec->meta.loop_drops = rtd_camera_loop_drops(&d->cam) - rec->loop0;
 	rec->meta.state = RTD_TAKE_STOPPED;
 	if (rec->sig->n < 2) {
 		rt_log(LOG_NOTICE, "take %s '%s': %zu sample%s, too short to keep",

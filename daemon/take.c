@@ -234,7 +234,7 @@ static const char *state_name(const struct rtd_take_meta *m)
 json_t *rtd_take_meta_json(const struct rtd_take_meta *m)
 {
 	return json_pack("{s:s,s:s,s:s,s:s,s:o,s:I,s:o,s:o,s:o,s:o,s:o,s:o,"
-			 "s:{s:I,s:I,s:I},s:b,s:b,s:I,s:o,s:o,s:s,s:s}",
+			 "s:{s:I,s:I,s:I,s:I},s:b,s:b,s:I,s:o,s:o,s:s,s:s}",
 		"id", m->id, "name", m->name, "role", rtd_role_name(m->role),
 		"created_utc", m->created_utc,
 		"duration_s", rt_json_number(m->duration_s),
@@ -248,6 +248,7 @@ json_t *rtd_take_meta_json(const struct rtd_take_meta *m)
 		"drops", "ring", (json_int_t)m->ring_drops,
 		"capture", (json_int_t)m->capture_drops,
 		"frames", (json_int_t)m->frame_drops,
+		"loop", (json_int_t)m->loop_drops,
 		"interrupted", m->interrupted, "has_frames", m->has_frames,
 		"n_frames", (json_int_t)m->n_frames,
 		"frames_error", m->frames_error[0] ?
@@ -414,6 +415,7 @@ int rtd_take_meta_parse(const json_t *j, struct rtd_take_meta *m,
 	m->ring_drops = get_count(drops, "ring");
 	m->capture_drops = get_count(drops, "capture");
 	m->frame_drops = get_count(drops, "frames");
+	m->loop_drops = get_count(drops, "loop");	/* 0 in older takes */
 	m->interrupted = json_is_true(json_object_get(j, "interrupted"));
 	m->has_frames = json_is_true(json_object_get(j, "has_frames"));
 	/* Both absent from takes saved before frames were counted. */

@@ -70,6 +70,7 @@ struct rtd_take_meta {
 	uint64_t	ring_drops;
 	uint64_t	capture_drops;
 	uint64_t	frame_drops;		/* frames not kept: queue full */
+	uint64_t	loop_drops;		/* samples the main loop missed */
 	int		interrupted;		/* ended before take.stop: camera
 						 * lost, or its frames failed */
 	int		has_frames;		/* frames.rtv kept */

@@ -51,10 +51,11 @@ static void print_camera(const json_t *cam)
 	printf("  %s \"%s\"  %.0fx%.0f %s\n", ctl_jstr(cam, "device"),
 	       ctl_jstr(cam, "card"), ctl_jnum(cam, "width"),
 	       ctl_jnum(cam, "height"), ctl_jstr(cam, "format"));
-	printf("           %.1f fps (%.4g negotiated), %.0f frames, drops %.0f ring + %.0f capture, %.0f errors\n",
+	printf("           %.1f fps (%.4g negotiated), %.0f frames, drops %.0f ring + %.0f capture + %.0f loop, %.0f errors\n",
 	       ctl_jnum(cam, "fps"), ctl_jnum(cam, "fps_negotiated"),
 	       ctl_jnum(cam, "frames"), ctl_jnum(drops, "ring"),
-	       ctl_jnum(drops, "capture"), ctl_jnum(cam, "errors"));
+	       ctl_jnum(drops, "capture"), ctl_jnum(drops, "loop"),
+	       ctl_jnum(cam, "errors"));
 }
 
 static void print_status(const json_t *st)
