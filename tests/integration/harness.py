@@ -14,6 +14,7 @@ import socket
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 import traceback
 
@@ -249,3 +250,55 @@ def run(main, limit_s=240):
     print("%s: %s in %.1f s" % (name, "ok" if ok else "FAILED",
                                 time.monotonic() - t0))
     sys.exit(0 if ok else 1)
+
+
+def first_reply(s):
+    """The first reply line a raw socket got before it closed (parsed), or
+    None; for the kill -9 tests: was the request acknowledged?"""
+    s.settimeout(0.5)
+    buf = b""
+    try:
+        while b"\n" not in buf:
+            chunk = s.recv(65536)
+            if not chunk:
+                break
+            buf += chunk
+    except (socket.timeout, ConnectionResetError):
+        pass
+    s.close()
+    if b"\n" not in buf:
+        return None
+    return json.loads(buf.split(b"\n", 1)[0])
+
+
+class Watcher:
+    """Another client calling status all along: it must keep answering
+    within 1 s, whatever the client under test does. done() checks it
+    got more than min_calls answers; returns (calls, worst seconds)."""
+
+    def __init__(self, d, min_calls=10):
+        self.c = d.client(timeout=5)
+        self.min_calls = min_calls
+        self.worst, self.calls, self.error, self.stop = 0.0, 0, None, False
+        self.t = threading.Thread(target=self.loop, daemon=True)
+        self.t.start()
+
+    def loop(self):
+        try:
+            while not self.stop:
+                t0 = time.monotonic()
+                self.c.status()
+                self.worst = max(self.worst, time.monotonic() - t0)
+                self.calls += 1
+                time.sleep(0.01)
+        except Exception as e:  # reported by done()
+            self.error = e
+
+    def done(self):
+        self.stop = True
+        self.t.join(10)
+        check(self.error is None, "the other client failed: %r" % self.error)
+        check(self.calls > self.min_calls,
+              "the other client got %d answers" % self.calls)
+        check(self.worst < 1.0, "the other client waited %.2f s" % self.worst)
+        return self.calls, self.worst

@@ -39,36 +39,6 @@ def curves(keys, fps=24):
     return {"fps": fps, "curves": [{"name": "a", "keys": keys}]}
 
 
-class Watcher:
-    """Another client calling status all along: it must always answer
-    within 1 s, whatever the hostile one does."""
-
-    def __init__(self, d):
-        self.c = d.client(timeout=5)
-        self.worst, self.calls, self.error, self.stop = 0.0, 0, None, False
-        self.t = threading.Thread(target=self.loop, daemon=True)
-        self.t.start()
-
-    def loop(self):
-        try:
-            while not self.stop:
-                t0 = time.monotonic()
-                self.c.status()
-                self.worst = max(self.worst, time.monotonic() - t0)
-                self.calls += 1
-                time.sleep(0.01)
-        except Exception as e:  # reported by done()
-            self.error = e
-
-    def done(self):
-        self.stop = True
-        self.t.join(10)
-        h.check(self.error is None, "the other client failed: %r" % self.error)
-        h.check(self.calls > 20, "the other client got %d answers" % self.calls)
-        h.check(self.worst < 1.0, "the other client waited %.2f s" % self.worst)
-        return self.calls, self.worst
-
-
 class Conn:
     """A raw connection: send one line, check the error, check the
     connection still answers."""
@@ -467,7 +437,7 @@ def silent_clients(d):
 
 def main(tmp):
     d = h.Daemon(tmp, source=REF, loop=1).start()
-    w = Watcher(d)
+    w = h.Watcher(d, min_calls=20)
     k = Conn(d)
     past_limits(k)
     nesting(k)

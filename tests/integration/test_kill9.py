@@ -50,22 +50,9 @@ def send(d, method, params):
 
 
 def acknowledged(s):
-    """The reply read before the kill closed the socket, or None."""
-    s.settimeout(0.5)
-    buf = b""
-    try:
-        while b"\n" not in buf:
-            chunk = s.recv(65536)
-            if not chunk:
-                break
-            buf += chunk
-    except (socket.timeout, ConnectionResetError):
-        pass
-    s.close()
-    if b"\n" not in buf:
-        return None
-    r = json.loads(buf.split(b"\n", 1)[0])
-    return r.get("result")
+    """The result read before the kill closed the socket, or None."""
+    r = h.first_reply(s)
+    return r.get("result") if r is not None else None
 
 
 def verify(d, c, expect):

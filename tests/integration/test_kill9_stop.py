@@ -23,24 +23,6 @@ COLUMNS = ["s", "s_mag", "s_vy", "s_vx", "s_mag_left", "s_vy_left",
            "s_vx_left", "s_mag_right", "s_vy_right", "s_vx_right"]
 
 
-def acknowledged(s):
-    """The reply read before the kill closed the socket, or None."""
-    s.settimeout(0.5)
-    buf = b""
-    try:
-        while b"\n" not in buf:
-            chunk = s.recv(65536)
-            if not chunk:
-                break
-            buf += chunk
-    except (socket.timeout, ConnectionResetError):
-        pass
-    s.close()
-    if b"\n" not in buf:
-        return None
-    return json.loads(buf.split(b"\n", 1)[0])
-
-
 def verify(d, c, expect):
     """Every acknowledged take is there as acknowledged; every take is
     whole. Returns the number of takes found."""
@@ -136,7 +118,7 @@ def main(tmp):
         s.sendall(b'{"jsonrpc":"2.0","id":1,"method":"take.stop"}\n')
         time.sleep(rnd.uniform(0, op_s))
         d.kill9()
-        r = acknowledged(s)
+        r = h.first_reply(s)
         c.close()
         at = where(d.state, tid)
         if r is not None:

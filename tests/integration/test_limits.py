@@ -28,38 +28,6 @@ def csv_text(n, cols=("s",)):
     return "\n".join(rows) + "\n"
 
 
-class Watcher:
-    """A second client calling status all along: it must always answer,
-    quickly, whatever the first client does."""
-
-    def __init__(self, d):
-        self.c = d.client(timeout=5)
-        self.worst = 0.0
-        self.calls = 0
-        self.error = None
-        self.stop = False
-        self.t = threading.Thread(target=self.loop, daemon=True)
-        self.t.start()
-
-    def loop(self):
-        try:
-            while not self.stop:
-                t0 = time.monotonic()
-                self.c.status()
-                self.worst = max(self.worst, time.monotonic() - t0)
-                self.calls += 1
-                time.sleep(0.01)
-        except Exception as e:  # reported by done()
-            self.error = e
-
-    def done(self):
-        self.stop = True
-        self.t.join(10)
-        h.check(self.error is None, "the other client failed: %r" % self.error)
-        h.check(self.calls > 10, "the other client got %d answers" % self.calls)
-        h.check(self.worst < 1.0, "the other client waited %.2f s" % self.worst)
-
-
 MALFORMED = [
     (b"{bad json", -32700),
     (b'{"jsonrpc":"2.0","id":1,"method":"status"} trailing', -32700),
@@ -283,7 +251,7 @@ def main(tmp):
     reply_bytes = len(json.dumps(c.take_get(big["id"], signals=True)))
     h.check(reply_bytes > OUT_CAP, "take.get reply %d bytes" % reply_bytes)
     c.close()
-    w = Watcher(d)
+    w = h.Watcher(d)
     malformed(d)
     line_cap(d)
     slow_reader(d, big["id"], reply_bytes)
