@@ -18,7 +18,6 @@ restart finds the same takes."""
 
 import json
 import os
-import threading
 import time
 
 import harness as h

@@ -20,7 +20,6 @@ holds anything else; tmp/ (where the frames streamed) is emptied."""
 import json
 import os
 import random
-import socket
 import struct
 import time
 import zlib

@@ -9,11 +9,9 @@ increasing); tmp/ is emptied at start. The kill lands at a random instant
 within 1.3 times the measured length of a take.stop (test_kill9.py does
 the same for take.import, take.rename and take.delete)."""
 
-import json
 import math
 import os
 import random
-import socket
 import time
 
 import harness as h

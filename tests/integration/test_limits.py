@@ -8,7 +8,6 @@ import os
 import resource
 import socket
 import subprocess
-import threading
 import time
 
 import harness as h
