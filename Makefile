@@ -392,10 +392,23 @@ $(BLENDER_ADDON_ZIP): $(BLENDER_ADDON_SRC)
 	$(Q)rm -f $@ && cd $(BUILD)/blender-addon && python3 -m zipfile -c $(abspath $@) retimed_blender
 
 # ---- checks ----
+# Under SANITIZE=1 the daemons the tests start preload the virtual camera
+# (tests/vv4l2), which then loads before ASan's runtime: ASan allows that
+# once told (its interceptors still serve our code).
+# The fuzz targets (always ASan + UBSan, their own build) run briefly in
+# the plain check, counted with the other tests; not again in SANITIZE=1.
+ifeq ($(SANITIZE),1)
+CHECK_ENV = ASAN_OPTIONS=verify_asan_link_order=0$${ASAN_OPTIONS:+:$$ASAN_OPTIONS}
+else
+CHECK_FUZZ = $(FUZZ_CHECKS)
+endif
+
 check: deps
 	$(Q)$(MAKE) --no-print-directory check-deps
 	$(Q)$(MAKE) --no-print-directory all $(UNIT_BINS) $(SYNTH_BIN)
-	$(Q)RT_SHARED=$(SHARED) RT_BUILD=$(BUILD) sh tests/run.sh $(UNIT_BINS)
+	$(if $(CHECK_FUZZ),$(Q)$(MAKE) --no-print-directory fuzz-build)
+	$(Q)$(CHECK_ENV) FUZZ_CHECK_SECONDS=$(FUZZ_CHECK_SECONDS) RT_SHARED=$(SHARED) \
+		RT_BUILD=$(BUILD) sh tests/run.sh $(UNIT_BINS) $(CHECK_FUZZ)
 
 check-unit: $(UNIT_BINS)
 	$(Q)RT_SHARED=$(SHARED) RT_BUILD=$(BUILD) sh tests/run.sh --unit-only $(UNIT_BINS)
@@ -435,3 +448,93 @@ clean:
 	rm -rf build build-san
 
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)
+
+# ---- fuzzing (tests/fuzz/, docs/reliability.md "Fuzzing") ----
+# libFuzzer targets, built by clang with ASan and UBSan under $(FUZZ_BUILD)
+# by a sub-make of this Makefile (BUILD=$(FUZZ_BUILD) CC=clang): the
+# targets link the project's own sources compiled for fuzzing, never a copy.
+#   make fuzz        each target for FUZZ_SECONDS (default 120); the corpus
+#                    grows in $(FUZZ_BUILD)/corpus/, seeded from
+#                    tests/fuzz/corpus/; prints executions and crashes
+#   make check-fuzz  each target for FUZZ_CHECK_SECONDS (15) from the seeds
+#                    only, one test each in tests/run.sh's count; fails on
+#                    any crash, leak, UB or hang
+#   make fuzz-build  the binaries only
+#   FUZZ_TARGETS="jpeg config" narrows either run to some targets.
+FUZZ_BUILD   ?= build/fuzz
+FUZZ_CC      ?= clang
+FUZZ_CXX     ?= clang++
+FUZZ_SECONDS ?= 120
+FUZZ_CHECK_SECONDS ?= 15
+FUZZ_TARGETS ?= protocol daemon curves_json signal_csv jpeg config
+FUZZ_SAN      = -fsanitize=address,undefined -fno-sanitize-recover=undefined \
+		-fno-omit-frame-pointer
+FUZZ_CFLAGS  ?= -O1 -g $(FUZZ_SAN) -fsanitize=fuzzer-no-link
+FUZZ_BIN_DIR  = $(FUZZ_BUILD)/fuzz
+FUZZ_BINS     = $(patsubst %,$(FUZZ_BIN_DIR)/fuzz_%,$(FUZZ_TARGETS))
+# tests/run.sh runs programs without arguments: one wrapper per target.
+FUZZ_CHECKS   = $(patsubst %,$(FUZZ_BIN_DIR)/check-fuzz_%,$(FUZZ_TARGETS))
+FUZZ_LINK     = $(FUZZ_CXX) $(FUZZ_SAN) -fsanitize=fuzzer
+.PHONY: fuzz check-fuzz fuzz-build fuzz-bins
+
+fuzz-build:
+	$(Q)$(MAKE) --no-print-directory BUILD=$(FUZZ_BUILD) SANITIZE=0 \
+		CC=$(FUZZ_CC) CXX=$(FUZZ_CXX) CFLAGS="$(FUZZ_CFLAGS)" LDFLAGS= \
+		FUZZ_TARGETS="$(FUZZ_TARGETS)" fuzz-bins
+
+fuzz: fuzz-build
+	$(Q)sh tests/fuzz/run.sh fuzz $(FUZZ_SECONDS) $(FUZZ_BUILD) $(FUZZ_TARGETS)
+
+check-fuzz: fuzz-build
+	$(Q)FUZZ_CHECK_SECONDS=$(FUZZ_CHECK_SECONDS) RT_BUILD=$(FUZZ_BUILD) \
+		sh tests/run.sh --unit-only $(FUZZ_CHECKS)
+
+# Everything below is built by the sub-make, where BUILD is $(FUZZ_BUILD).
+fuzz-bins: $(FUZZ_BINS) $(FUZZ_CHECKS)
+	@:
+
+$(FUZZ_BIN_DIR)/check-fuzz_%: tests/fuzz/run.sh
+	@mkdir -p $(dir $@)
+	$(Q)printf '#!/bin/sh\nexec sh tests/fuzz/run.sh check "$${FUZZ_CHECK_SECONDS:-15}" %s %s\n' \
+		'$(FUZZ_BUILD)' '$*' >$@ && chmod +x $@
+
+FUZZ_OBJ = $(FUZZ_BUILD)/obj/tests/fuzz
+$(FUZZ_OBJ)/fuzz_daemon.o $(FUZZ_OBJ)/fuzz_config.o: \
+	RT_CFLAGS += $(call pc_cflags,$(DAEMON_PKGS))
+$(FUZZ_OBJ)/fuzz_daemon.o: RT_CFLAGS += -DRT_FUZZ_FIXTURES='"$(abspath fixtures)"'
+$(FUZZ_OBJ)/fuzz_jpeg.o: RT_CFLAGS += $(call pc_sys,libturbojpeg)
+
+$(FUZZ_BIN_DIR)/fuzz_protocol: $(FUZZ_OBJ)/fuzz_protocol.o $(LIB_PROTOCOL) \
+		$(LIB_FORMATS) $(LIB_CORE)
+$(FUZZ_BIN_DIR)/fuzz_curves_json $(FUZZ_BIN_DIR)/fuzz_signal_csv: \
+		$(FUZZ_BIN_DIR)/fuzz_%: $(FUZZ_OBJ)/fuzz_%.o $(LIB_FORMATS) $(LIB_CORE)
+$(FUZZ_BIN_DIR)/fuzz_protocol $(FUZZ_BIN_DIR)/fuzz_curves_json \
+		$(FUZZ_BIN_DIR)/fuzz_signal_csv:
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(FUZZ_LINK) -o $@ $^ $(call pc_libs,jansson) -lm
+
+$(FUZZ_BIN_DIR)/fuzz_jpeg: $(FUZZ_OBJ)/fuzz_jpeg.o $(LIB_CAPTURE) \
+		$(LIB_VISION) $(LIB_CORE)
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(FUZZ_LINK) -o $@ $^ $(call pc_libs,libturbojpeg)
+
+# The daemon's own main() gives way to libFuzzer's; the rest of main.c
+# (reload, start-up helpers) is linked as it is.
+$(FUZZ_BIN_DIR)/daemon_main.o: $(BUILD)/obj/daemon/main.o
+	@mkdir -p $(dir $@)
+	$(Q)objcopy --redefine-sym main=rtd_daemon_main $< $@
+
+FUZZ_DAEMON_LIBS = $(LIB_PROTOCOL) $(LIB_CAPTURE) $(LIB_VISION) \
+		   $(LIB_FORMATS) $(LIB_CORE)
+$(FUZZ_BIN_DIR)/fuzz_daemon: $(FUZZ_OBJ)/fuzz_daemon.o \
+		$(filter-out %/main.o,$(call obj,$(DAEMON_SRC))) \
+		$(FUZZ_BIN_DIR)/daemon_main.o $(FUZZ_DAEMON_LIBS)
+$(FUZZ_BIN_DIR)/fuzz_config: $(FUZZ_OBJ)/fuzz_config.o \
+		$(BUILD)/obj/daemon/config.o $(FUZZ_DAEMON_LIBS)
+$(FUZZ_BIN_DIR)/fuzz_daemon $(FUZZ_BIN_DIR)/fuzz_config:
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(FUZZ_LINK) -o $@ $^ $(call pc_libs,$(DAEMON_PKGS)) $(LINK_LIBS)
+# ---- end fuzzing ----

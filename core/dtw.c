@@ -453,6 +453,32 @@ static size_t trace_fwd(const rt_dtw *d, struct rt_cell c,
 	return n;
 }
 
+static double max_abs(const double *v, size_t n)
+{
+	double m = 0;
+
+	for (size_t i = 0; i < n; i++) {
+		if (!isfinite(v[i]))
+			return INFINITY;
+		if (fabs(v[i]) > m)
+			m = fabs(v[i]);
+	}
+	return m;
+}
+
+/* A path sums at most na + nb - 1 costs of at most max|a| + max|b| each,
+ * and ΔE adds F and B: when four times that bound is finite, F is finite
+ * on every band cell. The backtrack relies on it: an infinite or NaN F
+ * ties with the +inf outside the band, and the path walked off the grid,
+ * past its buffer (found by fuzz_daemon: correspond of values near
+ * 1e308, whose resampling and z-score overflow). */
+static int costs_bounded(const double *a, size_t na, const double *b,
+			 size_t nb)
+{
+	return isfinite(4.0 * (max_abs(a, na) + max_abs(b, nb)) *
+			(double)(na + nb));
+}
+
 int rt_dtw_new(const double *a, size_t na, const double *b, size_t nb,
 	       const uint32_t *lo, const uint32_t *hi, rt_dtw **ret)
 {
@@ -463,6 +489,8 @@ int rt_dtw_new(const double *a, size_t na, const double *b, size_t nb,
 		return RT_ESHORT;
 	if (na > UINT32_MAX || nb > UINT32_MAX || (!lo) != (!hi))
 		return -EINVAL;
+	if (!costs_bounded(a, na, b, nb))
+		return RT_ENONFINITE;
 	d = calloc(1, sizeof(*d));
 	if (!d)
 		return -ENOMEM;

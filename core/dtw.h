@@ -33,7 +33,8 @@ typedef struct rt_dtw rt_dtw;
 
 /* Builds the grid over band [lo, hi] (NULL, NULL = full grid), fills F and
  * B and the optimal path. a and b are borrowed for the object's lifetime.
- * 0, -EINVAL (bad band), -ENOMEM, RT_ESHORT (na or nb < 2). */
+ * 0, -EINVAL (bad band), -ENOMEM, RT_ESHORT (na or nb < 2), RT_ENONFINITE
+ * (a value not finite, or so large that a path's cost would overflow). */
 int rt_dtw_new(const double *a, size_t na, const double *b, size_t nb,
 	       const uint32_t *lo, const uint32_t *hi, rt_dtw **ret);
 void rt_dtw_free(rt_dtw *d);

@@ -213,6 +213,16 @@ static int pair_rate(const struct rt_samples take[2], double rate_hz,
 	return 0;
 }
 
+/* A sample count for a report, saturated: a span of 1e300 s, or a rate
+ * that overflowed to infinity, is past what uint64_t holds, and the plain
+ * cast would be undefined. */
+static uint64_t count_of(double x)
+{
+	if (!(x >= 0))
+		return 0;
+	return x < 0x1p64 ? (uint64_t)x : UINT64_MAX;
+}
+
 int rt_signal_resample_pair(const struct rt_samples take[2], double rate_hz,
 			    size_t max_samples, struct rt_series out[2],
 			    struct rt_pair_grid *g)
@@ -232,7 +242,7 @@ int rt_signal_resample_pair(const struct rt_samples take[2], double rate_hz,
 		g->which = k;
 		if ((t1 - t0) * g->rate_hz + 1 > (double)max_samples) {
 			g->stage = RT_GRID_LIMIT;
-			g->want = (uint64_t)((t1 - t0) * g->rate_hz + 1);
+			g->want = count_of((t1 - t0) * g->rate_hz + 1);
 			r = RT_ETOOBIG;
 		} else {
 			g->stage = RT_GRID_RESAMPLE;

@@ -647,6 +647,16 @@ static void print_rois(const struct rtd_config *c, FILE *f)
 	}
 }
 
+/* inih takes a ';' after "= " for an inline comment, but keeps one right
+ * after the '=': a string that starts with one is printed that way, or
+ * the printout would read back as "" (found by fuzz_config). */
+static const char *assign(const struct rtd_config *c, const struct key *k)
+{
+	const char *v = (const char *)c + k->off;
+
+	return k->kind == K_STR && v[0] == ';' ? " =" : " = ";
+}
+
 void rtd_config_print(const struct rtd_config *c, FILE *f)
 {
 	const char *section = "";
@@ -664,7 +674,7 @@ void rtd_config_print(const struct rtd_config *c, FILE *f)
 			print_rois(c, f);
 			continue;
 		}
-		fprintf(f, "%s = ", k->name);
+		fprintf(f, "%s%s", k->name, assign(c, k));
 		print_value(c, k, f);
 		fputc('\n', f);
 	}

@@ -120,6 +120,22 @@ static int want_string(struct reader *rd, const json_t *j, int required,
 	return 1;
 }
 
+/* A time in seconds becomes time * fps frames, which may overflow: the
+ * set promises finite times (curves.h), and an infinite one would only
+ * fail later, far from its key, or pass for "not after" the key before
+ * it. */
+static int frames_of(struct reader *rd, double t, double *ret)
+{
+	double f = t * rd->frames_per_unit;
+
+	if (!isfinite(f))
+		return fail(rd, RT_ENONFINITE,
+			    "%.15g seconds is past the largest time in frames at %.15g fps: expected a smaller time",
+			    t, rd->frames_per_unit);
+	*ret = f;
+	return 0;
+}
+
 /* [time, value] of a handle, time converted to frames. */
 static int read_handle(struct reader *rd, const json_t *j, double ret[2])
 {
@@ -131,9 +147,8 @@ static int read_handle(struct reader *rd, const json_t *j, double ret[2])
 			    json_is_array(j) ? "an array of " : "",
 			    json_is_array(j) ? "other items" :
 			    rt_json_type_name(j));
-	ret[0] = json_number_value(json_array_get(j, 0)) * rd->frames_per_unit;
 	ret[1] = json_number_value(json_array_get(j, 1));
-	return 0;
+	return frames_of(rd, json_number_value(json_array_get(j, 0)), &ret[0]);
 }
 
 static int read_handle_type(struct reader *rd, const json_t *j,
@@ -169,12 +184,13 @@ static int read_key(struct reader *rd, const json_t *j, const char *base,
 			    rt_json_type_name(j));
 	r = want_number(rd, member(rd, j, base, "t"), 1, &k->t);
 	if (r >= 0)
+		r = frames_of(rd, k->t, &k->t);
+	if (r >= 0)
 		r = want_number(rd, member(rd, j, base, "v"), 1, &k->v);
 	if (r >= 0)
 		r = want_string(rd, member(rd, j, base, "interp"), 0, &interp);
 	if (r < 0)
 		return r;
-	k->t *= rd->frames_per_unit;
 	k->interp = interp_of(interp);
 	k->hl[0] = k->hr[0] = k->t;	/* missing handles: at the key point */
 	k->hl[1] = k->hr[1] = k->v;

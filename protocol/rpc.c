@@ -112,7 +112,8 @@ static int parse_error(const json_error_t *je, struct rt_rpc_err *err)
 		return -ENOMEM;
 	err->code = RT_RPC_PARSE_ERROR;
 	rt_rpc_err_msg(err, 0, "Parse error: %s", je->text);
-	rt_rpc_err_data(err, "message", json_string(je->text));
+	rt_rpc_err_data(err, "message",
+			rt_rpc_text_json(je->text, strlen(je->text)));
 	rt_rpc_err_data(err, "column", json_integer(je->column));
 	rt_rpc_err_data(err, "position", json_integer(je->position));
 	return RT_EPROTO;

@@ -5,6 +5,7 @@
 #include <errno.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "base/rt_err.h"
@@ -82,6 +83,69 @@ const char *rt_rpc_code_message(int code)
 	}
 }
 
+/* ---- text that goes into a reply ----
+ * Messages and data quote what clients and files sent, and are cut to fit
+ * (a "%.64s", a fixed buffer), possibly inside a character. JSON text is
+ * UTF-8 and jansson refuses to build a string that is not, which would
+ * lose the whole reply; so every byte of a broken sequence becomes '?'. */
+
+/* Bytes of the valid UTF-8 sequence at s, as jansson checks it (no
+ * overlong forms, surrogates or code points past U+10FFFF); 0 if none. */
+static size_t utf8_len(const unsigned char *s)
+{
+	size_t n;
+	uint32_t cp;
+
+	if (s[0] < 0x80)
+		return 1;
+	if (s[0] >= 0xc2 && s[0] <= 0xdf) {
+		n = 2;
+		cp = s[0] & 0x1fu;
+	} else if (s[0] >= 0xe0 && s[0] <= 0xef) {
+		n = 3;
+		cp = s[0] & 0x0fu;
+	} else if (s[0] >= 0xf0 && s[0] <= 0xf4) {
+		n = 4;
+		cp = s[0] & 0x07u;
+	} else {
+		return 0;
+	}
+	for (size_t i = 1; i < n; i++) {
+		if ((s[i] & 0xc0) != 0x80)
+			return 0;	/* also a NUL: the sequence is cut */
+		cp = cp << 6 | (s[i] & 0x3fu);
+	}
+	if ((n == 3 && cp < 0x800) || (n == 4 && cp < 0x10000) ||
+	    cp > 0x10ffff || (cp >= 0xd800 && cp <= 0xdfff))
+		return 0;
+	return n;
+}
+
+static void utf8_repair(char *s)
+{
+	while (*s) {
+		size_t n = utf8_len((const unsigned char *)s);
+
+		if (n == 0)
+			*s++ = '?';
+		else
+			s += n;
+	}
+}
+
+json_t *rt_rpc_text_json(const char *s, size_t n)
+{
+	char *copy = strndup(s, n);
+	json_t *j;
+
+	if (!copy)
+		return NULL;
+	utf8_repair(copy);
+	j = json_string(copy);
+	free(copy);
+	return j;
+}
+
 void rt_rpc_err_clear(struct rt_rpc_err *e)
 {
 	if (!e)
@@ -99,6 +163,7 @@ int rt_rpc_err_msg(struct rt_rpc_err *e, int r, const char *fmt, ...)
 	va_start(ap, fmt);
 	vsnprintf(e->message, sizeof(e->message), fmt, ap);
 	va_end(ap);
+	utf8_repair(e->message);
 	return r;
 }
 
@@ -123,9 +188,18 @@ int rt_rpc_err_param(struct rt_rpc_err *e, const char *field,
 	rt_rpc_err_msg(e, 0, "invalid params: %s: expected %s", field,
 		       expected);
 	/* Allocation failures only cost the data, the message says it all. */
-	rt_rpc_err_data(e, "field", json_string(field));
-	rt_rpc_err_data(e, "expected", json_string(expected));
+	rt_rpc_err_data(e, "field", rt_rpc_text_json(field, strlen(field)));
+	rt_rpc_err_data(e, "expected",
+			rt_rpc_text_json(expected, strlen(expected)));
 	return -EINVAL;
+}
+
+/* JSON integers are 64-bit signed (jansson's json_int_t): a count past
+ * that (a grid of 1e300 s) is reported as the largest one, not as the
+ * negative number the conversion would give. */
+static json_int_t int_of(uint64_t x)
+{
+	return x > (uint64_t)INT64_MAX ? INT64_MAX : (json_int_t)x;
 }
 
 int rt_rpc_err_limit(struct rt_rpc_err *e, const char *limit, uint64_t max,
@@ -134,8 +208,8 @@ int rt_rpc_err_limit(struct rt_rpc_err *e, const char *limit, uint64_t max,
 	rt_rpc_err_msg(e, 0, "limit exceeded: %s is %llu, got %llu", limit,
 		       (unsigned long long)max, (unsigned long long)value);
 	rt_rpc_err_data(e, "limit", json_string(limit));
-	rt_rpc_err_data(e, "max", json_integer((json_int_t)max));
-	rt_rpc_err_data(e, "value", json_integer((json_int_t)value));
+	rt_rpc_err_data(e, "max", json_integer(int_of(max)));
+	rt_rpc_err_data(e, "value", json_integer(int_of(value)));
 	return RT_ETOOBIG;
 }
 
@@ -148,7 +222,7 @@ static json_t *join_path(const char *loc, size_t loc_len, const char *path,
 
 	snprintf(buf, sizeof(buf), "%.*s%.*s", (int)loc_len, loc,
 		 (int)(path_len - 1), path + 1);
-	return json_string(buf);
+	return rt_rpc_text_json(buf, strlen(buf));
 }
 
 int rt_rpc_err_fmt(struct rt_rpc_err *e, int r, const struct rt_fmt_err *fe)
@@ -159,7 +233,7 @@ int rt_rpc_err_fmt(struct rt_rpc_err *e, int r, const struct rt_fmt_err *fe)
 
 	rt_rpc_err_msg(e, r, "%s", msg);
 	if (!sep) {
-		rt_rpc_err_data(e, "message", json_string(msg));
+		rt_rpc_err_data(e, "message", rt_rpc_text_json(msg, strlen(msg)));
 		return r;
 	}
 	rest = sep + 2;
@@ -169,9 +243,10 @@ int rt_rpc_err_fmt(struct rt_rpc_err *e, int r, const struct rt_fmt_err *fe)
 						      rest, (size_t)(psep - rest)));
 		rest = psep + 2;
 	} else {
-		rt_rpc_err_data(e, "where", json_stringn(msg, (size_t)(sep - msg)));
+		rt_rpc_err_data(e, "where",
+				rt_rpc_text_json(msg, (size_t)(sep - msg)));
 	}
-	rt_rpc_err_data(e, "message", json_string(rest));
+	rt_rpc_err_data(e, "message", rt_rpc_text_json(rest, strlen(rest)));
 	return r;
 }
 

@@ -10,4 +10,9 @@
  * 0 or -ENOMEM; *ret untouched on failure. O(text). */
 int rt_rpc_dump_line(const json_t *j, char **ret, size_t *ret_len);
 
+/* A JSON string of s[0..n) with every byte of a broken UTF-8 sequence
+ * made '?' (text cut to fit may end inside a character); NULL only when
+ * out of memory. */
+json_t *rt_rpc_text_json(const char *s, size_t n);
+
 #endif

@@ -16,6 +16,7 @@ libusb-1.0-0-dev
 libcamera-dev
 v4l-utils valgrind
 blender xvfb xauth
+clang libclang-rt-14-dev llvm
 "
 
 missing=""

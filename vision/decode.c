@@ -25,11 +25,11 @@
  * out_w * out_h * taps.
  * Limits: out_w <= in_w, out_h <= in_h, sides up to 16384.
  *
- * JPEG damage: a frame without its end-of-image marker (truncated in
- * transfer) is refused before decoding. TurboJPEG's fatal errors are
- * refused; its warnings (e.g. "extraneous bytes before marker", common
- * with webcams whose images are otherwise complete) are tolerated and
- * counted (rt_decoder_warnings). */
+ * JPEG damage: a frame without its end-of-image marker near its end
+ * (truncated in transfer) is refused before decoding. TurboJPEG's fatal
+ * errors are refused; its warnings (e.g. "extraneous bytes before marker",
+ * common with webcams whose images are otherwise complete) are tolerated
+ * and counted (rt_decoder_warnings). */
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
@@ -205,17 +205,29 @@ static void pick_scale(struct rt_decoder *d)
 	}
 }
 
-/* A JPEG stream starts with SOI and ends with EOI (FF D9); some cameras
- * pad the buffer with zeros after it. A missing EOI means the transfer
- * was cut short: libjpeg would only warn and fill the rest with gray,
- * which the flow would read as a sudden motion. */
+/* A JPEG stream starts with SOI and ends with EOI (FF D9). A missing EOI
+ * means the transfer was cut short: libjpeg would only warn and fill the
+ * rest with gray, which the flow would read as a sudden motion. Cameras
+ * pad the buffer after the EOI, with zeros (any amount) or a few stale
+ * bytes; capture/check.c takes an EOI within its last RT_JPEG_EOI_WINDOW
+ * bytes as whole, and a frame it hands on as whole must not be refused
+ * here (vision/ cannot include capture/: the window is repeated). Scan
+ * data stuffs every FF with 00, so an FF D9 there is the real EOI. */
+#define EOI_WINDOW	1024u
+
 static int jpeg_complete(const uint8_t *p, size_t n)
 {
+	size_t lo;
+
 	if (n < 4 || p[0] != 0xff || p[1] != 0xd8)
 		return 0;
 	while (n > 2 && p[n - 1] == 0)
 		n--;
-	return p[n - 2] == 0xff && p[n - 1] == 0xd9;
+	lo = n > EOI_WINDOW ? n - EOI_WINDOW : 2;
+	for (size_t i = n - 1; i > lo; i--)
+		if (p[i] == 0xd9 && p[i - 1] == 0xff)
+			return 1;
+	return 0;
 }
 
 static int decode_jpeg(struct rt_decoder *d, const uint8_t *data,

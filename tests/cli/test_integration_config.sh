@@ -25,6 +25,16 @@ grep -q '^max_line_bytes = 67108864$' "$TMP/out" || fail "64M not read as bytes"
 tail -n +2 "$TMP/out" >"$TMP/a"
 tail -n +2 "$TMP/out2" >"$TMP/b"
 cmp -s "$TMP/a" "$TMP/b" || fail "printing is not stable"
+# A value starting with ';' (inih's inline comment, after "= ") prints so
+# that it reads back (found by fuzz_config).
+printf '[camera]\ndevice =;odd\n' >"$TMP/semi.conf"
+"$D" --check-config "$TMP/semi.conf" >"$TMP/out" 2>"$TMP/err" ||
+	{ cat "$TMP/err" >&2; fail "semi.conf does not check"; }
+grep -q '^device =;odd$' "$TMP/out" || fail "device ';odd' printed as: $(grep '^device' "$TMP/out")"
+"$D" --check-config "$TMP/out" >"$TMP/out2" 2>&1 || fail "the ';' printout does not check"
+tail -n +2 "$TMP/out" >"$TMP/a"
+tail -n +2 "$TMP/out2" >"$TMP/b"
+cmp -s "$TMP/a" "$TMP/b" || fail "a ';' value does not read back"
 
 bad() {	# bad NAME LINE TEXT: the file's LINE is to blame, TEXT in the message
 	if "$D" --check-config "$TMP/$1" >"$TMP/out" 2>"$TMP/err"; then

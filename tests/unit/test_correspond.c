@@ -474,6 +474,36 @@ static void pair_grid_rate_limit_and_fault(void **st)
 	assert_int_equal(g.stage, RT_GRID_RATE);
 }
 
+/* A span too long for any grid (1e300 s at 60 Hz: 6e301 samples) is the
+ * limit, its count saturated; the count was a double-to-uint64_t cast out
+ * of range, undefined (found by fuzz_daemon through an inline signal of
+ * correspond). */
+static void pair_grid_limit_saturates(void **st)
+{
+	double tl[3] = { 0, 1e300, 2e300 }, vl[3] = { 0, 1, 0 };
+	double t60[61], v60[61];
+	struct rt_series out[2];
+	struct rt_pair_grid g;
+
+	(void)st;
+	for (int i = 0; i <= 60; i++) {
+		t60[i] = i / 60.0;
+		v60[i] = sin(i * 0.3);
+	}
+	struct rt_samples take[2] = { { tl, vl, 3 }, { t60, v60, 61 } };
+
+	assert_int_equal(rt_signal_resample_pair(take, 0, 1000, out, &g),
+			 RT_ETOOBIG);
+	assert_int_equal(g.which, 0);
+	assert_int_equal(g.stage, RT_GRID_LIMIT);
+	assert_true(g.want == UINT64_MAX);
+	/* An infinite forced rate: the same. */
+	take[0] = take[1];
+	assert_int_equal(rt_signal_resample_pair(take, INFINITY, 1000, out, &g),
+			 RT_ETOOBIG);
+	assert_true(g.want == UINT64_MAX);
+}
+
 static void bad_input_is_an_error(void **st)
 {
 	(void)st;
@@ -512,6 +542,7 @@ int main(void)
 		cmocka_unit_test(band_matches_full_on_60s),
 		cmocka_unit_test(matches_strictly_increasing),
 		cmocka_unit_test(pair_grid_rate_limit_and_fault),
+		cmocka_unit_test(pair_grid_limit_saturates),
 		cmocka_unit_test(bad_input_is_an_error),
 	};
 

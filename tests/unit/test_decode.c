@@ -289,6 +289,36 @@ static void extraneous_bytes_warn_and_decode(void **state)
 	tjFree(jpeg);
 }
 
+/* Stale bytes after the EOI (a camera's reused buffer): capture's check
+ * (capture/check.c) hands such a frame on as whole, so the decoder takes
+ * it too; it used to take zero padding only, and refused every frame of
+ * such a camera (found by fuzz_jpeg). Past the window it is refused. */
+static void stale_bytes_after_eoi_are_kept(void **state)
+{
+	enum { STALE = 37, FAR = 1100 };
+	unsigned long size;
+	uint8_t *jpeg = make_jpeg(320, 240, &size), *buf = malloc(size + FAR);
+	const struct rt_gray *g;
+	rt_decoder *d;
+
+	(void)state;
+	assert_non_null(buf);
+	assert_int_equal(rt_decoder_new(RT_DECODE_MJPEG, 320, 240, 160, 120, &d), 0);
+	memcpy(buf, jpeg, size);
+	for (size_t i = 0; i < FAR; i++)
+		buf[size + i] = (uint8_t)(0x11 + i % 200);
+	assert_int_equal(rt_decoder_run(d, buf, size + STALE, 0, &g), 0);
+	/* Stale bytes then zeros: the zeros do not count. */
+	memset(buf + size + STALE, 0, FAR - STALE);
+	assert_int_equal(rt_decoder_run(d, buf, size + FAR, 0, &g), 0);
+	for (size_t i = STALE; i < FAR; i++)
+		buf[size + i] = 0x42;
+	assert_int_equal(rt_decoder_run(d, buf, size + FAR, 0, &g), RT_EINPUT);
+	rt_decoder_free(d);
+	free(buf);
+	tjFree(jpeg);
+}
+
 static void a_jpeg_of_another_size_is_refused(void **state)
 {
 	(void)state;
@@ -334,6 +364,7 @@ int main(void)
 		cmocka_unit_test(mjpeg_scales_then_reduces_to_each_size),
 		cmocka_unit_test(damaged_jpegs_are_refused_or_tolerated),
 		cmocka_unit_test(extraneous_bytes_warn_and_decode),
+		cmocka_unit_test(stale_bytes_after_eoi_are_kept),
 		cmocka_unit_test(a_jpeg_of_another_size_is_refused),
 		cmocka_unit_test(bad_arguments),
 	};

@@ -381,6 +381,28 @@ static void too_short_is_an_error(void **state)
 	rt_dtw_free(NULL);
 }
 
+/* Costs whose path sum overflows (values near DBL_MAX) or that are not
+ * finite are refused: with F infinite the backtrack's tie-break stepped
+ * off the grid and wrote past the path buffer (found by fuzz_daemon). */
+static void overflowing_costs_are_refused(void **state)
+{
+	(void)state;
+	double a[3] = { 1e308, -1e308, 1e308 }, b[3] = { 1e308, -1e303, 1e308 };
+	double c[3] = { 0, NAN, 1 }, e[3] = { 1, 2, 3 };
+	rt_dtw *d = NULL;
+
+	assert_int_equal(rt_dtw_new(a, 3, b, 3, NULL, NULL, &d), RT_ENONFINITE);
+	assert_null(d);
+	assert_int_equal(rt_dtw_new(c, 3, e, 3, NULL, NULL, &d), RT_ENONFINITE);
+	e[1] = INFINITY;
+	assert_int_equal(rt_dtw_new(a + 1, 2, e, 3, NULL, NULL, &d), RT_ENONFINITE);
+	/* Large but summable: built, a path from corner to corner. */
+	a[0] = a[2] = b[0] = b[2] = 1e300;
+	a[1] = b[1] = -1e300;
+	assert_int_equal(rt_dtw_new(a, 3, b, 3, NULL, NULL, &d), 0);
+	rt_dtw_free(d);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -392,6 +414,7 @@ int main(void)
 		cmocka_unit_test(area_between_paths),
 		cmocka_unit_test(band_containing_path_is_exact),
 		cmocka_unit_test(too_short_is_an_error),
+		cmocka_unit_test(overflowing_costs_are_refused),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);

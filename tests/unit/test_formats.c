@@ -376,6 +376,22 @@ static void curves_seconds_convert_both_ways(void **state)
 	rt_curveset_clear(&s);
 }
 
+/* Seconds times fps may overflow a double: refused at the key, as a
+ * number too large. The reader used to return infinite frames, against
+ * curves.h's finite keys, and two such keys came out as "not after" one
+ * another (found by fuzz_curves_json). */
+static void curves_seconds_past_the_frames_are_refused(void **state)
+{
+	(void)state;
+	curves_fail("{\"fps\": 1e300, \"time_unit\": \"second\", \"curves\": "
+		    "[{\"name\": \"x\", \"keys\": [{\"t\": 1e10, \"v\": 0}]}]}",
+		    RT_ENONFINITE, "c.json: $.curves[0].keys[0].t: 10000000000 seconds is past");
+	curves_fail("{\"fps\": 1e300, \"time_unit\": \"second\", \"curves\": "
+		    "[{\"name\": \"x\", \"keys\": [{\"t\": 1e-300, \"v\": 0, "
+		    "\"hr\": [1e10, 0]}]}]}",
+		    RT_ENONFINITE, "$.curves[0].keys[0].hr: 10000000000 seconds is past");
+}
+
 static void curves_errors_name_the_path(void **state)
 {
 	(void)state;
@@ -799,6 +815,7 @@ int main(void)
 		cmocka_unit_test(csv_shared_pairs_load),
 		cmocka_unit_test(curves_minimal_defaults),
 		cmocka_unit_test(curves_seconds_convert_both_ways),
+		cmocka_unit_test(curves_seconds_past_the_frames_are_refused),
 		cmocka_unit_test(curves_errors_name_the_path),
 		cmocka_unit_test(curves_syntax_errors_give_line_and_column),
 		cmocka_unit_test(curves_round_trip_keeps_unknown_fields),

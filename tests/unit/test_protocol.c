@@ -626,6 +626,70 @@ static void fmt_errors_name_where(void **state)
 	rt_rpc_err_clear(&e);
 }
 
+/* Text cut to fit (a "%.64s", the 256-byte message, formats/' 512-byte
+ * report) may end inside a UTF-8 character; jansson then refused the whole
+ * reply and the daemon closed the connection (found by fuzz_protocol and
+ * fuzz_daemon). The broken bytes become '?', the rest is kept. */
+static void cut_text_stays_utf8(void **state)
+{
+	char name[512], line[1024], *reply = NULL;
+	struct rt_rpc_err e = { 0 };
+	struct rt_fmt_err fe = { 0 };
+	const char *msg;
+	size_t rlen, n = 0;
+	json_t *j;
+
+	(void)state;
+	/* "x" and 200 two-byte characters: both cuts below land inside one. */
+	name[n++] = 'x';
+	while (n < 401)
+		n += (size_t)snprintf(name + n, sizeof(name) - n, "\xc3\xa9");
+	/* Method not found: the message quotes the whole name, cut at 255. */
+	snprintf(line, sizeof(line), "{\"jsonrpc\":\"2.0\",\"id\":1,\"method\":\"%s\"}", name);
+	j = serve_str(line);
+	msg = json_string_value(json_object_get(json_object_get(j, "error"), "message"));
+	assert_non_null(msg);
+	assert_int_equal(msg[strlen(msg) - 1], '?');
+	expect_error(j, RT_RPC_METHOD_NOT_FOUND, "1", "method", name);
+	/* A handler's "%.64s" of a take id cuts a character in two. */
+	rt_rpc_err_msg(&e, -ENOENT, "no such take '%.64s'", name);
+	assert_int_equal(rt_rpc_error_line(NULL, -ENOENT, &e, &reply, &rlen), 0);
+	j = json_loadb(reply, rlen, 0, NULL);
+	msg = json_string_value(json_object_get(json_object_get(j, "error"), "message"));
+	assert_non_null(msg);
+	/* 'x', 31 whole characters, then the first byte of one. */
+	assert_int_equal(strlen(msg), strlen("no such take ''") + 64);
+	assert_string_equal(msg + strlen(msg) - 2, "?'");
+	json_decref(j);
+	free(reply);
+	/* formats/' report cut at 511 bytes, here inside a character: where
+	 * and message kept. */
+	rt_fmt_err_set(&fe, "params.csv", 3, 0, "column 's': expected a number, found '%s%s'",
+		       name, name);
+	assert_int_equal((unsigned char)fe.msg[sizeof(fe.msg) - 2], 0xc3);
+	rt_rpc_err_fmt(&e, RT_EINPUT, &fe);
+	assert_string_equal(json_string_value(json_object_get(e.data, "where")), "params.csv:3");
+	msg = json_string_value(json_object_get(e.data, "message"));
+	assert_non_null(msg);
+	assert_int_equal(msg[strlen(msg) - 1], '?');
+	rt_rpc_err_clear(&e);
+}
+
+/* A count past json_int_t (correspond's grid for a 1e300 s span) is
+ * reported as the largest integer; the cast made it -1 (found by
+ * fuzz_daemon). */
+static void limit_counts_fit_json(void **state)
+{
+	struct rt_rpc_err e = { 0 };
+
+	(void)state;
+	assert_int_equal(rt_rpc_err_limit(&e, "samples", 4194304, UINT64_MAX),
+			 RT_ETOOBIG);
+	assert_true(json_integer_value(json_object_get(e.data, "value")) == INT64_MAX);
+	assert_int_equal(json_integer_value(json_object_get(e.data, "max")), 4194304);
+	rt_rpc_err_clear(&e);
+}
+
 /* ---- params helpers ---- */
 
 static void params_helpers(void **state)
@@ -827,6 +891,8 @@ int main(void)
 		cmocka_unit_test(table_check_refuses_duplicates),
 		cmocka_unit_test(error_map),
 		cmocka_unit_test(fmt_errors_name_where),
+		cmocka_unit_test(cut_text_stays_utf8),
+		cmocka_unit_test(limit_counts_fit_json),
 		cmocka_unit_test(params_helpers),
 		cmocka_unit_test(hello_versions),
 		cmocka_unit_test(lines_are_compact_and_exact),
