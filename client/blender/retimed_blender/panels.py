@@ -24,13 +24,25 @@ _CAM_ICON = {"streaming": 'OUTLINER_OB_CAMERA', "idle": 'CAMERA_DATA',
 _ICONS = None
 
 
-def _i(name):
-    """The icon if this Blender has it, else none: icon names come and go
-    between versions, and an unknown one is an error in draw()."""
+def _load_icons():
+    """This Blender's icon names, read once at register(): icon names come
+    and go between versions, and an unknown one is an error in draw().
+    Read from a struct property's enum, not a function parameter's, and
+    never inside draw(): Blender 3.4 crashed once reading the latter
+    there (a first draw right after an undo and redo)."""
     global _ICONS
+    try:
+        _ICONS = frozenset(
+            bpy.types.Property.bl_rna.properties["icon"].enum_items.keys())
+    except (AttributeError, KeyError, TypeError):
+        _ICONS = None
+
+
+def _i(name):
+    """The icon if this Blender has it, else none (every name when the
+    list could not be read)."""
     if _ICONS is None:
-        fn = bpy.types.UILayout.bl_rna.functions["label"]
-        _ICONS = set(fn.parameters["icon"].enum_items.keys())
+        return name
     return name if name in _ICONS else 'NONE'
 
 
@@ -319,6 +331,7 @@ def on_session_change(kind):
 
 
 def register():
+    _load_icons()
     for c in CLASSES:
         bpy.utils.register_class(c)
 
