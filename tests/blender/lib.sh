@@ -63,11 +63,22 @@ run_blender() {
 	script=$2
 	shift 2
 	if [ -n "${BLENDER_XVFB:-}" ]; then
-		# shellcheck disable=SC2086
-		xvfb-run -a -s "-screen 0 $BLENDER_XVFB" "$BLENDER" --factory-startup \
-			-noaudio ${BLENDER_ARGS:-} --python-exit-code 1 --python "$script" -- \
-			--build "$RT_BUILD" --shared "$RT_SHARED" --work "$TMP" "$@" \
-			>"$TMP/$name.log" 2>&1
+		# A windowed Blender 3.4 under Xvfb (software GL) has died by
+		# SIGSEGV inside its own drawing, with no Python frame and no
+		# verdict: such a death (and only it) is retried once, saying so.
+		for attempt in 1 2; do
+			# shellcheck disable=SC2086
+			xvfb-run -a -s "-screen 0 $BLENDER_XVFB" "$BLENDER" --factory-startup \
+				-noaudio ${BLENDER_ARGS:-} --python-exit-code 1 --python "$script" -- \
+				--build "$RT_BUILD" --shared "$RT_SHARED" --work "$TMP" "$@" \
+				>"$TMP/$name.log" 2>&1
+			rc=$?
+			[ "$rc" -ge 128 ] && [ "$attempt" -eq 1 ] &&
+				! grep -q "^RTB-VERDICT\|Traceback" "$TMP/$name.log" || break
+			echo "$name: Blender died by signal $((rc - 128)) with no Python error (a crash in Blender itself); retrying once"
+			sed -n '1,20p' /tmp/blender.crash.txt 2>/dev/null
+		done
+		(exit "$rc")
 	else
 		# shellcheck disable=SC2086
 		"$BLENDER" -b --factory-startup -noaudio ${BLENDER_ARGS:-} \
