@@ -682,6 +682,42 @@ static int check_idle(struct rtd *d, struct rtd_take *t, struct rt_rpc_err *err)
 	return -EBUSY;
 }
 
+/* Lends t to the store thread: a copy of its metadata for the call, and
+ * t busy until taken back. */
+static int lend(struct rtd *d, struct rtd_call *call, struct rtd_take *t,
+		struct meta_data **ret)
+{
+	struct meta_data *md = calloc(1, sizeof(*md));
+
+	if (!md)
+		return -ENOMEM;
+	md->meta = t->meta;
+	snprintf(md->state_dir, sizeof(md->state_dir), "%s", d->cfg.state_dir);
+	t->busy = 1;
+	call->data = md;
+	*ret = md;
+	return 0;
+}
+
+/* The lent take back on the loop, or NULL when the call failed (logged as
+ * what failed) or the take is gone. */
+static struct rtd_take *take_back(struct rtd *d, struct rtd_call *call,
+				  const char *what)
+{
+	struct meta_data *md = call->data;
+	struct rtd_take *t = rtd_take_find(d, md->meta.id);
+
+	if (!t)
+		return NULL;
+	t->busy = 0;
+	if (call->status < 0) {
+		rt_log(LOG_ERR, "take %s: %s failed: %s", md->meta.id, what,
+		       rt_strerror(call->status));
+		return NULL;
+	}
+	return t;
+}
+
 static int rename_prepare(struct rtd *d, struct rtd_call *call,
 			  struct rt_rpc_err *err)
 {
@@ -696,16 +732,9 @@ static int rename_prepare(struct rtd *d, struct rtd_call *call,
 	    (r = rt_rpc_get_string(&f, "name", RT_RPC_REQUIRED, &name)) < 0 ||
 	    (r = check_name(name, err)) < 0 ||
 	    (r = find_param(d, &call->req, &t, err)) < 0 ||
-	    (r = check_idle(d, t, err)) < 0)
+	    (r = check_idle(d, t, err)) < 0 || (r = lend(d, call, t, &md)) < 0)
 		return r;
-	md = calloc(1, sizeof(*md));
-	if (!md)
-		return -ENOMEM;
-	md->meta = t->meta;
 	snprintf(md->meta.name, sizeof(md->meta.name), "%s", name);
-	snprintf(md->state_dir, sizeof(md->state_dir), "%s", d->cfg.state_dir);
-	t->busy = 1;
-	call->data = md;
 	return 0;
 }
 
@@ -727,16 +756,10 @@ int rtd_m_take_rename(void *ctx, const struct rt_rpc_request *req,
 static void rename_finish(struct rtd *d, struct rtd_call *call)
 {
 	struct meta_data *md = call->data;
-	struct rtd_take *t = rtd_take_find(d, md->meta.id);
+	struct rtd_take *t = take_back(d, call, "rename");
 
 	if (!t)
 		return;
-	t->busy = 0;
-	if (call->status < 0) {
-		rt_log(LOG_ERR, "take %s: rename failed: %s", md->meta.id,
-		       rt_strerror(call->status));
-		return;
-	}
 	memcpy(t->meta.name, md->meta.name, sizeof(t->meta.name));
 	rtd_event_take(d, "renamed", &t->meta);
 }
@@ -751,25 +774,15 @@ static int delete_prepare(struct rtd *d, struct rtd_call *call,
 {
 	static const char *const known[] = { "id", NULL };
 	struct rt_rpc_field f = { call->req.params, NULL, err };
-	const char *id = NULL;
 	struct rtd_take *t;
 	struct meta_data *md;
 	int r;
 
 	if ((r = rt_rpc_check_keys(&f, known)) < 0 ||
-	    (r = rt_rpc_get_string(&f, "id", RT_RPC_REQUIRED, &id)) < 0)
-		return r;
-	if ((r = find_param(d, &call->req, &t, err)) < 0 ||
+	    (r = find_param(d, &call->req, &t, err)) < 0 ||
 	    (r = check_idle(d, t, err)) < 0)
 		return r;
-	md = calloc(1, sizeof(*md));
-	if (!md)
-		return -ENOMEM;
-	md->meta = t->meta;
-	snprintf(md->state_dir, sizeof(md->state_dir), "%s", d->cfg.state_dir);
-	t->busy = 1;
-	call->data = md;
-	return 0;
+	return lend(d, call, t, &md);
 }
 
 int rtd_m_take_delete(void *ctx, const struct rt_rpc_request *req,
@@ -790,16 +803,10 @@ int rtd_m_take_delete(void *ctx, const struct rt_rpc_request *req,
 static void delete_finish(struct rtd *d, struct rtd_call *call)
 {
 	struct meta_data *md = call->data;
-	struct rtd_take *t = rtd_take_find(d, md->meta.id);
+	struct rtd_take *t = take_back(d, call, "delete");
 
 	if (!t)
 		return;
-	t->busy = 0;
-	if (call->status < 0) {
-		rt_log(LOG_ERR, "take %s: delete failed: %s", md->meta.id,
-		       rt_strerror(call->status));
-		return;
-	}
 	rtd_cache_forget(d->cache, md->meta.id);
 	take_remove(d, t);
 	rt_log(LOG_INFO, "take %s deleted", md->meta.id);
