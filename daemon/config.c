@@ -75,6 +75,7 @@ static const struct key keys[] = {
 	{ "storage", "keep_frames", K_BOOL, F(keep_frames), 0, 1 },
 	{ "storage", "frame_queue", K_SIZE, F(frame_queue_bytes), (double)((size_t)1 << 20), (double)((size_t)4 << 30) },
 	{ "storage", "max_take_s", K_DOUBLE, F(max_take_s), 1, 86400 },
+	{ "storage", "save_retry_s", K_DOUBLE, F(save_retry_s), 1, 3600 },
 };
 
 #define N_KEYS (sizeof(keys) / sizeof(keys[0]))
@@ -155,6 +156,7 @@ void rtd_config_default(struct rtd_config *c)
 	c->client_stall_s = 30;
 	c->frame_queue_bytes = (size_t)32 << 20;
 	c->max_take_s = 3600;
+	c->save_retry_s = 30;
 	default_paths(c);
 }
 

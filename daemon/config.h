@@ -11,7 +11,8 @@
  *              fps_low_ratio
  *   [server]   socket, group, mode, max_line_bytes, max_clients,
  *              client_out_bytes, client_stall_s
- *   [storage]  state_dir, keep_frames, frame_queue, max_take_s
+ *   [storage]  state_dir, keep_frames, frame_queue, max_take_s,
+ *              save_retry_s
  * The struct is plain data (no heap), copied freely. */
 #ifndef RT_DAEMON_CONFIG_H
 #define RT_DAEMON_CONFIG_H
@@ -62,6 +63,7 @@ struct rtd_config {
 	int		keep_frames;
 	size_t		frame_queue_bytes;	/* frames waiting for the disk */
 	double		max_take_s;		/* a take stops itself here */
+	double		save_retry_s;		/* an unsaved take: saved again */
 
 	/* Where it came from, for --check-config and the logs. */
 	char		source[RTD_PATH_MAX];	/* the file read, "" = none */

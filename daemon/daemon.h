@@ -253,6 +253,9 @@ void rtd_take_add(struct rtd *d, const struct rtd_take_meta *m,
  * and keep (its frames, or NULL). 0, -EAGAIN, -ENOMEM. */
 int rtd_take_save(struct rtd *d, const struct rtd_take_meta *m,
 		  struct rtd_signals *s, rt_keep *keep);
+/* Queues a save of every unsaved take (a save that failed) whose retry
+ * is due at now_us (INT64_MAX: all of them, at exit). */
+void rtd_take_retry(struct rtd *d, int64_t now_us);
 /* The frames of a take that will not be saved are removed, on the
  * storage thread (joining the writer may wait for the disk). */
 void rtd_take_discard_frames(struct rtd *d, const char *id, rt_keep *keep);

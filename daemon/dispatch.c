@@ -26,6 +26,7 @@ const struct rt_rpc_method rtd_methods[] = {
 	{ "take.stop", rtd_m_take_stop, 0 },
 	{ "take.list", rtd_m_take_list, 0 },
 	{ "take.get", rtd_m_take_get, 0 },
+	{ "take.save", rtd_m_take_save, 0 },
 	{ "take.rename", rtd_m_take_rename, 0 },
 	{ "take.delete", rtd_m_take_delete, 0 },
 	{ "take.export", rtd_m_take_export, 0 },
@@ -38,7 +39,8 @@ const size_t rtd_n_methods = sizeof(rtd_methods) / sizeof(rtd_methods[0]);
 
 static const struct rtd_method_ext *const exts[] = {
 	&quick, &quick, &quick, &quick, &quick, &quick, &quick,
-	&rtd_ext_take_stop, &quick, &quick, &rtd_ext_take_rename,
+	&rtd_ext_take_stop, &quick, &quick, &rtd_ext_take_save,
+	&rtd_ext_take_rename,
 	&rtd_ext_take_delete, &quick, &rtd_ext_take_import,
 	&rtd_ext_correspond, &rtd_ext_retime,
 };

@@ -169,6 +169,7 @@ static void on_timer(struct rtd *d)
 	    now >= d->cam_retry_us && rtd_open_camera(d) == 0)
 		rtd_event_health(d, "replugged");
 	rtd_record_tick(d, now);
+	rtd_take_retry(d, now);
 	rtd_client_tick(d, now);
 	rtd_notify_status(d);
 }

@@ -292,8 +292,10 @@ static void stop(struct rtd *d)
 {
 	rtd_notify_stopping();
 	rtd_listen_close(d);
-	/* A take still recording is saved, then every queued job runs. */
+	/* A take still recording is saved, unsaved ones get a last try, then
+	 * every queued job runs. */
 	rtd_record_end(d, 0);
+	rtd_take_retry(d, INT64_MAX);
 	rtd_worker_free(d->compute, d);
 	d->compute = NULL;
 	rtd_worker_free(d->store, d);
@@ -305,6 +307,9 @@ static void stop(struct rtd *d)
 		struct rtd_take *t = d->takes;
 
 		d->takes = t->next;
+		if (t->meta.state == RTD_TAKE_UNSAVED)
+			rt_log(LOG_ERR, "take %s '%s' was never saved (%s): lost with the daemon's exit",
+			       t->meta.id, t->meta.name, rt_strerror(t->save_err));
 		rtd_signals_unref(t->sig);
 		free(t);
 	}

@@ -33,8 +33,8 @@ int rtd_m_hello(void *ctx, const struct rt_rpc_request *req, json_t **ret,
 		struct rt_rpc_err *err)
 {
 	static const char *const caps_cam[] = {
-		"camera", "takes", "takes.frames", "import.video", "import.csv",
-		"correspond",
+		"camera", "takes", "takes.frames", "takes.save", "import.video",
+		"import.csv", "correspond",
 		"retime", "events.take", "events.health", "events.signal", NULL,
 	};
 	struct rtd_client *c = client_of(ctx);
@@ -51,6 +51,15 @@ int rtd_m_hello(void *ctx, const struct rt_rpc_request *req, json_t **ret,
 				   c->d->cam.state == RTD_CAM_NONE ? caps_cam + 1 :
 				   caps_cam, &c->d->limits);
 	return *ret ? 0 : -ENOMEM;
+}
+
+static json_int_t n_unsaved(const struct rtd *d)
+{
+	json_int_t n = 0;
+
+	for (const struct rtd_take *t = d->takes; t; t = t->next)
+		n += t->meta.state == RTD_TAKE_UNSAVED;
+	return n;
 }
 
 static json_t *recording_json(struct rtd *d)
@@ -74,12 +83,13 @@ int rtd_m_status(void *ctx, const struct rt_rpc_request *req, json_t **ret,
 
 	if (r < 0)
 		return r;
-	*ret = json_pack("{s:o,s:o,s:o,s:I,s:I,s:s}",
+	*ret = json_pack("{s:o,s:o,s:o,s:I,s:I,s:I,s:s}",
 			 "camera", rtd_camera_json(&d->cam),
 			 "recording", recording_json(d),
 			 "uptime_s", rt_json_number((double)(rtd_now_us() - d->start_us) * 1e-6),
 			 "clients", (json_int_t)d->n_clients,
 			 "takes", (json_int_t)d->n_takes,
+			 "takes_unsaved", n_unsaved(d),
 			 "version", RTD_SERVER_NAME);
 	return *ret ? 0 : -ENOMEM;
 }

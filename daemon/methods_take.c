@@ -1,12 +1,16 @@
-/* methods_take.c: take.start, take.stop, take.list, take.get, take.rename,
- * take.delete, take.export, and the take list they share (oldest first,
- * a singly linked list: tens to hundreds of takes, O(n) lookups).
- * start/list/get/export are quick; stop/rename/delete write to disk on the
- * storage thread (call.h): prepare() checks and snapshots on the loop,
- * the handler writes, finish() updates the list and sends the event. A
- * save of a take with frames first finishes its frames file (the rest of
- * its queue, the count, fsync) on the storage thread, then stages the
- * signals and meta.json beside it and renames the whole directory. */
+/* methods_take.c: take.start, take.stop, take.save, take.list, take.get,
+ * take.rename, take.delete, take.export, and the take list they share
+ * (oldest first, a singly linked list: tens to hundreds of takes, O(n)
+ * lookups). start/list/get/export are quick; stop/save/rename/delete
+ * write to disk on the storage thread (call.h): prepare() checks and
+ * snapshots on the loop, the handler writes, finish() updates the list
+ * and sends the event. A save of a take with frames first finishes its
+ * frames file (the rest of its queue, the count, fsync) on the storage
+ * thread, then stages the signals and meta.json beside it and renames the
+ * whole directory. A save that fails (a full disk) loses nothing: the take
+ * stays listed, "unsaved", its signals in memory (its frames are not
+ * kept), and is saved again every save_retry_s, on take.save, and at
+ * exit. */
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -101,6 +105,30 @@ static int find_param(struct rtd *d, const struct rt_rpc_request *req,
 	if (r < 0)
 		return r;
 	return rtd_take_lookup(d, id, ret, err);
+}
+
+/* A take being saved, renamed or deleted waits for that first. */
+static int check_idle(struct rtd_take *t, struct rt_rpc_err *err)
+{
+	if ((t->meta.state == RTD_TAKE_SAVED ||
+	     t->meta.state == RTD_TAKE_UNSAVED) && !t->busy)
+		return 0;
+	rt_rpc_err_msg(err, -EBUSY, "busy: take '%s' is being written", t->meta.id);
+	return -EBUSY;
+}
+
+/* Params {id} naming a take no storage job holds: save, delete. */
+static int idle_take_param(struct rtd *d, const struct rt_rpc_request *req,
+			   struct rtd_take **ret, struct rt_rpc_err *err)
+{
+	static const char *const known[] = { "id", NULL };
+	struct rt_rpc_field f = { req->params, NULL, err };
+	int r;
+
+	if ((r = rt_rpc_check_keys(&f, known)) < 0 ||
+	    (r = find_param(d, req, ret, err)) < 0)
+		return r;
+	return check_idle(*ret, err);
 }
 
 static json_t *take_result(const struct rtd_take_meta *m)
@@ -289,7 +317,18 @@ struct save_data {
 	struct rtd_signals *sig;
 	rt_keep		*keep;		/* its frames, until the save takes them */
 	char		state_dir[RTD_PATH_MAX];
+	double		retry_s;	/* save_retry_s, for the error message */
+	int		again;		/* take.save of a listed take */
 };
+
+/* A save failed with err: in memory only from now on, without frames
+ * (the failed save removed its staging directory, frames included). */
+static void mark_unsaved(struct rtd_take_meta *m, int err)
+{
+	m->state = RTD_TAKE_UNSAVED;
+	if (m->has_frames)
+		rtd_take_meta_frames_failed(m, err);
+}
 
 static void save_free(void *p)
 {
@@ -365,6 +404,7 @@ int rtd_take_save(struct rtd *d, const struct rtd_take_meta *m,
 	sd->meta.state = RTD_TAKE_SAVED;
 	sd->sig = s;
 	sd->keep = keep;
+	sd->retry_s = d->cfg.save_retry_s;
 	snprintf(sd->state_dir, sizeof(sd->state_dir), "%s", d->cfg.state_dir);
 	call->kind = RTD_STORE;
 	call->ext = &rtd_ext_take_stop;
@@ -376,7 +416,14 @@ int rtd_take_save(struct rtd *d, const struct rtd_take_meta *m,
 	rtd_take_add(d, m, rtd_signals_ref(s));
 	r = rtd_call_submit(d, call);
 	if (r < 0) {
-		take_remove(d, rtd_take_find(d, m->id));
+		struct rtd_take *t = rtd_take_find(d, m->id);
+
+		/* The storage queue is full: the retries will save it. */
+		if (t) {
+			mark_unsaved(&t->meta, r);
+			t->save_err = r;
+			t->retry_us = rtd_now_us();
+		}
 		save_free(sd);
 		free(call);
 	}
@@ -454,6 +501,7 @@ static int stop_prepare(struct rtd *d, struct rtd_call *call,
 	}
 	rtd_event_take(d, "stopped", &sd->meta);
 	snprintf(sd->state_dir, sizeof(sd->state_dir), "%s", d->cfg.state_dir);
+	sd->retry_s = d->cfg.save_retry_s;
 	rtd_take_add(d, &sd->meta, rtd_signals_ref(sd->sig));
 	sd->meta.state = RTD_TAKE_SAVED;
 	call->data = sd;
@@ -497,6 +545,18 @@ static void save_frames(struct save_data *sd, char *path, size_t size)
 	       (double)ks.queue_bytes / 1e6);
 }
 
+/* -32005 for a save that failed: the take as it is kept, unsaved. */
+static int unsaved_error(const struct save_data *sd, int r,
+			 struct rt_rpc_err *err)
+{
+	int code = storage_error(r, sd->state_dir, sd->meta.id, err);
+
+	rt_rpc_err_msg(err, code, "storage error: %s: the take is kept in memory, unsaved (without frames), and saved again every %g s or on take.save",
+		       rt_strerror(r), sd->retry_s);
+	rt_rpc_err_data(err, "take", rtd_take_meta_json(&sd->meta));
+	return code;
+}
+
 /* The storage thread: the take to disk, its frames first. */
 int rtd_m_take_stop(void *ctx, const struct rt_rpc_request *req,
 		    json_t **ret, struct rt_rpc_err *err)
@@ -511,12 +571,36 @@ int rtd_m_take_stop(void *ctx, const struct rt_rpc_request *req,
 	r = rtd_store_save(sd->state_dir, &sd->meta, sd->sig,
 			   frames[0] ? frames : NULL);
 	call->status = r;
-	if (r < 0)
-		return storage_error(r, sd->state_dir, sd->meta.id, err);
-	if (sd->meta.frames_errno && !sd->meta.interrupted)
+	if (r < 0) {
+		mark_unsaved(&sd->meta, r);
+		return unsaved_error(sd, r, err);
+	}
+	/* take.save: the frames were lost with the first save, already said. */
+	if (sd->meta.frames_errno && !sd->meta.interrupted && !sd->again)
 		return frames_lost(&sd->meta, sd->state_dir, err);
 	*ret = take_result(&sd->meta);
 	return *ret ? 0 : -ENOMEM;
+}
+
+/* The take stays listed, in memory, and is saved again later. */
+static void keep_unsaved(struct rtd *d, struct rtd_take *t,
+			 const struct save_data *sd, int r)
+{
+	int first = t->meta.state != RTD_TAKE_UNSAVED;
+
+	t->meta = sd->meta;
+	t->save_err = r;
+	t->retry_us = rtd_now_us() + (int64_t)(d->cfg.save_retry_s * 1e6);
+	if (d->have_interrupted && !strcmp(d->interrupted.id, t->meta.id))
+		d->interrupted = t->meta;
+	if (!first) {
+		rt_log(LOG_WARNING, "take %s '%s' still cannot be saved: %s (next try in %g s)",
+		       t->meta.id, t->meta.name, rt_strerror(r), d->cfg.save_retry_s);
+		return;
+	}
+	rt_log(LOG_ERR, "take %s '%s' could not be saved: %s: kept in memory, unsaved, without frames; saved again every %g s, on take.save and at exit",
+	       t->meta.id, t->meta.name, rt_strerror(r), d->cfg.save_retry_s);
+	rtd_event_take(d, "unsaved", &t->meta);
 }
 
 static void stop_finish(struct rtd *d, struct rtd_call *call)
@@ -524,11 +608,11 @@ static void stop_finish(struct rtd *d, struct rtd_call *call)
 	struct save_data *sd = call->data;
 	struct rtd_take *t = rtd_take_find(d, sd->meta.id);
 
+	if (t)
+		t->busy = 0;
 	if (call->status < 0) {
-		rt_log(LOG_ERR, "take %s '%s' could not be saved: %s", sd->meta.id,
-		       sd->meta.name, rt_strerror(call->status));
 		if (t)
-			take_remove(d, t);
+			keep_unsaved(d, t, sd, call->status);
 		return;
 	}
 	/* The save settled the frames (kept, how many, or why not). */
@@ -548,6 +632,91 @@ const struct rtd_method_ext rtd_ext_take_stop = {
 	.kind = RTD_STORE, .prepare = stop_prepare, .finish = stop_finish,
 	.free_data = save_free,
 };
+
+/* ---- take.save and the retries ---- */
+
+/* A save of the listed take t (busy until it is back): NULL on ENOMEM. */
+static struct save_data *save_again(struct rtd *d, struct rtd_take *t)
+{
+	struct save_data *sd = calloc(1, sizeof(*sd));
+
+	if (!sd)
+		return NULL;
+	sd->meta = t->meta;
+	sd->sig = rtd_signals_ref(t->sig);
+	sd->retry_s = d->cfg.save_retry_s;
+	sd->again = 1;
+	snprintf(sd->state_dir, sizeof(sd->state_dir), "%s", d->cfg.state_dir);
+	t->busy = 1;
+	return sd;
+}
+
+static int save_prepare(struct rtd *d, struct rtd_call *call,
+			struct rt_rpc_err *err)
+{
+	struct rtd_take *t;
+	int r = idle_take_param(d, &call->req, &t, err);
+
+	if (r < 0)
+		return r;
+	call->data = save_again(d, t);
+	return call->data ? 0 : -ENOMEM;
+}
+
+/* The storage thread: a saved take is answered as it is (take.save is
+ * idempotent), an unsaved one is written as take.stop would. */
+int rtd_m_take_save(void *ctx, const struct rt_rpc_request *req,
+		    json_t **ret, struct rt_rpc_err *err)
+{
+	struct rtd_call *call = ctx;
+	struct save_data *sd = call->data;
+
+	if (sd->meta.state == RTD_TAKE_UNSAVED) {
+		sd->meta.state = RTD_TAKE_SAVED;
+		return rtd_m_take_stop(ctx, req, ret, err);
+	}
+	call->status = 0;
+	*ret = take_result(&sd->meta);
+	return *ret ? 0 : -ENOMEM;
+}
+
+const struct rtd_method_ext rtd_ext_take_save = {
+	.kind = RTD_STORE, .prepare = save_prepare, .finish = stop_finish,
+	.free_data = save_free,
+};
+
+/* Queues the save of the unsaved take t, no client: 0 or -errno. */
+static int retry_save(struct rtd *d, struct rtd_take *t)
+{
+	struct rtd_call *call = calloc(1, sizeof(*call));
+	struct save_data *sd = call ? save_again(d, t) : NULL;
+	int r = -ENOMEM;
+
+	if (sd) {
+		call->kind = RTD_STORE;
+		call->ext = &rtd_ext_take_save;
+		call->data = sd;
+		call->req.def = rt_rpc_lookup(&d->table, "take.save");
+		r = rtd_call_submit(d, call);
+		if (r == 0)
+			return 0;
+		t->busy = 0;
+		save_free(sd);
+	}
+	free(call);
+	return r;
+}
+
+void rtd_take_retry(struct rtd *d, int64_t now_us)
+{
+	for (struct rtd_take *t = d->takes; t; t = t->next) {
+		if (t->meta.state != RTD_TAKE_UNSAVED || t->busy ||
+		    now_us < t->retry_us)
+			continue;
+		if (retry_save(d, t) < 0)
+			t->retry_us = now_us + (int64_t)(d->cfg.save_retry_s * 1e6);
+	}
+}
 
 /* ---- list, get, export ---- */
 
@@ -672,16 +841,6 @@ struct meta_data {
 	char		state_dir[RTD_PATH_MAX];
 };
 
-/* A take being saved, renamed or deleted waits for that first. */
-static int check_idle(struct rtd *d, struct rtd_take *t, struct rt_rpc_err *err)
-{
-	(void)d;
-	if (t->meta.state == RTD_TAKE_SAVED && !t->busy)
-		return 0;
-	rt_rpc_err_msg(err, -EBUSY, "busy: take '%s' is being written", t->meta.id);
-	return -EBUSY;
-}
-
 /* Lends t to the store thread: a copy of its metadata for the call, and
  * t busy until taken back. */
 static int lend(struct rtd *d, struct rtd_call *call, struct rtd_take *t,
@@ -732,7 +891,7 @@ static int rename_prepare(struct rtd *d, struct rtd_call *call,
 	    (r = rt_rpc_get_string(&f, "name", RT_RPC_REQUIRED, &name)) < 0 ||
 	    (r = check_name(name, err)) < 0 ||
 	    (r = find_param(d, &call->req, &t, err)) < 0 ||
-	    (r = check_idle(d, t, err)) < 0 || (r = lend(d, call, t, &md)) < 0)
+	    (r = check_idle(t, err)) < 0 || (r = lend(d, call, t, &md)) < 0)
 		return r;
 	snprintf(md->meta.name, sizeof(md->meta.name), "%s", name);
 	return 0;
@@ -743,7 +902,9 @@ int rtd_m_take_rename(void *ctx, const struct rt_rpc_request *req,
 {
 	struct rtd_call *call = ctx;
 	struct meta_data *md = call->data;
-	int r = rtd_store_write_meta(md->state_dir, &md->meta);
+	/* Unsaved: renamed in memory, written with the next save. */
+	int r = md->meta.state == RTD_TAKE_UNSAVED ? 0 :
+		rtd_store_write_meta(md->state_dir, &md->meta);
 
 	(void)req;
 	call->status = r;
@@ -772,15 +933,11 @@ const struct rtd_method_ext rtd_ext_take_rename = {
 static int delete_prepare(struct rtd *d, struct rtd_call *call,
 			  struct rt_rpc_err *err)
 {
-	static const char *const known[] = { "id", NULL };
-	struct rt_rpc_field f = { call->req.params, NULL, err };
 	struct rtd_take *t;
 	struct meta_data *md;
-	int r;
+	int r = idle_take_param(d, &call->req, &t, err);
 
-	if ((r = rt_rpc_check_keys(&f, known)) < 0 ||
-	    (r = find_param(d, &call->req, &t, err)) < 0 ||
-	    (r = check_idle(d, t, err)) < 0)
+	if (r < 0)
 		return r;
 	return lend(d, call, t, &md);
 }
@@ -790,7 +947,8 @@ int rtd_m_take_delete(void *ctx, const struct rt_rpc_request *req,
 {
 	struct rtd_call *call = ctx;
 	struct meta_data *md = call->data;
-	int r = rtd_store_delete(md->state_dir, md->meta.id);
+	int r = md->meta.state == RTD_TAKE_UNSAVED ? 0 :
+		rtd_store_delete(md->state_dir, md->meta.id);
 
 	(void)req;
 	call->status = r;

@@ -525,7 +525,8 @@ void rtd_record_end(struct rtd *d, int interrupted)
 	}
 	rtd_event_take(d, "stopped", &m);
 	if (rtd_take_save(d, &m, s, keep) < 0)
-		rt_log(LOG_ERR, "take %s could not be queued for saving: lost", m.id);
+		rt_log(LOG_ERR, "take %s could not be queued for saving: kept unsaved, retried",
+		       m.id);
 }
 
 void rtd_record_tick(struct rtd *d, int64_t now_us)

@@ -228,6 +228,8 @@ static const char *state_name(const struct rtd_take_meta *m)
 		return "recording";
 	if (m->state == RTD_TAKE_STOPPED)
 		return "stopped";
+	if (m->state == RTD_TAKE_UNSAVED)
+		return "unsaved";
 	return m->interrupted ? "interrupted" : "saved";
 }
 

@@ -47,6 +47,8 @@ enum rtd_take_state {
 	RTD_TAKE_SAVED = 0,
 	RTD_TAKE_RECORDING,
 	RTD_TAKE_STOPPED,			/* recording ended, being saved */
+	RTD_TAKE_UNSAVED,			/* its save failed: in memory only,
+						 * retried (methods_take.c) */
 };
 
 struct rtd_take_meta {
@@ -86,6 +88,8 @@ struct rtd_take {
 	struct rtd_take_meta meta;
 	struct rtd_signals *sig;	/* one reference */
 	int		busy;		/* a storage job on it is queued */
+	int64_t		retry_us;	/* unsaved: next automatic save */
+	int		save_err;	/* unsaved: why the last save failed */
 	struct rtd_take	*next;
 };
 

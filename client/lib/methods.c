@@ -189,6 +189,15 @@ int rt_client_take_get(rt_client *c, const char *id, int signals,
 	return call_build(c, "take.get", &b, NULL, ret, err);
 }
 
+int rt_client_take_save(rt_client *c, const char *id, json_t **ret_take,
+			struct rt_client_error *err)
+{
+	struct build b = build_start(err);
+
+	put_str(&b, "id", id);
+	return call_build(c, "take.save", &b, "take", ret_take, err);
+}
+
 int rt_client_take_rename(rt_client *c, const char *id, const char *name,
 			  json_t **ret_take, struct rt_client_error *err)
 {

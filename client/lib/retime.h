@@ -196,6 +196,11 @@ RT_CLIENT_API int rt_client_take_list(rt_client *c, json_t **ret_takes,
 RT_CLIENT_API int rt_client_take_get(rt_client *c, const char *id,
 				     int signals, json_t **ret,
 				     struct rt_client_error *err);
+/* An "unsaved" take (its save failed) saved again now; a saved take is
+ * answered as it is. */
+RT_CLIENT_API int rt_client_take_save(rt_client *c, const char *id,
+				      json_t **ret_take,
+				      struct rt_client_error *err);
 RT_CLIENT_API int rt_client_take_rename(rt_client *c, const char *id,
 					const char *name, json_t **ret_take,
 					struct rt_client_error *err);

@@ -1,5 +1,5 @@
 /* cmd_daemon.c: the daemon subcommands that are one or two calls each:
- * "status", "takes" (list, show, rm, rename), "import" and "export".
+ * "status", "takes" (list, show, rm, rename, save), "import" and "export".
  * Each connects, calls, prints the answer (human, or --json the result as
  * docs/protocol.md gives it) and exits. Costs: the calls'. */
 #include <errno.h>
@@ -112,9 +112,11 @@ void ctl_help_takes(void)
 	       "       retimectl takes show ID [--signals] [--json]\n"
 	       "       retimectl takes rename ID NAME [--json]\n"
 	       "       retimectl takes rm ID [--json]\n"
+	       "       retimectl takes save ID [--json]\n"
 	       "Lists the daemon's takes (oldest first), shows one (every field; with\n"
-	       "--signals --json also its signals), renames one (the id stays) or\n"
-	       "removes one.\n\nOptions:\n");
+	       "--signals --json also its signals), renames one (the id stays),\n"
+	       "removes one, or saves an \"unsaved\" one again (its save failed, a\n"
+	       "full disk: the daemon also retries by itself).\n\nOptions:\n");
 	ctl_dprint_options(COMMON | CTL_DBIT(CTL_D_SIGNALS));
 }
 
@@ -192,6 +194,22 @@ static int takes_rename(rt_client *c, const struct ctl_dopts *o,
 	return r;
 }
 
+static int takes_save(rt_client *c, const struct ctl_dopts *o,
+		      struct rt_client_error *err)
+{
+	json_t *take = NULL;
+	int r = rt_client_take_save(c, o->pos[0], &take, err);
+
+	if (r < 0)
+		return ctl_fail_call(r, err, o->json);
+	if (o->json)
+		r = ctl_print_json(take);
+	else
+		printf("%s %s\n", ctl_jstr(take, "id"), ctl_jstr(take, "state"));
+	json_decref(take);
+	return r;
+}
+
 static int takes_rm(rt_client *c, const struct ctl_dopts *o,
 		    struct rt_client_error *err)
 {
@@ -223,6 +241,7 @@ static const struct takes_verb verbs[] = {
 	{ "show", 1, "a take id", takes_show },
 	{ "rename", 2, "a take id and a new name", takes_rename },
 	{ "rm", 1, "a take id", takes_rm },
+	{ "save", 1, "a take id", takes_save },
 };
 
 int ctl_cmd_takes(int argc, char **argv)

@@ -32,7 +32,7 @@ static const struct subcommand subs[] = {
 	{ "status", ctl_cmd_status, ctl_help_status,
 	  "the daemon, its camera and the take recording (daemon)" },
 	{ "takes", ctl_cmd_takes, ctl_help_takes,
-	  "list, show, rename or remove the daemon's takes (daemon)" },
+	  "list, show, rename, remove or save the daemon's takes (daemon)" },
 	{ "record", ctl_cmd_record, ctl_help_record,
 	  "record a take with the daemon's camera (daemon)" },
 	{ "import", ctl_cmd_import, ctl_help_import,
@@ -64,7 +64,7 @@ static void print_help(void)
 	       "  retimectl signal VIDEO [--roi NAME=X,Y,W,H]... [--size WxH] [--preset P] -o OUT.csv\n"
 	       "REF and NEW may be videos: --roi, --size, --preset, --frames say how they\n"
 	       "are analysed and --column which signal is used (default s).\n"
-	       "  retimectl status | takes [show|rm|rename ...] | watch   [--json] [--socket PATH]\n"
+	       "  retimectl status | takes [show|rm|rename|save ...] | watch   [--json] [--socket PATH]\n"
 	       "  retimectl record --role reference|new --name N [--duration S]\n"
 	       "  retimectl import FILE --name N --role R;  retimectl export ID -o OUT.csv\n"
 	       "correspond, retime and plot also take --param NAME=VALUE (see 'retimectl help params').\n"

@@ -20,9 +20,13 @@ it is recorded as a live take from the stream start:
   rate_hz), a warning logged, no fps_low event, and the 30 fps take still
   matches the 60 fps offline analysis;
 - the disk full while take.stop saves a live take (a 1 MiB tmpfs, filled
-  up): -32005 ENOSPC with the path, nothing listed or left in takes/ or
-  tmp/, the daemon still records, and once there is room again the next
-  take saves and survives a restart.
+  up): -32005 ENOSPC with the path and the take, kept in memory and
+  listed as "unsaved" (take.get gives its signals; rename and delete work
+  on it; nothing half-written in takes/ or tmp/), take.save fails while
+  the disk is full, the automatic retry (save_retry_s) saves it once
+  there is room, sample for sample, and it survives a restart; the daemon
+  still records; at exit an unsaved take gets a last try, and one that
+  still does not fit is logged as lost.
 
 Unplug and replug under another node mid-take: test_camera.py. kill -9
 during take.stop's save: test_kill9_stop.py."""
@@ -280,6 +284,170 @@ def fps_coerced(tmp, base, report):
     h.check(d.stop() == 0, "exit status")
 
 
+def _fill(base, filler, free=8192):
+    st = os.statvfs(base)
+    with open(filler, "wb") as f:
+        f.write(b"\0" * max(0, st.f_bavail * st.f_frsize - free))
+
+
+def _unless_busy(fn, *args):
+    """fn(*args), again while -32000 says the take is being written (an
+    automatic retry of its save in flight)."""
+    t_end = time.monotonic() + 3
+    while True:
+        try:
+            return fn(*args)
+        except rc.Busy:
+            if time.monotonic() > t_end:
+                raise
+            time.sleep(0.05)
+
+
+def _unsaved_stop(c, d, name, seconds=1.5):
+    """A take recorded and stopped on the full disk: -32005 ENOSPC, kept
+    in memory as "unsaved". Returns (the take as the error gives it, its
+    signals as take.get gives them)."""
+    take = c.take_start("new", name)
+    time.sleep(seconds)
+    e = h.expect_error(rc.StorageError, c.take_stop)
+    h.check(e.data and e.data.get("errno") == "ENOSPC" and
+            e.data.get("path", "").endswith("/takes/" + take["id"]),
+            "take.stop storage error data: %r" % e.data)
+    kept = e.data.get("take") or {}
+    h.check(kept.get("id") == take["id"] and kept.get("state") == "unsaved"
+            and kept.get("n_samples", 0) > 30, "take in the error: %r" % kept)
+    h.check("kept in memory" in str(e), "error message: %s" % e)
+    got = c.take_get(take["id"], signals=True)
+    h.check(got["take"]["state"] == "unsaved" and
+            len(got["signals"]["t"]) == kept["n_samples"],
+            "take.get of the unsaved take: %r" % got["take"])
+    h.check(take["id"] not in os.listdir(os.path.join(d.state, "takes")) and
+            os.listdir(os.path.join(d.state, "tmp")) == [],
+            "leftovers after ENOSPC")
+    return kept, got["signals"]
+
+
+def _disk_full_retries(base, tmp, report):
+    """Full disk: the take stays listed, unsaved; renamed and deleted in
+    memory; take.save fails while full; saved by the automatic retry once
+    there is room, with every sample, and there after a restart."""
+    d = h.Daemon(os.path.join(tmp, "full"), source=REF, loop=1,
+                 name="retimed-full",
+                 args=["--set", "storage.save_retry_s=1"])
+    os.makedirs(d.tmp)
+    d.state = os.path.join(base, "state")   # the log stays off the tmpfs
+    filler = os.path.join(base, "filler")
+    d.start()
+    c = d.client()
+    d.wait_stream(c)
+    w = d.client()
+    w.subscribe(["take"])
+    _fill(base, filler)
+    kept, sig = _unsaved_stop(c, d, "too big")
+    h.check([t["state"] for t in c.take_list()] == ["unsaved"] and
+            c.status()["takes_unsaved"] == 1, "take.list / status: %r" %
+            c.take_list())
+    h.check(c.status()["recording"] is None, "still recording")
+    h.expect_error(rc.NotRecording, c.take_stop)
+    e = h.expect_error(rc.StorageError, _unless_busy, c.take_save, kept["id"])
+    h.check(e.data.get("take", {}).get("state") == "unsaved",
+            "take.save while full: %r" % e.data)
+    h.check(_unless_busy(c.take_rename, kept["id"], "renamed")["name"] ==
+            "renamed", "rename of an unsaved take")
+    gone, _ = _unsaved_stop(c, d, "discarded")
+    h.check(_unless_busy(c.take_delete, gone["id"]) == gone["id"] and
+            [t["id"] for t in c.take_list()] == [kept["id"]],
+            "delete of an unsaved take: %r" % c.take_list())
+    time.sleep(2.5)         # retried at least twice, still full
+    with open(d.log) as f:
+        h.check("still cannot be saved" in f.read(), "no retry logged")
+    os.unlink(filler)
+    saved = None
+    t_end = time.monotonic() + 5
+    while saved is None and time.monotonic() < t_end:
+        for ev in w.poll_events(0.5):
+            if (ev.method == "event.take" and ev.params["state"] == "saved"
+                    and ev.params["take"]["id"] == kept["id"]):
+                saved = ev.params["take"]
+    h.check(saved is not None, "no event.take saved after room was made")
+    listed = c.take_list()
+    h.check([(t["id"], t["state"], t["name"]) for t in listed] ==
+            [(kept["id"], "saved", "renamed")], "after the retry: %r" % listed)
+    h.check(c.take_save(kept["id"])["state"] == "saved", "take.save idempotent")
+    again = c.take_start("new", "fits")
+    time.sleep(1.0)
+    ok = c.take_stop()
+    h.check(ok["state"] == "saved" and ok["n_samples"] > 30,
+            "save after ENOSPC: %r" % ok)
+    h.check(d.stop() == 0, "exit status")
+    d2 = h.Daemon(os.path.join(tmp, "full"), name="retimed-full-after")
+    d2.state = d.state
+    d2.start()
+    c2 = d2.client()
+    after = c2.take_list()
+    h.check([(t["id"], t["n_samples"]) for t in after] ==
+            [(kept["id"], kept["n_samples"]), (again["id"], ok["n_samples"])],
+            "after restart: %r" % after)
+    csv_sig = c2.take_get(kept["id"], signals=True)["signals"]
+    h.check(csv_sig["t"] == sig["t"] and
+            csv_sig["columns"]["s"] == sig["columns"]["s"],
+            "the retried take's samples differ from those held in memory")
+    h.check(d2.stop() == 0, "exit status")
+    report["disk full"] = {"take.stop": "-32005 ENOSPC, kept unsaved",
+                           "unsaved take samples": kept["n_samples"],
+                           "saved by the retry": True,
+                           "next take samples": ok["n_samples"]}
+
+
+def _disk_full_exit(base, tmp, report):
+    """With the default 30 s between retries: `retimectl takes save` saves
+    an unsaved take once there is room; an unsaved take gets a last save
+    at exit (room made just before SIGTERM); one still unsaved at exit is
+    logged lost."""
+    state = os.path.join(base, "state2")
+    filler = os.path.join(base, "filler")
+    d = h.Daemon(os.path.join(tmp, "full"), source=REF, loop=1,
+                 name="retimed-full-exit")
+    d.state = state
+    d.start()
+    c = d.client()
+    d.wait_stream(c)
+    _fill(base, filler)
+    byctl, _ = _unsaved_stop(c, d, "saved by retimectl")
+    os.unlink(filler)
+    out = subprocess.run([h.RETIMECTL, "takes", "save", byctl["id"],
+                          "--socket", d.sock], capture_output=True, text=True)
+    h.check(out.returncode == 0 and
+            out.stdout.strip() == byctl["id"] + " saved",
+            "retimectl takes save: %d %r %r" % (out.returncode, out.stdout,
+                                                out.stderr))
+    _fill(base, filler)
+    kept, _ = _unsaved_stop(c, d, "saved at exit")
+    lost, _ = _unsaved_stop(c, d, "lost at exit", seconds=5)
+    # Room for the first only (its CSV, meta.json, directories: a few
+    # pages more), not for the second, 3x as long: oldest first at exit.
+    need = len(c.take_export(kept["id"])["csv"])
+    os.unlink(filler)
+    _fill(base, filler, free=need + 6 * 4096)
+    h.check(d.stop() == 0, "exit status")
+    with open(d.log) as f:
+        log = f.read()
+    h.check("take %s 'saved at exit' saved" % kept["id"] in log,
+            "no save at exit logged")
+    h.check("take %s 'lost at exit' was never saved" % lost["id"] in log,
+            "the take lost at exit is not logged")
+    os.unlink(filler)
+    d2 = h.Daemon(os.path.join(tmp, "full"), name="retimed-full-exit-after")
+    d2.state = state
+    d2.start()
+    after = d2.client().take_list()
+    h.check([t["id"] for t in after] == [byctl["id"], kept["id"]],
+            "after the exit save: %r" % after)
+    h.check(d2.stop() == 0, "exit status")
+    report["disk full at exit"] = {"saved by retimectl": 1,
+                                   "saved at exit": 1, "logged lost": 1}
+
+
 def disk_full(tmp, report):
     base = os.path.join(tmp, "tmpfs")
     os.makedirs(base)
@@ -290,47 +458,9 @@ def disk_full(tmp, report):
               "mount a tmpfs: %s)" % mnt.stderr.decode().strip())
         report["disk full"] = "skipped"
         return
-    d = h.Daemon(os.path.join(tmp, "full"), source=REF, loop=1,
-                 name="retimed-full")
-    os.makedirs(d.tmp)
-    d.state = os.path.join(base, "state")   # the log stays off the tmpfs
-    filler = os.path.join(base, "filler")
     try:
-        d.start()
-        c = d.client()
-        d.wait_stream(c)
-        st = os.statvfs(base)
-        with open(filler, "wb") as f:
-            f.write(b"\0" * (st.f_bavail * st.f_frsize - 8192))
-        take = c.take_start("new", "too big")
-        time.sleep(2.0)
-        e = h.expect_error(rc.StorageError, c.take_stop)
-        h.check(e.data and e.data.get("errno") == "ENOSPC" and
-                e.data.get("path", "").endswith("/takes/" + take["id"]),
-                "take.stop storage error data: %r" % e.data)
-        h.check(c.take_list() == [], "a take listed after ENOSPC")
-        h.check(os.listdir(os.path.join(d.state, "takes")) == [] and
-                os.listdir(os.path.join(d.state, "tmp")) == [],
-                "leftovers after ENOSPC")
-        h.check(c.status()["recording"] is None, "still recording")
-        h.expect_error(rc.NotRecording, c.take_stop)
-        os.unlink(filler)
-        again = c.take_start("new", "fits")
-        time.sleep(1.0)
-        saved = c.take_stop()
-        h.check(saved["state"] == "saved" and saved["n_samples"] > 30,
-                "save after ENOSPC: %r" % saved)
-        h.check(d.stop() == 0, "exit status")
-        d2 = h.Daemon(os.path.join(tmp, "full"), name="retimed-full-after")
-        d2.state = d.state
-        d2.start()
-        kept = d2.client().take_list()
-        h.check([t["id"] for t in kept] == [again["id"]] and
-                kept[0]["n_samples"] == saved["n_samples"],
-                "after restart: %r" % kept)
-        h.check(d2.stop() == 0, "exit status")
-        report["disk full"] = {"take.stop": "-32005 ENOSPC",
-                               "next take samples": saved["n_samples"]}
+        _disk_full_retries(base, tmp, report)
+        _disk_full_exit(base, tmp, report)
     finally:
         for x in _daemons_on(base):
             x.kill9()

@@ -250,7 +250,7 @@ def paths(d, k):
                           for ch in i) and len(i) <= 64, "id %r" % i)
     for bad in ("../x", "../../etc/passwd", "..", ".", "", "/", "takes",
                 "../" + ids[1], ids[1] + "/../" + ids[2], "a" * 5000):
-        for m in ("take.get", "take.export", "take.delete"):
+        for m in ("take.get", "take.export", "take.delete", "take.save"):
             k.expect(req(m, {"id": bad}), -32001, "%s id %.40r" % (m, bad))
         k.expect(req("take.rename", {"id": bad, "name": "n"}), -32001,
                  "take.rename id %.40r" % bad)
@@ -302,6 +302,8 @@ def wrong_types(k):
             ("take.get", {"id": None}, "id"),
             ("take.get", {"id": "x", "signals": "yes"}, "signals"),
             ("take.rename", {"id": "x", "name": 7}, "name"),
+            ("take.save", {"id": 7}, "id"),
+            ("take.save", {"id": "x", "force": True}, "force"),
             ("take.import", {"name": "x", "role": "new", "csv": 7}, "csv"),
             ("correspond", {"ref": [1, 2], "new": SIG}, "ref"),
             ("correspond", {"ref": 5, "new": SIG}, "ref"),
@@ -344,6 +346,7 @@ def during_take(d, k):
                        (req("take.export", {"id": tid}), "take.export"),
                        (req("take.rename", {"id": tid, "name": "n"}),
                         "take.rename"),
+                       (req("take.save", {"id": tid}), "take.save"),
                        (req("correspond", {"ref": tid, "new": SIG}),
                         "correspond")):
         e = k.expect(line, -32000, what + " of the recording take")

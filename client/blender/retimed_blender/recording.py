@@ -145,9 +145,18 @@ class Recorder:
         self._saved(res.get("take") or {}, "")
 
     def _stop_failed(self, err):
-        if err.code == client_adapter.INTERRUPTED and (err.data or {}).get("take"):
-            self._saved(err.data["take"], " (the camera went away during it: "
+        take = (err.data or {}).get("take")
+        if err.code == client_adapter.INTERRUPTED and take:
+            self._saved(take, " (the camera went away during it: "
                         "the take ends where it stopped)")
+        elif err.code == client_adapter.STORAGE and take:
+            # Usable either way: only in the daemon's memory until its
+            # disk has room, or saved without the raw frames.
+            why = err.data.get("errno", "storage error")
+            self._saved(take, " (NOT SAVED YET: the daemon cannot write it (%s); "
+                        "it is kept in memory and saved again when there is "
+                        "room)" % why if take.get("state") == "unsaved" else
+                        " (saved without its raw frames: %s)" % why)
         else:
             self._finish(self.FAILED, "ERROR", "Could not stop the take: " + err.user_message())
 

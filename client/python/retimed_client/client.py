@@ -523,6 +523,11 @@ class Client:
     def take_stop(self, timeout=None):
         return self.call("take.stop", timeout=timeout)["take"]
 
+    def take_save(self, take_id, timeout=None):
+        """Saves an "unsaved" take again (its first save failed); a saved
+        take comes back as it is."""
+        return self.call("take.save", {"id": take_id}, timeout=timeout)["take"]
+
     def take_list(self):
         return self.call("take.list")["takes"]
 
