@@ -9,7 +9,8 @@
  *          with ctx = the call and touches nothing else, finish() on the
  *          loop applies what it produced (a new take), then the reply is
  *          sent. At most client_inflight per connection.
- *   store  take.stop, take.save, take.rename, take.delete: the same, on the storage
+ *   store  take.stop, take.save, take.rename, take.delete, and take.get
+ *          and take.export (big replies, methods_read.c): the same, on the storage
  *          thread; the connection's later lines wait until the reply is
  *          sent, so its replies stay in order.
  * The handler's reply line is built where it runs (rt_rpc_run). */
@@ -51,6 +52,8 @@ int rtd_call_submit(struct rtd *d, struct rtd_call *call);
 /* Per-method hooks (methods_*.c). */
 extern const struct rtd_method_ext rtd_ext_take_stop;
 extern const struct rtd_method_ext rtd_ext_take_save;
+extern const struct rtd_method_ext rtd_ext_take_get;
+extern const struct rtd_method_ext rtd_ext_take_export;
 extern const struct rtd_method_ext rtd_ext_take_rename;
 extern const struct rtd_method_ext rtd_ext_take_delete;
 extern const struct rtd_method_ext rtd_ext_take_import;

@@ -242,6 +242,11 @@ void rtd_record_tick(struct rtd *d, int64_t now_us);
 
 /* ---- takes (methods_take.c) ---- */
 struct rtd_take *rtd_take_find(struct rtd *d, const char *id);
+/* The take named by the request's "id" param, as rtd_take_lookup. */
+int rtd_take_param(struct rtd *d, const struct rt_rpc_request *req,
+		   struct rtd_take **ret, struct rt_rpc_err *err);
+/* {"take": TakeMeta}, a method's result. NULL on ENOMEM. */
+json_t *rtd_take_result(const struct rtd_take_meta *m);
 /* The saved (or being written) take id: 0; -EBUSY with data.recording
  * when it is the take recording now; -ENOENT with data.id otherwise. */
 int rtd_take_lookup(struct rtd *d, const char *id, struct rtd_take **ret,

@@ -39,9 +39,10 @@ const size_t rtd_n_methods = sizeof(rtd_methods) / sizeof(rtd_methods[0]);
 
 static const struct rtd_method_ext *const exts[] = {
 	&quick, &quick, &quick, &quick, &quick, &quick, &quick,
-	&rtd_ext_take_stop, &quick, &quick, &rtd_ext_take_save,
-	&rtd_ext_take_rename,
-	&rtd_ext_take_delete, &quick, &rtd_ext_take_import,
+	/* take.stop, .list, .get, .save, .rename, .delete, .export, .import */
+	&rtd_ext_take_stop, &quick, &rtd_ext_take_get, &rtd_ext_take_save,
+	&rtd_ext_take_rename, &rtd_ext_take_delete, &rtd_ext_take_export,
+	&rtd_ext_take_import,
 	&rtd_ext_correspond, &rtd_ext_retime,
 };
 

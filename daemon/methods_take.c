@@ -1,8 +1,8 @@
-/* methods_take.c: take.start, take.stop, take.save, take.list, take.get,
- * take.rename, take.delete, take.export, and the take list they share
- * (oldest first, a singly linked list: tens to hundreds of takes, O(n)
- * lookups). start/list/get/export are quick; stop/save/rename/delete
- * write to disk on the storage thread (call.h): prepare() checks and
+/* methods_take.c: take.start, take.stop, take.save, take.rename,
+ * take.delete, and the take list they share with methods_read.c (oldest
+ * first, a singly linked list: tens to hundreds of takes, O(n) lookups).
+ * start is quick; stop/save/rename/delete write to disk on the storage
+ * thread (call.h): prepare() checks and
  * snapshots on the loop, the handler writes, finish() updates the list
  * and sends the event. A save of a take with frames first finishes its
  * frames file (the rest of its queue, the count, fsync) on the storage
@@ -16,14 +16,12 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 
 #define RT_LOG_TAG "take"
 #include "base/rt_err.h"
 #include "base/rt_log.h"
 #include "daemon/call.h"
 #include "daemon/store.h"
-#include "formats/fmt_common.h"
 
 /* ---- the list ---- */
 
@@ -94,9 +92,8 @@ static void take_remove(struct rtd *d, struct rtd_take *t)
 		}
 }
 
-/* Take id param: -ENOENT with data.id when unknown. */
-static int find_param(struct rtd *d, const struct rt_rpc_request *req,
-		      struct rtd_take **ret, struct rt_rpc_err *err)
+int rtd_take_param(struct rtd *d, const struct rt_rpc_request *req,
+		   struct rtd_take **ret, struct rt_rpc_err *err)
 {
 	struct rt_rpc_field f = { req->params, NULL, err };
 	const char *id;
@@ -126,12 +123,12 @@ static int idle_take_param(struct rtd *d, const struct rt_rpc_request *req,
 	int r;
 
 	if ((r = rt_rpc_check_keys(&f, known)) < 0 ||
-	    (r = find_param(d, req, ret, err)) < 0)
+	    (r = rtd_take_param(d, req, ret, err)) < 0)
 		return r;
 	return check_idle(*ret, err);
 }
 
-static json_t *take_result(const struct rtd_take_meta *m)
+json_t *rtd_take_result(const struct rtd_take_meta *m)
 {
 	return json_pack("{s:o}", "take", rtd_take_meta_json(m));
 }
@@ -306,7 +303,7 @@ int rtd_m_take_start(void *ctx, const struct rt_rpc_request *req,
 	if (r < 0)
 		return r;
 	rtd_event_take(d, "started", &out);
-	*ret = take_result(&out);
+	*ret = rtd_take_result(&out);
 	return *ret ? 0 : -ENOMEM;
 }
 
@@ -578,7 +575,7 @@ int rtd_m_take_stop(void *ctx, const struct rt_rpc_request *req,
 	/* take.save: the frames were lost with the first save, already said. */
 	if (sd->meta.frames_errno && !sd->meta.interrupted && !sd->again)
 		return frames_lost(&sd->meta, sd->state_dir, err);
-	*ret = take_result(&sd->meta);
+	*ret = rtd_take_result(&sd->meta);
 	return *ret ? 0 : -ENOMEM;
 }
 
@@ -676,7 +673,7 @@ int rtd_m_take_save(void *ctx, const struct rt_rpc_request *req,
 		return rtd_m_take_stop(ctx, req, ret, err);
 	}
 	call->status = 0;
-	*ret = take_result(&sd->meta);
+	*ret = rtd_take_result(&sd->meta);
 	return *ret ? 0 : -ENOMEM;
 }
 
@@ -716,122 +713,6 @@ void rtd_take_retry(struct rtd *d, int64_t now_us)
 		if (retry_save(d, t) < 0)
 			t->retry_us = now_us + (int64_t)(d->cfg.save_retry_s * 1e6);
 	}
-}
-
-/* ---- list, get, export ---- */
-
-int rtd_m_take_list(void *ctx, const struct rt_rpc_request *req,
-		    json_t **ret, struct rt_rpc_err *err)
-{
-	static const char *const known[] = { NULL };
-	struct rt_rpc_field f = { req->params, NULL, err };
-	struct rtd *d = ((struct rtd_client *)ctx)->d;
-	const struct rtd_take_meta *rec = rtd_record_meta(d);
-	json_t *a;
-	int r = rt_rpc_check_keys(&f, known);
-
-	if (r < 0)
-		return r;
-	a = json_array();
-	for (struct rtd_take *t = d->takes; a && t; t = t->next)
-		json_array_append_new(a, rtd_take_meta_json(&t->meta));
-	if (a && rec)
-		json_array_append_new(a, rtd_take_meta_json(rec));
-	*ret = json_pack("{s:o}", "takes", a);
-	return *ret ? 0 : -ENOMEM;
-}
-
-static json_t *signals_json(const struct rtd_signals *s)
-{
-	json_t *t = json_array(), *cols = json_object();
-
-	for (size_t i = 0; t && i < s->n; i++)
-		json_array_append_new(t, rt_json_number(s->t[i]));
-	for (size_t c = 0; cols && c < s->n_cols; c++) {
-		json_t *a = json_array();
-
-		for (size_t i = 0; a && i < s->n; i++)
-			json_array_append_new(a, rt_json_number(s->v[i * s->n_cols + c]));
-		json_object_set_new(cols, s->names[c], a);
-	}
-	return json_pack("{s:o,s:o}", "t", t, "columns", cols);
-}
-
-/* Where a saved take's frames are, for a replay (the file is the
- * daemon's: read or copy it, never change it); NULL without frames. */
-static json_t *frames_json(struct rtd *d, const struct rtd_take *t)
-{
-	char p[RTD_PATH_BUF];
-	struct stat st;
-
-	if (!t->meta.has_frames || t->meta.state != RTD_TAKE_SAVED ||
-	    rtd_store_path(d->cfg.state_dir, t->meta.id, "frames.rtv", p,
-			   sizeof(p)) < 0 || stat(p, &st) < 0)
-		return NULL;
-	return json_pack("{s:s,s:I,s:I,s:s}", "path", p,
-			 "n_frames", (json_int_t)t->meta.n_frames,
-			 "bytes", (json_int_t)st.st_size,
-			 "format", t->meta.camera.format);
-}
-
-static void add_frames(struct rtd *d, const struct rtd_take *t, json_t *res)
-{
-	json_t *f = res ? frames_json(d, t) : NULL;
-
-	if (f)
-		json_object_set_new(res, "frames", f);
-}
-
-int rtd_m_take_get(void *ctx, const struct rt_rpc_request *req,
-		   json_t **ret, struct rt_rpc_err *err)
-{
-	static const char *const known[] = { "id", "signals", NULL };
-	struct rt_rpc_field f = { req->params, NULL, err };
-	struct rtd *d = ((struct rtd_client *)ctx)->d;
-	struct rtd_take *t;
-	int sig = 0, r;
-
-	if ((r = rt_rpc_check_keys(&f, known)) < 0 ||
-	    (r = rt_rpc_get_bool(&f, "signals", 0, &sig)) < 0 ||
-	    (r = find_param(d, req, &t, err)) < 0)
-		return r;
-	*ret = take_result(&t->meta);
-	if (*ret && sig)
-		json_object_set_new(*ret, "signals", signals_json(t->sig));
-	add_frames(d, t, *ret);
-	return *ret ? 0 : -ENOMEM;
-}
-
-int rtd_m_take_export(void *ctx, const struct rt_rpc_request *req,
-		      json_t **ret, struct rt_rpc_err *err)
-{
-	static const char *const known[] = { "id", NULL };
-	struct rt_rpc_field f = { req->params, NULL, err };
-	struct rtd *d = ((struct rtd_client *)ctx)->d;
-	struct rtd_take *t;
-	char *text = NULL;
-	size_t len = 0;
-	FILE *mem;
-	int r;
-
-	if ((r = rt_rpc_check_keys(&f, known)) < 0 ||
-	    (r = find_param(d, req, &t, err)) < 0)
-		return r;
-	mem = open_memstream(&text, &len);
-	if (!mem)
-		return -ENOMEM;
-	r = rtd_store_write_csv(t->sig, t->meta.id, mem);
-	if (fclose(mem) != 0 && r == 0)
-		r = -ENOMEM;
-	if (r == 0)
-		*ret = json_pack("{s:s%,s:o}", "csv", text, len, "meta",
-				 rtd_take_meta_json(&t->meta));
-	if (r == 0)
-		add_frames(d, t, *ret);
-	free(text);
-	if (r < 0)
-		return r;
-	return *ret ? 0 : -ENOMEM;
 }
 
 /* ---- rename, delete ---- */
@@ -890,7 +771,7 @@ static int rename_prepare(struct rtd *d, struct rtd_call *call,
 	if ((r = rt_rpc_check_keys(&f, known)) < 0 ||
 	    (r = rt_rpc_get_string(&f, "name", RT_RPC_REQUIRED, &name)) < 0 ||
 	    (r = check_name(name, err)) < 0 ||
-	    (r = find_param(d, &call->req, &t, err)) < 0 ||
+	    (r = rtd_take_param(d, &call->req, &t, err)) < 0 ||
 	    (r = check_idle(t, err)) < 0 || (r = lend(d, call, t, &md)) < 0)
 		return r;
 	snprintf(md->meta.name, sizeof(md->meta.name), "%s", name);
@@ -910,7 +791,7 @@ int rtd_m_take_rename(void *ctx, const struct rt_rpc_request *req,
 	call->status = r;
 	if (r < 0)
 		return storage_error(r, md->state_dir, md->meta.id, err);
-	*ret = take_result(&md->meta);
+	*ret = rtd_take_result(&md->meta);
 	return *ret ? 0 : -ENOMEM;
 }
 

@@ -12,6 +12,11 @@ appended to docs/benchmarks.md after the core benchmark has written it.
    cached (the same request again), beside the authors' Python time for
    the correspondence (`authors_seconds_for_correspondence` in
    expected.json). A scene without curves.json times `correspond` instead.
+3. Big replies: a 1-hour take (216 000 samples, 10 columns) imported, its
+   take.get with signals and take.export timed at the client, while another
+   process sends status every 5 ms and times each round trip: the main loop
+   keeps serving while the storage thread builds the reply
+   (daemon/methods_read.c).
 
 Usage: python3 tests/bench/bench_daemon.py [--out FILE.md] [--seconds S]
 (run from the repo root; RT_BUILD, RT_SHARED as for the tests)."""
@@ -148,6 +153,84 @@ def e2e_section(tmp):
     return out + [""]
 
 
+PINGER = """
+import json, signal, sys, time
+sys.path.insert(0, 'client/python')
+import retimed_client as rc
+stop = []
+signal.signal(signal.SIGTERM, lambda *a: stop.append(1))
+c = rc.Client(path=sys.argv[1])
+lat = []
+while not stop:
+    t0 = time.monotonic()
+    c.status()
+    lat.append(time.monotonic() - t0)
+    time.sleep(0.005)
+print(json.dumps(lat))
+"""
+
+
+def big_take_csv(path, n, cols):
+    """A take of n samples at 60 Hz: deterministic noise in every column."""
+    x = 12345
+    with open(path, "w") as f:
+        f.write("t," + ",".join(cols) + "\n")
+        for i in range(n):
+            vals = []
+            for _ in cols:
+                x = (x * 1103515245 + 12345) % 2147483648
+                vals.append("%.5f" % (x / 1073741824.0 - 1.0))
+            f.write("%.6f,%s\n" % (i / 60.0, ",".join(vals)))
+
+
+def big_reply_section(tmp):
+    n = 216000
+    cols = ["s"] + ["s_%s%s" % (c, r) for r in ("", "_left", "_right")
+                    for c in ("mag", "vy", "vx")]
+    path = os.path.join(tmp, "hour.csv")
+    big_take_csv(path, n, cols)
+    d = h.Daemon(os.path.join(tmp, "big"))
+    os.makedirs(d.tmp)
+    d.start()
+    c = d.client(timeout=600)
+    tid = c.take_import("hour", "reference", path=path, timeout=600)["id"]
+    rounds = 3
+    ping = subprocess.Popen([sys.executable, "-c", PINGER, d.sock],
+                            stdout=subprocess.PIPE, text=True)
+    time.sleep(0.5)
+    get_s, exp_s, size = [], [], [0, 0]
+    for _ in range(rounds):
+        t0 = time.perf_counter()
+        r = c.call("take.get", {"id": tid, "signals": True}, timeout=600)
+        get_s.append(time.perf_counter() - t0)
+        size[0] = len(json.dumps(r))
+        t0 = time.perf_counter()
+        r = c.call("take.export", {"id": tid}, timeout=600)
+        exp_s.append(time.perf_counter() - t0)
+        size[1] = len(r["csv"])
+    ping.terminate()
+    lat = ping.communicate()[0]
+    c.close()
+    d.stop()
+    lat = sorted(json.loads(lat) if lat.strip() else [])
+    pct = lambda q: 1e3 * lat[min(len(lat) - 1, int(q * len(lat)))]  # noqa
+    return ["## Big replies off the main loop", "",
+            "`python3 tests/bench/bench_daemon.py`: `build/retimed -d none`, "
+            "a 1-hour take (%d samples x %d columns, imported from CSV); %d "
+            "rounds of take.get with signals (%.1f MB of JSON) and take.export "
+            "(%.1f MB of CSV) on one connection, timed at the client "
+            "(request sent to reply parsed), while a second process calls "
+            "status every 5 ms on its own connection." %
+            (n, len(cols), rounds, size[0] / 1e6, size[1] / 1e6), "",
+            "| figure | value |", "|---|---|",
+            "| take.get with signals, median s | %.2f |" %
+            statistics.median(get_s),
+            "| take.export, median s | %.2f |" % statistics.median(exp_s),
+            "| status round trips during them | %d |" % len(lat),
+            "| status p50 / p99 / max, ms | %.1f / %.1f / %.1f |" %
+            (pct(0.5), pct(0.99), 1e3 * lat[-1]), ""]
+
+
 def main():
     out_path, seconds = None, 20
     args = sys.argv[1:]
@@ -167,6 +250,7 @@ def main():
                            machine()), ""]
     lines += latency_section(seconds)
     lines += e2e_section(tmp)
+    lines += big_reply_section(tmp)
     subprocess.run(["rm", "-rf", tmp])
     text = "\n".join(lines) + "\n"
     sys.stdout.write(text)
