@@ -6,9 +6,12 @@
  * Layout: an extractor owns one decoder, one flow and one stream, all
  * sized at creation; pushing a frame allocates nothing. Stream channels
  * are, per ROI, (m, vy, vx), so channel 3i + c is column 1 + 3i + c and
- * column 0 (`s`) repeats channel 0. Samples lag frames by two: one for the
- * flow pair, one for the central difference; the pair each pending sample
- * came from is kept in a ring of 4.
+ * column 0 (`s`) repeats channel 0. Samples lag frames by three: one for
+ * the glitch test (vision/glitch.h: a decoded frame waits for the next
+ * one, which tells a damaged picture from motion; a glitch is dropped,
+ * counted in info.damaged, and the pair across it flagged as a gap), one
+ * for the flow pair, one for the central difference; the pair each
+ * pending sample came from is kept in a ring of 4.
  * Files are read through the capture file backend (capture.h, kind FILE:
  * recorded takes and any video OpenCV reads), the frames a camera or a
  * replay gives taking the same path as offline ones.
@@ -27,6 +30,7 @@
 #include "capture/rtv.h"
 #include "core/stream.h"
 #include "vision/decode.h"
+#include "vision/glitch.h"
 #include "vision/video.h"
 
 #define PAIR_RING 4
@@ -41,7 +45,14 @@ struct rt_extractor {
 	char		names[RT_EXTRACT_MAX_COLS][RT_EXTRACT_NAME_MAX];
 	int		have_first;
 	int64_t		t0_us;		/* first frame's timestamp */
-	int64_t		prev_us;	/* previous frame's timestamp */
+	int64_t		last_in_us;	/* the last frame given, for order */
+	int64_t		prev_us;	/* the flow's previous image's */
+	struct rt_gray	last;		/* the flow's previous image */
+	struct rt_gray	held;		/* decoded, waiting for the next */
+	int		have_last;
+	int		have_held;
+	int64_t		held_us;
+	uint64_t	held_frame;
 	uint32_t	seq0;		/* first frame's sequence number */
 	uint64_t	prev_frame;	/* previous frame's number */
 	uint64_t	pair_frame[PAIR_RING];
@@ -194,6 +205,10 @@ static int build(struct rt_extractor *x, const struct rt_extract_opts *o,
 	/* enum rt_decode_fmt has enum rt_pixfmt's values (decode.h). */
 	r = rt_decoder_new((enum rt_decode_fmt)src->fmt, src->width,
 			   src->height, w, h, &x->dec);
+	x->last = (struct rt_gray){ malloc((size_t)w * h), w, h };
+	x->held = (struct rt_gray){ malloc((size_t)w * h), w, h };
+	if (r == 0 && (!x->last.data || !x->held.data))
+		r = -ENOMEM;
 	if (r == 0)
 		r = rt_flow_new(o->preset, w, h, rois, x->n_roi, &x->flow);
 	if (r == 0)	/* gaps come from the pairs, see to_sample() */
@@ -227,6 +242,8 @@ void rt_extractor_free(rt_extractor *x)
 		return;
 	rt_decoder_free(x->dec);
 	rt_flow_free(x->flow);
+	free(x->last.data);
+	free(x->held.data);
 	free(x);
 }
 
@@ -305,17 +322,56 @@ static int check_frame(const struct rt_extractor *x, const struct rt_frame *f)
 	    f->fmt != x->info.src.fmt || (f->flags & RT_FRAME_ERROR) ||
 	    !f->data)
 		return RT_EINPUT;
-	if (x->have_first && f->ts_us <= x->prev_us)
+	if (x->have_first && f->ts_us <= x->last_in_us)
 		return -EINVAL;
 	return 0;
+}
+
+/* The held image into the flow, and the pair it ends into the stream;
+ * it becomes the flow's previous image. 1 with a sample, 0, or < 0. */
+static int feed_held(struct rt_extractor *x, struct rt_extract_sample *ret)
+{
+	struct rt_flow_means m[RT_FLOW_MAX_ROIS];
+	struct rt_gray g;
+	int r = rt_flow_push(x->flow, &x->held, x->held_us, m);
+
+	x->have_held = 0;
+	if (r == 1)
+		r = push_pair(x, m, x->held_us, x->held_frame, ret);
+	else if (r == 0)
+		x->prev_frame = x->held_frame;
+	if (r < 0)
+		return r;
+	x->info.frames++;
+	x->prev_us = x->held_us;
+	g = x->last;		/* swap: no copy */
+	x->last = x->held;
+	x->held = g;
+	x->have_last = 1;
+	return r;
+}
+
+/* The held image, now that next (NULL: none, the frames are over) came:
+ * dropped when it is a glitch between the flow's previous image and
+ * next, else fed. 1 with a sample, 0, or < 0. */
+static int settle_held(struct rt_extractor *x, const struct rt_gray *next,
+		       struct rt_extract_sample *ret)
+{
+	if (!x->have_held)
+		return 0;
+	if (next && x->have_last &&
+	    rt_glitch_frame(&x->last, &x->held, next)) {
+		x->have_held = 0;
+		x->info.damaged++;
+		return 0;
+	}
+	return feed_held(x, ret);
 }
 
 int rt_extractor_push(rt_extractor *x, const struct rt_frame *f,
 		      struct rt_extract_sample *ret)
 {
-	struct rt_flow_means m[RT_FLOW_MAX_ROIS];
 	const struct rt_gray *img;
-	uint64_t frame;
 	int r;
 
 	if (!x || !f || !ret)
@@ -332,16 +388,14 @@ int rt_extractor_push(rt_extractor *x, const struct rt_frame *f,
 		x->t0_us = f->ts_us;
 		x->seq0 = f->sequence;
 	}
-	frame = (uint64_t)(uint32_t)(f->sequence - x->seq0);
-	r = rt_flow_push(x->flow, img, f->ts_us, m);
-	if (r == 1)
-		r = push_pair(x, m, f->ts_us, frame, ret);
-	else if (r == 0)
-		x->prev_frame = frame;
+	x->last_in_us = f->ts_us;
+	r = settle_held(x, img, ret);
 	if (r < 0)
 		return r;
-	x->info.frames++;
-	x->prev_us = f->ts_us;
+	memcpy(x->held.data, img->data, (size_t)img->width * img->height);
+	x->held_us = f->ts_us;
+	x->held_frame = (uint64_t)(uint32_t)(f->sequence - x->seq0);
+	x->have_held = 1;
 	return r;
 }
 
@@ -349,7 +403,12 @@ int rt_extractor_flush(rt_extractor *x, struct rt_extract_sample *ret)
 {
 	struct rt_stream_sample s;
 
-	if (!x || !ret || rt_stream_flush(&x->stream, &s) != 1)
+	if (!x || !ret)
+		return 0;
+	/* The held frame first (no next frame to test it against). */
+	if (x->have_held && settle_held(x, NULL, ret) == 1)
+		return 1;
+	if (rt_stream_flush(&x->stream, &s) != 1)
 		return 0;
 	to_sample(x, &s, ret);
 	return 1;
@@ -424,8 +483,9 @@ static int run_frames(rt_extract_next_fn next, void *ctx,
 		if (r == 1 && (r = table_add(t, cap, &s)) < 0)
 			return r;
 	}
-	if (rt_extractor_flush(x, &s) == 1 && (r = table_add(t, cap, &s)) < 0)
-		return r;
+	while (rt_extractor_flush(x, &s) == 1)
+		if ((r = table_add(t, cap, &s)) < 0)
+			return r;
 	return 0;
 }
 

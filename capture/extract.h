@@ -74,6 +74,8 @@ struct rt_extract_info {
 	enum rt_flow_preset preset;
 	uint64_t	frames;		/* frames used */
 	uint64_t	skipped;	/* undecodable frames skipped */
+	uint64_t	damaged;	/* decodable, but wrong on their own
+					 * (vision/glitch.h): skipped */
 	uint64_t	gaps;		/* samples whose intervals span a drop */
 };
 
@@ -121,12 +123,13 @@ void rt_extractor_get_info(const rt_extractor *x, struct rt_extract_info *ret);
 
 /* Feeds the next frame; it is not kept (copy nothing, release it after).
  * Returns 1 and fills *ret when a sample is complete (samples lag frames
- * by two), 0 when not yet, RT_EINPUT when the frame cannot be decoded or
+ * by three: extract.c), 0 when not yet, RT_EINPUT when the frame cannot be decoded or
  * has the wrong size or an error flag (counted and skipped: feed the next
  * one), -EINVAL for a timestamp not after the previous frame's. */
 int rt_extractor_push(rt_extractor *x, const struct rt_frame *f,
 		      struct rt_extract_sample *ret);
-/* The last sample, once the frames are over. 1 if one was written. */
+/* The last samples, once the frames are over: call until it returns 0
+ * (1: one was written). */
 int rt_extractor_flush(rt_extractor *x, struct rt_extract_sample *ret);
 
 /* ---- whole takes ---- */

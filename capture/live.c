@@ -12,8 +12,9 @@
  *
  * Costs per frame, measured (README.md): the capture thread 0.06-0.09 ms
  * for 720p MJPEG (one copy into the ring), 0.24 ms for 720p YUYV; the
- * analysis thread about 2 ms for 720p MJPEG (TurboJPEG scaled decode, DIS
- * ultrafast at 320x180, three ROIs), 1.1 ms for YUYV; with on_frame, plus
+ * analysis thread about 2 ms for 720p MJPEG (TurboJPEG scaled decode, the
+ * glitch test, DIS ultrafast at 320x180, three ROIs), 1.1 ms for YUYV;
+ * with on_frame, plus
  * the hook's own cost (keep.h: one copy of the frame). No allocation after
  * rt_live_new. */
 #include <errno.h>
@@ -33,6 +34,7 @@
 #include "capture/extract.h"
 #include "capture/live.h"
 #include "vision/decode.h"
+#include "vision/glitch.h"
 
 #define LAT_BUCKET_US	20
 #define LAT_BUCKETS	50000	/* 1 s; beyond goes in the last bucket */
@@ -47,6 +49,14 @@ struct slot {
 	struct rt_frame	f;		/* f.data points at data */
 	int64_t		grab_us;	/* CLOCK_MONOTONIC when copied in */
 	uint64_t	pos;		/* push index */
+};
+
+/* A decoded frame waiting for the next one (the glitch test). */
+struct held {
+	int64_t		ts_us;
+	int64_t		grab_us;
+	uint32_t	sequence;
+	int		gap;		/* its pair spans a gap */
 };
 
 struct pending_event {
@@ -96,11 +106,21 @@ struct rt_live {
 	uint64_t	win_frames;
 	int		fps_low;
 
-	/* Analysis-thread state. */
+	/* Analysis-thread state. A decoded frame is held until the next one
+	 * is decoded, which tells whether it is a glitch (vision/glitch.h:
+	 * dropped, counted as a decode error) before it goes to the flow: the
+	 * price is one frame period more latency. */
 	int		have_prev;
 	uint32_t	prev_seq;
-	int64_t		prev_ts_us;
-	int		gap_next;	/* the next sample spans a gap */
+	int64_t		in_ts_us;	/* the last frame decoded */
+	int64_t		prev_ts_us;	/* the flow's previous image's */
+	int		gap_next;	/* the next frame held spans a gap */
+	int		gap_out;	/* the next sample does */
+	struct rt_gray	last;		/* the flow's previous image */
+	struct rt_gray	img_held;
+	struct held	held;
+	int		have_last;
+	int		have_held;
 	unsigned	warn_run;	/* frames in a row with JPEG warnings */
 	int		warn_habit;	/* warnings are this camera's habit */
 
@@ -126,6 +146,7 @@ struct rt_live {
 
 	atomic_int	warned_big;
 	atomic_int	warned_decode;
+	atomic_int	warned_glitch;
 	atomic_int	warned_drop;
 	atomic_int	warned_prio;
 };
@@ -235,6 +256,11 @@ static int make_vision(struct rt_live *l)
 		       l->ah, rt_strerror(r));
 		return r;
 	}
+	l->last = (struct rt_gray){ malloc((size_t)l->aw * l->ah), l->aw, l->ah };
+	l->img_held = (struct rt_gray){ malloc((size_t)l->aw * l->ah), l->aw,
+				       l->ah };
+	if (!l->last.data || !l->img_held.data)
+		return -ENOMEM;
 	r = rt_flow_new(l->cfg.preset, l->aw, l->ah, l->cfg.rois,
 			l->cfg.n_rois, &l->flow);
 	if (r < 0)
@@ -516,48 +542,49 @@ static void record_latency(struct rt_live *l, int64_t us)
 	pthread_mutex_unlock(&l->lat_mu);
 }
 
-/* A discontinuity the next sample must report, and whether the flow has
+/* A discontinuity the next frame's pair must report; 1 when the flow has
  * to start over (a pause too long to pair across). */
-static void note_continuity(struct rt_live *l, const struct rt_frame *f)
+static int note_continuity(struct rt_live *l, const struct rt_frame *f)
 {
 	if (!l->have_prev)
-		return;
+		return 0;
 	if (f->sequence != l->prev_seq + 1)
 		l->gap_next = 1;
-	if ((double)(f->ts_us - l->prev_ts_us) > l->cfg.max_gap_s * 1e6) {
-		rt_flow_reset(l->flow);
+	if ((double)(f->ts_us - l->in_ts_us) > l->cfg.max_gap_s * 1e6) {
 		l->gap_next = 1;
+		return 1;
 	}
+	return 0;
 }
 
 /* first_us: the earlier frame of the pair (the flow's previous image). */
-static void emit_sample(struct rt_live *l, const struct slot *s,
+static void emit_sample(struct rt_live *l, const struct held *h,
 			const struct rt_flow_means *m, int64_t first_us)
 {
 	struct rt_live_sample out;
 	int64_t now = rt_capture_now_us();
 
 	memset(&out, 0, sizeof(out));
-	out.ts_us = s->f.ts_us;
-	out.sequence = s->f.sequence;
+	out.ts_us = h->ts_us;
+	out.sequence = h->sequence;
 	out.first_ts_us = first_us;
 	out.n_rois = l->cfg.n_rois;
 	memcpy(out.means, m, l->cfg.n_rois * sizeof(*m));
-	out.gap = l->gap_next;
-	out.latency_us = now - (l->is_file ? s->grab_us : s->f.ts_us);
-	l->gap_next = 0;
+	out.gap = l->gap_out;
+	out.latency_us = now - (l->is_file ? h->grab_us : h->ts_us);
+	l->gap_out = 0;
 	record_latency(l, out.latency_us);
 	atomic_fetch_add(&l->samples, 1);
 	if (l->cfg.on_sample)
 		l->cfg.on_sample(l->cfg.user, &out);
 }
 
-static void decode_failed(struct rt_live *l, const struct slot *s, int r)
+static void decode_failed(struct rt_live *l, uint32_t sequence, int r)
 {
 	atomic_fetch_add(&l->decode_errors, 1);
 	rt_log_once(&l->warned_decode, LOG_WARNING,
 		    "frame #%u does not decode or flow (%s), skipping such frames (counted)",
-		    s->f.sequence, rt_strerror(r));
+		    sequence, rt_strerror(r));
 	l->gap_next = 1;
 }
 
@@ -583,33 +610,84 @@ static int decode(struct rt_live *l, const struct slot *s,
 	return 0;
 }
 
-static void analyse(struct rt_live *l, const struct slot *s)
+static void restart_flow(struct rt_live *l)
+{
+	rt_flow_reset(l->flow);
+	l->have_last = 0;
+}
+
+/* The held frame into the flow; it becomes the flow's previous image. */
+static void feed_held(struct rt_live *l)
 {
 	struct rt_flow_means m[RT_FLOW_MAX_ROIS];
-	const struct rt_gray *g;
-	int r;
+	struct rt_gray g;
+	int r = rt_flow_push(l->flow, &l->img_held, l->held.ts_us, m);
 
-	note_continuity(l, &s->f);
+	atomic_fetch_add(&l->analysed, 1);
+	if (r < 0) {
+		restart_flow(l);
+		decode_failed(l, l->held.sequence, r);
+		return;
+	}
+	/* A pair (r == 1) starts at the last image pushed, stamped prev_ts_us:
+	 * a failed decode or a glitch pushes nothing, and a reset makes the
+	 * next push a first image again (its gap goes to the next sample). */
+	l->gap_out |= l->held.gap;
+	if (r == 1)
+		emit_sample(l, &l->held, m, l->prev_ts_us);
+	l->prev_ts_us = l->held.ts_us;
+	g = l->last;		/* swap: no copy */
+	l->last = l->img_held;
+	l->img_held = g;
+	l->have_last = 1;
+}
+
+/* The held frame, now that next came (NULL: no frame to test it against:
+ * an unplug, a pause, the end): dropped when it is a glitch, else fed. */
+static void settle_held(struct rt_live *l, const struct rt_gray *next)
+{
+	if (!l->have_held)
+		return;
+	l->have_held = 0;
+	if (next && l->have_last &&
+	    rt_glitch_frame(&l->last, &l->img_held, next)) {
+		atomic_fetch_add(&l->decode_errors, 1);
+		rt_log_once(&l->warned_glitch, LOG_WARNING,
+			    "frame #%u decodes into a picture unlike both its neighbours (damaged data): skipping such frames (counted)",
+			    l->held.sequence);
+		l->gap_next = 1;	/* the next pair spans it */
+		return;
+	}
+	feed_held(l);
+}
+
+static void hold(struct rt_live *l, const struct slot *s,
+		 const struct rt_gray *g)
+{
+	memcpy(l->img_held.data, g->data, (size_t)g->width * g->height);
+	l->held = (struct held){ .ts_us = s->f.ts_us, .grab_us = s->grab_us,
+				 .sequence = s->f.sequence, .gap = l->gap_next };
+	l->gap_next = 0;
+	l->have_held = 1;
+	l->in_ts_us = s->f.ts_us;
+}
+
+static void analyse(struct rt_live *l, const struct slot *s)
+{
+	const struct rt_gray *g;
+	int pause = note_continuity(l, &s->f), r;
+
 	l->have_prev = 1;
 	l->prev_seq = s->f.sequence;
 	r = decode(l, s, &g);
 	if (r < 0) {
-		decode_failed(l, s, r);
+		decode_failed(l, s->f.sequence, r);
 		return;
 	}
-	r = rt_flow_push(l->flow, g, s->f.ts_us, m);
-	atomic_fetch_add(&l->analysed, 1);
-	if (r < 0) {
-		rt_flow_reset(l->flow);
-		decode_failed(l, s, r);
-		return;
-	}
-	/* A pair (r == 1) starts at the last image pushed, stamped prev_ts_us:
-	 * a failed decode pushes nothing, and a reset makes the next push a
-	 * first image again. */
-	if (r == 1)
-		emit_sample(l, s, m, l->prev_ts_us);
-	l->prev_ts_us = s->f.ts_us;
+	settle_held(l, pause ? NULL : g);
+	if (pause)
+		restart_flow(l);
+	hold(l, s, g);
 }
 
 /* An event is due once every frame pushed before it has been analysed or
@@ -624,9 +702,11 @@ static int event_due(const struct rt_live *l)
 
 static void emit_event(struct rt_live *l, const struct rt_live_event *e)
 {
+	if (e->kind != RT_LIVE_FPS_LOW && e->kind != RT_LIVE_FPS_OK)
+		settle_held(l, NULL);	/* no next frame to wait for */
 	if (e->kind == RT_LIVE_UNPLUG || e->kind == RT_LIVE_REPLUG) {
 		/* No frame pair across an unplug. */
-		rt_flow_reset(l->flow);
+		restart_flow(l);
 		l->have_prev = 0;
 		l->gap_next = 1;
 	}
@@ -664,6 +744,9 @@ static void *analysis_main(void *arg)
 			l->free_list[l->n_free++] = s;
 			pthread_cond_signal(&l->space_cond);
 		} else if (l->source_done) {
+			pthread_mutex_unlock(&l->mu);
+			settle_held(l, NULL);	/* stopped, or the end */
+			pthread_mutex_lock(&l->mu);
 			break;
 		} else {
 			pthread_cond_wait(&l->cond, &l->mu);
@@ -711,7 +794,8 @@ int rt_live_start(rt_live *l)
 	l->drained = 0;
 	l->win_frames = 0;
 	l->have_prev = 0;
-	rt_flow_reset(l->flow);
+	l->have_held = 0;
+	restart_flow(l);
 	r = spawn(l);
 	if (r < 0) {
 		rt_capture_stop(l->cap);
@@ -811,6 +895,8 @@ void rt_live_free(rt_live *l)
 	rt_live_stop(l);
 	rt_flow_free(l->flow);
 	rt_decoder_free(l->dec);
+	free(l->last.data);
+	free(l->img_held.data);
 	free_ring(l);
 	pthread_cond_destroy(&l->cond);
 	pthread_cond_destroy(&l->done_cond);

@@ -70,8 +70,9 @@ static void comments(FILE *f, const char *path,
 	else if (eo->first_frame > 0)
 		fprintf(f, " (--frames %llu:)",
 			(unsigned long long)eo->first_frame);
-	fprintf(f, ", %llu undecodable skipped, %llu samples across a drop\n",
-		(unsigned long long)in->skipped, (unsigned long long)in->gaps);
+	fprintf(f, ", %llu undecodable and %llu damaged skipped, %llu samples across a drop\n",
+		(unsigned long long)in->skipped, (unsigned long long)in->damaged,
+		(unsigned long long)in->gaps);
 	fputs("# t: seconds from the first frame, at the middle of each frame pair; "
 	      "s_*: ROI widths per second squared; s = s_mag\n", f);
 	roi_line(f, eo);

@@ -149,11 +149,13 @@ int ctl_video_extract(const struct ctl_opts *o, const char *path,
 		report(path, o, r);
 		return CTL_EXIT_INPUT;
 	}
-	if (!o->quiet && (ret->info.gaps || ret->info.skipped))
+	if (!o->quiet && (ret->info.gaps || ret->info.skipped ||
+			  ret->info.damaged))
 		fprintf(stderr,
-			"retimectl: note: %s: %llu undecodable frame%s skipped, %llu sample%s computed across a dropped frame\n",
+			"retimectl: note: %s: %llu undecodable and %llu damaged frame%s skipped, %llu sample%s computed across a dropped frame\n",
 			path, (unsigned long long)ret->info.skipped,
-			ret->info.skipped == 1 ? "" : "s",
+			(unsigned long long)ret->info.damaged,
+			ret->info.skipped + ret->info.damaged == 1 ? "" : "s",
 			(unsigned long long)ret->info.gaps,
 			ret->info.gaps == 1 ? "" : "s");
 	return 0;

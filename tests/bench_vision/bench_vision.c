@@ -9,6 +9,7 @@
  * UVC webcams) and as YUYV.
  * Measured per frame, with CLOCK_THREAD_CPUTIME_ID (OpenCV runs on this
  * thread: one OpenCV thread): decode to the analysis size (decode.h), the
+ * glitch test of the frame before against its neighbours (glitch.h), the
  * flow (flow.h, profiled inside rt_flow_push) and the per-ROI reduction
  * (whole frame, left, right). Medians and 90th percentiles over many
  * frames (the clip's frames in order, looped). A second table gives the
@@ -32,6 +33,7 @@
 #include "synth/synth_machine.h"
 #include "vision/decode.h"
 #include "vision/flow.h"
+#include "vision/glitch.h"
 #include "vision/video.h"
 
 #define N_SKIP		15	/* poing's gesture starts later */
@@ -56,6 +58,7 @@ struct input {
 /* Medians and 90th percentiles of one input and format, ms. */
 struct cost {
 	double	decode[2];
+	double	glitch[2];
 	double	flow[2];
 	double	reduce[2];
 	double	total[2];
@@ -198,6 +201,7 @@ static void free_inputs(struct input *in, size_t n_in)
 
 struct samples {
 	double	decode[N_TIMED];
+	double	glitch[N_TIMED];
 	double	flow[N_TIMED];
 	double	reduce[N_TIMED];
 	double	total[N_TIMED];
@@ -208,10 +212,35 @@ static uint32_t analysis_height(uint32_t w, uint32_t h, uint32_t aw)
 	return (uint32_t)(((uint64_t)h * aw * 2 + w) / (2 * (uint64_t)w));
 }
 
-/* One frame: decode, then flow and reduction from the profiled push. */
+/* The two images decoded before, for the glitch test. */
+struct history {
+	struct rt_gray	img[2];		/* [0] the older */
+	size_t		n;
+};
+
+/* The glitch test as the live pipeline runs it (the frame before, between
+ * the one before it and this one); ms. */
+static double time_glitch(struct history *h, const struct rt_gray *img)
+{
+	size_t bytes = (size_t)img->width * img->height;
+	struct rt_gray t = h->img[0];
+	int64_t t0 = thread_ns();
+	volatile int g = h->n >= 2 ? rt_glitch_frame(&h->img[0], &h->img[1], img) : 0;
+	double ms = (double)(thread_ns() - t0) * 1e-6;
+
+	(void)g;
+	h->img[0] = h->img[1];
+	h->img[1] = t;
+	memcpy(h->img[1].data, img->data, bytes);
+	h->n++;
+	return ms;
+}
+
+/* One frame: decode, the glitch test, then flow and reduction from the
+ * profiled push. */
 static int time_frame(const struct input *in, enum rt_decode_fmt fmt,
-		      size_t i, rt_decoder *d, rt_flow *f, struct samples *s,
-		      size_t *m)
+		      size_t i, rt_decoder *d, rt_flow *f, struct history *h,
+		      struct samples *s, size_t *m)
 {
 	size_t k = i % N_SRC;
 	const uint8_t *data = fmt == RT_DECODE_MJPEG ? in->jpeg[k] : in->yuyv[k];
@@ -222,18 +251,20 @@ static int time_frame(const struct input *in, enum rt_decode_fmt fmt,
 	const struct rt_gray *img;
 	int64_t t0 = thread_ns();
 	int r = rt_decoder_run(d, data, size, 0, &img);
-	double dec = (double)(thread_ns() - t0) * 1e-6;
+	double dec = (double)(thread_ns() - t0) * 1e-6, gl;
 
 	if (r < 0)
 		return r;
+	gl = time_glitch(h, img);
 	r = rt_flow_push(f, img, (int64_t)i * 16667 + 1, means);
 	if (r != 1)
 		return r;	/* the first frame has no pair */
 	rt_flow_last_costs(f, &c);
 	s->decode[*m] = dec;
+	s->glitch[*m] = gl;
 	s->flow[*m] = (double)c.flow_ns * 1e-6;
 	s->reduce[*m] = (double)c.reduce_ns * 1e-6;
-	s->total[*m] = dec + s->flow[*m] + s->reduce[*m];
+	s->total[*m] = dec + gl + s->flow[*m] + s->reduce[*m];
 	(*m)++;
 	return 0;
 }
@@ -246,21 +277,28 @@ static int bench_input(const struct input *in, enum rt_decode_fmt fmt,
 	uint32_t ah = analysis_height(in->w, in->h, aw);
 	rt_decoder *d = NULL;
 	rt_flow *f = NULL;
+	struct history h = { { { malloc((size_t)aw * ah), aw, ah },
+			       { malloc((size_t)aw * ah), aw, ah } }, 0 };
 	size_t m = 0;
-	int r = rt_decoder_new(fmt, in->w, in->h, aw, ah, &d);
+	int r = h.img[0].data && h.img[1].data ? 0 : -ENOMEM;
 
+	if (r == 0)
+		r = rt_decoder_new(fmt, in->w, in->h, aw, ah, &d);
 	rt_flow_default_rois(rois);
 	if (r == 0)
 		r = rt_flow_new(preset, aw, ah, rois, 3, &f);
 	if (r == 0)
 		rt_flow_set_profiling(f, 1);
 	for (size_t i = 0; r == 0 && i <= N_TIMED; i++)
-		r = time_frame(in, fmt, i, d, f, &s, &m);
+		r = time_frame(in, fmt, i, d, f, &h, &s, &m);
 	rt_flow_free(f);
 	rt_decoder_free(d);
+	free(h.img[0].data);
+	free(h.img[1].data);
 	if (r < 0 || m == 0)
 		return r < 0 ? r : -EINVAL;
 	percentiles(s.decode, m, ret->decode);
+	percentiles(s.glitch, m, ret->glitch);
 	percentiles(s.flow, m, ret->flow);
 	percentiles(s.reduce, m, ret->reduce);
 	percentiles(s.total, m, ret->total);
@@ -304,8 +342,10 @@ static void report_head(FILE *o, const char *cmd, const char *clip)
 		   "time (CLOCK_THREAD_CPUTIME_ID) per frame, median (p50) and 90th\n"
 		   "percentile; the machine is shared, so read ratios within one run.\n"
 		   "*decode*: to the gray analysis image (TurboJPEG scaled decode + box\n"
-		   "reduction, or Y + box reduction); *flow*: the dense flow; *reduce*: mean\n"
-		   "magnitude, vx, vy over the whole frame, left and right halves.\n\n",
+		   "reduction, or Y + box reduction); *glitch*: the test of the frame before\n"
+		   "against its neighbours (vision/glitch.h); *flow*: the dense flow;\n"
+		   "*reduce*: mean magnitude, vx, vy over the whole frame, left and right\n"
+		   "halves.\n\n",
 		N_SKIP, N_SKIP + N_SRC - 1, clip, N_TIMED, JPEG_QUALITY);
 }
 
@@ -316,9 +356,10 @@ static void report_row(FILE *o, const struct input *in, const char *fmt,
 
 	if (c->jpeg_kib > 0)
 		snprintf(kib, sizeof(kib), "%.0f", c->jpeg_kib);
-	fprintf(o, "| %ux%u | %s | %s | %ux%u | %.3f / %.3f | %.3f / %.3f | %.3f / %.3f | **%.3f** / %.3f |\n",
+	fprintf(o, "| %ux%u | %s | %s | %ux%u | %.3f / %.3f | %.3f / %.3f | %.3f / %.3f | %.3f / %.3f | **%.3f** / %.3f |\n",
 		in->w, in->h, fmt, kib, aw, analysis_height(in->w, in->h, aw),
-		c->decode[0], c->decode[1], c->flow[0], c->flow[1],
+		c->decode[0], c->decode[1], c->glitch[0], c->glitch[1],
+		c->flow[0], c->flow[1],
 		c->reduce[0], c->reduce[1], c->total[0], c->total[1]);
 }
 
@@ -327,8 +368,8 @@ static int default_table(FILE *o, struct input *in, double *ret_720)
 	int r = 0;
 
 	fprintf(o, "## The default setting (%s, %u wide)\n\n"
-		   "| input | format | KiB/frame | analysis | decode ms p50 / p90 | flow | reduce | total |\n"
-		   "|---|---|---|---|---|---|---|---|\n",
+		   "| input | format | KiB/frame | analysis | decode ms p50 / p90 | glitch | flow | reduce | total |\n"
+		   "|---|---|---|---|---|---|---|---|---|\n",
 		rt_flow_preset_name(RT_EXTRACT_DEFAULT_PRESET),
 		RT_EXTRACT_DEFAULT_WIDTH);
 	for (size_t i = 0; r == 0 && i < 3; i++)
@@ -357,8 +398,8 @@ static int others_table(FILE *o, const struct input *in720)
 
 	fprintf(o, "## Other settings, from 720p MJPEG\n\n"
 		   "The settings compared in docs/accuracy-signal.md, same inputs.\n\n"
-		   "| setting | analysis | decode ms p50 / p90 | flow | reduce | total |\n"
-		   "|---|---|---|---|---|---|\n");
+		   "| setting | analysis | decode ms p50 / p90 | glitch | flow | reduce | total |\n"
+		   "|---|---|---|---|---|---|---|\n");
 	for (size_t i = 0; r == 0 && i < N_OTHERS; i++) {
 		struct cost c;
 		uint32_t ah = analysis_height(in720->w, in720->h, others[i].w);
@@ -366,9 +407,10 @@ static int others_table(FILE *o, const struct input *in720)
 		r = bench_input(in720, RT_DECODE_MJPEG, others[i].p,
 				others[i].w, &c);
 		if (r == 0)
-			fprintf(o, "| %s | %ux%u | %.3f / %.3f | %.3f / %.3f | %.3f / %.3f | **%.3f** / %.3f |\n",
+			fprintf(o, "| %s | %ux%u | %.3f / %.3f | %.3f / %.3f | %.3f / %.3f | %.3f / %.3f | **%.3f** / %.3f |\n",
 				rt_flow_preset_name(others[i].p), others[i].w, ah,
-				c.decode[0], c.decode[1], c.flow[0], c.flow[1],
+				c.decode[0], c.decode[1], c.glitch[0], c.glitch[1],
+				c.flow[0], c.flow[1],
 				c.reduce[0], c.reduce[1], c.total[0], c.total[1]);
 	}
 	fprintf(o, "\n");

@@ -5,11 +5,12 @@ fixtures/demo/ref.rtv in real time, one daemon per fault, and one pass of
 it is recorded as a live take from the stream start:
 
 - corrupt frames (RT_VV4L2_CORRUPT, garbled entropy data): those the
-  decoder warns about are counted in status.camera.errors and skipped; the
-  take is saved, whole, its gaps flagged, and still matches the offline
-  analysis of the recording on s_vy. Garbled frames that decode without a
-  warning are analysed as pictures: a known bug, reported (KNOWN BUG
-  below), failing only with RT_FAULTS_STRICT=1;
+  decoder warns about, and those that decode into a picture unlike both
+  their neighbours (vision/glitch.h), are counted in status.camera.errors
+  and skipped (at most 3 of the 9 pass, damage to a few blocks only); the
+  take is saved, whole, its gaps flagged, and matches the offline
+  analysis of the recording on s_vy and s; what passed moves s_mag by
+  less than the taps' own peak;
 - truncated frames (RT_VV4L2_TRUNCATE) and frames the driver flags as bad
   (RT_VV4L2_ERROR): every one counted in errors and skipped, the take
   valid and matching the clean take's impulses on s;
@@ -47,7 +48,6 @@ FRAME_S = 1 / h.FPS
 SEAM_S = 2.8            # the taps are at 0.25, 1.08, 2.10, 2.52 s
 with open(os.path.join(h.DEMO, "ref.json")) as f:
     TAPS_S = [i["t"] for i in json.load(f)["impulses"]]
-STRICT = os.environ.get("RT_FAULTS_STRICT") == "1"
 
 
 def parse_csv(text):
@@ -199,14 +199,16 @@ def frame_fault(tmp, base, name, var, report):
         h.check(("truncated or not a JPEG" if var == "RT_VV4L2_TRUNCATE"
                  else "flagged as bad by the driver") in log,
                 "%s: no log of the skipped frames" % name)
-    else:   # corrupt: analysed unless the decoder warns
+    else:   # corrupt: skipped when the decoder warns or the picture is
+        # unlike both its neighbours (vision/glitch.h)
         seen = cam["frames"]
         want = hits(seen)
         res["injected"] = want
-        h.check(1 <= cam["errors"] <= want + 1 and want >= 8,
+        h.check(want - 3 <= cam["errors"] <= want + 1 and want >= 8,
                 "%s: %d slots seen, %d corrupt, errors %d" %
                 (name, seen, want, cam["errors"]))
-        h.check("does not decode or flow" in log,
+        h.check("does not decode or flow" in log and
+                "unlike both its neighbours" in log,
                 "%s: no log of the skipped frames" % name)
     # Usable: the taps of the recording are found where the offline
     # analysis of the clean file has them.
@@ -220,28 +222,22 @@ def frame_fault(tmp, base, name, var, report):
     ok = at_taps(got)
     res["s pairs"] = len(got) if isinstance(got, list) else got
     res["s worst tap error, frames"] = tap_error(got)
+    h.check(ok, "%s: s pairs %r, taps at %r" % (name, got, TAPS_S))
     if var == "RT_VV4L2_CORRUPT":
-        # KNOWN BUG: a garbled JPEG that decodes without a warning goes
-        # to the flow as a picture; its false motion is a false impulse.
+        # What passes both tests is damage to a few blocks: its false
+        # motion stays under the taps' own peak.
         _, clean_rows = parse_csv(base["clean_csv"])
         by_t = {round(r[0], 4): r for r in clean_rows}
         i = cols.index("s_mag")
         worst = max(abs(r[i] - by_t[round(r[0], 4)][i])
                     for r in rows if round(r[0], 4) in by_t)
+        peak = max(abs(r[i]) for r in clean_rows)
         res["undetected"] = want - cam["errors"]
         res["worst s_mag error"] = round(worst, 2)
-        if want - cam["errors"] > 0 or not ok:
-            msg = ("KNOWN BUG: %d of %d corrupt frames analysed as "
-                   "pictures (worst s_mag error %.1f), s pairs %r, taps "
-                   "at %r" % (want - cam["errors"], want, worst, got,
-                              TAPS_S))
-            h.check(not STRICT, msg)
-            print("test_faults: " + msg + " (fails with RT_FAULTS_STRICT=1)")
-        else:
-            print("test_faults: corrupt frames are all caught now: make "
-                  "this check strict")
-    else:
-        h.check(ok, "%s: s pairs %r, taps at %r" % (name, got, TAPS_S))
+        res["clean s_mag peak"] = round(peak, 2)
+        h.check(worst < peak, "%s: s_mag off by %.2f where the taps peak at "
+                "%.2f: %d corrupt frames analysed as pictures" %
+                (name, worst, peak, want - cam["errors"]))
     h.check(d.stop() == 0, "%s: exit status" % name)
     report[name] = res
 

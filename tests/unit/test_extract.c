@@ -2,7 +2,9 @@
  * ($RT_SHARED/data/videos) give one finite sample per frame pair with the
  * documented columns, times and frame numbers; frame ranges and named
  * ROIs; a dropped frame is flagged; damaged MJPEG frames are skipped and
- * counted; a synthetic stop lands on the right samples; errors. */
+ * counted; a frame that decodes but is wrong on its own is told from
+ * motion and dropped (vision/glitch.h); a synthetic stop lands on the
+ * right samples; errors. */
 #include <errno.h>
 #include <math.h>
 #include <setjmp.h>
@@ -20,6 +22,7 @@
 #include "capture/extract.h"
 #include "capture/rtv.h"
 #include "rt_test_data.h"
+#include "vision/glitch.h"
 
 /* $RT_SHARED/data/videos/<name>; fails the test when it is missing. */
 static const char *video(const char *name)
@@ -207,12 +210,14 @@ static void a_stop_lands_on_its_samples(void **state)
 		f.ts_us = 1000000 + (int64_t)llround(k * h * 1e6);
 		f.sequence = (uint32_t)(7 + k);
 		r = rt_extractor_push(x, &f, &s[n]);
-		/* Two frames before the first sample. */
-		assert_int_equal(r, k < 2 ? 0 : 1);
+		/* Three frames before the first sample. */
+		assert_int_equal(r, k < 3 ? 0 : 1);
 		n += (size_t)r;
 	}
 	assert_int_equal(rt_extractor_flush(x, &s[n]), 1);
-	n++;
+	assert_int_equal(rt_extractor_flush(x, &s[n + 1]), 1);
+	assert_int_equal(rt_extractor_flush(x, &s[n + 2]), 0);
+	n += 2;
 	assert_int_equal(n, 19);
 	for (size_t i = 0; i < n; i++) {
 		assert_int_equal(s[i].frame, i);
@@ -228,25 +233,50 @@ static void a_stop_lands_on_its_samples(void **state)
 	rt_extractor_free(x);
 }
 
-/* MJPEG frames; frame 6 arrives truncated and is skipped: the pair
- * around it spans two periods and is flagged. */
-static void damaged_mjpeg_frames_are_skipped(void **state)
+/* The small extractor of the skipped-frame tests: ultrafast, 96 wide. */
+static rt_extractor *small_extractor(enum rt_pixfmt fmt)
 {
-	(void)state;
-	struct rt_extract_source src = { RT_PIX_MJPEG, W, H, 60 };
+	struct rt_extract_source src = { fmt, W, H, 60 };
 	struct rt_extract_opts o;
-	struct rt_extract_sample s[16];
-	struct rt_extract_info info;
-	static uint8_t img[W * H];
-	tjhandle tj = tjInitCompress();
 	rt_extractor *x = NULL;
-	size_t n = 0;
 
 	make_texture();
 	rt_extract_opts_default(&o);
 	o.preset = RT_FLOW_DIS_ULTRAFAST;
 	o.width = 96;
 	assert_int_equal(rt_extractor_new(&o, &src, &x), 0);
+	return x;
+}
+
+/* 12 frames, frame 6 skipped: 11 used, 10 samples, the pair 5 -> 7 is
+ * sample 5 (frame 5), and samples 4 to 6 (which use it) are gaps. */
+static void check_frame_6_skipped(rt_extractor *x,
+				  const struct rt_extract_sample *s, size_t n)
+{
+	struct rt_extract_info info;
+
+	rt_extractor_get_info(x, &info);
+	assert_int_equal(info.frames, 11);
+	assert_int_equal(n, 10);
+	assert_int_equal(s[5].frame, 5);
+	assert_int_equal(s[6].frame, 7);
+	for (size_t i = 0; i < n; i++)
+		assert_int_equal(s[i].gap, i >= 4 && i <= 6);
+	assert_int_equal(info.gaps, 3);
+}
+
+/* MJPEG frames; frame 6 arrives truncated and is skipped: the pair
+ * around it spans two periods and is flagged. */
+static void damaged_mjpeg_frames_are_skipped(void **state)
+{
+	(void)state;
+	struct rt_extract_sample s[16];
+	struct rt_extract_info info;
+	static uint8_t img[W * H];
+	tjhandle tj = tjInitCompress();
+	rt_extractor *x = small_extractor(RT_PIX_MJPEG);
+	size_t n = 0;
+
 	for (int k = 0; k < 12; k++) {
 		unsigned char *jpeg = NULL;
 		unsigned long size = 0;
@@ -268,19 +298,100 @@ static void damaged_mjpeg_frames_are_skipped(void **state)
 			n += (size_t)(r == 1);
 		tjFree(jpeg);
 	}
-	n += (size_t)rt_extractor_flush(x, &s[n]);
+	while (rt_extractor_flush(x, &s[n]) == 1)
+		n++;
 	rt_extractor_get_info(x, &info);
 	assert_int_equal(info.skipped, 1);
-	assert_int_equal(info.frames, 11);
-	assert_int_equal(n, 10);
-	/* Pair 5 -> 7 is sample 5 (frame 5); samples 4 and 6 use it too. */
-	assert_int_equal(s[5].frame, 5);
-	assert_int_equal(s[6].frame, 7);
-	for (size_t i = 0; i < n; i++)
-		assert_int_equal(s[i].gap, i >= 4 && i <= 6);
-	assert_int_equal(info.gaps, 3);
+	check_frame_6_skipped(x, s, n);
 	rt_extractor_free(x);
 	tjDestroy(tj);
+}
+
+/* img plus d grey levels from row y0 down (clamped): the brightness a
+ * garbled JPEG's wrong DC gives every block after the damage. */
+static void shift_from(uint8_t *img, int y0, int d)
+{
+	for (int y = y0; y < H; y++)
+		for (int x = 0; x < W; x++) {
+			int v = img[y * W + x] + d;
+
+			img[y * W + x] = (uint8_t)(v < 0 ? 0 : v > 255 ? 255 : v);
+		}
+}
+
+/* vision/glitch.h on its own: damage is told from motion, flicker and a
+ * fast jump. */
+static void glitch_test_tells_damage_from_motion(void **state)
+{
+	(void)state;
+	static uint8_t a[W * H], b[W * H], c[W * H];
+	struct rt_gray p = { a, W, H }, k = { b, W, H }, n = { c, W, H };
+
+	make_texture();
+	view(a, 0);
+	view(b, 3);
+	view(c, 6);
+	assert_int_equal(rt_glitch_frame(&p, &k, &n), 0);	/* motion */
+	view(b, 30);
+	view(c, 60);
+	assert_int_equal(rt_glitch_frame(&p, &k, &n), 0);	/* a jump */
+	view(b, 0);
+	view(c, 0);
+	shift_from(b, 0, 40);
+	assert_int_equal(rt_glitch_frame(&p, &k, &n), 0);	/* flicker */
+	view(b, 0);
+	shift_from(b, H / 2, 40);
+	assert_int_equal(rt_glitch_frame(&p, &k, &n), 1);	/* wrong DC */
+	view(b, 0);
+	shift_from(b, H * 3 / 4, 40);	/* a quarter of the picture: too little */
+	assert_int_equal(rt_glitch_frame(&p, &k, &n), 0);
+	for (int i = W * H / 3; i < W * H; i++)		/* scrambled */
+		b[i] = (uint8_t)(rt_test_urand() * 255);
+	assert_int_equal(rt_glitch_frame(&p, &k, &n), 1);
+	k.width = W - 8;	/* sizes differ: never */
+	assert_int_equal(rt_glitch_frame(&p, &k, &n), 0);
+}
+
+/* A still background and a 32-px patch of another part of the texture
+ * moving 3 px a frame: a hand before a wall. */
+static void scene(uint8_t *img, int k)
+{
+	view(img, 0);
+	for (int y = 30; y < 62; y++)
+		for (int x = 0; x < 32; x++)
+			img[y * W + 20 + 3 * k + x] = tex[300 + y][300 + x];
+}
+
+/* Gray frames of scene(); frame 6 decodes but its lower half is 40 grey
+ * levels too bright: dropped as damaged, the pair around it spans two
+ * periods and is flagged, as for a frame that never came. (A glitch while
+ * the whole picture moves, a pan, is not seen: glitch.h.) */
+static void a_damaged_frame_is_dropped(void **state)
+{
+	(void)state;
+	struct rt_extract_sample s[16];
+	struct rt_extract_info info;
+	static uint8_t img[W * H];
+	struct rt_frame f = { .data = img, .size = sizeof(img), .width = W,
+			      .height = H, .fmt = RT_PIX_GRAY };
+	rt_extractor *x = small_extractor(RT_PIX_GRAY);
+	size_t n = 0;
+
+	for (int k = 0; k < 12; k++) {
+		scene(img, k);
+		if (k == 6)
+			shift_from(img, H / 2, 40);
+		f.ts_us = 16667 * (int64_t)k;
+		f.sequence = (uint32_t)k;
+		n += (size_t)(rt_extractor_push(x, &f, &s[n]) == 1);
+	}
+	while (rt_extractor_flush(x, &s[n]) == 1)
+		n++;
+	rt_extractor_get_info(x, &info);
+	assert_int_equal(info.damaged, 1);
+	assert_int_equal(info.skipped, 0);
+	check_frame_6_skipped(x, s, n);
+	rt_extractor_free(x);
 }
 
 /* A recorded take (.rtv) read back through the capture file backend: its
@@ -385,6 +496,8 @@ int main(void)
 		cmocka_unit_test(roi_syntax),
 		cmocka_unit_test(a_stop_lands_on_its_samples),
 		cmocka_unit_test(damaged_mjpeg_frames_are_skipped),
+		cmocka_unit_test(glitch_test_tells_damage_from_motion),
+		cmocka_unit_test(a_damaged_frame_is_dropped),
 		cmocka_unit_test(recorded_take_through_the_file_backend),
 		cmocka_unit_test(errors),
 	};
