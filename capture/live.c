@@ -714,6 +714,27 @@ static void emit_event(struct rt_live *l, const struct rt_live_event *e)
 		l->cfg.on_event(l->cfg.user, e);
 }
 
+static void deadline_in(struct timespec *ts, int ms);
+
+/* With mu held and a frame held: waits for the next frame up to three
+ * frame periods (10-200 ms); when none came (the camera paused or
+ * stopped sending), the held frame goes to the flow untested, so the
+ * last sample of a take is not kept waiting. */
+static void wait_or_settle(struct rt_live *l)
+{
+	double fps = l->info.fps > 0 ? l->info.fps : 30;
+	int ms = (int)(3000 / fps) + 1;
+	struct timespec until;
+
+	deadline_in(&until, ms < 10 ? 10 : ms > 200 ? 200 : ms);
+	if (pthread_cond_timedwait(&l->cond, &l->mu, &until) != ETIMEDOUT ||
+	    l->q_count || event_due(l) || l->source_done)
+		return;
+	pthread_mutex_unlock(&l->mu);
+	settle_held(l, NULL);
+	pthread_mutex_lock(&l->mu);
+}
+
 static void *analysis_main(void *arg)
 {
 	struct rt_live *l = arg;
@@ -748,6 +769,8 @@ static void *analysis_main(void *arg)
 			settle_held(l, NULL);	/* stopped, or the end */
 			pthread_mutex_lock(&l->mu);
 			break;
+		} else if (l->have_held) {
+			wait_or_settle(l);
 		} else {
 			pthread_cond_wait(&l->cond, &l->mu);
 		}
