@@ -31,17 +31,6 @@
 #define MAX_SIDE	4096	/* a camera's, well inside the decoder's 16384 */
 #define ANALYSIS_W	320u
 
-static tjhandle tj;
-
-int LLVMFuzzerInitialize(int *argc, char ***argv)
-{
-	(void)argc;
-	(void)argv;
-	tj = tjInitDecompress();
-	if (!tj)
-		abort();
-	return 0;
-}
 
 /* The analysis size the daemon would pick, narrower at times. */
 static void out_size(uint32_t w, uint32_t h, uint64_t hash, uint32_t *ow,
@@ -58,19 +47,24 @@ static void out_size(uint32_t w, uint32_t h, uint64_t hash, uint32_t *ow,
 }
 
 /* TurboJPEG on its own, full size: 1 when clean (no error, no warning). */
-static int tj_clean(const uint8_t *data, size_t size, int w, int h)
+static int tj_clean(tjhandle tj, const uint8_t *data, size_t size, int w,
+		    int h)
 {
 	uint8_t *px = malloc((size_t)w * (size_t)h);
 	int ok;
 
 	if (!px)
 		abort();
-	ok = tjDecompress2(tj, data, (unsigned long)size, px, w, w, h, TJPF_GRAY,
-			   TJFLAG_FASTDCT) == 0;
+	ok = tjDecompress2(tj, data, (unsigned long)size, px, w, w, h,
+			   TJPF_GRAY, TJFLAG_FASTDCT) == 0;
 	free(px);
 	return ok;
 }
 
+/* A TurboJPEG handle of its own per input, as each decoder has: a handle
+ * keeps the tables of the JPEGs it read before (an abbreviated stream
+ * decodes on them), and one that failed mid-header may refuse the next
+ * header, so a shared one made the verdicts depend on earlier inputs. */
 static void fuzz_mjpeg(const uint8_t *data, size_t size, uint64_t hash)
 {
 	struct rt_frame f = { .fmt = RT_PIX_MJPEG, .data = data, .size = size };
@@ -78,7 +72,10 @@ static void fuzz_mjpeg(const uint8_t *data, size_t size, uint64_t hash)
 	int w = 0, h = 0, sub, cs, r, whole = rt_frame_check(&f) == 0;
 	uint32_t ow, oh;
 	rt_decoder *d;
+	tjhandle tj = tjInitDecompress();
 
+	if (!tj)
+		abort();
 	FUZZ_CHECK(whole == (rt_jpeg_check(data, size) == 0));
 	if (tjDecompressHeader3(tj, data, (unsigned long)size, &w, &h, &sub, &cs) < 0 ||
 	    w <= 0 || h <= 0 || w > MAX_SIDE || h > MAX_SIDE ||
@@ -93,9 +90,10 @@ static void fuzz_mjpeg(const uint8_t *data, size_t size, uint64_t hash)
 	FUZZ_CHECK(r == 0 || r == RT_EINPUT);
 	if (r == 0)
 		FUZZ_CHECK(g && g->width == ow && g->height == oh);
-	else if (whole && tj_clean(data, size, w, h))
+	else if (whole && tj_clean(tj, data, size, w, h))
 		FUZZ_CHECK(!"capture takes the frame as whole, TurboJPEG decodes it cleanly, the decoder refuses it");
 	rt_decoder_free(d);
+	tjDestroy(tj);
 }
 
 /* ---- raw frames ---- */
