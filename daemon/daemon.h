@@ -236,6 +236,9 @@ int rtd_record_stop(struct rtd *d, struct rtd_take_meta *ret_meta,
 const struct rtd_take_meta *rtd_record_meta(struct rtd *d);
 /* The recording's t = 0 (CLOCK_MONOTONIC, us); only while d->rec. */
 int64_t rtd_record_t0_us(const struct rtd *d);
+/* Before take.stop: the samples of frames captured before stop_us, as
+ * they arrive (up to 50 ms). */
+void rtd_record_catch_up(struct rtd *d, int64_t stop_us);
 /* Stops and saves a recording at exit or when the camera went away. */
 void rtd_record_end(struct rtd *d, int interrupted);
 void rtd_record_tick(struct rtd *d, int64_t now_us);

@@ -480,6 +480,7 @@ static int stop_prepare(struct rtd *d, struct rtd_call *call,
 	sd = calloc(1, sizeof(*sd));
 	if (!sd)
 		return -ENOMEM;
+	rtd_record_catch_up(d, rtd_now_us());
 	r = rtd_record_stop(d, &sd->meta, &sd->sig, &sd->keep);
 	if (r == -ESRCH && d->have_interrupted) {
 		d->have_interrupted = 0;

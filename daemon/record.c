@@ -22,6 +22,7 @@
  * frames one commit (a lock round trip). */
 #include <errno.h>
 #include <math.h>
+#include <poll.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -46,8 +47,13 @@ struct rtd_rec {
 	uint64_t	cap0;
 	uint64_t	loop0;
 	int64_t		started_us;	/* when take.start ran */
+	int64_t		last_ts_us;	/* the later frame of the last pair */
 	rt_keep		*keep;		/* its frames, when kept */
 };
+
+/* How long take.stop waits for the samples of frames captured before it
+ * (catch_up()). */
+#define STOP_WAIT_US	50000
 
 static void column_names(const struct rt_roi *rois, size_t n_rois,
 			 char names[RTD_MAX_COLS][RT_EXTRACT_NAME_MAX],
@@ -73,6 +79,7 @@ static void feed_rec(struct rtd_rec *rec, const struct rtd_raw *raw)
 	double t;
 	int r;
 
+	rec->last_ts_us = raw->ts_us;
 	if (raw->mid_us < rec->t0_us)
 		return;
 	if (rec->keep && raw->first_us < rt_keep_first_us(rec->keep))
@@ -460,6 +467,29 @@ static void stop_keep(struct rtd *d, struct rtd_rec *rec)
 	e = rt_keep_error(rec->keep);
 	if (e)
 		rtd_take_meta_frames_failed(&rec->meta, e);
+}
+
+/* A sample comes a frame period or so after its frame (the analysis holds
+ * each frame until the next one: capture/live.c), so before a take.stop
+ * at stop_us ends the take, the samples of the frames captured before it
+ * are taken in as they come, for up to STOP_WAIT_US: the take then ends
+ * where take.stop came, not a frame or two before. Blocks the loop that
+ * long at most, once a take. Not for the daemon's own stops (an unplug
+ * arrives from inside rtd_record_items()). */
+void rtd_record_catch_up(struct rtd *d, int64_t stop_us)
+{
+	double fps = d->cam.info.fps > 0 ? d->cam.info.fps : 30;
+	int64_t period = (int64_t)(1e6 / fps), now;
+
+	while (d->rec && d->cam.live &&
+	       d->rec->last_ts_us + period <= stop_us &&
+	       (now = rtd_now_us()) < stop_us + STOP_WAIT_US) {
+		struct pollfd p = { .fd = d->cam.efd, .events = POLLIN };
+
+		if (poll(&p, 1, (int)((stop_us + STOP_WAIT_US - now) / 1000) + 1) < 0)
+			break;
+		rtd_record_items(d);
+	}
 }
 
 int rtd_record_stop(struct rtd *d, struct rtd_take_meta *ret_meta,
