@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/rt_err.h"
 #include "core/amplitude.h"
 #include "core/apply.h"
 
@@ -113,7 +114,7 @@ static void build_pairs(struct rt_applied *a, const struct rt_corr *c,
 	const struct rt_match *a0 = &c->anchors[0], *a1 = &c->anchors[1];
 	double fps = fr->fps;
 
-	if (p->warp_anchors) {
+	if (rt_params_warp_anchors(p)) {
 		double f = rt_applied_ref_frame(a, c, fr->ref0, fps, a0->ref_t_s);
 
 		if (c->n_pairs == 0 ||
@@ -129,7 +130,7 @@ static void build_pairs(struct rt_applied *a, const struct rt_corr *c,
 					  fr->new0 + c->pairs[i].new_t_s * fps)
 					? a->n_pairs - 1 : SIZE_MAX;
 	}
-	if (p->warp_anchors)
+	if (rt_params_warp_anchors(p))
 		push_pair(a, rt_applied_ref_frame(a, c, fr->ref0, fps,
 						  a1->ref_t_s),
 			  fr->new0 + a1->new_t_s * fps);
@@ -171,6 +172,11 @@ int rt_apply_corr(const struct rt_corr *c, const struct rt_curveset *in,
 	int r = -ENOMEM;
 
 	memset(ret, 0, sizeof(*ret));
+	/* No impulse matched: any warp would be a guess (the path's end
+	 * points alone squeezed whole shots), so the curves stay as they are
+	 * and the caller says why. */
+	if (n == 0)
+		return RT_ENOMATCH;
 	ret->edits = calloc(c->n_edits + 1, sizeof(*ret->edits));
 	ret->pair_ref_f = calloc(n + 1, sizeof(*ret->pair_ref_f));
 	ret->gain = malloc((n + 1) * sizeof(*ret->gain));

@@ -10,7 +10,9 @@
  *      by the snapped length, not the signal's; each edit records where the
  *      signal's timeline split and how far each side moved;
  *   3. warp pairs: the impulses, plus the path's end points when
- *      params.warp_anchors and where they keep the order (never displacing
+ *      rt_params_warp_anchors() (the authors' mode; by default keys
+ *      outside the matches follow the neighbouring interval's rate) and
+ *      where they keep the order (never displacing
  *      an impulse); pairs that are not strictly increasing are dropped and
  *      counted;
  *   4. rt_retime(), then, with params.amplitude, the value gains of
@@ -51,7 +53,9 @@ struct rt_applied {
 
 /* frame_at_t0: animation frame at t = 0 of each take; fps from the curves.
  * 0 (edits the curves cannot take are counted in n_edits_failed and the
- * run goes on), or rt_retime()'s and rt_amplitude_*'s codes. *ret is
+ * run goes on), RT_ENOMATCH when the correspondence matched no impulse
+ * (nothing is retimed: the curves are left to the caller as they were),
+ * or rt_retime()'s and rt_amplitude_*'s codes. *ret is
  * filled even on failure and must be cleared. */
 int rt_apply_corr(const struct rt_corr *c, const struct rt_curveset *in,
 		  double ref_frame_at_t0, double new_frame_at_t0,

@@ -195,6 +195,18 @@ static int is_local_max(const struct pass *ps, size_t k,
 	return ps->de[k] >= prev - tol && ps->de[k] >= next - tol;
 }
 
+/* A cell on the grid's first or last row or column is where the path is
+ * pinned to its end points: a take's first or last sample, never an
+ * impulse that could be placed. (A take delayed by padding its start
+ * made (0, 1) a "match" one frame off the true delay.) */
+static int on_border(const struct pass *ps, size_t k)
+{
+	const struct rt_cell *end = &ps->path[ps->n_path - 1];
+
+	return ps->path[k].x == 0 || ps->path[k].y == 0 ||
+	       ps->path[k].x == end->x || ps->path[k].y == end->y;
+}
+
 static double area_at(struct pass *ps, size_t k)
 {
 	struct rt_cell *det = NULL;
@@ -303,7 +315,8 @@ static int find_peaks(struct pass *ps, double rate_hz,
 	for (size_t k = 1; k + 1 < ps->n_path; k++) {
 		double a;
 
-		if (!(ps->de[k] > p->delta_e_min) || !is_local_max(ps, k, p))
+		if (!(ps->de[k] > p->delta_e_min) || !is_local_max(ps, k, p) ||
+		    on_border(ps, k))
 			continue;
 		a = candidate_area(ps, k, p);
 		if (!(a < p->area_max_pct))

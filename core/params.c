@@ -29,12 +29,39 @@ void rt_params_default(struct rt_params *p)
 		.w_neighbour = 0.2,
 		.handle_mode = RT_HANDLES_KEEP_ANGLE,
 		.snap_max_frames = INFINITY,
-		.warp_anchors = 1,
+		.warp_anchors = 0,
 		.amplitude = 0,
 		.amplitude_window = 3,
 		.gain_min = 0.25,
 		.gain_max = 4.0,
 		.smooth_strict = 0,
 		.ends_unit_scale = 0,
+		.no_overshoot = 1,
+		.authors_compat = 0,
 	};
+}
+
+int rt_params_warp_anchors(const struct rt_params *p)
+{
+	return p->warp_anchors || p->authors_compat;
+}
+
+int rt_params_ends_unit_scale(const struct rt_params *p)
+{
+	return p->ends_unit_scale || p->authors_compat;
+}
+
+int rt_params_smooth_strict(const struct rt_params *p)
+{
+	return p->smooth_strict || p->authors_compat;
+}
+
+int rt_params_no_overshoot(const struct rt_params *p)
+{
+	return p->no_overshoot && !p->authors_compat;
+}
+
+int rt_params_snap_by_offset(const struct rt_params *p)
+{
+	return !p->authors_compat;
 }

@@ -48,7 +48,9 @@ struct rt_params {
 	double	w_neighbour;		/* λk+ vs λk+1-, 0.2 */
 	enum rt_handle_mode handle_mode;
 	double	snap_max_frames;	/* snap only within this, INFINITY = any */
-	int	warp_anchors;		/* include the path end points in the warp; 1 */
+	int	warp_anchors;		/* include the path end points in the warp; 0
+					 * (§6.2: keys outside the matches move
+					 * with the neighbouring interval's rate) */
 	int	amplitude;		/* scale values by impulse gains; 0 */
 	size_t	amplitude_window;	/* ± samples around an impulse, 3 */
 	double	gain_min;		/* gains clamped to [min, max]: 0.25, 4 */
@@ -57,8 +59,25 @@ struct rt_params {
 					 * for comparison only; 0 */
 	int	ends_unit_scale;	/* target 1 for λ0- and λn-1+ (the authors'),
 					 * else the extrapolated slope; 0 */
+	int	no_overshoot;		/* clamp handles so that no retimed bezier
+					 * segment leaves its original value
+					 * range (retime.h); 1 */
+	int	authors_compat;		/* the authors' retiming, for their
+					 * expected.json: keys snapped onto the
+					 * new impulses, the path's end points in
+					 * the warp, unit end scales, their smooth
+					 * test, no clamp; 0 */
 };
 
 void rt_params_default(struct rt_params *p);
+
+/* The retiming switches as in force: authors_compat turns on warp_anchors,
+ * ends_unit_scale and smooth_strict and turns off no_overshoot and the
+ * snap by offset, whatever those fields say. */
+int rt_params_warp_anchors(const struct rt_params *p);
+int rt_params_ends_unit_scale(const struct rt_params *p);
+int rt_params_smooth_strict(const struct rt_params *p);
+int rt_params_no_overshoot(const struct rt_params *p);
+int rt_params_snap_by_offset(const struct rt_params *p);
 
 #endif

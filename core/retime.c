@@ -19,6 +19,7 @@
 #include <string.h>
 
 #include "base/rt_err.h"
+#include "core/overshoot.h"
 #include "core/retime.h"
 
 static int pairs_valid(const struct rt_frame_pair *w, size_t n)
@@ -57,6 +58,15 @@ static double slope(const struct rt_frame_pair *w, size_t k)
 	return (w[k + 1].new_f - w[k].new_f) / (w[k + 1].ref_f - w[k].ref_f);
 }
 
+/* A piece of slope s from pair a. Slope 1 is a shift, computed as one so
+ * that equal or merely delayed takes move keys by exactly their delay. */
+static double piece_at(const struct rt_frame_pair *a, double s, double f)
+{
+	if (s == 1.0)
+		return f + (a->new_f - a->ref_f);
+	return a->new_f + (f - a->ref_f) * s;
+}
+
 /* The warp at f, j = pair_lower_bound(f). Each piece starts from its left
  * pair (beyond the last pair: from the last one), so a pair's own frame
  * maps to its new frame exactly, not to within rounding. */
@@ -70,10 +80,10 @@ static double warp_at(const struct rt_frame_pair *w, size_t n, size_t j,
 	if (j < n && w[j].ref_f == f)
 		return w[j].new_f;
 	if (j == 0)
-		return w[0].new_f + (f - w[0].ref_f) * slope(w, 0);
+		return piece_at(&w[0], slope(w, 0), f);
 	if (j == n)
-		return w[n - 1].new_f + (f - w[n - 1].ref_f) * slope(w, n - 2);
-	return w[j - 1].new_f + (f - w[j - 1].ref_f) * slope(w, j - 1);
+		return piece_at(&w[n - 1], slope(w, n - 2), f);
+	return piece_at(&w[j - 1], slope(w, j - 1), f);
 }
 
 double rt_warp_eval(const struct rt_frame_pair *w, size_t n, double f)
@@ -120,9 +130,9 @@ static double target(const struct rt_frame_pair *w, size_t n, size_t i,
 	if (n < 2)
 		return 1.0;
 	if (i == 0)
-		return p->ends_unit_scale ? 1.0 : slope(w, 0);
+		return rt_params_ends_unit_scale(p) ? 1.0 : slope(w, 0);
 	if (i == 2 * n - 1)
-		return p->ends_unit_scale ? 1.0 : slope(w, n - 2);
+		return rt_params_ends_unit_scale(p) ? 1.0 : slope(w, n - 2);
 	return slope(w, i % 2 ? k : k - 1);
 }
 
@@ -262,6 +272,18 @@ static void snap_pairs(struct rt_frame_pair *w, int *snapped, size_t n,
 	}
 }
 
+/* Snap by offset: a snapped key's new frame is where the input pairs' own
+ * map takes it, its offset from the impulse converted by the local rate.
+ * That map rises strictly and the snapped frames do, so the new frames
+ * still do. */
+static void keep_offsets(struct rt_frame_pair *w, const int *snapped,
+			 const struct rt_frame_pair *raw, size_t n)
+{
+	for (size_t i = 0; i < n; i++)
+		if (snapped[i])
+			w[i].new_f = rt_warp_eval(raw, n, w[i].ref_f);
+}
+
 /* A snapped pair's key is smooth when it is smooth in any retimed channel
  * (the authors' union). A pair left between keys sits inside segments,
  * where every curve is smooth: it counts as smooth. */
@@ -386,6 +408,7 @@ void rt_retime_out_clear(struct rt_retime_out *out)
 	free(out->snapped);
 	free(out->lambda_left);
 	free(out->lambda_right);
+	free(out->clamped);
 	rt_curveset_clear(&out->curves);
 	*out = (struct rt_retime_out){ 0 };
 }
@@ -404,6 +427,53 @@ static int out_alloc(struct rt_retime_out *o, size_t n)
 		return -ENOMEM;
 	}
 	return 0;
+}
+
+static int note_clamped(struct rt_retime_out *o, size_t c,
+			const double *sigma, size_t n_keys, size_t n_new)
+{
+	size_t cap = o->n_clamped + n_new;
+	struct rt_clamped *t = realloc(o->clamped, cap * sizeof(*t));
+
+	if (!t)
+		return -ENOMEM;
+	o->clamped = t;
+	for (size_t k = 0; k < n_keys && o->n_clamped < cap; k++)
+		if (sigma[k] != 1.0)
+			o->clamped[o->n_clamped++] = (struct rt_clamped){
+				.curve = c, .key = k,
+				.t = o->curves.curves[c].keys[k].t,
+				.factor = sigma[k],
+			};
+	return 0;
+}
+
+/* Step 5 over every retimed channel; sigma is one scratch array sized for
+ * the longest channel. */
+static int clamp_all(const struct rt_curveset *in, struct rt_retime_out *o)
+{
+	size_t most = 0;
+	double *sigma;
+	int r = 0;
+
+	for (size_t c = 0; c < in->n; c++)
+		if (in->curves[c].n_keys > most)
+			most = in->curves[c].n_keys;
+	sigma = malloc((most + 1) * sizeof(*sigma));
+	if (!sigma)
+		return -ENOMEM;
+	for (size_t c = 0; c < in->n && r == 0; c++) {
+		size_t k;
+
+		if (!in->curves[c].retime)
+			continue;
+		k = rt_curve_clamp_overshoot(&in->curves[c],
+					     &o->curves.curves[c], sigma);
+		if (k)
+			r = note_clamped(o, c, sigma, in->curves[c].n_keys, k);
+	}
+	free(sigma);
+	return r;
 }
 
 /* Snap and λ into o (allocated for n pairs). */
@@ -429,7 +499,10 @@ static int solve_pairs(const struct rt_curveset *in,
 	}
 	memcpy(o->warp, pairs, n * sizeof(*pairs));
 	snap_pairs(o->warp, o->snapped, n, &kt, ord);
-	pair_smoothness(in, o->warp, o->snapped, n, p->smooth_strict, smooth);
+	if (rt_params_snap_by_offset(p))
+		keep_offsets(o->warp, o->snapped, pairs, n);
+	pair_smoothness(in, o->warp, o->snapped, n, rt_params_smooth_strict(p),
+			smooth);
 	r = rt_tangent_scales(o->warp, n, smooth, p, o->lambda_left,
 			      o->lambda_right);
 out:
@@ -472,6 +545,11 @@ int rt_retime(const struct rt_curveset *in, const struct rt_frame_pair *pairs,
 		if (!o.curves.curves[c].retime)
 			continue;
 		r = curve_retime(&o.curves.curves[c], &sc, p->handle_mode);
+		if (r < 0)
+			goto fail;
+	}
+	if (rt_params_no_overshoot(p)) {
+		r = clamp_all(in, &o);
 		if (r < 0)
 			goto fail;
 	}

@@ -2,8 +2,8 @@
  *
  * Input: matched (reference frame, new frame) pairs in animation frames,
  * strictly increasing in both, on the reference's (possibly edited)
- * timeline. The caller decides which pairs to pass (e.g. the path's end
- * points, params.warp_anchors); params.warp_anchors is not read here.
+ * timeline. The caller decides which pairs to pass (the path's end points
+ * only with rt_params_warp_anchors()); that switch is not read here.
  * Steps:
  * 1. snap each reference frame to the nearest key time of the retimed
  *    channels (rt_curveset_key_times; at equal distance the key shared by
@@ -13,11 +13,21 @@
  *    frames (snapped or not yet), so two matches never share a key (the
  *    closer keeps it, the other takes its nearest free key that keeps the
  *    order) and frames stay strictly increasing; a match left without such
- *    a key stays where it was (snapped = 0). New frames never move.
+ *    a key stays where it was (snapped = 0).
+ *    Snap by offset (the default): a snapped key keeps its offset from its
+ *    impulse, converted by the local rate: its new frame is the input
+ *    pairs' own piecewise-linear map (step 2's rule) at the key, so a key
+ *    one frame after the reference impulse lands one frame times the rate
+ *    after the new impulse, and equal takes move nothing. With
+ *    params.authors_compat the key lands on the new impulse itself (the
+ *    authors' code: a take retimed against itself moved its keys).
  * 2. warp: piecewise-linear through the snapped pairs, strictly increasing,
  *    extrapolated outside with the first/last interval's slope (one pair: a
  *    shift; none: identity), never clamped; matched keys land exactly (to
- *    the bit) on their new frames.
+ *    the bit) on their pairs' new frames. Invariants (tests/unit/
+ *    test_retime_props.c): pairs on the identity change nothing, pairs
+ *    shifted by d shift every key and handle by d, pairs on a line of slope
+ *    k scale key times and handle time offsets by k.
  * 3. tangent scales λk-, λk+ per pair by the exact least squares of §6,
  *    on x = [λ0-, λ0+, λ1-, λ1+, ...]:
  *      E = Σ_i (x_i - b_i)^2 + Σ_k (r·w_k)^2 (λk- - λk+)^2
@@ -28,7 +38,7 @@
  *    its matrix that way and solved it with lsqr), hence squared in E: with
  *    the defaults 1, 0.2, 0.2 the energy weights are r^2, 0.04 r^2, 0.04 r^2.
  *    Targets b: λk- the slope of interval k-1, λk+ that of interval k; λ0-
- *    and λn-1+ the extrapolation slope, or 1 with params.ends_unit_scale
+ *    and λn-1+ the extrapolation slope, or 1 with rt_params_ends_unit_scale
  *    (the authors' choice). One pair: both 1. The normal equations are
  *    tridiagonal, solved exactly in O(pairs) (Thomas); r = 0 gives the
  *    plain piecewise ratios.
@@ -46,8 +56,12 @@
  *    of a constant (stepped) segment - the right handle of a constant key,
  *    the left one of a key after a constant key - moves with its key
  *    unscaled, so stepped channels (sprite frames) only move.
+ * 5. no new extrema (rt_params_no_overshoot): handles whose value offsets
+ *    would take a bezier segment outside its original value range are
+ *    clamped (core/overshoot.h) and listed in clamped[].
  * Channels with retime = 0 are copied untouched.
- * Cost O(keys + pairs log pairs + K log K), K the retimed key times.
+ * Cost O(keys + pairs log pairs + K log K), K the retimed key times, plus
+ * the clamp's bisections on the segments it clamps.
  * Allocates the outputs and O(pairs + K) scratch, nothing per key. */
 #ifndef RT_CORE_RETIME_H
 #define RT_CORE_RETIME_H
@@ -62,6 +76,14 @@ struct rt_frame_pair {
 	double	new_f;
 };
 
+/* A key whose handles' value offsets the overshoot clamp scaled. */
+struct rt_clamped {
+	size_t	curve;		/* index in the curve set */
+	size_t	key;
+	double	t;		/* its retimed frame */
+	double	factor;		/* σ applied to both value offsets, [0, 1) */
+};
+
 struct rt_retime_out {
 	struct rt_frame_pair *warp;	/* pairs after snapping: the warp */
 	int		*snapped;	/* per pair: 1 if ref_f sits on a key */
@@ -69,6 +91,8 @@ struct rt_retime_out {
 	double		*lambda_right;
 	size_t		n;
 	struct rt_curveset curves;	/* the retimed curves */
+	struct rt_clamped *clamped;	/* keys whose handles were clamped */
+	size_t		n_clamped;
 };
 
 /* 0; -EINVAL (pairs not finite or not strictly increasing in both, bad

@@ -220,7 +220,11 @@ int rtd_analysis_retime(const struct rtd_sig_in *ref,
 		 * document says applied: false, as retimectl's does. */
 		r = rt_apply_corr(run.corr, &run.in, in->ref_frame_at_t0,
 				  in->new_frame_at_t0, p, &run.applied);
-		if (r < 0)
+		if (r == RT_ENOMATCH)
+			rt_rpc_err_msg(err, r, "no impulse of the reference "
+				       "matched one of the new take: the "
+				       "curves were not retimed");
+		else if (r < 0)
 			rt_rpc_err_msg(err, r, "retiming failed: %s", rt_strerror(r));
 	}
 	if (r == 0)

@@ -72,7 +72,7 @@ static const struct row rows[] = {
 	  K_MODE, offsetof(struct rt_params, handle_mode), 0, 1 },
 	REAL(snap_max_frames, 0, INFINITY,
 	     "snap matches to keys only within this many frames (inf)"),
-	SWITCH(warp_anchors, "the path's end points join the warp (1)"),
+	SWITCH(warp_anchors, "the path's end points join the warp (0)"),
 	SWITCH(amplitude,
 	       "scale values by the impulses' gains (docs/formats.md) (0)"),
 	COUNT(amplitude_window, 0,
@@ -83,6 +83,10 @@ static const struct row rows[] = {
 	       "the authors' smooth-key test (exactly collinear handles) (0)"),
 	SWITCH(ends_unit_scale,
 	       "target 1 for the outermost tangent scales, as the authors (0)"),
+	SWITCH(no_overshoot,
+	       "clamp handles so no retimed segment leaves its value range (1)"),
+	SWITCH(authors_compat,
+	       "retime as the authors did: keys onto the impulses, end points in the warp, no clamp (0)"),
 };
 
 static const char *const mode_names[] = {

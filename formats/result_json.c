@@ -166,6 +166,27 @@ static int add_warp(json_t *root, const struct rt_retime_out *out)
 	return 0;
 }
 
+/* Keys whose handles the no-overshoot clamp flattened in value. */
+static int add_clamped(json_t *root, const struct rt_retime_out *out)
+{
+	json_t *list = json_array();
+	int r;
+
+	if (set(root, "clamped_handles", list) < 0)
+		return -ENOMEM;
+	for (size_t i = 0; i < out->n_clamped; i++) {
+		const struct rt_clamped *c = &out->clamped[i];
+
+		r = append(list, json_pack("{s:s,s:I,s:o,s:o}", "curve",
+			   out->curves.curves[c->curve].name, "key",
+			   (json_int_t)c->key, "frame", rt_json_number(c->t),
+			   "factor", rt_json_number(c->factor)));
+		if (r < 0)
+			return r;
+	}
+	return 0;
+}
+
 static int add_lists(json_t *root, const struct rt_retime_report *r,
 		     double fps)
 {
@@ -203,6 +224,8 @@ int rt_result_retime_json(const rt_curves_doc *doc,
 	rc = add_lists(root, r, fps);
 	if (rc == 0)
 		rc = add_warp(root, r->out);
+	if (rc == 0)
+		rc = add_clamped(root, r->out);
 	if (rc < 0)
 		return rc;
 	if (set(root, "dtw_cost", rt_json_number(r->corr->dtw_cost)) < 0 ||

@@ -139,6 +139,12 @@ int ctl_run_retime(const struct ctl_opts *o, struct ctl_run *run)
 			      o->new_frame_at_t0, &o->params, &run->applied);
 
 	warn_edits(run);
+	if (r == RT_ENOMATCH) {
+		ctl_err("%s: not retimed: no impulse of %s matched one of %s "
+			"(try another --column, or check the takes); nothing "
+			"written", o->curves, o->ref, o->new_);
+		return CTL_EXIT_INPUT;
+	}
 	if (r < 0) {
 		ctl_err("%s: retiming failed: %s", o->curves, rt_strerror(r));
 		return CTL_EXIT_INPUT;

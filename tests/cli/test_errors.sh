@@ -142,8 +142,8 @@ for kv in delta_e_min=2 area_max_pct=0.1 area_use_neighbours=1 suppress_s=0.25 \
 	max_rounds=3 blend_samples=4 full_max_cells=16777216 band_radius=96 \
 	coarse_factor=0 regularization=1 w_aligned=1 w_broken=0.2 \
 	w_neighbour=0.2 handle_mode=keep_angle snap_max_frames=inf \
-	warp_anchors=1 amplitude=0 amplitude_window=3 gain_min=0.25 gain_max=4 \
-	smooth_strict=0 ends_unit_scale=0; do
+	warp_anchors=0 amplitude=0 amplitude_window=3 gain_min=0.25 gain_max=4 \
+	smooth_strict=0 ends_unit_scale=0 no_overshoot=1 authors_compat=0; do
 	grep -q "^  ${kv%%=*} " "$TMP/params.txt" || fail "help params lacks ${kv%%=*}"
 	expect 0 "$CTL" correspond "$REF" "$NEW" --json --param "$kv"
 	n=$((n + 1))

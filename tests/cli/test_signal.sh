@@ -75,10 +75,22 @@ python3 -c 'import json,sys; assert json.load(open(sys.argv[1]))["dtw_cost"] == 
 
 # retime and plot take videos too.
 s=bouncing_ball_retiming
-expect 0 "$CTL" retime --ref "$VIDEOS/plat.mp4" --new "$TMP/poing_clip" $FAST \
+expect 0 "$CTL" retime --ref "$VIDEOS/plat.mp4" --new "$TMP/plat_signal" $FAST \
 	--curves "$PAIRS/$s/curves.json" -o "$TMP/retimed.json" -q
-python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert d["curves"] and "matches" in d' \
-	"$TMP/retimed.json" || fail "retime with videos wrote no retime document"
+python3 - "$PAIRS/$s/curves.json" "$TMP/retimed.json" <<'PY' || fail "retime of a video against itself moved keys"
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+assert b["matches"], "no match"
+for ca, cb in zip(a["curves"], b["curves"]):
+    for ka, kb in zip(ca["keys"], cb["keys"]):
+        assert abs(ka["t"] - kb["t"]) < 1e-9, (ka["t"], kb["t"])
+PY
+# Two clips with nothing in common: no impulse matched, so nothing is
+# retimed and nothing written (a silent warp squeezed whole shots).
+expect 1 "$CTL" retime --ref "$VIDEOS/plat.mp4" --new "$TMP/poing_clip" $FAST \
+	--curves "$PAIRS/$s/curves.json" -o "$TMP/none.json" -q
+expect_err "no impulse of"
+[ ! -e "$TMP/none.json" ] || fail "a refused retime wrote its output"
 expect 0 "$CTL" plot "$VIDEOS/plat.mp4" "$TMP/plat.csv" $FAST --column s_mag_right \
 	-o "$TMP/p.png"
 [ "$(head -c 4 "$TMP/p.png" | od -An -c | tr -d ' \n')" = '211PNG' ] ||

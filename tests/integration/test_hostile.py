@@ -25,6 +25,10 @@ import harness as h
 REF = os.path.join(h.DEMO, "ref.rtv")
 SIG = {"t": [0, 1, 2, 3], "s": [1, 2, 1, 0]}
 SIG5 = {"t": [0, 1, 2, 3, 4], "s": [0, 1, 0, 1, 0]}
+# Two clear impulses at 60 Hz: a take against itself matches both.
+SPIKES = {"t": [i / 60 for i in range(240)],
+          "s": [{60: 1.0, 61: -0.6, 150: 1.0, 151: -0.6}.get(i, 0.0)
+                for i in range(240)]}
 
 
 def req(method, params=None, rid=1):
@@ -131,10 +135,13 @@ def huge_numbers(k):
         "new": SIG}), "signal values +-1e308")
     h.check(isinstance(r["dtw_cost"], float) and r["n_ref"] == 4,
             "correspond on 1e308: %r" % r)
-    r = k.result(req("retime", {"ref": SIG5, "new": SIG5, "curves": curves(
+    r = k.result(req("retime", {"ref": SPIKES, "new": SPIKES, "curves": curves(
         [{"t": 1, "v": 1e308}, {"t": 2, "v": -1e308}])}), "curve values 1e308")
     vals = [x["v"] for x in r["curves"][0]["keys"]]
     h.check(vals == [1e308, -1e308], "values changed: %r" % vals)
+    # No impulse at all: refused (-32004), never a silent warp.
+    k.expect(req("retime", {"ref": SIG5, "new": SIG5, "curves": curves(
+        [{"t": 1, "v": 0}, {"t": 2, "v": 1}])}), -32004, "retime, no impulse")
     k.result(req("correspond", {"ref": SIG, "new": SIG,
                                 "params": {"delta_e_min": 1e308}}),
              "delta_e_min 1e308")

@@ -337,16 +337,28 @@ static void run_snap(const struct rt_curveset *s,
 {
 	struct rt_params p;
 
+	struct rt_retime_out authors;
+
 	rt_params_default(&p);
 	p.snap_max_frames = max_f;
 	assert_int_equal(rt_retime(s, pairs, n, &p, out), 0);
+	p.authors_compat = 1;
+	assert_int_equal(rt_retime(s, pairs, n, &p, &authors), 0);
 	assert_int_equal(out->n, n);
 	for (size_t i = 0; i < n; i++) {
-		/* New frames never move; both stay strictly increasing. */
-		assert_true(out->warp[i].new_f == pairs[i].new_f);
-		if (i > 0)
+		/* Both modes snap alike. The authors' new frames never move;
+		 * ours are the pairs' own map at the key (snap by offset);
+		 * both stay strictly increasing. */
+		assert_true(authors.warp[i].ref_f == out->warp[i].ref_f);
+		assert_true(authors.warp[i].new_f == pairs[i].new_f);
+		assert_true(out->warp[i].new_f ==
+			    rt_warp_eval(pairs, n, out->warp[i].ref_f));
+		if (i > 0) {
 			assert_true(out->warp[i].ref_f > out->warp[i - 1].ref_f);
+			assert_true(out->warp[i].new_f > out->warp[i - 1].new_f);
+		}
 	}
+	rt_retime_out_clear(&authors);
 }
 
 static void snap_nearest_ties_and_limit(void **state)
@@ -511,6 +523,7 @@ static void handles_keep_angle_forward_interpolation(void **state)
 	(void)state;
 	handle_set(&s);
 	rt_params_default(&p);
+	p.no_overshoot = 0;	/* the scaling law alone; the clamp: below */
 	assert_int_equal(rt_retime(&s, hpairs, 3, &p, &out), 0);
 	a = s.curves[0].keys;
 	b = out.curves.curves[0].keys;
@@ -616,6 +629,7 @@ static void stepped_channels_only_move(void **state)
 	curve_init(&s.curves[0], "sprite", sprite, 4, 1);
 	curve_init(&s.curves[1], "mixed", mixed, 4, 1);
 	rt_params_default(&p);
+	p.no_overshoot = 0;	/* the scaling law alone */
 	assert_int_equal(rt_retime(&s, hpairs, 3, &p, &out), 0);
 
 	a = s.curves[0].keys;
@@ -991,8 +1005,8 @@ static void compare_weight(const struct scene *sc, const struct rt_curveset *s,
 	assert_non_null(ts);
 	assert_non_null(rc);
 	rt_params_default(&p);
-	p.ends_unit_scale = 1;
-	p.smooth_strict = 1;	/* the authors' smooth-key test (curves.h) */
+	/* Their snapping, unit end scales, smooth-key test, no clamp. */
+	p.authors_compat = 1;
 	p.regularization = strtod(weight, NULL);
 	assert_int_equal(rt_retime(s, w, n, &p, &out), 0);
 	assert_int_equal(out.n, n);
@@ -1067,6 +1081,7 @@ static void authors_matches_snap_to_their_keys(void **state)
 		assert_int_equal(load_pairs(json_object_get(run,
 			"matches_animation_frames_[ref,new]"), raw, 32), n);
 		rt_params_default(&p);
+		p.authors_compat = 1;	/* keys onto the new impulses */
 		assert_int_equal(rt_retime(&s, raw, n, &p, &out), 0);
 		for (size_t k = 0; k < n; k++) {
 			assert_int_equal(out.snapped[k], 1);
