@@ -132,6 +132,33 @@ for ca, cb in zip(a["curves"], b["curves"]):
         moves = "%d keys -> %d (edited): %s" % (len(ka), len(kb),
                                                " ".join("%.4g" % y for y in kb))
     print("%s: %s" % (ca.get("name"), moves))' "$fx/curves.json" "$out/retimed.json"
+# Keys before the first match and after the last follow the neighbouring
+# interval's rate (method.md 6.2), never the path's end points: checked.
+python3 -c 'import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+w = [(p["ref_frame"], p["new_frame"]) for p in b["warp"]]
+if len(w) < 2:
+    sys.exit("demo: fewer than two matches")
+def rate(i, j):
+    return (w[j][1] - w[i][1]) / (w[j][0] - w[i][0])
+outside = 0
+for ca, cb in zip(a["curves"], b["curves"]):
+    if len(ca["keys"]) != len(cb["keys"]):
+        continue
+    for ka, kb in zip(ca["keys"], cb["keys"]):
+        t = ka["t"]
+        if w[0][0] <= t <= w[-1][0]:
+            continue
+        i, j = (0, 1) if t < w[0][0] else (-2, -1)
+        k = 0 if t < w[0][0] else -1
+        want = w[k][1] + (t - w[k][0]) * rate(i, j)
+        if abs(kb["t"] - want) > 1e-6:
+            sys.exit("demo: key %g moved to %g, not %g (the rate of the "
+                     "neighbouring interval)" % (t, kb["t"], want))
+        outside += 1
+print("%d keys outside the matches (frames %.4g-%.4g) moved at the "
+      "neighbouring interval'"'"'s rate" % (outside, w[0][0], w[-1][0]))' \
+	"$fx/curves.json" "$out/retimed.json" || die "keys outside the matches moved wrongly"
 ctl export "$reference_id" -o "$out/ref.csv"
 ctl export "$new_id" -o "$out/new.csv"
 "$build/retimectl" plot "$out/ref.csv" "$out/new.csv" --column s_vy \

@@ -37,9 +37,12 @@ What is compared, and what is not (the authors' known slips, method.md §6):
   frames apart), and key 56 of location Y the other way round, with
   handles scaled by a different tangent scale (tests/unit/test_retime.c
   documents the same case).
-The daemon is asked for the authors' conventions where the method leaves
-the choice (ends_unit_scale=1, smooth_strict=1, as the core's own
-comparison does).
+The daemon is asked for the authors' retiming (authors_compat=1: their
+snapping onto the new impulses, end points in the warp, unit end scales,
+their smooth-key test, no clamp), as the core's own comparison does.
+Then invariant 1 of the default retiming: the reference take retimed
+against itself leaves every key, value and handle of the bound channels as
+it was (float32: 1e-4).
 The test prints every figure it compares.
 """
 
@@ -163,6 +166,41 @@ def compare(checks, label, ours, exp, lo, hi, matched_t, their_t, snapdiff, fig)
     fig.append((label, n_cmp, n_excl, n_snap, snap_dt, dt, dv, hr_t, hr_v, hl_t, hl_v))
 
 
+def identity(checks, rig, names, st, pair, frame_at_t0):
+    """Invariant 1: the default retime of the reference against itself
+    (its CSV imported again as the new take: the add-on refuses one take on
+    both sides) changes nothing."""
+    from retimed_blender import fcurves, operators
+    st.daemon_params = ""
+    st.regularization = 1.0
+    new_take = st.new_take
+    res, err = rt.op(bpy.ops.retimed.take_import, filepath=os.path.join(pair, "ref.csv"),
+                     role="NEW", name="ref.csv again", frame_at_t0=frame_at_t0)
+    checks.ok(res == {'FINISHED'}, "identity: ref.csv imported as the new take (%s)" % (err or "ok"))
+    rt.pump_until(lambda: st.new_take != new_take, 60, "the import")
+    res, err = rt.op(bpy.ops.retimed.retime)
+    checks.ok(res == {'FINISHED'}, "identity: retime sent (%s)" % (err or "ok"))
+    run = operators.pending()
+    rt.pump_until(lambda: operators.pending() is None, 300, "the identity retime")
+    checks.ok(run is not None and run.applied, "identity: applied (%s)" % (run.message if run else ""))
+    rig = bpy.data.objects["RIG-Ball"]
+    orig = fcurves.backup_of(rig.animation_data.action)
+    checks.ok(orig is not None, "identity: the original action is kept")
+    worst, n = 0.0, 0
+    for name in names:
+        dp, idx = fcurves.parse_channel_name(name)
+        a = fcurves.fcurve_to_json(fcurves.find_fcurve(orig, blender_path(dp), idx), rig.name)["keys"]
+        b = keys_of(rig, name)
+        checks.ok(len(a) == len(b), "identity: %s keeps its %d keys" % (name, len(a)))
+        for ka, kb in zip(a, b):
+            worst = max(worst, abs(ka["t"] - kb["t"]), abs(ka["v"] - kb["v"]),
+                        *(abs(ka[h][j] - kb[h][j]) for h in ("hl", "hr") for j in (0, 1)))
+            n += 1
+    checks.ok(worst < 1e-4, "identity: the reference against itself moves no key or handle "
+              "(%d keys, worst %.1e)" % (n, worst))
+    st.new_take = new_take
+
+
 def failures(checks, rig, names, st):
     """What the user sees when things go wrong, and the takes list's
     rename and delete: clear messages, nothing changed, no traceback."""
@@ -174,8 +212,8 @@ def failures(checks, rig, names, st):
     rt.pump_until(lambda: not rec.active, 20, "the refused take")
     checks.ok(rec.state == rec.FAILED and "Camera unavailable" in rec.message,
               "no camera: Record says so: %s" % rec.message)
-    # A 3-sample take: nothing to match (the daemon answers with no
-    # matches, not -32003): the add-on refuses to apply, the keys stay.
+    # A 3-sample take: nothing to match (the daemon refuses, -32004 no
+    # impulses found): the add-on says so and applies nothing.
     before = {n: keys_of(rig, n) for n in names}
     import tempfile
     with tempfile.NamedTemporaryFile("w", suffix=".csv", delete=False) as f:
@@ -267,10 +305,9 @@ def main(checks, a):
     checks.ok(res == {'FINISHED'} and len(st.bindings) == len(names),
               "bind: the %d driven channels (%d bound)" % (len(names), len(st.bindings)))
     st.feature = 'MAG'     # column s: the pair's feature as the CSVs hold it
-    # The authors' conventions where the method leaves a choice (as the
-    # core's own comparison, tests/unit/test_retime.c): target 1 for the
-    # outermost tangent scales, and their exact-collinearity smooth test.
-    st.daemon_params = "ends_unit_scale=1 smooth_strict=1"
+    # The authors' retiming, for their expected.json (as the core's own
+    # comparison, tests/unit/test_retime.c).
+    st.daemon_params = "authors_compat=1"
 
     exp_matches = expected["matches_animation_frames_[ref,new]"]
     print("  authors' matches (frames): %s" % exp_matches)
@@ -328,6 +365,7 @@ def main(checks, a):
                                                           [round(x, 3) for x in ts.get("right", [])]))
         print("  reg %s: tangent scales theirs L %s R %s" % (reg, [round(x, 3) for x in ets["left"]],
                                                            [round(x, 3) for x in ets["right"]]))
+    identity(checks, rig, names, st, pair, f0["ref"])
     failures(checks, rig, names, st)
     print("FIGURES scene=%s (label, keys compared, outside, snap-affected, their max|dt|, "
           "max|dt| frames, max|dv|, right handle max |dt|,|dv|, left handle (matched keys) "
