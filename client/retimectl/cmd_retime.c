@@ -25,9 +25,14 @@ void ctl_help_retime(void)
 	printf("Usage: retimectl retime --ref REF --new NEW --curves IN.json -o OUT.json [OPTIONS]\n"
 	       "Matches the takes' impulses, edits the curves as the correspondence\n"
 	       "edited the reference (a repeated bounce gets its keys), and retimes the\n"
-	       "curves so each matched key lands on its new impulse. OUT.json is a\n"
-	       "curves document (it can be read back) with the matches, edits, warp\n"
-	       "and tangent scales added. Take time t is animation frame\n"
+	       "curves: the key nearest each matched impulse keeps its offset from it\n"
+	       "(converted by the local rate), keys outside the matches follow the\n"
+	       "neighbouring interval's rate, and handles that would take a segment\n"
+	       "outside its value range are clamped; with no matched impulse nothing\n"
+	       "is retimed (exit 1). OUT.json is a curves document (it can be read\n"
+	       "back) with the matches, edits, warp, tangent scales and clamped\n"
+	       "handles added. --param authors_compat=1 retimes as the authors did.\n"
+	       "Take time t is animation frame\n"
 	       "F + t * fps (F from --ref-frame-at-t0 / --new-frame-at-t0, fps from\n"
 	       "IN.json). REF and NEW may also be given as the two first arguments.\n"
 	       "REF and NEW are signal CSVs or videos (their signals are extracted\n"
@@ -73,6 +78,11 @@ static void print_warp(FILE *f, const struct ctl_run *run)
 	if (run->applied.n_dropped)
 		fprintf(f, "  (%zu pair%s left out: not strictly increasing)\n",
 			run->applied.n_dropped, run->applied.n_dropped == 1 ? "" : "s");
+	for (size_t i = 0; i < out->n_clamped; i++)
+		fprintf(f, "clamped: %s key at frame %.2f, handle values x %.3f "
+			"(its segment would leave its value range)\n",
+			out->curves.curves[out->clamped[i].curve].name,
+			out->clamped[i].t, out->clamped[i].factor);
 }
 
 static void print_keys(FILE *f, const struct ctl_run *run)
