@@ -66,6 +66,7 @@ static const struct key keys[] = {
 	{ "analysis", "fps_low_ratio", K_DOUBLE, F(fps_low_ratio), 0.05, 1 },
 	{ "server", "socket", K_STR, F(socket_path), 0, 0 },
 	{ "server", "group", K_STR, F(group), 0, 0 },
+	{ "server", "admin_group", K_STR, F(admin_group), 0, 0 },
 	{ "server", "mode", K_MODE, F(socket_mode), 0, 0777 },
 	{ "server", "max_line_bytes", K_SIZE, F(max_line_bytes), 4096, (double)((size_t)1 << 30) },
 	{ "server", "max_clients", K_UINT, F(max_clients), 1, 4096 },

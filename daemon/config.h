@@ -52,6 +52,7 @@ struct rtd_config {
 	/* [server] */
 	char		socket_path[RTD_SOCKET_PATH_MAX];
 	char		group[64];		/* socket group if it exists */
+	char		admin_group[64];	/* may change anyone's takes; "" none */
 	mode_t		socket_mode;
 	size_t		max_line_bytes;
 	unsigned	max_clients;

@@ -12,6 +12,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #define RT_LOG_TAG "import"
 #include "base/rt_err.h"
@@ -19,6 +20,7 @@
 #include "capture/extract.h"
 #include "capture/rtv.h"
 #include "daemon/call.h"
+#include "daemon/peer.h"
 #include "daemon/store.h"
 #include "formats/fmt_common.h"
 #include "formats/signal_csv.h"
@@ -28,6 +30,8 @@ struct import_data {
 	struct rt_extract_opts opts;	/* ROIs for videos */
 	char		state_dir[RTD_PATH_MAX];
 	int		keep_frames;
+	uid_t		uid;		/* the client's: a path opens with */
+	gid_t		gid;		/* its rights (peer.h) */
 	struct rtd_signals *sig;	/* the result, for finish */
 };
 
@@ -118,6 +122,8 @@ static int import_prepare(struct rtd *d, struct rtd_call *call,
 	snprintf(id->meta.source, sizeof(id->meta.source), "import");
 	snprintf(id->state_dir, sizeof(id->state_dir), "%s", d->cfg.state_dir);
 	id->keep_frames = d->cfg.keep_frames;
+	rtd_peer_creds(d, call->client_id, &id->uid, &id->gid);
+	id->meta.owner_uid = id->uid;
 	return 0;
 }
 
@@ -307,8 +313,28 @@ static int path_error(int r, const char *path, struct rt_rpc_err *err)
 	return r == RT_ESHORT || r == RT_ETOOBIG ? r : RT_EINPUT;
 }
 
-static int from_path(const char *path, struct import_data *id,
-		     const char **frames_from, struct rt_rpc_err *err)
+/* path as the client may open it, never with the daemon's own rights
+ * (peer.h): the readers then read that open file through its
+ * /proc/self/fd name, so nothing is read that the client could not. */
+static int open_as_client(const char *path, const struct import_data *id,
+			  int *ret_fd, char *proc, size_t size,
+			  struct rt_rpc_err *err)
+{
+	char why[160];
+	int r = rtd_peer_open(path, id->uid, id->gid, ret_fd, why, sizeof(why));
+
+	if (r < 0) {
+		rt_rpc_err_msg(err, RT_EINPUT, "%s: %s", path, why);
+		rt_rpc_err_data(err, "where", json_string("params.path"));
+		return RT_EINPUT;
+	}
+	snprintf(proc, size, "/proc/self/fd/%d", *ret_fd);
+	return 0;
+}
+
+static int from_path(const char *path, const char *file,
+		     struct import_data *id, const char **frames_from,
+		     struct rt_rpc_err *err)
 {
 	struct rt_extract_table t = { 0 };
 	int r;
@@ -318,21 +344,21 @@ static int from_path(const char *path, struct import_data *id,
 		size_t len;
 		char *text;
 
-		r = rt_fmt_slurp_path(path, RT_CSV_MAX_BYTES, &text, &len, &fe);
+		r = rt_fmt_slurp_path(file, RT_CSV_MAX_BYTES, &text, &len, &fe);
 		if (r < 0)
 			return path_error(r, path, err);
 		r = csv_table(text, len, "params.path", &id->sig, err);
 		free(text);
 		return r;
 	}
-	r = ends_with(path, ".rtv") ? extract_rtv(path, id, &t) :
-				      rt_extract_file(path, &id->opts, &t);
+	r = ends_with(path, ".rtv") ? extract_rtv(file, id, &t) :
+				      rt_extract_file(file, &id->opts, &t);
 	if (r == 0)
 		r = table_signals(&t, &id->sig);
 	if (r == 0) {
 		video_meta(id, path, &t);
 		if (ends_with(path, ".rtv") && id->keep_frames) {
-			*frames_from = path;
+			*frames_from = file;
 			id->meta.has_frames = 1;
 		} else {
 			id->meta.n_frames = 0;
@@ -350,10 +376,13 @@ int rtd_m_take_import(void *ctx, const struct rt_rpc_request *req,
 	const char *path = json_string_value(json_object_get(req->params, "path"));
 	const char *csv = json_string_value(json_object_get(req->params, "csv"));
 	const char *frames_from = NULL;
-	int r;
+	char file[64];
+	int fd = -1, r;
 
 	r = csv ? csv_table(csv, strlen(csv), "params.csv", &id->sig, err) :
-		  from_path(path, id, &frames_from, err);
+		  open_as_client(path, id, &fd, file, sizeof(file), err);
+	if (r == 0 && !csv)
+		r = from_path(path, file, id, &frames_from, err);
 	if (r == 0 && id->sig->n < 2) {
 		rt_rpc_err_msg(err, RT_ESHORT, "fewer than 2 samples");
 		r = RT_ESHORT;
@@ -370,6 +399,8 @@ int rtd_m_take_import(void *ctx, const struct rt_rpc_request *req,
 			rt_rpc_err_data(err, "path", json_string(p));
 		}
 	}
+	if (fd >= 0)
+		close(fd);	/* after the save: it copies the frames from it */
 	call->status = r;
 	if (r < 0)
 		return r;

@@ -21,6 +21,7 @@
 #include "base/rt_err.h"
 #include "base/rt_log.h"
 #include "daemon/call.h"
+#include "daemon/peer.h"
 #include "daemon/store.h"
 
 /* ---- the list ---- */
@@ -298,6 +299,7 @@ int rtd_m_take_start(void *ctx, const struct rt_rpc_request *req,
 	while (rtd_take_find(d, m.id))
 		rtd_take_make_id(m.id);
 	r = start_params(d, req, &m, set, &n_set, &t0, &keep, err);
+	m.owner_uid = c->uid;	/* peer.h: who may stop, rename, delete it */
 	if (r == 0)
 		r = rtd_record_start(d, &m, set, n_set, t0, keep, &out, err);
 	if (r < 0)
@@ -477,6 +479,10 @@ static int stop_prepare(struct rtd *d, struct rtd_call *call,
 
 	if (r < 0)
 		return r;
+	if (rtd_record_meta(d) &&
+	    (r = rtd_peer_may_change(d, call->client_id, rtd_record_meta(d),
+				     "stop", err)) < 0)
+		return r;
 	sd = calloc(1, sizeof(*sd));
 	if (!sd)
 		return -ENOMEM;
@@ -524,7 +530,7 @@ static void save_frames(struct save_data *sd, char *path, size_t size)
 	}
 	r = rt_keep_finish(k, &ks);
 	if (r == 0)
-		r = rtd_store_stage_frames(sd->state_dir, sd->meta.id, path, size);
+		r = rtd_store_staged_frames(sd->state_dir, sd->meta.id, path, size);
 	if (r < 0) {
 		rtd_take_meta_frames_failed(&sd->meta, r);
 		path[0] = '\0';
@@ -773,7 +779,10 @@ static int rename_prepare(struct rtd *d, struct rtd_call *call,
 	    (r = rt_rpc_get_string(&f, "name", RT_RPC_REQUIRED, &name)) < 0 ||
 	    (r = check_name(name, err)) < 0 ||
 	    (r = rtd_take_param(d, &call->req, &t, err)) < 0 ||
-	    (r = check_idle(t, err)) < 0 || (r = lend(d, call, t, &md)) < 0)
+	    (r = check_idle(t, err)) < 0 ||
+	    (r = rtd_peer_may_change(d, call->client_id, &t->meta, "rename",
+				     err)) < 0 ||
+	    (r = lend(d, call, t, &md)) < 0)
 		return r;
 	snprintf(md->meta.name, sizeof(md->meta.name), "%s", name);
 	return 0;
@@ -819,6 +828,9 @@ static int delete_prepare(struct rtd *d, struct rtd_call *call,
 	struct meta_data *md;
 	int r = idle_take_param(d, &call->req, &t, err);
 
+	if (r == 0)
+		r = rtd_peer_may_change(d, call->client_id, &t->meta, "delete",
+					err);
 	if (r < 0)
 		return r;
 	return lend(d, call, t, &md);

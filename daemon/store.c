@@ -121,20 +121,98 @@ static int clean_tmp(const char *tmp)
 	return 0;
 }
 
+/* The state directory is the daemon's, as PostgreSQL's data directory and
+ * sshd's StrictModes want theirs: a real directory (not a symlink), owned
+ * by the daemon's user (or root), writable by nobody else. Whoever else
+ * could write there could plant a symlink for the daemon to write
+ * through, or a staging directory for it to reuse. */
+static int check_ours(const char *path)
+{
+	int fd = open(path, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+	struct stat st;
+	int r = 0;
+
+	if (fd < 0) {
+		r = -errno;
+		rt_log(LOG_ERR, "%s: %s%s", path, rt_strerror(r),
+		       r == -ELOOP || r == -ENOTDIR ?
+		       " (a symlink or not a directory: refusing it)" : "");
+		return r;
+	}
+	if (fstat(fd, &st) < 0)
+		r = -errno;
+	close(fd);
+	if (r == 0 && st.st_uid != geteuid() && st.st_uid != 0) {
+		rt_log(LOG_ERR, "%s is owned by uid %u, not by the daemon's uid %u "
+		       "(or root): refusing it, as its owner could make the daemon "
+		       "write through it; chown it, run the daemon as that user, "
+		       "or choose another --state-dir", path, (unsigned)st.st_uid,
+		       (unsigned)geteuid());
+		r = -EPERM;
+	} else if (r == 0 && (st.st_mode & (S_IWGRP | S_IWOTH))) {
+		rt_log(LOG_ERR, "%s is writable by its group or by others (mode %04o): "
+		       "refusing it, as they could make the daemon write through "
+		       "it; chmod go-w it", path, (unsigned)(st.st_mode & 07777));
+		r = -EPERM;
+	}
+	return r;
+}
+
+/* The state directory's parent must not let others rename it away and put
+ * theirs in its place: not writable by group or others, unless sticky
+ * (/tmp: only an entry's owner may rename it). */
+static int check_parent(const char *state_dir)
+{
+	char parent[RTD_PATH_BUF];
+	struct stat st;
+	char *slash;
+
+	if ((size_t)snprintf(parent, sizeof(parent), "%s", state_dir) >=
+	    sizeof(parent))
+		return -ENAMETOOLONG;
+	while ((slash = strrchr(parent, '/')) && slash[1] == '\0' &&
+	       slash != parent)
+		*slash = '\0';
+	slash = strrchr(parent, '/');
+	if (!slash)
+		snprintf(parent, sizeof(parent), ".");
+	else
+		slash[slash == parent] = '\0';
+	if (stat(parent, &st) < 0)
+		return -errno;
+	if ((st.st_mode & (S_IWGRP | S_IWOTH)) && !(st.st_mode & S_ISVTX)) {
+		rt_log(LOG_ERR, "%s: its parent %s is writable by others and not "
+		       "sticky (mode %04o): refusing it, as they could put "
+		       "another directory in its place", state_dir, parent,
+		       (unsigned)(st.st_mode & 07777));
+		return -EPERM;
+	}
+	return 0;
+}
+
+static int make_ours(const char *path)
+{
+	int r = mkdir_p1(path);
+
+	return r < 0 ? r : check_ours(path);
+}
+
 int rtd_store_init(const char *state_dir)
 {
 	char p[RTD_PATH_BUF];
 	int r;
 
-	r = mkdir_p1(state_dir);
+	r = make_ours(state_dir);
+	if (r == 0)
+		r = check_parent(state_dir);
 	if (r == 0)
 		r = sub_path(state_dir, "takes", p, sizeof(p));
 	if (r == 0)
-		r = mkdir_p1(p);
+		r = make_ours(p);
 	if (r == 0)
 		r = sub_path(state_dir, "tmp", p, sizeof(p));
 	if (r == 0)
-		r = mkdir_p1(p);
+		r = make_ours(p);
 	if (r == 0)
 		r = clean_tmp(p);
 	return r;
@@ -143,10 +221,17 @@ int rtd_store_init(const char *state_dir)
 /* ---- writing ---- */
 
 /* fd-backed FILE for writing with our buffer; closing is finish_file. */
+/* A fresh file: O_EXCL never follows a planted symlink nor reuses a file
+ * someone left there. */
+static int create_fd(int dirfd, const char *name)
+{
+	return openat(dirfd, name, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW |
+		      O_CLOEXEC, 0640);
+}
+
 static FILE *create_file(int dirfd, const char *name, char **buf)
 {
-	int fd = openat(dirfd, name, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC,
-			0640);
+	int fd = create_fd(dirfd, name);
 	FILE *f;
 
 	if (fd < 0)
@@ -245,7 +330,7 @@ static int copy_file(const char *src, int dirfd, const char *name)
 
 	if (in < 0)
 		return -errno;
-	out = openat(dirfd, name, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0640);
+	out = create_fd(dirfd, name);
 	buf = malloc(CSV_BUF);
 	if (out < 0 || !buf) {
 		r = out < 0 ? -errno : -ENOMEM;
@@ -274,6 +359,19 @@ out:
 	return r;
 }
 
+/* A staging directory made now, never one found there: a leftover of
+ * ours (an interrupted run) is removed first. */
+static int fresh_dir(const char *path)
+{
+	if (mkdir(path, 0750) == 0)
+		return 0;
+	if (errno != EEXIST)
+		return -errno;
+	rt_log(LOG_NOTICE, "%s: removing a leftover staging directory", path);
+	rm_tree(path, 0);
+	return mkdir(path, 0750) < 0 ? -errno : 0;
+}
+
 static int stage_dir(const char *state_dir, const char *id, char *buf,
 		     size_t size)
 {
@@ -282,8 +380,8 @@ static int stage_dir(const char *state_dir, const char *id, char *buf,
 	return n < 0 || (size_t)n >= size ? -ENAMETOOLONG : 0;
 }
 
-int rtd_store_stage_frames(const char *state_dir, const char *id, char *buf,
-			   size_t size)
+int rtd_store_staged_frames(const char *state_dir, const char *id, char *buf,
+			    size_t size)
 {
 	char stage[RTD_PATH_BUF];
 	int n;
@@ -292,11 +390,18 @@ int rtd_store_stage_frames(const char *state_dir, const char *id, char *buf,
 	    stage_dir(state_dir, id, stage, sizeof(stage)) < 0)
 		return -EINVAL;
 	n = snprintf(buf, size, "%s/frames.rtv", stage);
-	if (n < 0 || (size_t)n >= size)
-		return -ENAMETOOLONG;
-	if (mkdir(stage, 0750) < 0 && errno != EEXIST)
-		return -errno;
-	return 0;
+	return n < 0 || (size_t)n >= size ? -ENAMETOOLONG : 0;
+}
+
+int rtd_store_stage_frames(const char *state_dir, const char *id, char *buf,
+			   size_t size)
+{
+	char stage[RTD_PATH_BUF];
+	int r = rtd_store_staged_frames(state_dir, id, buf, size);
+
+	if (r == 0)
+		r = stage_dir(state_dir, id, stage, sizeof(stage));
+	return r < 0 ? r : fresh_dir(stage);
 }
 
 void rtd_store_unstage(const char *state_dir, const char *id)
@@ -323,9 +428,12 @@ static int stage_take(const char *stage, const struct rtd_take_meta *m,
 {
 	int dfd, r;
 
-	if (mkdir(stage, 0750) < 0 && errno != EEXIST)
-		return -errno;
-	dfd = open(stage, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+	/* A live take's frames were streamed into its staging directory,
+	 * made fresh at its start; anything else stages from nothing. */
+	r = frames_from && is_staged(stage, frames_from) ? 0 : fresh_dir(stage);
+	if (r < 0)
+		return r;
+	dfd = open(stage, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
 	if (dfd < 0)
 		return -errno;
 	r = write_signals(dfd, m, s);
@@ -373,9 +481,13 @@ int rtd_store_write_meta(const char *state_dir, const struct rtd_take_meta *m)
 	if (!rtd_take_id_valid(m->id) ||
 	    rtd_store_path(state_dir, m->id, NULL, dir, sizeof(dir)) < 0)
 		return -EINVAL;
-	dfd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+	dfd = open(dir, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
 	if (dfd < 0)
 		return -errno;
+	/* A leftover of an interrupted rename goes first: the file is made
+	 * exclusively, never written through what was there. */
+	if (unlinkat(dfd, "meta.json.tmp", 0) == 0)
+		rt_log(LOG_NOTICE, "take %s: removed a leftover meta.json.tmp", m->id);
 	r = write_meta_file(dfd, "meta.json.tmp", m);
 	if (r == 0 && renameat(dfd, "meta.json.tmp", dfd, "meta.json") < 0)
 		r = -errno;

@@ -45,11 +45,15 @@ int rtd_store_save(const char *state_dir, const struct rtd_take_meta *m,
 		   const struct rtd_signals *s, const char *frames_from);
 
 /* For a recording that streams its frames: makes the staging directory
- * STATE/tmp/<id>/ and puts its frames.rtv path into buf. The take's save
- * later renames that directory, frames included, into takes/; a crash
- * before leaves it in tmp/, which the next start empties. 0 or -errno. */
+ * STATE/tmp/<id>/ afresh (a leftover there is removed first) and puts its
+ * frames.rtv path into buf. The take's save later renames that directory,
+ * frames included, into takes/; a crash before leaves it in tmp/, which
+ * the next start empties. 0 or -errno. */
 int rtd_store_stage_frames(const char *state_dir, const char *id, char *buf,
 			   size_t size);
+/* The same path, for the save: the directory is left as it is. */
+int rtd_store_staged_frames(const char *state_dir, const char *id, char *buf,
+			    size_t size);
 
 /* Removes the staging directory of a take that will not be saved. */
 void rtd_store_unstage(const char *state_dir, const char *id);

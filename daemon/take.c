@@ -157,6 +157,7 @@ void rtd_take_meta_init(struct rtd_take_meta *m)
 	struct tm tm;
 
 	memset(m, 0, sizeof(*m));
+	m->owner_uid = -1;
 	m->frame_at_t0 = NAN;
 	m->scene_fps = NAN;
 	m->playback_start_us = INT64_MIN;
@@ -236,7 +237,7 @@ static const char *state_name(const struct rtd_take_meta *m)
 json_t *rtd_take_meta_json(const struct rtd_take_meta *m)
 {
 	return json_pack("{s:s,s:s,s:s,s:s,s:o,s:I,s:o,s:o,s:o,s:o,s:o,s:o,"
-			 "s:{s:I,s:I,s:I,s:I},s:b,s:b,s:I,s:o,s:o,s:s,s:s}",
+			 "s:{s:I,s:I,s:I,s:I},s:b,s:b,s:I,s:o,s:o,s:s,s:s,s:o}",
 		"id", m->id, "name", m->name, "role", rtd_role_name(m->role),
 		"created_utc", m->created_utc,
 		"duration_s", rt_json_number(m->duration_s),
@@ -256,7 +257,9 @@ json_t *rtd_take_meta_json(const struct rtd_take_meta *m)
 		"frames_error", m->frames_error[0] ?
 			json_string(m->frames_error) : json_null(),
 		"columns", columns_json(m), "state", state_name(m),
-		"source", m->source);
+		"source", m->source,
+		"owner_uid", m->owner_uid < 0 ? json_null() :
+			json_integer(m->owner_uid));
 }
 
 #define BAD(field) do { \
@@ -427,6 +430,18 @@ int rtd_take_meta_parse(const json_t *j, struct rtd_take_meta *m,
 			 json_string_value(json_object_get(j, "frames_error")));
 	if (copy_str(j, "source", m->source, sizeof(m->source)) < 0)
 		BAD("source");
+	/* Absent (null) from takes saved before takes had owners. */
+	m->owner_uid = -1;
+	if (json_is_integer(json_object_get(j, "owner_uid"))) {
+		json_int_t u = json_integer_value(json_object_get(j, "owner_uid"));
+
+		if (u < 0 || u > UINT32_MAX)
+			BAD("owner_uid");
+		m->owner_uid = u;
+	} else if (json_object_get(j, "owner_uid") &&
+		   !json_is_null(json_object_get(j, "owner_uid"))) {
+		BAD("owner_uid");
+	}
 	m->state = RTD_TAKE_SAVED;
 	return 0;
 }

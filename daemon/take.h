@@ -81,6 +81,9 @@ struct rtd_take_meta {
 						 * time only; 0 = none) */
 	char		frames_error[96];	/* the same as text, stored; "" none */
 	char		source[16];		/* "live", "import" */
+	int64_t		owner_uid;		/* the client's uid that made it;
+						 * -1: made before takes had
+						 * owners (admins only change it) */
 	enum rtd_take_state state;		/* not stored: the daemon's view */
 };
 

@@ -53,6 +53,7 @@ enum rt_rpc_code {
 	RT_RPC_NOT_RECORDING		= -32008,
 	RT_RPC_INTERRUPTED		= -32009,
 	RT_RPC_UNSUPPORTED_PROTOCOL	= -32010,
+	RT_RPC_NOT_PERMITTED		= -32011,
 };
 
 /* ---- errors ---- */

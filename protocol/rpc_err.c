@@ -55,6 +55,8 @@ int rt_rpc_code_of(int r)
 		return RT_RPC_INTERRUPTED;
 	case -EPROTONOSUPPORT:
 		return RT_RPC_UNSUPPORTED_PROTOCOL;
+	case -EPERM:
+		return RT_RPC_NOT_PERMITTED;
 	default:
 		return RT_RPC_INTERNAL_ERROR;
 	}
@@ -79,6 +81,7 @@ const char *rt_rpc_code_message(int code)
 	case RT_RPC_NOT_RECORDING:		return "not recording";
 	case RT_RPC_INTERRUPTED:		return "interrupted";
 	case RT_RPC_UNSUPPORTED_PROTOCOL:	return "unsupported protocol";
+	case RT_RPC_NOT_PERMITTED:		return "not permitted";
 	default:				return "Server error";
 	}
 }

@@ -19,7 +19,7 @@ from .errors import (Busy, CameraUnavailable, ConnectionClosed, InternalError,
                      LimitExceeded, MethodNotFound, NoImpulses, NoSuchTake,
                      NotRecording, ParseError, ProtocolError, RetimedError,
                      RPCError, StorageError, Timeout, TooShort,
-                     UnsupportedProtocol, rpc_error)
+                     UnsupportedProtocol, NotPermitted, rpc_error)
 
 __version__ = "0.1.0"
 
@@ -31,5 +31,5 @@ __all__ = [
     "MethodNotFound", "InvalidParams", "InternalError", "Busy", "NoSuchTake",
     "CameraUnavailable", "TooShort", "NoImpulses", "StorageError",
     "InvalidData", "LimitExceeded", "NotRecording", "Interrupted",
-    "UnsupportedProtocol",
+    "UnsupportedProtocol", "NotPermitted",
 ]

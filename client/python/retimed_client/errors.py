@@ -80,12 +80,15 @@ Interrupted = _code_class("Interrupted", -32009,
 UnsupportedProtocol = _code_class("UnsupportedProtocol", -32010,
                                   "The daemon does not speak our protocol "
                                   "version (data.supported).")
+NotPermitted = _code_class("NotPermitted", -32011,
+                           "The take is another user's (data.owner_uid), "
+                           "or the file is not readable by this client.")
 
 _BY_CODE = {cls.code: cls for cls in (
     ParseError, InvalidRequest, MethodNotFound, InvalidParams, InternalError,
     Busy, NoSuchTake, CameraUnavailable, TooShort, NoImpulses, StorageError,
     InvalidData, LimitExceeded, NotRecording, Interrupted,
-    UnsupportedProtocol)}
+    UnsupportedProtocol, NotPermitted)}
 
 
 def rpc_error(code, message, data=None, method=None):
