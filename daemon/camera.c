@@ -376,13 +376,13 @@ json_t *rtd_camera_json(struct rtd_camera *c)
 	if (c->live)
 		rt_live_get_stats(c->live, &st);
 	if (!c->have_info)
-		return json_pack("{s:s,s:o,s:n,s:n,s:n,s:n,s:n,s:n,s:n,s:n,s:n}",
+		return json_pack("{s:s,s:o,s:n,s:n,s:n,s:n,s:n,s:n,s:n,s:n,s:n,s:n}",
 				 "state", rtd_camera_state_name(c->state),
 				 "device", c->state == RTD_CAM_NONE ? json_null() :
 					   json_string(c->cfg->device),
 				 "card", "width", "height", "format",
 				 "fps_negotiated", "fps", "frames", "drops",
-				 "errors");
+				 "errors", "stream_start_us");
 	return json_pack("{s:s,s:s,s:s,s:I,s:I,s:s,s:o,s:o,s:I,s:{s:I,s:I,s:I},s:I,s:o}",
 			 "state", rtd_camera_state_name(c->state),
 			 "device", in->device, "card", in->card,

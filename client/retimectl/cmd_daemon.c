@@ -39,6 +39,14 @@ static void print_uptime(double s)
 	printf("up %ld:%02ld:%02ld", t / 3600, t / 60 % 60, t % 60);
 }
 
+/* A camera that is configured but absent (or not open yet) has a device
+ * and nothing else: only what the daemon knows is printed, never "nan". */
+/* A counter the daemon leaves out counts nothing. */
+static double zero_nan(double v)
+{
+	return isfinite(v) ? v : 0;
+}
+
 static void print_camera(const json_t *cam)
 {
 	const json_t *drops = json_object_get(cam, "drops");
@@ -48,14 +56,25 @@ static void print_camera(const json_t *cam)
 		printf("\n");
 		return;
 	}
-	printf("  %s \"%s\"  %.0fx%.0f %s\n", ctl_jstr(cam, "device"),
-	       ctl_jstr(cam, "card"), ctl_jnum(cam, "width"),
-	       ctl_jnum(cam, "height"), ctl_jstr(cam, "format"));
-	printf("           %.1f fps (%.4g negotiated), %.0f frames, drops %.0f ring + %.0f capture + %.0f loop, %.0f errors\n",
-	       ctl_jnum(cam, "fps"), ctl_jnum(cam, "fps_negotiated"),
-	       ctl_jnum(cam, "frames"), ctl_jnum(drops, "ring"),
-	       ctl_jnum(drops, "capture"), ctl_jnum(drops, "loop"),
-	       ctl_jnum(cam, "errors"));
+	printf("  %s", ctl_jstr(cam, "device"));
+	if (ctl_jstr(cam, "card")[0])
+		printf(" \"%s\"", ctl_jstr(cam, "card"));
+	if (isfinite(ctl_jnum(cam, "width")) && isfinite(ctl_jnum(cam, "height")))
+		printf("  %.0fx%.0f %s", ctl_jnum(cam, "width"),
+		       ctl_jnum(cam, "height"), ctl_jstr(cam, "format"));
+	printf("\n");
+	if (!isfinite(ctl_jnum(cam, "fps"))) {
+		printf("           no frames: %s\n", ctl_jstr(cam, "state")[0] ?
+		       "the camera is not streaming" : "no camera state");
+		return;
+	}
+	printf("           %.1f fps", ctl_jnum(cam, "fps"));
+	if (isfinite(ctl_jnum(cam, "fps_negotiated")))
+		printf(" (%.4g negotiated)", ctl_jnum(cam, "fps_negotiated"));
+	printf(", %.0f frames, drops %.0f ring + %.0f capture + %.0f loop, %.0f errors\n",
+	       zero_nan(ctl_jnum(cam, "frames")), zero_nan(ctl_jnum(drops, "ring")),
+	       zero_nan(ctl_jnum(drops, "capture")), zero_nan(ctl_jnum(drops, "loop")),
+	       zero_nan(ctl_jnum(cam, "errors")));
 }
 
 static void print_status(const json_t *st)

@@ -11,7 +11,8 @@
 Standard library only; Python 3.7 or newer (Blender's and Maya's included).
 """
 
-from .client import (DEFAULT_TIMEOUT_S, PROTOCOL_VERSION, SYSTEM_SOCKET,
+from .client import (DEFAULT_TIMEOUT_S, LONG_TIMEOUT_S, PROTOCOL_VERSION,
+                     SYSTEM_SOCKET,
                      Client, Event, default_socket_path, monotonic_us,
                      signal)
 from .errors import (Busy, CameraUnavailable, ConnectionClosed, InternalError,
@@ -25,7 +26,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Client", "Event", "default_socket_path", "monotonic_us", "signal",
-    "PROTOCOL_VERSION", "DEFAULT_TIMEOUT_S", "SYSTEM_SOCKET",
+    "PROTOCOL_VERSION", "DEFAULT_TIMEOUT_S", "LONG_TIMEOUT_S", "SYSTEM_SOCKET",
     "RetimedError", "ConnectionClosed", "Timeout", "ProtocolError",
     "RPCError", "rpc_error", "ParseError", "InvalidRequest",
     "MethodNotFound", "InvalidParams", "InternalError", "Busy", "NoSuchTake",

@@ -26,6 +26,7 @@ import json
 import os
 import select
 import socket
+import stat
 import threading
 import time
 
@@ -34,6 +35,9 @@ from .errors import (ConnectionClosed, ProtocolError, RetimedError, Timeout,
 
 PROTOCOL_VERSION = 1
 DEFAULT_TIMEOUT_S = 30.0
+# correspond, retime and take.import run for minutes on hour-long takes:
+# the same 10 minutes retimectl waits.
+LONG_TIMEOUT_S = 600.0
 DEFAULT_MAX_LINE_BYTES = 1 << 30
 DEFAULT_MAX_EVENTS = 4096
 SYSTEM_SOCKET = "/run/retimed/retimed.sock"
@@ -95,6 +99,27 @@ def _drop_none(d):
     return {k: v for k, v in d.items() if v is not None}
 
 
+def _long(timeout):
+    return LONG_TIMEOUT_S if timeout is None else timeout
+
+
+class _Recording:
+    """Client.take(): started on entering, stopped on leaving."""
+
+    def __init__(self, client, role, name, kw):
+        self._client, self._args = client, (role, name, kw)
+        self.started = self.take = None
+
+    def __enter__(self):
+        role, name, kw = self._args
+        self.started = self._client.take_start(role, name, **kw)
+        return self
+
+    def __exit__(self, *exc):
+        self.take = self._client.take_stop()
+        return False
+
+
 class Client:
     """A connection to retimed. Connects and says hello on construction
     (unless connect=False); use as a context manager or call close().
@@ -127,6 +152,7 @@ class Client:
         self._send_lock = threading.Lock()
         self._broken = None                   # the exception that broke it
         self._reader = None
+        self._handlers = {}
         self._closing = False
         if connect:
             self.connect()
@@ -548,18 +574,71 @@ class Client:
 
     def take_import(self, name, role, path=None, csv=None, frame_at_t0=None,
                     scene_fps=None, rois=None, timeout=None):
-        """A take from a file the daemon reads (path) or CSV text (csv)."""
+        """A take from a file the *daemon* opens (path: with this client's
+        rights, docs/protocol.md) or CSV text (csv). For a CSV on this
+        machine, import_csv() reads it here."""
         return self.call("take.import", _drop_none({
             "name": name, "role": role, "path": path, "csv": csv,
             "frame_at_t0": frame_at_t0, "scene_fps": scene_fps,
-            "rois": rois}), timeout=timeout)["take"]
+            "rois": rois}), timeout=_long(timeout))["take"]
+
+    def import_csv(self, path, role, name=None, frame_at_t0=None,
+                   scene_fps=None, timeout=None):
+        """Reads the signal CSV at path *here* and imports it inline: it
+        works whichever machine or user the daemon runs as. name defaults
+        to the file's name. A path that is not a regular file is refused
+        before it is read (a FIFO would block)."""
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+        try:
+            if not stat.S_ISREG(os.fstat(fd).st_mode):
+                raise RetimedError("%s: not a regular file" % path)
+            with os.fdopen(os.dup(fd), "r", encoding="utf-8") as f:
+                text = f.read()
+        finally:
+            os.close(fd)
+        return self.take_import(name or os.path.basename(path), role,
+                                csv=text, frame_at_t0=frame_at_t0,
+                                scene_fps=scene_fps, timeout=timeout)
+
+    def record(self, role, name, duration_s, **take_start_kw):
+        """Records a take for duration_s seconds (take.start, then
+        take.stop); returns the stopped TakeMeta."""
+        with self.take(role, name, **take_start_kw) as rec:
+            time.sleep(duration_s)
+        return rec.take
+
+    def take(self, role, name, **take_start_kw):
+        """A recording as a context manager::
+
+            with client.take("new", "retake 2") as rec:
+                ...             # the supervisor acts; rec.started is the TakeMeta
+            print(rec.take)     # stopped: the TakeMeta as saved
+
+        The take is stopped on leaving the block, also on an exception."""
+        return _Recording(self, role, name, take_start_kw)
+
+    def on(self, kind, fn):
+        """Calls fn(params) on the reader thread for every event.<kind>
+        ("take", "health", "signal"), subscribing to it. Starts the
+        callback style (start_event_thread) on first use; several
+        callbacks per kind are called in the order they were added."""
+        if self._reader is not None and self._on_event != self._dispatch:
+            raise RetimedError("the event thread runs another callback")
+        self._handlers.setdefault("event." + kind, []).append(fn)
+        self.subscribe([kind])
+        if self._reader is None:
+            self.start_event_thread(self._dispatch)
+
+    def _dispatch(self, ev):
+        for fn in self._handlers.get(ev.method, ()):
+            fn(ev.params)
 
     def correspond(self, ref, new, column=None, params=None, timeout=None):
         """ref, new: take ids or inline signals (signal()). Returns the
         correspondence object (as retimectl correspond --json)."""
         return self.call("correspond", _drop_none({
             "ref": ref, "new": new, "column": column, "params": params}),
-            timeout=timeout)
+            timeout=_long(timeout))
 
     def retime(self, ref, new, curves, ref_frame_at_t0=None,
                new_frame_at_t0=None, regularization=None, channels=None,
@@ -576,7 +655,7 @@ class Client:
             "channels": list(channels) if channels is not None else None,
             "time_only_handles": time_only_handles,
             "amplitude": amplitude, "params": params}),
-            timeout=timeout)
+            timeout=_long(timeout))
 
     def subscribe(self, events=("take", "health", "signal"),
                   signal_rate_hz=None, roi=None):

@@ -403,6 +403,82 @@ class ClientTest(unittest.TestCase):
                 else:
                     os.environ[k] = v
 
+    def test_take_context_record_and_import_csv(self):
+        meta = {"id": "20261224-1", "state": "recording"}
+
+        def script(f):
+            f.hello()
+            f.reply(f.expect("take.start"), {"take": meta})
+            f.reply(f.expect("take.stop"), {"take": dict(meta, state="saved")})
+            f.reply(f.expect("take.start"), {"take": meta})
+            f.reply(f.expect("take.stop"), {"take": dict(meta, state="saved")})
+            f.reply(f.expect("take.import"), {"take": {"id": "imp"}})
+            f.until_eof()
+
+        fake, c = self.serve(script)
+        tmp = tempfile.mkdtemp(prefix="rt-pytest.")
+        try:
+            with c:
+                with self.assertRaises(KeyError):
+                    with c.take("new", "retake") as rec:
+                        self.assertEqual(rec.started["state"], "recording")
+                        raise KeyError("the block fails")
+                # Stopped all the same: the camera is not left recording.
+                self.assertEqual(rec.take["state"], "saved")
+                self.assertEqual(c.record("new", "r", 0.01)["state"], "saved")
+                csv = os.path.join(tmp, "mine.csv")
+                with open(csv, "w") as f:
+                    f.write("t,s\n0,0\n0.1,1\n")
+                self.assertEqual(c.import_csv(csv, "new")["id"], "imp")
+                fifo = os.path.join(tmp, "pipe.csv")
+                os.mkfifo(fifo)
+                with self.assertRaises(rc.RetimedError):
+                    c.import_csv(fifo, "new")     # refused, never blocks
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+        fake.stop(self)
+        imp = fake.seen[-1]["params"]
+        self.assertEqual(imp["csv"], "t,s\n0,0\n0.1,1\n")
+        self.assertEqual(imp["name"], "mine.csv")
+        self.assertNotIn("path", imp)
+
+    def test_on_event_by_name(self):
+        got = []
+        done = threading.Event()
+
+        def script(f):
+            f.hello()
+            rid = f.expect("subscribe")
+            f.reply(rid, {"subscribed": ["take"]})
+            f.send({"jsonrpc": "2.0", "method": "event.health",
+                    "params": {"reason": "x"}})
+            f.send({"jsonrpc": "2.0", "method": "event.take",
+                    "params": {"event": "started"}})
+            f.until_eof()
+
+        fake, c = self.serve(script)
+        with c:
+            c.on("take", lambda p: (got.append(p), done.set()))
+            self.assertTrue(done.wait(5))
+        fake.stop(self)
+        self.assertEqual(got, [{"event": "started"}])
+        self.assertEqual(fake.seen[1]["params"], {"events": ["take"]})
+
+    def test_long_calls_outwait_the_default(self):
+        def script(f):
+            f.hello()
+            rid = f.expect("correspond")
+            time.sleep(0.8)     # past the client's 0.3 s, within 600 s
+            f.reply(rid, {"pairs": []})
+            f.until_eof()
+
+        # (A quick call past the client's timeout raises Timeout:
+        # test_timeout_then_late_reply_is_dropped.)
+        fake, c = self.serve(script, timeout=0.3)
+        with c:
+            self.assertEqual(c.correspond("a", "b"), {"pairs": []})
+        fake.stop(self)
+
     def test_monotonic_us_is_clock_monotonic(self):
         a = rc.monotonic_us()
         b = time.clock_gettime_ns(time.CLOCK_MONOTONIC) // 1000
