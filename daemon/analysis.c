@@ -58,6 +58,13 @@ int rtd_analysis_params(const json_t *obj, struct rt_params *p,
 		char text[64], field[96];
 
 		snprintf(field, sizeof(field), "params.%s", name);
+		if (!rt_params_known(name)) {
+			char list[800], expected[820];
+
+			rt_params_names(list, sizeof(list));
+			snprintf(expected, sizeof(expected), "one of: %s", list);
+			return rt_rpc_err_param(err, field, expected);
+		}
 		if (json_is_string(v))
 			snprintf(text, sizeof(text), "%s", json_string_value(v));
 		else if (json_is_integer(v))

@@ -34,8 +34,10 @@ void rt_fmt_err_set(struct rt_fmt_err *e, const char *name, size_t line,
 			     line, column);
 	else if (line)
 		n = snprintf(e->msg, sizeof(e->msg), "%s:%zu: ", name, line);
-	else
+	else if (name[0])
 		n = snprintf(e->msg, sizeof(e->msg), "%s: ", name);
+	else
+		n = 0;	/* no place: the caller names it (a field, an option) */
 	if (n < 0)
 		n = 0;
 	if ((size_t)n < sizeof(e->msg)) {

@@ -15,13 +15,14 @@
 #include <jansson.h>
 
 struct rt_fmt_err {
-	char	msg[512];	/* "FILE:LINE: what, expected what"; "" = none */
+	char	msg[1024];	/* "FILE:LINE: what, expected what"; "" = none */
 	size_t	line;		/* 1-based line of the problem, 0 if none */
 	size_t	column;		/* 1-based column, 0 if unknown */
 };
 
 /* Fills e (may be NULL) with "name:line: " / "name:line:col: " / "name: "
- * (line 0 = no line) followed by the formatted text. Truncates at 511
+ * (line 0 = no line; name "" and line 0 = no prefix, the caller names the
+ * place) followed by the formatted text. Truncates at 1023
  * bytes, never overflows. */
 void rt_fmt_err_set(struct rt_fmt_err *e, const char *name, size_t line,
 		    size_t column, const char *fmt, ...)

@@ -107,22 +107,35 @@ static const struct row *find_row(const char *name)
 	return NULL;
 }
 
-static int unknown_name(const char *name, struct rt_fmt_err *e)
+int rt_params_names(char *buf, size_t size)
 {
-	char list[400];
 	size_t len = 0;
 
-	list[0] = '\0';
+	if (size)
+		buf[0] = '\0';
 	for (size_t i = 0; i < RT_ARRAY_SIZE(rows); i++) {
-		int w = snprintf(list + len, sizeof(list) - len, "%s%s",
-				 i ? ", " : "", rows[i].info.name);
+		int w = snprintf(buf + len, size - len, "%s%s", i ? ", " : "",
+				 rows[i].info.name);
 
-		if (w < 0 || (size_t)w >= sizeof(list) - len)
-			break;
+		if (w < 0 || (size_t)w >= size - len)
+			return -ENAMETOOLONG;
 		len += (size_t)w;
 	}
-	rt_fmt_err_set(e, "--param", 0, 0,
-		       "unknown parameter '%.60s': expected one of %s", name,
+	return 0;
+}
+
+int rt_params_known(const char *name)
+{
+	return find_row(name) != NULL;
+}
+
+static int unknown_name(const char *name, struct rt_fmt_err *e)
+{
+	char list[800];
+
+	rt_params_names(list, sizeof(list));
+	rt_fmt_err_set(e, "", 0, 0,
+		       "unknown parameter '%.60s': expected one of: %s", name,
 		       list);
 	return RT_EINPUT;
 }
@@ -146,7 +159,7 @@ static int parse_real(const struct row *r, const char *s, double *ret,
 		else
 			snprintf(range, sizeof(range), "in [%g, %g]", r->min,
 				 r->max);
-		rt_fmt_err_set(e, "--param", 0, 0,
+		rt_fmt_err_set(e, "", 0, 0,
 			       "%s: '%.40s' is not valid: expected a number %s",
 			       r->info.name, s, range);
 		return RT_EINPUT;
@@ -165,7 +178,7 @@ static int parse_count(const struct row *r, const char *s, size_t *ret,
 	x = strtoull(s, &end, 10);
 	if (end == s || *end != '\0' || s[0] == '-' || s[0] == '+' ||
 	    errno == ERANGE || x > SIZE_MAX || (double)x < r->min) {
-		rt_fmt_err_set(e, "--param", 0, 0,
+		rt_fmt_err_set(e, "", 0, 0,
 			       "%s: '%.40s' is not valid: expected a whole number >= %g",
 			       r->info.name, s, r->min);
 		return RT_EINPUT;
@@ -190,7 +203,7 @@ static int parse_switch(const struct row *r, const char *s, int *ret,
 			return 0;
 		}
 	}
-	rt_fmt_err_set(e, "--param", 0, 0,
+	rt_fmt_err_set(e, "", 0, 0,
 		       "%s: '%.40s' is not valid: expected 0 or 1 (true/false)",
 		       r->info.name, s);
 	return RT_EINPUT;
@@ -205,7 +218,7 @@ static int parse_mode(const struct row *r, const char *s,
 			return 0;
 		}
 	}
-	rt_fmt_err_set(e, "--param", 0, 0,
+	rt_fmt_err_set(e, "", 0, 0,
 		       "%s: '%.40s' is not valid: expected keep_angle or time_only",
 		       r->info.name, s);
 	return RT_EINPUT;
@@ -265,7 +278,7 @@ int rt_params_set_kv(struct rt_params *p, const char *kv,
 	size_t n;
 
 	if (!eq) {
-		rt_fmt_err_set(e, "--param", 0, 0,
+		rt_fmt_err_set(e, "", 0, 0,
 			       "'%.60s': expected NAME=VALUE", kv);
 		return RT_EINPUT;
 	}

@@ -24,6 +24,11 @@ struct rt_param_info {
 
 /* The i-th parameter, NULL past the last: for listing them. */
 const struct rt_param_info *rt_param_info_at(size_t i);
+/* 1 when name is a parameter. */
+int rt_params_known(const char *name);
+/* "delta_e_min, area_max_pct, ...": every name, in table order. 0, or
+ * -ENAMETOOLONG when size is too small (buf then holds a prefix). */
+int rt_params_names(char *buf, size_t size);
 
 /* Sets one field from text. RT_EINPUT with e saying "NAME: …" (unknown
  * name, with the known ones; malformed or out-of-range value); p untouched

@@ -149,7 +149,11 @@ static int takes_list(rt_client *c, const struct ctl_dopts *o,
 	if (r < 0)
 		return ctl_fail_call(r, err, o->json);
 	if (o->json) {
-		r = ctl_print_json(takes);
+		/* The method's result, as every other --json prints. */
+		json_t *res = json_pack("{s:O}", "takes", takes);
+
+		r = res ? ctl_print_json(res) : CTL_EXIT_INPUT;
+		json_decref(res);
 	} else if (json_array_size(takes) == 0) {
 		printf("no takes\n");
 	} else {

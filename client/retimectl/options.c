@@ -252,7 +252,7 @@ static int set_param(const char *cmd, struct ctl_opts *o, const char *kv)
 	struct rt_fmt_err e = { 0 };
 
 	if (rt_params_set_kv(&o->params, kv, &e) < 0)
-		return ctl_usage(cmd, "%s", e.msg);
+		return ctl_usage(cmd, "--param: %s", e.msg);
 	return 0;
 }
 

@@ -28,6 +28,11 @@ ref=$(id_of)
 expect 0 "$CTL" import "$FX/new.csv" --name new --role new --frame-at-t0 3 --json
 new=$(id_of)
 
+# --json prints the method's result: take.list's {"takes": [...]}.
+expect 0 "$CTL" takes --json
+python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert len(d["takes"]) == 2, d' \
+	"$TMP/out" || fail "takes --json is not take.list's result"
+
 expect 0 "$CTL" plot "$ref" "$new" --curves "$FX/curves.json" -o "$TMP/ids.png"
 [ "$(head -c 4 "$TMP/ids.png" | od -An -c | tr -d ' \n')" = '211PNG' ] ||
 	fail "plot of take ids wrote no PNG"

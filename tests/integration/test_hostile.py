@@ -145,6 +145,12 @@ def huge_numbers(k):
     k.result(req("correspond", {"ref": SIG, "new": SIG,
                                 "params": {"delta_e_min": 1e308}}),
              "delta_e_min 1e308")
+    # An unknown analysis parameter says what there is, in protocol words.
+    e = k.expect(req("correspond", {"ref": SIG, "new": SIG, "params": {"bogus": 1}}),
+                 -32602, "unknown analysis parameter", field="params.bogus")
+    exp = e["data"].get("expected", "")
+    h.check(exp.startswith("one of: delta_e_min, ") and "--param" not in exp,
+            "unknown analysis parameter: expected %r" % exp)
 
 
 def non_finite(k):
