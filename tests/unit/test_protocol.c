@@ -663,10 +663,10 @@ static void cut_text_stays_utf8(void **state)
 	assert_string_equal(msg + strlen(msg) - 2, "?'");
 	json_decref(j);
 	free(reply);
-	/* formats/' report cut at 511 bytes, here inside a character: where
+	/* formats/' report cut at 1023 bytes, here inside a character: where
 	 * and message kept. */
-	rt_fmt_err_set(&fe, "params.csv", 3, 0, "column 's': expected a number, found '%s%s'",
-		       name, name);
+	rt_fmt_err_set(&fe, "params.csv", 3, 0, "column 's': expected a number, found 'y%s%s%s'",
+		       name, name, name);
 	assert_int_equal((unsigned char)fe.msg[sizeof(fe.msg) - 2], 0xc3);
 	rt_rpc_err_fmt(&e, RT_EINPUT, &fe);
 	assert_string_equal(json_string_value(json_object_get(e.data, "where")), "params.csv:3");
