@@ -90,7 +90,7 @@ TEST_PKGS    := cmocka jansson
 LINK_PKGS    := jansson cairo $(VISION_PKGS) $(CAPTURE_PKGS)
 LINK_LIBS     = $(call pc_libs,$(LINK_PKGS)) -lpthread -lm
 
-.PHONY: all deps check check-unit check-cli check-deps demo bench bench-capture \
+.PHONY: all deps check check-unit check-cli check-deps demo bench bench-capture docs-gen \
 	install \
 	clean accuracy accuracy-signal bench-vision
 all: $(RETIMECTL) $(if $(VV4L2_SRC),$(VV4L2_SO))
@@ -416,6 +416,11 @@ check-unit: $(UNIT_BINS)
 # Includes only point down the layers; see DEVELOPERS.md.
 check-deps:
 	$(Q)sh scripts/check-deps.sh
+
+# The parameter lists of retimectl(1) and docs/formats.md, from the code's
+# table (tests/cli/test_docs.sh fails when they drift).
+docs-gen: $(RETIMECTL)
+	$(Q)python3 scripts/gen-docs.py $(RETIMECTL)
 
 accuracy: $(SYNTH_BIN)
 	$(Q)$(SYNTH_BIN) --report docs/accuracy.md

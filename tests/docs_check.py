@@ -1,0 +1,139 @@
+#!/usr/bin/env python3
+"""docs_check.py: the documentation against the tables in the code.
+
+* error codes: protocol/rpc.h's RT_RPC_* = docs/protocol.md's error table
+  = the Python client's classes (client/python/retimed_client/errors.py);
+* methods: daemon/dispatch.c's method table = docs/protocol.md's method
+  sections (### name, "a / b" for two) = a method of the Python client
+  (dots as underscores) = a function of the C client (rt_client_<name>),
+  except hello, which both clients send on connect;
+* retimed.conf keys: `retimed --check-config` (daemon/config.c's table,
+  with its defaults) = the keys retimed.conf(5) documents, defaults
+  agreeing (64M = 67108864, yes = 1);
+* the analysis parameters in retimectl(1) and docs/formats.md are what
+  scripts/gen-docs.py makes from `retimectl help params`.
+Usage (from the repository's root): tests/docs_check.py BUILD_DIR
+Prints one line per check and exits 1 on the first list that differs."""
+
+import os
+import re
+import subprocess
+import sys
+
+FAILED = []
+
+
+def read(path):
+    with open(path, encoding="utf-8") as f:
+        return f.read()
+
+
+def same(what, code, docs, code_name, docs_name):
+    code, docs = set(code), set(docs)
+    if code == docs:
+        print("ok   %s: %d, %s = %s" % (what, len(code), code_name, docs_name))
+        return
+    FAILED.append(what)
+    print("FAIL %s: only in %s: %s; only in %s: %s" % (
+        what, code_name, sorted(code - docs) or "-", docs_name,
+        sorted(docs - code) or "-"))
+
+
+def error_codes():
+    rpc = [int(v) for v in re.findall(r"RT_RPC_\w+\s*=\s*(-\d+),", read("protocol/rpc.h"))]
+    table = [int(v) for v in re.findall(r"^\| (-32\d{3}) \|", read("docs/protocol.md"), re.M)]
+    py = [int(v) for v in re.findall(r'_code_class\("\w+", (-\d+)',
+                                     read("client/python/retimed_client/errors.py"))]
+    same("error codes", rpc, table, "protocol/rpc.h", "docs/protocol.md")
+    same("error codes", rpc, py, "protocol/rpc.h", "errors.py")
+
+
+def methods():
+    table = re.findall(r'^\s*\{ "([a-z.]+)", rtd_m_', read("daemon/dispatch.c"), re.M)
+    docs = []
+    for head in re.findall(r"^### (.+)$", read("docs/protocol.md"), re.M):
+        head = head.replace("(*long*)", "").strip()
+        if re.fullmatch(r"[a-z.]+( / [a-z.]+)*", head):
+            docs += head.split(" / ")
+    same("methods", table, docs, "daemon/dispatch.c", "docs/protocol.md")
+    py = read("client/python/retimed_client/client.py")
+    c = read("client/lib/retime.h")
+    missing_py = [m for m in table if "def %s(" % m.replace(".", "_") not in py]
+    missing_c = [m for m in table if m != "hello" and
+                 "rt_client_%s(" % m.replace(".", "_") not in c]
+    same("methods with a Python client method", [m for m in table if m not in missing_py],
+         table, "client.py", "the table")
+    same("methods with a C client function",
+         [m for m in table if m != "hello" and m not in missing_c],
+         [m for m in table if m != "hello"], "client/lib/retime.h", "the table")
+
+
+UNITS = {"K": 1 << 10, "M": 1 << 20, "G": 1 << 30}
+
+
+def norm(v):
+    v = v.strip()
+    if v in ("yes", "true", "on"):
+        return "1"
+    if v in ("no", "false", "off", "", "(none)"):
+        return "0" if v in ("no", "false", "off") else ""
+    m = re.fullmatch(r"(\d+)([KMG])", v)
+    if m:
+        return str(int(m.group(1)) * UNITS[m.group(2)])
+    return v
+
+
+def config_keys(build):
+    out = subprocess.run([os.path.join(build, "retimed"), "--check-config",
+                          "--config", os.devnull], stdout=subprocess.PIPE,
+                         stderr=subprocess.STDOUT, text=True, timeout=30).stdout
+    code = {}
+    for line in out.splitlines():
+        m = re.match(r"^(\w+) = ?(.*)$", line)
+        if m:
+            code[m.group(1)] = m.group(2)
+        m = re.match(r"^# (\w+): none given", line)
+        if m:
+            code[m.group(1)] = None
+    man = read("docs/man/retimed.conf.5")
+    docs = {}
+    for line in man.splitlines():
+        if line.startswith(".BR "):
+            # .BR key " = value, " key2 " = value2"
+            for k, v in re.findall(r'(\w+) " = ([^,"]*)', line):
+                docs[k] = v
+    same("retimed.conf keys", code, docs, "retimed --check-config", "retimed.conf(5)")
+    bad = [(k, code[k], docs[k]) for k in code if k in docs and code[k] is not None
+           and norm(code[k]) != norm(docs[k]) and not docs[k].startswith("\\fI")]
+    if bad:
+        FAILED.append("retimed.conf defaults")
+        print("FAIL retimed.conf defaults: %s" % "; ".join(
+            "%s is %r in the code, %r in retimed.conf(5)" % b for b in bad))
+    else:
+        print("ok   retimed.conf defaults agree")
+
+
+def params(build):
+    r = subprocess.run([sys.executable, "scripts/gen-docs.py", "--check",
+                        os.path.join(build, "retimectl")], stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, text=True, timeout=60)
+    if r.returncode:
+        FAILED.append("parameters")
+        print("FAIL parameters: retimectl(1) or docs/formats.md is not what "
+              "scripts/gen-docs.py makes (run it):\n" + r.stdout)
+    else:
+        print("ok   parameters: retimectl(1) and docs/formats.md as generated")
+
+
+def main():
+    if len(sys.argv) != 2:
+        sys.exit(__doc__)
+    error_codes()
+    methods()
+    config_keys(sys.argv[1])
+    params(sys.argv[1])
+    sys.exit(1 if FAILED else 0)
+
+
+if __name__ == "__main__":
+    main()
