@@ -10,6 +10,7 @@
 * retimed.conf keys: `retimed --check-config` (daemon/config.c's table,
   with its defaults) = the keys retimed.conf(5) documents, defaults
   agreeing (64M = 67108864, yes = 1);
+* retimectl's long options (client/retimectl's tables) are in retimectl(1);
 * the analysis parameters in retimectl(1) and docs/formats.md are what
   scripts/gen-docs.py makes from `retimectl help params`.
 Usage (from the repository's root): tests/docs_check.py BUILD_DIR
@@ -113,6 +114,18 @@ def config_keys(build):
         print("ok   retimed.conf defaults agree")
 
 
+def options():
+    """Every long option of retimectl's tables is in retimectl(1)."""
+    found = set()
+    for name in os.listdir("client/retimectl"):
+        if name.endswith(".c"):
+            found |= set(re.findall(r'\{ CTL_[OD]_\w+, "([a-z0-9-]+)",',
+                                    read(os.path.join("client/retimectl", name))))
+    man = read("docs/man/retimectl.1")
+    documented = [o for o in found if "\\-\\-" + o.replace("-", "\\-") in man]
+    same("retimectl options", found, documented, "client/retimectl", "retimectl(1)")
+
+
 def params(build):
     r = subprocess.run([sys.executable, "scripts/gen-docs.py", "--check",
                         os.path.join(build, "retimectl")], stdout=subprocess.PIPE,
@@ -131,6 +144,7 @@ def main():
     error_codes()
     methods()
     config_keys(sys.argv[1])
+    options()
     params(sys.argv[1])
     sys.exit(1 if FAILED else 0)
 
