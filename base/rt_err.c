@@ -13,6 +13,7 @@ static const char *const names[] = {
 	[RT_ENOMATCH - RT_EBASE] = "no correspondence found",
 	[RT_EFLOW - RT_EBASE] = "optical flow failed",
 	[RT_EPROTO - RT_EBASE] = "protocol error",
+	[RT_ENOTREG - RT_EBASE] = "not a regular file (a FIFO, socket or device)",
 };
 
 const char *rt_strerror(int r)

@@ -15,6 +15,7 @@ enum {
 	RT_ENOMATCH,		/* correspondence found nothing usable */
 	RT_EFLOW,		/* optical flow failure */
 	RT_EPROTO,		/* protocol violation */
+	RT_ENOTREG,		/* a FIFO, socket or device where a file was needed */
 	RT_ELAST
 };
 

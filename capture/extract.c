@@ -25,6 +25,7 @@
 #include <string.h>
 
 #include "base/rt_err.h"
+#include "base/rt_file.h"
 #include "capture/capture.h"
 #include "capture/extract.h"
 #include "capture/rtv.h"
@@ -458,20 +459,31 @@ static int table_add(struct rt_extract_table *t, size_t *cap,
 	return 0;
 }
 
-/* Frames of the source inside the range, through the extractor. */
+/* Frames of the source inside the range, through the extractor. A
+ * source's RT_EINPUT is a frame it skipped (counted); next() must move on
+ * with each (rt_extract_next_fn), and a run of RT_EXTRACT_MAX_BAD of them
+ * without a frame ends the take as unreadable rather than trusting it. */
 static int run_frames(rt_extract_next_fn next, void *ctx,
 		      const struct rt_extract_opts *o, rt_extractor *x,
 		      struct rt_extract_table *t, size_t *cap)
 {
 	struct rt_extract_sample s;
 	struct rt_frame f;
+	uint64_t bad_run = 0;
 	int r;
 
 	for (uint64_t i = 0; i <= o->last_frame; i++) {
 		r = next(ctx, &f);
 		if (r == -EPIPE)
 			break;
-		if (r == RT_EINPUT || (r == 0 && i < o->first_frame))
+		if (r == RT_EINPUT) {
+			x->info.skipped++;
+			if (++bad_run >= RT_EXTRACT_MAX_BAD)
+				return RT_EINPUT;
+			continue;
+		}
+		bad_run = 0;
+		if (r == 0 && i < o->first_frame)
 			continue;
 		if (r < 0)
 			return r;
@@ -550,13 +562,13 @@ static int capture_next(void *ctx, struct rt_frame *ret)
  * the readers that return codes only. 0, -errno, RT_EINPUT. */
 static int probe(const char *path)
 {
-	FILE *f = fopen(path, "rb");
 	char magic[4] = { 0 };
+	FILE *f;
 	size_t n;
-	int r;
+	int r = rt_file_fopen_read(path, &f);
 
-	if (!f)
-		return -errno;
+	if (r < 0)
+		return r;
 	n = fread(magic, 1, sizeof(magic), f);
 	fclose(f);
 	if (n == sizeof(magic) && !memcmp(magic, "RTV1", 4)) {

@@ -135,8 +135,12 @@ int rt_extractor_flush(rt_extractor *x, struct rt_extract_sample *ret);
 /* ---- whole takes ---- */
 
 /* The next frame of a source: 0, -EPIPE at the end, RT_EINPUT for a
- * frame to skip, other negative codes to stop. *ret is borrowed until the
- * next call. */
+ * frame it skipped (counted in info.skipped), other negative codes to
+ * stop. Each call must move the source on (capture/rtv.h's reader does):
+ * RT_EXTRACT_MAX_BAD RT_EINPUT in a row without a frame end the take
+ * with RT_EINPUT, so a source stuck on one bad record cannot spin the
+ * caller forever. *ret is borrowed until the next call. */
+#define RT_EXTRACT_MAX_BAD	10000
 typedef int (*rt_extract_next_fn)(void *ctx, struct rt_frame *ret);
 
 /* Runs every frame of a source through an extractor into *ret (fresh

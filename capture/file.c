@@ -24,6 +24,7 @@
 
 #define RT_LOG_TAG "file"
 #include "base/rt_err.h"
+#include "base/rt_file.h"
 #include "base/rt_log.h"
 #include "capture/capture_int.h"
 #include "capture/rtv.h"
@@ -44,18 +45,32 @@ struct rt_file {
 	atomic_int	warned_skip;
 	atomic_int	warned_ts;
 	atomic_int	warned_bad;
+	atomic_int	warned_rec;
 };
 
 #define FILE_OF(c) ((struct rt_file *)(c))
 
+/* The next good record: damaged ones are skipped and counted (the reader
+ * moves past each, so this ends), a take cut short is said once. */
 static int read_rtv(struct rt_file *f)
 {
-	int r = rt_rtv_next(f->rtv, &f->frame);
+	const struct rt_rtv_stats *st = rt_rtv_stats(f->rtv);
+	int r;
 
-	if (r == RT_EINPUT)
-		rt_log_once(&f->warned_bad, LOG_ERR,
-			    "'%s': corrupt record, ending the replay here",
+	while ((r = rt_rtv_next(f->rtv, &f->frame)) == RT_EINPUT) {
+		if (st->missing) {
+			rt_log_once(&f->warned_bad, LOG_WARNING,
+				    "'%s': truncated: the header counts %llu frames, the file ends %llu short; using those before",
+				    f->base.device,
+				    (unsigned long long)rt_rtv_header(f->rtv)->n_frames,
+				    (unsigned long long)st->missing);
+			return -EPIPE;
+		}
+		f->base.info.errors++;
+		rt_log_once(&f->warned_rec, LOG_WARNING,
+			    "'%s': damaged record (CRC or size), skipping such records (counted)",
 			    f->base.device);
+	}
 	return r;
 }
 
@@ -211,15 +226,18 @@ static const struct rt_capture_ops file_ops = {
 	.destroy = file_destroy,
 };
 
-/* 1 if path starts with the .rtv magic, 0 if not, -errno. */
+/* 1 if path starts with the .rtv magic, 0 if not, -errno, -EISDIR or
+ * RT_ENOTREG: the path is checked here for both readers, OpenCV opening
+ * by name whatever it is (a FIFO would block it). */
 static int is_rtv(const char *path)
 {
 	char magic[4];
-	FILE *fp = fopen(path, "rbe");
+	FILE *fp;
 	size_t n;
+	int r = rt_file_fopen_read(path, &fp);
 
-	if (!fp)
-		return -errno;
+	if (r < 0)
+		return r;
 	n = fread(magic, 1, sizeof(magic), fp);
 	fclose(fp);
 	return n == sizeof(magic) && !memcmp(magic, "RTV1", 4);

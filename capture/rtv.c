@@ -15,8 +15,10 @@
  * What counts as damage: in a take whose count is still 0 (the writer
  * never finished), a record cut short or failing its CRC at the very end
  * of the file is the crash's half-written frame: dropped, the take ends
- * there (-EPIPE). The same inside the file, or anywhere in a finished
- * take, is corruption: RT_EINPUT. */
+ * there (-EPIPE). Any other bad record is skipped (RT_EINPUT, counted),
+ * the reader past it: a raw format's record has one size, so a wrong size
+ * field still tells where the next record starts. A finished take that
+ * ends before its count ends with one RT_EINPUT (stats.missing). */
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
@@ -28,6 +30,7 @@
 #include <unistd.h>
 
 #include "base/rt_err.h"
+#include "base/rt_file.h"
 #include "capture/rtv.h"
 
 #define RTV_MAGIC	"RTV1"
@@ -42,7 +45,9 @@ struct rt_rtv_reader {
 	struct rt_rtv_header	h;
 	uint64_t		file_size;	/* at open: a growing file is not followed */
 	uint64_t		pos;		/* offset of the next record */
-	uint64_t		index;		/* frames returned since the start */
+	uint64_t		index;		/* records read (or skipped) since the start */
+	int			done;		/* ended: -EPIPE from now on */
+	struct rt_rtv_stats	stats;
 	uint8_t			*buf;
 	size_t			cap;
 };
@@ -172,8 +177,7 @@ static uint32_t frame_stride(const struct rt_rtv_header *h)
 
 /* ---- reader ---- */
 
-static int parse_header(const uint8_t *b, uint64_t file_size,
-			struct rt_rtv_header *h)
+static int parse_header(const uint8_t *b, struct rt_rtv_header *h)
 {
 	if (memcmp(b, RTV_MAGIC, 4))
 		return RT_EINPUT;
@@ -183,12 +187,17 @@ static int parse_header(const uint8_t *b, uint64_t file_size,
 	h->fps_num = get32(b + 16);
 	h->fps_den = get32(b + 20);
 	h->n_frames = get64(b + RTV_COUNT_OFF);
-	if (!header_valid(h))
-		return RT_EINPUT;
-	/* A finished take cannot claim more frames than its bytes hold. */
-	if (h->n_frames > (file_size - RTV_HDR_SIZE) / (RTV_REC_SIZE + 1))
-		return RT_EINPUT;
-	return 0;
+	return header_valid(h) ? 0 : RT_EINPUT;
+}
+
+/* The smallest file that holds a finished take's n_frames records:
+ * exact for the raw formats, one byte a frame for MJPEG. */
+static int holds_count(const struct rt_rtv_header *h, uint64_t file_size)
+{
+	uint64_t rec = RTV_REC_SIZE + (frame_stride(h) ?
+				       (uint64_t)frame_stride(h) * h->height : 1);
+
+	return h->n_frames <= (file_size - RTV_HDR_SIZE) / rec;
 }
 
 static int read_header(rt_rtv_reader *r)
@@ -197,25 +206,29 @@ static int read_header(rt_rtv_reader *r)
 
 	if (fread(b, 1, sizeof(b), r->f) != sizeof(b))
 		return ferror(r->f) ? -EIO : RT_EINPUT;
-	return parse_header(b, r->file_size, &r->h);
+	return parse_header(b, &r->h);
 }
 
 int rt_rtv_probe(const char *path, struct rt_rtv_header *ret)
 {
+	struct rt_rtv_header h;
 	uint8_t b[RTV_HDR_SIZE];
 	struct stat st;
-	int fd = open(path, O_RDONLY | O_CLOEXEC), e = 0;
+	int fd = rt_file_open_read(path), e = 0;
 
 	if (fd < 0)
-		return -errno;
+		return fd == -EISDIR || fd == RT_ENOTREG ? RT_EINPUT : fd;
 	if (fstat(fd, &st) < 0)
 		e = -errno;
-	else if (!S_ISREG(st.st_mode) || st.st_size < RTV_HDR_SIZE)
+	else if (st.st_size < RTV_HDR_SIZE)
 		e = RT_EINPUT;
 	else if (pread(fd, b, sizeof(b), 0) != (ssize_t)sizeof(b))
 		e = -EIO;
-	else
-		e = parse_header(b, (uint64_t)st.st_size, ret);
+	else if ((e = parse_header(b, &h)) == 0 &&
+		 !holds_count(&h, (uint64_t)st.st_size))
+		e = RT_EINPUT;	/* cut short: a half-copied take */
+	if (e == 0)
+		*ret = h;
 	close(fd);
 	return e;
 }
@@ -228,19 +241,16 @@ int rt_rtv_open(const char *path, rt_rtv_reader **ret)
 
 	if (!r)
 		return -ENOMEM;
-	r->f = fopen(path, "rbe");
-	if (!r->f) {
-		e = -errno;
-		goto out_free;
+	e = rt_file_fopen_read(path, &r->f);
+	if (e < 0) {
+		free(r);
+		/* Not a take, whatever it is: the callers' RT_EINPUT. */
+		return e == -EISDIR || e == RT_ENOTREG ? RT_EINPUT : e;
 	}
 	/* Bigger than the default so a 720p YUYV frame is a few reads. */
 	setvbuf(r->f, NULL, _IOFBF, RTV_WBUF);
 	if (fstat(fileno(r->f), &st) < 0) {
 		e = -errno;
-		goto out_close;
-	}
-	if (!S_ISREG(st.st_mode)) {
-		e = RT_EINPUT;
 		goto out_close;
 	}
 	r->file_size = (uint64_t)st.st_size;
@@ -251,12 +261,13 @@ int rt_rtv_open(const char *path, rt_rtv_reader **ret)
 	e = read_header(r);
 	if (e < 0)
 		goto out_close;
+	r->stats.short_count = r->h.n_frames &&
+			       !holds_count(&r->h, r->file_size);
 	r->pos = RTV_HDR_SIZE;
 	*ret = r;
 	return 0;
 out_close:
 	fclose(r->f);
-out_free:
 	free(r);
 	return e;
 }
@@ -264,6 +275,11 @@ out_free:
 const struct rt_rtv_header *rt_rtv_header(const rt_rtv_reader *r)
 {
 	return &r->h;
+}
+
+const struct rt_rtv_stats *rt_rtv_stats(const rt_rtv_reader *r)
+{
+	return &r->stats;
 }
 
 static int reserve(rt_rtv_reader *r, size_t size)
@@ -280,43 +296,85 @@ static int reserve(rt_rtv_reader *r, size_t size)
 	return 0;
 }
 
-/* A bad record: the torn tail of an unfinished take ends it, anything
- * else is corruption. end is where the record claims to end. */
-static int bad_record(const rt_rtv_reader *r, uint64_t end)
+/* The reader ends: code e now, -EPIPE on every later call, so no caller
+ * loop can spin on an error whatever it does with it. */
+static int finish(rt_rtv_reader *r, int e)
 {
-	if (r->h.n_frames == 0 && end >= r->file_size)
-		return -EPIPE;
+	r->done = 1;
+	return e;
+}
+
+/* The file ends before the header's count: counted, reported once. */
+static int cut_short(rt_rtv_reader *r)
+{
+	r->stats.missing = r->h.n_frames - r->index;
+	return finish(r, RT_EINPUT);
+}
+
+/* A record cannot be read whole: the torn tail of an unfinished take ends
+ * it quietly, a finished take is cut short. */
+static int bad_tail(rt_rtv_reader *r)
+{
+	if (r->h.n_frames == 0) {
+		r->stats.torn = 1;
+		return finish(r, -EPIPE);
+	}
+	return cut_short(r);
+}
+
+/* A damaged record inside the file: skipped once, counted; the reader
+ * moves to next (past the record) so the following call reads on. */
+static int skip_record(rt_rtv_reader *r, uint64_t next)
+{
+	if (fseeko(r->f, (off_t)next, SEEK_SET) < 0)
+		return finish(r, -errno);
+	r->pos = next;
+	r->index++;
+	r->stats.skipped++;
 	return RT_EINPUT;
 }
 
-int rt_rtv_next(rt_rtv_reader *r, struct rt_frame *ret_frame)
+/* Where a record whose size field does not fit the format ends: raw
+ * formats have one record size, so only the field is wrong and the
+ * records after it are found; an MJPEG record ends where its field says
+ * (0 when that is past the file: nothing after it can be found). */
+static uint64_t misfit_end(const rt_rtv_reader *r, uint64_t size)
+{
+	uint64_t fixed = (uint64_t)frame_stride(&r->h) * r->h.height;
+	uint64_t end = r->pos + RTV_REC_SIZE + (fixed ? fixed : size);
+
+	return end <= r->file_size ? end : 0;
+}
+
+static int read_record(rt_rtv_reader *r, struct rt_frame *ret_frame)
 {
 	uint8_t b[RTV_REC_SIZE];
-	uint64_t size;
-	uint64_t end;
+	uint64_t size, end;
 	int e;
 
-	if (r->h.n_frames && r->index >= r->h.n_frames)
-		return -EPIPE;
-	if (r->pos == r->file_size)	/* clean end, or a finished take cut short */
-		return r->h.n_frames ? RT_EINPUT : -EPIPE;
 	if (r->pos + RTV_REC_SIZE > r->file_size)
-		return bad_record(r, r->file_size);
+		return bad_tail(r);
 	if (fread(b, 1, sizeof(b), r->f) != sizeof(b))
-		return ferror(r->f) ? -EIO : bad_record(r, r->file_size);
+		return ferror(r->f) ? finish(r, -EIO) : bad_tail(r);
 	size = get32(b + 16);
+	if (!frame_size_valid(&r->h, size)) {
+		end = misfit_end(r, size);
+		return end ? skip_record(r, end) : bad_tail(r);
+	}
 	end = r->pos + RTV_REC_SIZE + size;
 	if (end > r->file_size)
-		return bad_record(r, end);
-	if (!frame_size_valid(&r->h, size))
-		return RT_EINPUT;
+		return bad_tail(r);
 	e = reserve(r, size);
 	if (e < 0)
-		return e;
+		return finish(r, e);
 	if (fread(r->buf, 1, size, r->f) != size)
-		return ferror(r->f) ? -EIO : bad_record(r, end);
-	if (crc32_ieee(r->buf, size) != get32(b + 20))
-		return bad_record(r, end);
+		return ferror(r->f) ? finish(r, -EIO) : bad_tail(r);
+	if (crc32_ieee(r->buf, size) != get32(b + 20)) {
+		/* The torn last frame of an unfinished take, or damage. */
+		if (r->h.n_frames == 0 && end == r->file_size)
+			return bad_tail(r);
+		return skip_record(r, end);
+	}
 	r->pos = end;
 	r->index++;
 	*ret_frame = (struct rt_frame){
@@ -333,12 +391,23 @@ int rt_rtv_next(rt_rtv_reader *r, struct rt_frame *ret_frame)
 	return 0;
 }
 
+int rt_rtv_next(rt_rtv_reader *r, struct rt_frame *ret_frame)
+{
+	if (r->done || (r->h.n_frames && r->index >= r->h.n_frames))
+		return -EPIPE;
+	if (r->pos >= r->file_size)	/* the end, or a finished take cut short */
+		return r->h.n_frames ? cut_short(r) : finish(r, -EPIPE);
+	return read_record(r, ret_frame);
+}
+
 int rt_rtv_rewind(rt_rtv_reader *r)
 {
 	if (fseeko(r->f, RTV_HDR_SIZE, SEEK_SET) < 0)
 		return -errno;
 	r->pos = RTV_HDR_SIZE;
 	r->index = 0;
+	r->done = 0;
+	r->stats = (struct rt_rtv_stats){ .short_count = r->stats.short_count };
 	return 0;
 }
 

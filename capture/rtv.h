@@ -10,9 +10,14 @@
  * followed by size bytes. CRC32 is zlib's (IEEE 802.3). Raw formats hold
  * exactly width*height*bpp bytes a frame (YUYV 2, GRAY 1).
  * A truncated last frame (crash while writing: the count is still 0) is
- * detected by its size/crc and dropped on read, never returned; a bad
- * frame anywhere else, or a finished take shorter than its count, is
- * corruption (RT_EINPUT). Readers see the file as it was at open. */
+ * detected by its size/crc and dropped on read, never returned. Elsewhere
+ * a record failing its CRC, or whose size does not fit the format, is
+ * skipped once and counted (rt_rtv_stats), the records after it read on;
+ * a finished take shorter than its count (a half-copied file) gives the
+ * frames it holds, then one RT_EINPUT with stats.missing set. Every call
+ * of rt_rtv_next moves the reader on or ends it: a loop over it ends after
+ * at most (file size - 32) / 24 + 2 calls whatever it does with errors.
+ * Readers see the file as it was at open. */
 #ifndef RT_CAPTURE_RTV_H
 #define RT_CAPTURE_RTV_H
 
@@ -32,20 +37,37 @@ struct rt_rtv_header {
 	uint64_t	n_frames;
 };
 
+/* What a reader met since open (or the last rewind). */
+struct rt_rtv_stats {
+	uint64_t	skipped;	/* damaged records skipped (CRC, size) */
+	uint64_t	missing;	/* frames the header counts past the file's end */
+	int		short_count;	/* at open: the file is too small for the count */
+	int		torn;		/* an unfinished take's torn last record dropped */
+};
+
 typedef struct rt_rtv_reader rt_rtv_reader;
 typedef struct rt_rtv_writer rt_rtv_writer;
 
-/* 0, -errno from open, RT_EINPUT (not an .rtv, or a bad header). */
+/* Opened through base/rt_file.h (no wait on a FIFO). 0, -errno from open,
+ * RT_EINPUT (not a regular file, not an .rtv, or a bad header). A finished
+ * take too short for its count opens (stats.short_count): its frames are
+ * read, then the shortfall reported. */
 int rt_rtv_open(const char *path, rt_rtv_reader **ret);
 /* The header alone (32 bytes read, no buffer), checked as rt_rtv_open
- * does: a cheap look at many takes. 0, -errno, RT_EINPUT. */
+ * does and against the file's size (a finished take too short for its
+ * count is RT_EINPUT here): a cheap look at many takes. 0, -errno,
+ * RT_EINPUT. */
 int rt_rtv_probe(const char *path, struct rt_rtv_header *ret);
 /* n_frames is 0 for a take whose writer never finished. */
 const struct rt_rtv_header *rt_rtv_header(const rt_rtv_reader *r);
 /* Next frame; *ret_frame (data included) valid until the next call or
- * close. 0, -EPIPE at the end, RT_EINPUT (corrupt), -EIO, -ENOMEM. */
+ * close. 0; -EPIPE at the end (and on every call after any other error
+ * but a skip); RT_EINPUT: a damaged record skipped (stats.skipped: call
+ * again for the next one) or the take cut short (stats.missing: the end);
+ * -EIO, -ENOMEM (the reader ends). */
 int rt_rtv_next(rt_rtv_reader *r, struct rt_frame *ret_frame);
-int rt_rtv_rewind(rt_rtv_reader *r);
+const struct rt_rtv_stats *rt_rtv_stats(const rt_rtv_reader *r);
+int rt_rtv_rewind(rt_rtv_reader *r);	/* to the first frame, stats cleared */
 void rt_rtv_close(rt_rtv_reader *r);	/* NULL does nothing */
 
 /* Creates or truncates path; h->n_frames is ignored. -EINVAL (bad header:

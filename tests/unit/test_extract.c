@@ -4,7 +4,8 @@
  * ROIs; a dropped frame is flagged; damaged MJPEG frames are skipped and
  * counted; a frame that decodes but is wrong on its own is told from
  * motion and dropped (vision/glitch.h); a synthetic stop lands on the
- * right samples; errors. */
+ * right samples; a source stuck on a bad frame ends, FIFOs and
+ * directories are refused; errors. */
 #include <errno.h>
 #include <math.h>
 #include <setjmp.h>
@@ -14,6 +15,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 #include <cmocka.h>
 #include <turbojpeg.h>
@@ -451,6 +453,49 @@ static void recorded_take_through_the_file_backend(void **state)
 	tjDestroy(tj);
 }
 
+/* A source stuck on one bad frame (RT_EINPUT without moving on): the
+ * driver gives up after RT_EXTRACT_MAX_BAD of them instead of spinning. */
+static int stuck_next(void *ctx, struct rt_frame *ret)
+{
+	(void)ret;
+	++*(long *)ctx;
+	return RT_EINPUT;
+}
+
+static void a_stuck_source_ends(void **state)
+{
+	(void)state;
+	struct rt_extract_source src = { RT_PIX_GRAY, 64, 48, 30 };
+	struct rt_extract_opts o;
+	struct rt_extract_table t = { 0 };
+	long calls = 0;
+
+	rt_extract_opts_default(&o);
+	assert_int_equal(rt_extract_frames(stuck_next, &calls, &src, &o, &t),
+			 RT_EINPUT);
+	assert_int_equal(calls, RT_EXTRACT_MAX_BAD);
+	assert_null(t.t_s);
+}
+
+/* A FIFO (a plain open waits for a writer forever) and a directory are
+ * refused before anything reads them. */
+static void not_regular_refused(void **state)
+{
+	(void)state;
+	const char *dir = getenv("TMPDIR");
+	char path[4096];
+	struct rt_extract_opts o;
+	struct rt_extract_table t = { 0 };
+
+	snprintf(path, sizeof(path), "%s/rt-test-extract-fifo-%d.rtv",
+		 dir && *dir ? dir : "/tmp", (int)getpid());
+	assert_int_equal(mkfifo(path, 0600), 0);
+	rt_extract_opts_default(&o);
+	assert_int_equal(rt_extract_file(path, &o, &t), RT_ENOTREG);
+	unlink(path);
+	assert_int_equal(rt_extract_file("/", &o, &t), -EISDIR);
+}
+
 static void errors(void **state)
 {
 	(void)state;
@@ -499,6 +544,8 @@ int main(void)
 		cmocka_unit_test(glitch_test_tells_damage_from_motion),
 		cmocka_unit_test(a_damaged_frame_is_dropped),
 		cmocka_unit_test(recorded_take_through_the_file_backend),
+		cmocka_unit_test(a_stuck_source_ends),
+		cmocka_unit_test(not_regular_refused),
 		cmocka_unit_test(errors),
 	};
 

@@ -1,6 +1,7 @@
 /* test_rtv.c: the recorded-take container: round trip, the CRC (zlib's),
- * a crash's torn last frame dropped and never returned, corruption
- * elsewhere refused, header and frame validation, rewind, abort, the
+ * a crash's torn last frame dropped and never returned, damage elsewhere
+ * skipped once and counted (every flipped byte ends the read), a take cut
+ * short reported, FIFOs refused, header and frame validation, rewind, abort, the
  * header alone (probe), the header's rate as a fraction. Files
  * live in a fresh temporary directory; takes are small synthetic frames
  * written through the writer, then damaged byte by byte. */
@@ -209,31 +210,184 @@ static void torn_tail_dropped(void **state)
 	assert_int_equal(n, 0);
 }
 
-static void corruption_refused(void **state)
+/* Reads a take to its end whatever next says, as a careless caller would:
+ * frames, skips (RT_EINPUT) and calls counted. The reader must end within
+ * (size - 32) / 24 + 2 calls (rtv.h); the loop is bounded a little past
+ * that, so a reader that stops advancing fails here instead of hanging. */
+struct loop_result {
+	int		frames;
+	int		einput;
+	int		last;	/* the code before -EPIPE, 0 if none */
+	struct rt_rtv_stats st;
+};
+
+static struct loop_result read_loop(const char *path)
+{
+	struct loop_result lr = { 0 };
+	long bound = (long)(file_size(path) - HDR) / REC + 2;
+	rt_rtv_reader *r;
+	struct rt_frame f;
+	long calls = 0;
+	int e;
+
+	assert_int_equal(rt_rtv_open(path, &r), 0);
+	while ((e = rt_rtv_next(r, &f)) != -EPIPE) {
+		assert_true(++calls <= bound);
+		lr.frames += e == 0;
+		lr.einput += e == RT_EINPUT;
+		if (e < 0)
+			lr.last = e;
+	}
+	assert_int_equal(rt_rtv_next(r, &f), -EPIPE);	/* ended stays ended */
+	lr.st = *rt_rtv_stats(r);
+	rt_rtv_close(r);
+	return lr;
+}
+
+/* A bad record is skipped once and counted, the records after it read;
+ * a finished take cut short gives what it holds and says so once. */
+static void damage_skipped(void **state)
 {
 	const char *p = tmp_path("bad.rtv");
-	int n;
+	struct loop_result lr;
 
 	(void)state;
-	/* A bad frame with frames after it. */
-	write_take(p, 10, 0);
-	flip(p, rec_off(4) + REC + 2);
-	assert_int_equal(read_all(p, &n), RT_EINPUT);
-	assert_int_equal(n, 4);
-	/* A finished take shorter than its count. */
-	write_take(p, 10, 1);
-	assert_int_equal(truncate(p, rec_off(10) - 2), 0);
-	assert_int_equal(read_all(p, &n), RT_EINPUT);
-	assert_int_equal(n, 9);
-	write_take(p, 10, 1);
-	assert_int_equal(truncate(p, rec_off(9)), 0);
-	assert_int_equal(read_all(p, &n), RT_EINPUT);
-	assert_int_equal(n, 9);
+	for (int fin = 0; fin <= 1; fin++) {
+		/* A flipped byte inside frame 4: a CRC mismatch. */
+		write_take(p, 10, fin);
+		flip(p, rec_off(4) + REC + 2);
+		lr = read_loop(p);
+		assert_int_equal(lr.frames, 9);
+		assert_int_equal(lr.einput, 1);
+		assert_int_equal(lr.st.skipped, 1);
+		assert_int_equal(lr.st.missing, 0);
+	}
 	/* A finished take with a bad CRC in its last frame. */
 	write_take(p, 10, 1);
 	flip(p, rec_off(10) - 1);
-	assert_int_equal(read_all(p, &n), RT_EINPUT);
-	assert_int_equal(n, 9);
+	lr = read_loop(p);
+	assert_int_equal(lr.frames, 9);
+	assert_int_equal(lr.st.skipped, 1);
+	/* A finished take cut inside its last frame, at a record boundary,
+	 * and half copied. */
+	write_take(p, 10, 1);
+	assert_int_equal(truncate(p, rec_off(10) - 2), 0);
+	lr = read_loop(p);
+	assert_int_equal(lr.frames, 9);
+	assert_int_equal(lr.einput, 1);
+	assert_int_equal(lr.st.missing, 1);
+	write_take(p, 10, 1);
+	assert_int_equal(truncate(p, rec_off(9)), 0);
+	lr = read_loop(p);
+	assert_int_equal(lr.frames, 9);
+	assert_int_equal(lr.st.missing, 1);
+	write_take(p, 10, 1);
+	assert_int_equal(truncate(p, rec_off(5)), 0);
+	lr = read_loop(p);
+	assert_int_equal(lr.frames, 5);
+	assert_int_equal(lr.einput, 1);
+	assert_int_equal(lr.st.missing, 5);
+	assert_true(lr.st.short_count);
+	/* An MJPEG size field pointing past the file's end: nothing after it
+	 * can be found, the take is short by the rest. */
+	write_take(p, 10, 1);
+	flip(p, rec_off(6) + 19);
+	lr = read_loop(p);
+	assert_int_equal(lr.frames, 6);
+	assert_int_equal(lr.st.missing, 4);
+	/* A zero size: skipped, the bytes after it read as records until the
+	 * reader finds its way or ends; never a loop. */
+	write_take(p, 10, 1);
+	{
+		int fd = open(p, O_RDWR);
+		uint8_t z[4] = { 0 };
+
+		assert_int_equal(pwrite(fd, z, 4, rec_off(6) + 16), 4);
+		close(fd);
+	}
+	lr = read_loop(p);
+	assert_int_equal(lr.frames >= 6, 1);
+	assert_true(lr.st.skipped >= 1);
+}
+
+/* Every single flipped byte of a take, header and records: the reader
+ * opens or refuses it, and when open ends within its bound. */
+static void every_flip_ends(void **state)
+{
+	const char *p = tmp_path("flips.rtv");
+	off_t size;
+
+	(void)state;
+	write_take(p, 12, 1);
+	size = file_size(p);
+	for (off_t at = 0; at < size; at++) {
+		rt_rtv_reader *r;
+
+		write_take(p, 12, 1);
+		flip(p, at);
+		if (rt_rtv_open(p, &r) < 0)
+			continue;
+		rt_rtv_close(r);
+		(void)read_loop(p);
+	}
+}
+
+/* A raw take whose size field is wrong: the record size is known, so the
+ * frames after it are found. */
+static void raw_size_skipped(void **state)
+{
+	const char *p = tmp_path("rawbad.rtv");
+	struct rt_rtv_header h = {
+		.fmt = RT_PIX_GRAY, .width = 4, .height = 2, .fps_num = 30,
+		.fps_den = 1,
+	};
+	uint8_t px[8] = { 9, 8, 7 };
+	struct rt_frame f = {
+		.data = px, .size = 8, .width = 4, .height = 2, .stride = 4,
+		.fmt = RT_PIX_GRAY,
+	};
+	struct loop_result lr;
+	rt_rtv_writer *w;
+
+	(void)state;
+	assert_int_equal(rt_rtv_create(p, &h, &w), 0);
+	for (int k = 0; k < 5; k++) {
+		f.ts_us = k * 33333;
+		assert_int_equal(rt_rtv_append(w, &f), 0);
+	}
+	assert_int_equal(rt_rtv_finish(w), 0);
+	flip(p, HDR + 2 * (REC + 8) + 16);	/* frame 2's size: 8 ^ 0x40 */
+	lr = read_loop(p);
+	assert_int_equal(lr.frames, 4);
+	assert_int_equal(lr.st.skipped, 1);
+	assert_int_equal(lr.st.missing, 0);
+	/* Cut: the exact size a raw take needs tells at open. */
+	assert_int_equal(truncate(p, HDR + 3 * (REC + 8)), 0);
+	lr = read_loop(p);
+	assert_true(lr.st.short_count);
+	assert_int_equal(lr.st.missing, 2);
+	{
+		struct rt_rtv_header ph;
+
+		assert_int_equal(rt_rtv_probe(p, &ph), RT_EINPUT);
+	}
+}
+
+/* A FIFO (no writer: a plain open would wait forever), a directory:
+ * refused at once. */
+static void not_regular_refused(void **state)
+{
+	const char *p = tmp_path("fifo.rtv");
+	struct rt_rtv_header h;
+	rt_rtv_reader *r = NULL;
+
+	(void)state;
+	assert_int_equal(mkfifo(p, 0600), 0);
+	assert_int_equal(rt_rtv_open(p, &r), RT_EINPUT);
+	assert_int_equal(rt_rtv_probe(p, &h), RT_EINPUT);
+	assert_int_equal(rt_rtv_open(dir, &r), RT_EINPUT);
+	assert_null(r);
+	unlink(p);
 }
 
 static void headers_validated(void **state)
@@ -438,7 +592,10 @@ int main(void)
 		cmocka_unit_test(round_trip),
 		cmocka_unit_test(crc_is_zlibs),
 		cmocka_unit_test(torn_tail_dropped),
-		cmocka_unit_test(corruption_refused),
+		cmocka_unit_test(damage_skipped),
+		cmocka_unit_test(every_flip_ends),
+		cmocka_unit_test(raw_size_skipped),
+		cmocka_unit_test(not_regular_refused),
 		cmocka_unit_test(headers_validated),
 		cmocka_unit_test(frames_validated),
 		cmocka_unit_test(big_frames),
