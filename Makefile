@@ -100,11 +100,12 @@ all: $(RETIMECTL) $(if $(VV4L2_SRC),$(VV4L2_SO))
 # libretime-client.a: client/lib/ for retimectl (links protocol, formats,
 # core too). libretime-client.so: the installed library, built from its own
 # position-independent, -fvisibility=hidden objects (under obj-lib/) with
-# protocol/, formats/fmt_common.c and base/rt_err.c inside it; only what
+# protocol/, formats/fmt_common.c, base/rt_err.c and base/rt_file.c inside it; only what
 # retime.h marks RT_CLIENT_API is exported (make check-symbols).
 PROTOCOL_SRC := $(wildcard protocol/*.c)
 CLIENT_SRC   := $(wildcard client/lib/*.c)
-CLIENT_SO_SRC := $(CLIENT_SRC) $(PROTOCOL_SRC) formats/fmt_common.c base/rt_err.c
+CLIENT_SO_SRC := $(CLIENT_SRC) $(PROTOCOL_SRC) formats/fmt_common.c base/rt_err.c \
+		 base/rt_file.c
 LIB_PROTOCOL := $(BUILD)/libretime-protocol.a
 LIB_CLIENT   := $(BUILD)/libretime-client.a
 CLIENT_SO    := $(BUILD)/libretime-client.so

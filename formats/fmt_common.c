@@ -19,6 +19,7 @@
 
 #include "base/rt_cleanup.h"
 #include "base/rt_err.h"
+#include "base/rt_file.h"
 #include "formats/fmt_common.h"
 
 void rt_fmt_err_set(struct rt_fmt_err *e, const char *name, size_t line,
@@ -116,10 +117,11 @@ int rt_fmt_slurp_path(const char *path, size_t max_bytes, char **ret,
 	if (strcmp(path, "-") == 0)
 		return rt_fmt_slurp(stdin, "<stdin>", max_bytes, ret, ret_len,
 				    e);
-	f = fopen(path, "rb");
-	if (!f) {
-		r = -errno;
-		rt_fmt_err_set(e, path, 0, 0, "cannot open: %s", strerror(-r));
+	/* No wait on a FIFO, no endless read of a device. */
+	r = rt_file_fopen_read(path, &f);
+	if (r < 0) {
+		rt_fmt_err_set(e, path, 0, 0, "cannot open: %s",
+			       r == -EISDIR ? "is a directory" : rt_strerror(r));
 		return r;
 	}
 	r = rt_fmt_slurp(f, path, max_bytes, ret, ret_len, e);

@@ -34,7 +34,9 @@ void rt_fmt_err_set(struct rt_fmt_err *e, const char *name, size_t line,
 int rt_fmt_slurp(FILE *f, const char *name, size_t max_bytes, char **ret,
 		 size_t *ret_len, struct rt_fmt_err *e);
 
-/* Opens path ("-" = standard input) and slurps it; -errno from fopen. */
+/* Opens path ("-" = standard input) and slurps it: -errno from open,
+ * -EISDIR or RT_ENOTREG (a FIFO, socket or device) before any read
+ * (base/rt_file.h). */
 int rt_fmt_slurp_path(const char *path, size_t max_bytes, char **ret,
 		      size_t *ret_len, struct rt_fmt_err *e);
 

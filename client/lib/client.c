@@ -166,6 +166,7 @@ static int open_socket(const char *path, int timeout_ms,
 		       struct rt_client_error *err)
 {
 	struct sockaddr_un sa = { .sun_family = AF_UNIX };
+	struct stat st;
 	int fd, r;
 
 	if (strlen(path) >= sizeof(sa.sun_path))
@@ -185,6 +186,13 @@ static int open_socket(const char *path, int timeout_ms,
 		if (r == -ETIMEDOUT)
 			return client_fail(err, r, "cannot connect to %s within %d ms (is retimed stuck?)",
 					   path, timeout_ms);
+		/* connect() says "refused" for a path that is no socket at
+		 * all: say what it is instead of blaming the daemon. */
+		if (r == -ECONNREFUSED && stat(path, &st) == 0 &&
+		    !S_ISSOCK(st.st_mode))
+			return client_fail(err, -ENOTSOCK, "cannot connect to %s: not a socket but a %s (see $RETIMED_SOCKET)",
+					   path, S_ISDIR(st.st_mode) ? "directory" :
+					   S_ISREG(st.st_mode) ? "regular file" : "FIFO or device");
 		return client_fail(err, r, "cannot connect to %s: %s%s", path,
 				strerror(-r), connect_hint(r));
 	}

@@ -16,6 +16,7 @@
 #include <strings.h>
 
 #include "base/rt_err.h"
+#include "base/rt_file.h"
 #include "capture/extract.h"
 #include "client/retimectl/cli.h"
 
@@ -65,8 +66,8 @@ int ctl_is_video(const char *path)
 		return 0;
 	if (has_ext(path, video))
 		return 1;
-	f = fopen(path, "rb");
-	if (!f)
+	/* Not fopen: a FIFO would block the sniff before any reader refused it. */
+	if (rt_file_fopen_read(path, &f) < 0)
 		return 0;	/* the CSV reader says why it cannot open */
 	n = fread(b, 1, sizeof(b), f);
 	fclose(f);
