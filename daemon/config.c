@@ -15,8 +15,12 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
+#include <grp.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include "base/rt_err.h"
+#include "base/rt_file.h"
 #include "capture/extract.h"
 #include "daemon/config.h"
 
@@ -148,7 +152,7 @@ void rtd_config_default(struct rtd_config *c)
 	c->controls = cc.controls;
 	c->preset = RT_EXTRACT_DEFAULT_PRESET;
 	c->fps_low_ratio = 0.9;
-	join(c->group, sizeof(c->group), "retimed", "");
+	join(c->group, sizeof(c->group), RTD_DEFAULT_GROUP, "");
 	c->socket_mode = 0660;
 	c->max_line_bytes = (size_t)64 << 20;
 	c->max_clients = 64;
@@ -167,11 +171,38 @@ int rtd_config_no_camera(const struct rtd_config *c)
 
 /* ---- values ---- */
 
+/* Plain decimal, as a person writes it: [-]digits[.digits][e[+-]digits].
+ * strtod alone also takes "0x40", "+64", "inf" and leading blanks: a
+ * value that means 64 to the parser should look like 64 to the reader. */
+static int plain_decimal(const char *v)
+{
+	const char *p = v + (*v == '-');
+	int digits = 0;
+
+	while (isdigit((unsigned char)*p))
+		p++, digits++;
+	if (*p == '.')
+		for (p++; isdigit((unsigned char)*p); p++)
+			digits++;
+	if (!digits)
+		return 0;
+	if (*p == 'e' || *p == 'E') {
+		p += 1 + (p[1] == '-' || p[1] == '+');
+		if (!isdigit((unsigned char)*p))
+			return 0;
+		while (isdigit((unsigned char)*p))
+			p++;
+	}
+	return *p == '\0';
+}
+
 static int parse_double(const char *v, double lo, double hi, double *ret)
 {
 	char *end;
 	double x;
 
+	if (!plain_decimal(v))
+		return -EINVAL;
 	errno = 0;
 	x = strtod(v, &end);
 	if (end == v || *end || errno || !isfinite(x) || x < lo || x > hi)
@@ -230,6 +261,9 @@ static int parse_asize(struct rtd_config *c, const char *v)
 	unsigned w = 0, h = 0;
 	char tail;
 
+	/* sscanf's %u takes blanks, signs: plain digits only. */
+	if (!isdigit((unsigned char)*v) || strspn(v, "0123456789x") != strlen(v))
+		return -EINVAL;
 	if (sscanf(v, "%ux%u%c", &w, &h, &tail) == 2 ||
 	    (sscanf(v, "%u%c", &w, &tail) == 1 && (h = 0, 1))) {
 		if (w < 16 || w > 4096 || (h && (h < 16 || h > 4096)))
@@ -290,17 +324,17 @@ static const char *expected(const struct key *k)
 		return "a string";
 	case K_U32:
 	case K_UINT:
-		return "a whole number in range";
+		return "a plain decimal whole number in range";
 	case K_DOUBLE:
-		return "a number in range";
+		return "a plain decimal number in range";
 	case K_BOOL:
 		return "yes/no, true/false, on/off or 1/0";
 	case K_CONTROL:
-		return "a whole number in range, or -1 to leave the driver's value";
+		return "a plain decimal whole number in range, or -1 to leave the driver's value";
 	case K_SIZE:
 		return "a byte count in range (K, M, G suffixes)";
 	case K_MODE:
-		return "octal permission bits such as 0660";
+		return "octal permission bits such as 0660, not writable by others";
 	case K_FORMAT:
 		return "mjpeg or yuyv";
 	case K_BACKEND:
@@ -325,14 +359,20 @@ static int parse_int_field(const struct key *k, const char *v, void *field)
 	if (k->kind == K_MODE) {
 		unsigned long m;
 
+		if (strspn(v, "01234567") != strlen(v))
+			return -EINVAL;
 		errno = 0;
 		m = strtoul(v, &end, 8);
 		if (end == v || *end || errno || m > (unsigned long)k->hi)
 			return -EINVAL;
+		/* Anyone who may write the socket drives the daemon. */
+		if (m & S_IWOTH)
+			return -EPERM;
 		*(mode_t *)field = (mode_t)m;
 		return 0;
 	}
-	if (parse_double(v, k->lo, k->hi, &x) < 0 || x != floor(x))
+	if (strpbrk(v, ".eE") || parse_double(v, k->lo, k->hi, &x) < 0 ||
+	    x != floor(x))
 		return -EINVAL;
 	if (k->kind == K_U32)
 		*(uint32_t *)field = (uint32_t)x;
@@ -345,12 +385,33 @@ static int parse_int_field(const struct key *k, const char *v, void *field)
 	return 0;
 }
 
+/* v without the blanks around it, into buf: the file's values come
+ * trimmed by inih, flags (--set server.max_clients="64 ") the same way. */
+static const char *trimmed(const char *v, char *buf, size_t size)
+{
+	size_t n;
+
+	while (isspace((unsigned char)*v))
+		v++;
+	n = strlen(v);
+	while (n && isspace((unsigned char)v[n - 1]))
+		n--;
+	if (n >= size)
+		return v;	/* too long for any non-string value anyway */
+	memcpy(buf, v, n);
+	buf[n] = '\0';
+	return buf;
+}
+
 static int apply(struct rtd_config *c, const struct key *k, const char *v,
 		 char *err, size_t n)
 {
 	void *field = (char *)c + k->off;
+	char buf[256];
 	int r = 0;
 
+	if (k->kind != K_STR)
+		v = trimmed(v, buf, sizeof(buf));
 	switch (k->kind) {
 	case K_STR:
 		if (strlen(v) >= k->size) {
@@ -379,7 +440,9 @@ static int apply(struct rtd_config *c, const struct key *k, const char *v,
 		r = parse_int_field(k, v, field);
 		break;
 	}
-	if (r < 0)
+	if (r == -EPERM)
+		set_err(err, n, "%s = '%s': lets every local user write to the socket and drive the daemon; expected at most 0770 (the group is the trust boundary)", k->name, v);
+	else if (r < 0)
 		set_err(err, n, "%s = '%s': expected %s", k->name, v, expected(k));
 	return r < 0 ? -EINVAL : 0;
 }
@@ -422,6 +485,7 @@ struct load_ctx {
 	size_t		line;
 	int		failed;
 	unsigned char	seen[N_KEYS];
+	int		read_errno;	/* the file could not be read to its end */
 	char		*err;
 	size_t		err_size;
 };
@@ -467,23 +531,41 @@ static void check_header(struct load_ctx *x, const char *s)
 		ctx_fail(x, "unknown section [%s]: expected [camera], [analysis], [server] or [storage]", name);
 }
 
-/* fgets for inih that counts lines and refuses over-long ones. */
+/* fgets for inih that counts lines and refuses over-long ones, NUL bytes
+ * (binary, not text: fgets would hide them and read on) and read errors
+ * (fgets says those as the end of the file). After a failure it says
+ * end of file, so inih stops there: a 2 GB file of NULs costs one line. */
 static char *read_line(char *str, int num, void *stream)
 {
 	struct load_ctx *x = stream;
-	size_t len;
-	int ch;
+	int len = 0, ch = 0;
 
-	if (!fgets(str, num, x->f))
+	if (x->failed)
 		return NULL;
+	while (len < num - 1 && (ch = getc(x->f)) != EOF) {
+		if (ch == '\0') {
+			x->line++;
+			ctx_fail(x, "a NUL byte at column %d: not a text file", len + 1);
+			return NULL;
+		}
+		str[len++] = (char)ch;
+		if (ch == '\n')
+			break;
+	}
+	if (ch == EOF && ferror(x->f)) {
+		x->line++;
+		x->read_errno = errno ? errno : EIO;
+		ctx_fail(x, "cannot read: %s", strerror(x->read_errno));
+		return NULL;
+	}
+	if (len == 0)
+		return NULL;
+	str[len] = '\0';
 	x->line++;
-	len = strlen(str);
-	if (len && str[len - 1] != '\n' && !feof(x->f)) {
-		while ((ch = fgetc(x->f)) != EOF && ch != '\n')
-			;
+	if (str[len - 1] != '\n' && len == num - 1 &&
+	    (ch = getc(x->f)) != EOF && ch != '\n') {
 		ctx_fail(x, "line longer than %d bytes", num - 3);
-		str[0] = '\0';
-		return str;
+		return NULL;
 	}
 	check_header(x, str);
 	return str;
@@ -515,6 +597,30 @@ static int on_key(void *user, const char *section, const char *name,
 	return 1;
 }
 
+/* The file, if it is one (base/rt_file.h: a FIFO, /dev/zero or a
+ * directory is refused before any read) of a size a configuration has. */
+static int open_config(const char *path, FILE **ret, char *err,
+		       size_t err_size)
+{
+	struct stat st;
+	FILE *f;
+	int r = rt_file_fopen_read(path, &f);
+
+	if (r < 0) {
+		set_err(err, err_size, "%s: cannot open: %s", path,
+			r == -EISDIR ? "is a directory" : rt_strerror(r));
+		return r;
+	}
+	if (fstat(fileno(f), &st) == 0 && st.st_size > RTD_CONFIG_MAX_BYTES) {
+		set_err(err, err_size, "%s: %lld bytes, more than the %d a configuration may have",
+			path, (long long)st.st_size, RTD_CONFIG_MAX_BYTES);
+		fclose(f);
+		return -EFBIG;
+	}
+	*ret = f;
+	return 0;
+}
+
 int rtd_config_load(struct rtd_config *c, const char *path, int required,
 		    char *err, size_t err_size)
 {
@@ -522,14 +628,9 @@ int rtd_config_load(struct rtd_config *c, const char *path, int required,
 			      .err_size = err_size };
 	int r;
 
-	x.f = fopen(path, "re");
-	if (!x.f) {
-		r = -errno;
-		if (!required && r == -ENOENT)
-			return 0;
-		set_err(err, err_size, "%s: cannot open: %s", path, strerror(-r));
-		return r;
-	}
+	r = open_config(path, &x.f, err, err_size);
+	if (r < 0)
+		return !required && r == -ENOENT ? 0 : r;
 	r = ini_parse_stream(read_line, &x, on_key, &x);
 	fclose(x.f);
 	if (r > 0 && !x.failed) {
@@ -540,7 +641,7 @@ int rtd_config_load(struct rtd_config *c, const char *path, int required,
 		return -EIO;
 	}
 	if (x.failed)
-		return -EINVAL;
+		return x.read_errno ? -x.read_errno : -EINVAL;
 	join(c->source, sizeof(c->source), path, "");
 	return 0;
 }
@@ -553,6 +654,13 @@ int rtd_config_check(const struct rtd_config *c, char *err, size_t err_size)
 	}
 	if (!c->socket_path[0] || c->socket_path[0] != '/') {
 		set_err(err, err_size, "socket '%s': expected an absolute path (set [server] socket or --socket; a user daemon needs $XDG_RUNTIME_DIR)", c->socket_path);
+		return -EINVAL;
+	}
+	/* The default group is used when it exists (a user daemon has none);
+	 * a group named on purpose must exist, or the socket would quietly
+	 * keep the daemon's own group. */
+	if (c->group[0] && strcmp(c->group, RTD_DEFAULT_GROUP) && !getgrnam(c->group)) {
+		set_err(err, err_size, "[server] group '%s': no such group", c->group);
 		return -EINVAL;
 	}
 	if (c->format == RT_PIX_YUYV && (c->width & 1)) {

@@ -26,6 +26,8 @@
 #include "vision/flow.h"
 
 #define RTD_DEFAULT_CONFIG	"/etc/retimed/retimed.conf"
+#define RTD_DEFAULT_GROUP	"retimed"	/* the socket's, when it exists */
+#define RTD_CONFIG_MAX_BYTES	(1 << 20)	/* a bigger file is not a configuration */
 #define RTD_PATH_MAX		4096
 #define RTD_SOCKET_PATH_MAX	108	/* sun_path */
 #define RTD_MAX_EXTRA_ROIS	(RT_FLOW_MAX_ROIS - 1)	/* besides the whole frame */
@@ -76,8 +78,11 @@ void rtd_config_default(struct rtd_config *c);
 
 /* Reads path into c (keys override what c holds). required = 0 makes a
  * missing file fine (the default path). On failure err says
- * "FILE:LINE: ..." and the return is -EINVAL (bad content) or -errno
- * (cannot open); c is then partly updated: callers stop. */
+ * "FILE:LINE: ..." and the return is -EINVAL (bad content: also a NUL
+ * byte, an over-long line), -errno (cannot open, or cannot read to the
+ * end: FILE:LINE of the failed read), -EISDIR / RT_ENOTREG (a directory,
+ * FIFO or device: refused before reading) or -EFBIG (over
+ * RTD_CONFIG_MAX_BYTES); c is then partly updated: callers stop. */
 int rtd_config_load(struct rtd_config *c, const char *path, int required,
 		    char *err, size_t err_size);
 
@@ -88,7 +93,8 @@ int rtd_config_set(struct rtd_config *c, const char *section,
 		   const char *key, const char *value, char *err,
 		   size_t err_size);
 
-/* Cross-field checks after everything is applied. 0 or -EINVAL. */
+/* Cross-field checks after everything is applied; a [server] group other
+ * than RTD_DEFAULT_GROUP must exist. 0 or -EINVAL. */
 int rtd_config_check(const struct rtd_config *c, char *err, size_t err_size);
 
 /* The effective configuration as a valid config file. */

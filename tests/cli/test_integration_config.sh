@@ -2,7 +2,11 @@
 # test_integration_config.sh: retimed --check-config: a valid file prints
 # the effective configuration (flags applied, a valid file itself); an
 # unknown key, an unknown section, a bad value or a key given twice is
-# exit 2 naming FILE:LINE. Run from the repo root; env RT_BUILD.
+# exit 2 naming FILE:LINE; numbers are plain decimal (0x40, +64 refused,
+# "64 " trimmed), a world-writable socket mode and an unknown group are
+# refused; a directory, a FIFO, /dev/zero, a NUL byte, a file too big or
+# one that cannot be read to its end are refused at once (each under a
+# 10 s timeout, so a hang fails). Run from the repo root; env RT_BUILD.
 set -u
 RT_BUILD=${RT_BUILD:-build}
 D="$RT_BUILD/retimed"
@@ -53,6 +57,48 @@ printf '[storage]\nkeep_frames = yes\nkeep_frames = no\n' >"$TMP/twice.conf"
 bad twice.conf 3 "set twice"
 printf '[analysis]\nroi = full=0,0,1,1\n' >"$TMP/roi.conf"
 bad roi.conf 2 "NAME=X,Y,W,H"
+printf '[server]\nmax_clients = 0x40\n' >"$TMP/hex.conf"
+bad hex.conf 2 "plain decimal"
+printf '[server]\nmax_clients = +64\n' >"$TMP/plus.conf"
+bad plus.conf 2 "plain decimal"
+printf '[camera]\nfps = inf\n' >"$TMP/inf.conf"
+bad inf.conf 2 "plain decimal"
+printf '[server]\nmode = 0777\n' >"$TMP/mode.conf"
+bad mode.conf 2 "every local user write"
+printf '[server]\nmode = 0o660\n' >"$TMP/mode2.conf"
+bad mode2.conf 2 "octal"
+printf '[server]\nmax_clients = 6\0004\n' >"$TMP/nul.conf"
+bad nul.conf 2 "a NUL byte at column 16"
+printf '[server]\nmax_clients = 64 \n' >"$TMP/trail.conf"
+"$D" --check-config "$TMP/trail.conf" --set 'server.client_stall_s= 5 ' \
+	>"$TMP/out" 2>"$TMP/err" || { cat "$TMP/err" >&2; fail "'64 ' refused"; }
+grep -q '^max_clients = 64$' "$TMP/out" || fail "'64 ' not read as 64"
+grep -q '^client_stall_s = 5$' "$TMP/out" || fail "--set ' 5 ' not read as 5"
+"$D" --check-config "$TMP/trail.conf" --set server.max_clients=+64 \
+	>/dev/null 2>"$TMP/err" && fail "--set +64 accepted"
+grep -q "plain decimal" "$TMP/err" || fail "--set +64: $(cat "$TMP/err")"
+printf '[server]\ngroup = rt-no-such-group\n' >"$TMP/group.conf"
+"$D" --check-config "$TMP/group.conf" >/dev/null 2>"$TMP/err" && fail "an unknown group was accepted"
+grep -q "group 'rt-no-such-group': no such group" "$TMP/err" || fail "group: $(cat "$TMP/err")"
+refused() {	# refused PATH TEXT: at once (no hang), TEXT in the message
+	timeout 10 "$D" --check-config "$1" >/dev/null 2>"$TMP/err"
+	rc=$?
+	[ $rc -eq 124 ] && fail "$1: --check-config hung"
+	[ $rc -ne 0 ] || fail "$1 was accepted"
+	grep -q "$2" "$TMP/err" || { cat "$TMP/err" >&2; fail "$1: no '$2'"; }
+}
+mkdir "$TMP/dir.conf"
+refused "$TMP/dir.conf" "is a directory"
+mkfifo "$TMP/fifo.conf"
+refused "$TMP/fifo.conf" "not a regular file"
+refused /dev/zero "not a regular file"
+head -c 100000 /dev/zero >"$TMP/zeros.conf"
+refused "$TMP/zeros.conf" "zeros.conf:1: a NUL byte"
+truncate -s 2G "$TMP/big.conf" 2>/dev/null &&
+	refused "$TMP/big.conf" "more than the 1048576"
+# /proc/self/mem is a regular file whose first read fails (EIO): a read
+# error, not the end of the file.
+refused /proc/self/mem "mem:1: cannot read"
 "$D" --check-config "$TMP/missing.conf" >/dev/null 2>"$TMP/err" && fail "a missing file was accepted"
 grep -q "cannot open" "$TMP/err" || fail "missing file: $(cat "$TMP/err")"
 "$D" --config "$TMP/key.conf" -s "$TMP/s" -S "$TMP/sock" -d none 2>"$TMP/err" &&
