@@ -39,6 +39,7 @@
 #define RTV_COUNT_OFF	24		/* u64 frame count in the header */
 #define RTV_MAX_DIM	16384u		/* pixels, either side */
 #define RTV_WBUF	((size_t)1 << 20)
+#define RTV_RESYNC_TRIES 16		/* CRCs tried to find a good record again */
 
 struct rt_rtv_reader {
 	FILE			*f;
@@ -217,7 +218,7 @@ int rt_rtv_probe(const char *path, struct rt_rtv_header *ret)
 	int fd = rt_file_open_read(path), e = 0;
 
 	if (fd < 0)
-		return fd == -EISDIR || fd == RT_ENOTREG ? RT_EINPUT : fd;
+		return fd;
 	if (fstat(fd, &st) < 0)
 		e = -errno;
 	else if (st.st_size < RTV_HDR_SIZE)
@@ -244,8 +245,7 @@ int rt_rtv_open(const char *path, rt_rtv_reader **ret)
 	e = rt_file_fopen_read(path, &r->f);
 	if (e < 0) {
 		free(r);
-		/* Not a take, whatever it is: the callers' RT_EINPUT. */
-		return e == -EISDIR || e == RT_ENOTREG ? RT_EINPUT : e;
+		return e;
 	}
 	/* Bigger than the default so a 720p YUYV frame is a few reads. */
 	setvbuf(r->f, NULL, _IOFBF, RTV_WBUF);
@@ -334,16 +334,82 @@ static int skip_record(rt_rtv_reader *r, uint64_t next)
 	return RT_EINPUT;
 }
 
-/* Where a record whose size field does not fit the format ends: raw
- * formats have one record size, so only the field is wrong and the
- * records after it are found; an MJPEG record ends where its field says
- * (0 when that is past the file: nothing after it can be found). */
-static uint64_t misfit_end(const rt_rtv_reader *r, uint64_t size)
+/* Where a raw record whose size field does not fit the format ends:
+ * raw formats have one record size, so only the field is wrong and the
+ * records after it are found. 0 when that is past the file's end. */
+static uint64_t raw_end(const rt_rtv_reader *r)
 {
-	uint64_t fixed = (uint64_t)frame_stride(&r->h) * r->h.height;
-	uint64_t end = r->pos + RTV_REC_SIZE + (fixed ? fixed : size);
+	uint64_t end = r->pos + RTV_REC_SIZE +
+		       (uint64_t)frame_stride(&r->h) * r->h.height;
 
 	return end <= r->file_size ? end : 0;
+}
+
+/* 1 when a whole good MJPEG record starts at q: a size that fits, inside
+ * the file, the payload a JPEG (SOI, FF D8) whose CRC matches. */
+static int good_at(rt_rtv_reader *r, uint64_t q)
+{
+	uint8_t b[RTV_REC_SIZE];
+	uint64_t size;
+
+	if (pread(fileno(r->f), b, sizeof(b), (off_t)q) != (ssize_t)sizeof(b))
+		return 0;
+	size = get32(b + 16);
+	if (!frame_size_valid(&r->h, size) ||
+	    q + RTV_REC_SIZE + size > r->file_size || reserve(r, size) < 0 ||
+	    pread(fileno(r->f), r->buf, size, (off_t)(q + RTV_REC_SIZE)) !=
+		    (ssize_t)size)
+		return 0;
+	return crc32_ieee(r->buf, size) == get32(b + 20);
+}
+
+/* An MJPEG record's size cannot be trusted once the record is bad (one
+ * flipped bit in it skips whole frames, or lands inside one): the next
+ * good record is searched for after the bad one's header, JPEG starts
+ * (FF D8) as candidates, within one largest record and at most
+ * RTV_RESYNC_TRIES CRCs, so a search costs at most ~64 MB read and a few
+ * CRCs. The offset found, or 0 (none: the take ends here). */
+static uint64_t resync(rt_rtv_reader *r)
+{
+	uint8_t chunk[65536];
+	uint64_t from = r->pos + RTV_REC_SIZE;	/* first payload byte seen */
+	uint64_t stop = r->pos + RTV_REC_SIZE + RT_RTV_MAX_FRAME;
+	int tries = 0;
+
+	if (stop > r->file_size)
+		stop = r->file_size;
+	while (from + 1 < stop && tries < RTV_RESYNC_TRIES) {
+		size_t want = stop - from < sizeof(chunk) ? (size_t)(stop - from) :
+							  sizeof(chunk);
+		ssize_t got = pread(fileno(r->f), chunk, want, (off_t)from);
+
+		if (got < 2)
+			return 0;
+		for (ssize_t i = 0; i + 1 < got && tries < RTV_RESYNC_TRIES; i++) {
+			uint64_t q = from + (uint64_t)i - RTV_REC_SIZE;
+
+			if (chunk[i] != 0xFF || chunk[i + 1] != 0xD8 ||
+			    from + (uint64_t)i < r->pos + 2 * RTV_REC_SIZE)
+				continue;
+			tries++;
+			if (good_at(r, q))
+				return q;
+		}
+		from += (uint64_t)got - 1;	/* an FF at the chunk's end */
+	}
+	return 0;
+}
+
+/* A bad record: skipped to the next good one (MJPEG: searched for; raw:
+ * the fixed size), else to where its own size says it ends (claimed, 0
+ * when that is not inside the file), else the take ends here. */
+static int skip_bad(rt_rtv_reader *r, uint64_t claimed)
+{
+	uint64_t next = r->h.fmt == RT_PIX_MJPEG ? resync(r) : raw_end(r);
+
+	if (!next)
+		next = claimed;
+	return next ? skip_record(r, next) : bad_tail(r);
 }
 
 static int read_record(rt_rtv_reader *r, struct rt_frame *ret_frame)
@@ -357,13 +423,9 @@ static int read_record(rt_rtv_reader *r, struct rt_frame *ret_frame)
 	if (fread(b, 1, sizeof(b), r->f) != sizeof(b))
 		return ferror(r->f) ? finish(r, -EIO) : bad_tail(r);
 	size = get32(b + 16);
-	if (!frame_size_valid(&r->h, size)) {
-		end = misfit_end(r, size);
-		return end ? skip_record(r, end) : bad_tail(r);
-	}
 	end = r->pos + RTV_REC_SIZE + size;
-	if (end > r->file_size)
-		return bad_tail(r);
+	if (!frame_size_valid(&r->h, size) || end > r->file_size)
+		return skip_bad(r, 0);
 	e = reserve(r, size);
 	if (e < 0)
 		return finish(r, e);
@@ -373,7 +435,7 @@ static int read_record(rt_rtv_reader *r, struct rt_frame *ret_frame)
 		/* The torn last frame of an unfinished take, or damage. */
 		if (r->h.n_frames == 0 && end == r->file_size)
 			return bad_tail(r);
-		return skip_record(r, end);
+		return skip_bad(r, end);
 	}
 	r->pos = end;
 	r->index++;
@@ -395,8 +457,12 @@ int rt_rtv_next(rt_rtv_reader *r, struct rt_frame *ret_frame)
 {
 	if (r->done || (r->h.n_frames && r->index >= r->h.n_frames))
 		return -EPIPE;
-	if (r->pos >= r->file_size)	/* the end, or a finished take cut short */
-		return r->h.n_frames ? cut_short(r) : finish(r, -EPIPE);
+	/* The end, or a finished take cut short. After a skip the count of
+	 * records passed is a guess (a search may pass several): short only
+	 * when the file's size said so at open. */
+	if (r->pos >= r->file_size)
+		return r->h.n_frames && (!r->stats.skipped || r->stats.short_count) ?
+		       cut_short(r) : finish(r, -EPIPE);
 	return read_record(r, ret_frame);
 }
 

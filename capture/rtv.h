@@ -49,14 +49,15 @@ typedef struct rt_rtv_reader rt_rtv_reader;
 typedef struct rt_rtv_writer rt_rtv_writer;
 
 /* Opened through base/rt_file.h (no wait on a FIFO). 0, -errno from open,
- * RT_EINPUT (not a regular file, not an .rtv, or a bad header). A finished
+ * -EISDIR or RT_ENOTREG (a directory, FIFO or device: refused before any
+ * read), RT_EINPUT (not an .rtv, or a bad header). A finished
  * take too short for its count opens (stats.short_count): its frames are
  * read, then the shortfall reported. */
 int rt_rtv_open(const char *path, rt_rtv_reader **ret);
 /* The header alone (32 bytes read, no buffer), checked as rt_rtv_open
  * does and against the file's size (a finished take too short for its
  * count is RT_EINPUT here): a cheap look at many takes. 0, -errno,
- * RT_EINPUT. */
+ * -EISDIR, RT_ENOTREG, RT_EINPUT. */
 int rt_rtv_probe(const char *path, struct rt_rtv_header *ret);
 /* n_frames is 0 for a take whose writer never finished. */
 const struct rt_rtv_header *rt_rtv_header(const rt_rtv_reader *r);

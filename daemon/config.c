@@ -17,6 +17,7 @@
 #include <string.h>
 #include <grp.h>
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <unistd.h>
 
 #include "base/rt_err.h"
@@ -606,6 +607,13 @@ static int open_config(const char *path, FILE **ret, char *err,
 	FILE *f;
 	int r = rt_file_fopen_read(path, &f);
 
+	/* /dev/null is the usual "no configuration" (tests, --config
+	 * /dev/null): an empty file, the one device allowed. */
+	if (r == RT_ENOTREG && stat(path, &st) == 0 && S_ISCHR(st.st_mode) &&
+	    st.st_rdev == makedev(1, 3)) {
+		*ret = NULL;
+		return 0;
+	}
 	if (r < 0) {
 		set_err(err, err_size, "%s: cannot open: %s", path,
 			r == -EISDIR ? "is a directory" : rt_strerror(r));
@@ -631,6 +639,8 @@ int rtd_config_load(struct rtd_config *c, const char *path, int required,
 	r = open_config(path, &x.f, err, err_size);
 	if (r < 0)
 		return !required && r == -ENOENT ? 0 : r;
+	if (!x.f)
+		goto done;	/* /dev/null */
 	r = ini_parse_stream(read_line, &x, on_key, &x);
 	fclose(x.f);
 	if (r > 0 && !x.failed) {
@@ -642,6 +652,7 @@ int rtd_config_load(struct rtd_config *c, const char *path, int required,
 	}
 	if (x.failed)
 		return x.read_errno ? -x.read_errno : -EINVAL;
+done:
 	join(c->source, sizeof(c->source), path, "");
 	return 0;
 }

@@ -210,6 +210,42 @@ static void torn_tail_dropped(void **state)
 	assert_int_equal(n, 0);
 }
 
+static void put_size(const char *path, off_t rec, uint32_t size)
+{
+	int fd = open(path, O_RDWR);
+	uint8_t b[4] = { (uint8_t)size, (uint8_t)(size >> 8),
+			 (uint8_t)(size >> 16), (uint8_t)(size >> 24) };
+
+	assert_true(fd >= 0);
+	assert_int_equal(pwrite(fd, b, 4, rec + 16), 4);
+	close(fd);
+}
+
+/* n frames of 40 bytes, each FF D8 then k-dependent bytes (no FF), as
+ * a camera's JPEGs start; rec[k]: record k's offset. */
+static void write_jpeg_take(const char *path, int n, off_t *rec)
+{
+	rt_rtv_writer *w;
+	uint8_t buf[40];
+
+	assert_int_equal(rt_rtv_create(path, &mjpeg_hdr, &w), 0);
+	for (int k = 0; k < n; k++) {
+		struct rt_frame f = {
+			.data = buf, .size = sizeof(buf), .width = 8, .height = 4,
+			.fmt = RT_PIX_MJPEG, .ts_us = k * 16667,
+			.sequence = (uint32_t)k,
+		};
+
+		buf[0] = 0xFF;
+		buf[1] = 0xD8;
+		for (size_t i = 2; i < sizeof(buf); i++)
+			buf[i] = (uint8_t)((k * 13 + i) % 0xF0);
+		rec[k] = HDR + (off_t)k * (REC + (off_t)sizeof(buf));
+		assert_int_equal(rt_rtv_append(w, &f), 0);
+	}
+	assert_int_equal(rt_rtv_finish(w), 0);
+}
+
 /* Reads a take to its end whatever next says, as a careless caller would:
  * frames, skips (RT_EINPUT) and calls counted. The reader must end within
  * (size - 32) / 24 + 2 calls (rtv.h); the loop is bounded a little past
@@ -295,19 +331,35 @@ static void damage_skipped(void **state)
 	lr = read_loop(p);
 	assert_int_equal(lr.frames, 6);
 	assert_int_equal(lr.st.missing, 4);
-	/* A zero size: skipped, the bytes after it read as records until the
-	 * reader finds its way or ends; never a loop. */
+	/* A zero size in frames that are no JPEGs: no record to search for,
+	 * the take ends there. */
 	write_take(p, 10, 1);
-	{
-		int fd = open(p, O_RDWR);
-		uint8_t z[4] = { 0 };
-
-		assert_int_equal(pwrite(fd, z, 4, rec_off(6) + 16), 4);
-		close(fd);
-	}
+	put_size(p, rec_off(6), 0);
 	lr = read_loop(p);
-	assert_int_equal(lr.frames >= 6, 1);
-	assert_true(lr.st.skipped >= 1);
+	assert_int_equal(lr.frames, 6);
+	assert_int_equal(lr.st.missing, 4);
+}
+
+/* MJPEG frames start with a JPEG's SOI (FF D8): past a bad record the
+ * next good one is searched for, so a wrong size field (zero, past the
+ * end, one bit off) costs that frame alone. */
+static void mjpeg_resync(void **state)
+{
+	const char *p = tmp_path("jpeg.rtv");
+	static const uint32_t sizes[] = { 0, 1u << 30, 40 + 7, 40 - 8 };
+	off_t rec[11];
+
+	(void)state;
+	for (size_t i = 0; i < sizeof(sizes) / sizeof(sizes[0]); i++) {
+		struct loop_result lr;
+
+		write_jpeg_take(p, 10, rec);
+		put_size(p, rec[4], sizes[i]);
+		lr = read_loop(p);
+		assert_int_equal(lr.frames, 9);
+		assert_int_equal(lr.st.skipped, 1);
+		assert_int_equal(lr.st.missing, 0);
+	}
 }
 
 /* Every single flipped byte of a take, header and records: the reader
@@ -329,6 +381,27 @@ static void every_flip_ends(void **state)
 			continue;
 		rt_rtv_close(r);
 		(void)read_loop(p);
+	}
+	/* The same over JPEG-like frames, where the reader searches. */
+	{
+		off_t rec[12];
+
+		write_jpeg_take(p, 12, rec);
+		size = file_size(p);
+		for (off_t at = 0; at < size; at++) {
+			struct loop_result lr;
+			rt_rtv_reader *r;
+
+			write_jpeg_take(p, 12, rec);
+			flip(p, at);
+			if (rt_rtv_open(p, &r) < 0)
+				continue;
+			rt_rtv_close(r);
+			lr = read_loop(p);
+			/* One byte costs at most the frame it is in. */
+			if (at >= HDR)
+				assert_true(lr.frames >= 11);
+		}
 	}
 }
 
@@ -383,9 +456,9 @@ static void not_regular_refused(void **state)
 
 	(void)state;
 	assert_int_equal(mkfifo(p, 0600), 0);
-	assert_int_equal(rt_rtv_open(p, &r), RT_EINPUT);
-	assert_int_equal(rt_rtv_probe(p, &h), RT_EINPUT);
-	assert_int_equal(rt_rtv_open(dir, &r), RT_EINPUT);
+	assert_int_equal(rt_rtv_open(p, &r), RT_ENOTREG);
+	assert_int_equal(rt_rtv_probe(p, &h), RT_ENOTREG);
+	assert_int_equal(rt_rtv_open(dir, &r), -EISDIR);
 	assert_null(r);
 	unlink(p);
 }
@@ -406,7 +479,7 @@ static void headers_validated(void **state)
 	assert_int_equal(rt_rtv_open(p, &r), RT_EINPUT);
 	assert_int_equal(truncate(p, 10), 0);
 	assert_int_equal(rt_rtv_open(p, &r), RT_EINPUT);
-	assert_int_equal(rt_rtv_open(dir, &r), RT_EINPUT);
+	assert_int_equal(rt_rtv_open(dir, &r), -EISDIR);
 	assert_null(r);
 	h.fps_num = 0;
 	assert_int_equal(rt_rtv_create(p, &h, &w), -EINVAL);
@@ -554,7 +627,7 @@ static void probe_header(void **state)
 	assert_int_equal(rt_rtv_probe(p, &h), 0);
 	assert_int_equal(h.n_frames, 0);
 	assert_int_equal(rt_rtv_probe(tmp_path("none.rtv"), &h), -ENOENT);
-	assert_int_equal(rt_rtv_probe(dir, &h), RT_EINPUT);
+	assert_int_equal(rt_rtv_probe(dir, &h), -EISDIR);
 	f = fopen(p, "w");
 	assert_non_null(f);
 	fputs("RTV2 and more than thirty-two bytes of text", f);
@@ -594,6 +667,7 @@ int main(void)
 		cmocka_unit_test(torn_tail_dropped),
 		cmocka_unit_test(damage_skipped),
 		cmocka_unit_test(every_flip_ends),
+		cmocka_unit_test(mjpeg_resync),
 		cmocka_unit_test(raw_size_skipped),
 		cmocka_unit_test(not_regular_refused),
 		cmocka_unit_test(headers_validated),
