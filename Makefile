@@ -467,7 +467,7 @@ FUZZ_CC      ?= clang
 FUZZ_CXX     ?= clang++
 FUZZ_SECONDS ?= 120
 FUZZ_CHECK_SECONDS ?= 15
-FUZZ_TARGETS ?= protocol daemon curves_json signal_csv jpeg config
+FUZZ_TARGETS ?= protocol daemon curves_json signal_csv jpeg config rtv
 FUZZ_SAN      = -fsanitize=address,undefined -fno-sanitize-recover=undefined \
 		-fno-omit-frame-pointer
 FUZZ_CFLAGS  ?= -O1 -g $(FUZZ_SAN) -fsanitize=fuzzer-no-link
@@ -520,6 +520,12 @@ $(FUZZ_BIN_DIR)/fuzz_jpeg: $(FUZZ_OBJ)/fuzz_jpeg.o $(LIB_CAPTURE) \
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(FUZZ_LINK) -o $@ $^ $(call pc_libs,libturbojpeg)
+
+# The .rtv reader alone (capture/rtv.c and base/).
+$(FUZZ_BIN_DIR)/fuzz_rtv: $(FUZZ_OBJ)/fuzz_rtv.o $(LIB_CAPTURE) $(LIB_CORE)
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(FUZZ_LINK) -o $@ $^ -lpthread
 
 # The daemon's own main() gives way to libFuzzer's; the rest of main.c
 # (reload, start-up helpers) is linked as it is.

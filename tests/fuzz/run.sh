@@ -22,7 +22,7 @@ cd "$(dirname "$0")/../.." || exit 2
 # time goes to structure rather than to size.
 max_len() {
 	case $1 in
-	jpeg) echo 65536 ;;
+	jpeg|rtv) echo 65536 ;;
 	curves_json|signal_csv) echo 32768 ;;
 	protocol|daemon) echo 16384 ;;
 	*) echo 8192 ;;
