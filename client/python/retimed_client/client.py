@@ -26,6 +26,7 @@ import json
 import os
 import select
 import socket
+import stat
 import threading
 import time
 
@@ -81,6 +82,19 @@ def signal(t, values, column="s"):
     if len(t) != len(values):
         raise ValueError("t and values differ in length")
     return {"t": t, column: values}
+
+
+def _not_a_socket(path):
+    """What path is when it exists and is no socket (connect() says
+    "refused" for those, as for a daemon that is not running), or None."""
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        return None
+    if stat.S_ISSOCK(mode):
+        return None
+    return "directory" if stat.S_ISDIR(mode) else \
+        "regular file" if stat.S_ISREG(mode) else "FIFO or device"
 
 
 def _connect_hint(err):
@@ -144,6 +158,12 @@ class Client:
             sock.connect(self.path)
         except OSError as e:
             sock.close()
+            what = _not_a_socket(self.path) \
+                if isinstance(e, ConnectionRefusedError) else None
+            if what:
+                raise ConnectionClosed("cannot connect to %s: not a socket "
+                                       "but a %s (see $RETIMED_SOCKET)" %
+                                       (self.path, what)) from e
             raise ConnectionClosed("cannot connect to %s: %s%s" % (
                 self.path, e.strerror or e, _connect_hint(e))) from e
         sock.setblocking(False)

@@ -247,6 +247,12 @@ class ClientTest(unittest.TestCase):
         with self.assertRaises(rc.ConnectionClosed) as cm:
             rc.Client("/nonexistent/retimed.sock", timeout=1)
         self.assertIn("is retimed running", str(cm.exception))
+        # $RETIMED_SOCKET at a plain file: said, not "refused".
+        with tempfile.NamedTemporaryFile() as f:
+            with self.assertRaises(rc.ConnectionClosed) as cm:
+                rc.Client(f.name, timeout=1)
+            self.assertIn("not a socket but a regular file",
+                          str(cm.exception))
 
     def test_params_sent_and_results_unwrapped(self):
         def script(f):
