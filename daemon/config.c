@@ -563,8 +563,10 @@ static char *read_line(char *str, int num, void *stream)
 		return NULL;
 	str[len] = '\0';
 	x->line++;
+	/* A full buffer without its newline is a longer line, unless the
+	 * file ends there (as fgets and feof told it before). */
 	if (str[len - 1] != '\n' && len == num - 1 &&
-	    (ch = getc(x->f)) != EOF && ch != '\n') {
+	    (ch = getc(x->f)) != EOF) {
 		ctx_fail(x, "line longer than %d bytes", num - 3);
 		return NULL;
 	}
@@ -770,12 +772,20 @@ static void print_rois(const struct rtd_config *c, FILE *f)
 
 /* inih takes a ';' after "= " for an inline comment, but keeps one right
  * after the '=': a string that starts with one is printed that way, or
- * the printout would read back as "" (found by fuzz_config). */
+ * the printout would read back as "" (found by fuzz_config). A string
+ * whose "key = value" would pass the line limit (INI_MAX_LINE - 3 bytes,
+ * room for CR LF) is printed "key=value", no longer than the line it was
+ * read from (found by fuzz_config: a 198-byte "device =v..." line printed
+ * one byte too long to read back). */
 static const char *assign(const struct rtd_config *c, const struct key *k)
 {
 	const char *v = (const char *)c + k->off;
 
-	return k->kind == K_STR && v[0] == ';' ? " =" : " = ";
+	if (k->kind != K_STR)
+		return " = ";
+	if (strlen(k->name) + 3 + strlen(v) > INI_MAX_LINE - 3)
+		return "=";
+	return v[0] == ';' ? " =" : " = ";
 }
 
 void rtd_config_print(const struct rtd_config *c, FILE *f)

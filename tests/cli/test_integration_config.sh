@@ -40,6 +40,15 @@ tail -n +2 "$TMP/out" >"$TMP/a"
 tail -n +2 "$TMP/out2" >"$TMP/b"
 cmp -s "$TMP/a" "$TMP/b" || fail "a ';' value does not read back"
 
+# A value filling the line limit prints so that it reads back: a 198-byte
+# "device =v..." was printed "device = v..." one byte too long (found by
+# fuzz_config).
+python3 -c "print('[camera]'); print('device =' + 'v' * 190)" >"$TMP/full.conf"
+"$D" --check-config "$TMP/full.conf" >"$TMP/out" 2>"$TMP/err" ||
+	{ cat "$TMP/err" >&2; fail "full.conf does not check"; }
+"$D" --check-config "$TMP/out" >"$TMP/out2" 2>"$TMP/err" ||
+	{ cat "$TMP/err" >&2; fail "the full line's printout does not check"; }
+
 bad() {	# bad NAME LINE TEXT: the file's LINE is to blame, TEXT in the message
 	if "$D" --check-config "$TMP/$1" >"$TMP/out" 2>"$TMP/err"; then
 		fail "$1 was accepted"
