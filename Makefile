@@ -100,11 +100,12 @@ all: $(RETIMECTL) $(if $(VV4L2_SRC),$(VV4L2_SO))
 # libretime-client.a: client/lib/ for retimectl (links protocol, formats,
 # core too). libretime-client.so: the installed library, built from its own
 # position-independent, -fvisibility=hidden objects (under obj-lib/) with
-# protocol/, formats/fmt_common.c and base/rt_err.c inside it; only what
+# protocol/, formats/fmt_common.c, base/rt_err.c and base/rt_file.c inside it; only what
 # retime.h marks RT_CLIENT_API is exported (make check-symbols).
 PROTOCOL_SRC := $(wildcard protocol/*.c)
 CLIENT_SRC   := $(wildcard client/lib/*.c)
-CLIENT_SO_SRC := $(CLIENT_SRC) $(PROTOCOL_SRC) formats/fmt_common.c base/rt_err.c
+CLIENT_SO_SRC := $(CLIENT_SRC) $(PROTOCOL_SRC) formats/fmt_common.c base/rt_err.c \
+		 base/rt_file.c
 LIB_PROTOCOL := $(BUILD)/libretime-protocol.a
 LIB_CLIENT   := $(BUILD)/libretime-client.a
 CLIENT_SO    := $(BUILD)/libretime-client.so
@@ -471,7 +472,7 @@ FUZZ_CC      ?= clang
 FUZZ_CXX     ?= clang++
 FUZZ_SECONDS ?= 120
 FUZZ_CHECK_SECONDS ?= 15
-FUZZ_TARGETS ?= protocol daemon curves_json signal_csv jpeg config
+FUZZ_TARGETS ?= protocol daemon curves_json signal_csv jpeg config rtv
 FUZZ_SAN      = -fsanitize=address,undefined -fno-sanitize-recover=undefined \
 		-fno-omit-frame-pointer
 FUZZ_CFLAGS  ?= -O1 -g $(FUZZ_SAN) -fsanitize=fuzzer-no-link
@@ -524,6 +525,12 @@ $(FUZZ_BIN_DIR)/fuzz_jpeg: $(FUZZ_OBJ)/fuzz_jpeg.o $(LIB_CAPTURE) \
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(FUZZ_LINK) -o $@ $^ $(call pc_libs,libturbojpeg)
+
+# The .rtv reader alone (capture/rtv.c and base/).
+$(FUZZ_BIN_DIR)/fuzz_rtv: $(FUZZ_OBJ)/fuzz_rtv.o $(LIB_CAPTURE) $(LIB_CORE)
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(FUZZ_LINK) -o $@ $^ -lpthread
 
 # The daemon's own main() gives way to libFuzzer's; the rest of main.c
 # (reload, start-up helpers) is linked as it is.
