@@ -109,6 +109,24 @@ def install_addon(zip_path):
     return retimed_blender
 
 
+def channels(idb):
+    """The F-curves ``idb`` plays (its action's, in its slot on 4.4+),
+    through the add-on's animdata module as the add-on reads them."""
+    from retimed_blender import animdata
+    return animdata.channels(animdata.action_of(idb), animdata.slot_key(idb))
+
+
+def slot(idb):
+    from retimed_blender import animdata
+    return animdata.slot_key(idb)
+
+
+def find_channel(idb, data_path, index):
+    from retimed_blender import animdata
+    return animdata.find_fcurve(animdata.action_of(idb), data_path, index,
+                                animdata.slot_key(idb))
+
+
 def set_socket(path):
     """The add-on preference (restarts the session on the new path)."""
     prefs = bpy.context.preferences.addons["retimed_blender"].preferences

@@ -83,7 +83,7 @@ def build():
     for ob in list(scene.objects):
         if ob.name in ("Cube",):
             bpy.data.objects.remove(ob)
-    for fc in ball.animation_data.action.fcurves:
+    for fc in rt.channels(ball):
         fc.select = fc.data_path == "scale" or (fc.data_path == "location" and fc.array_index == 2)
     for ob in scene.objects:
         ob.select_set(ob == ball)

@@ -84,7 +84,7 @@ def build_scene(contacts, name="Ball", x=0.0):
             ball.scale[idx] = v
             ball.keyframe_insert("scale", index=idx, frame=f)
     act = ball.animation_data.action
-    fz = next(fc for fc in act.fcurves if fc.data_path == "location")
+    fz = next(fc for fc in rt.channels(ball) if fc.data_path == "location")
     types = {f: t for f, _, t in z_keys}
     for kp in fz.keyframe_points:
         t = types[round(kp.co.x)]
@@ -93,7 +93,7 @@ def build_scene(contacts, name="Ball", x=0.0):
             kp.handle_left = (kp.co.x - 2.0, kp.co.y + 0.9)
             kp.handle_right = (kp.co.x + 4.0, kp.co.y + 0.8)
     fz.update()
-    for fc in act.fcurves:      # squash keys: aligned, as animators set them
+    for fc in rt.channels(ball):      # squash keys: aligned, as animators set them
         if fc.data_path == "scale":
             for kp in fc.keyframe_points:
                 if round(kp.co.x) in contacts:
@@ -106,7 +106,7 @@ def snapshot(ball):
     from retimed_blender import fcurves
     act = ball.animation_data.action
     return {(fc.data_path, fc.array_index): fcurves.fcurve_to_json(fc, ball.name)["keys"]
-            for fc in act.fcurves}
+            for fc in rt.channels(ball)}
 
 
 def same_keys(a, b, tol=1e-5):
@@ -208,12 +208,13 @@ def take_offset(take_id):
 
 def retime(checks, label):
     from retimed_blender import operators
+    # EXEC_DEFAULT, as a script calls it: returns with the result applied
+    # (no pumping here).
     res, err = rt.op(bpy.ops.retimed.retime)
-    checks.ok(res == {'FINISHED'}, "%s: retimed.retime sends (%s)" % (label, err or "ok"))
-    run = operators.pending()
+    checks.ok(res == {'FINISHED'}, "%s: retimed.retime runs to completion (%s)" % (label, err or "ok"))
+    run = operators.last_run()
     if run is None:
         return None
-    rt.pump_until(lambda: operators.pending() is None, 120, "the retime answer")
     checks.ok(run.applied, "%s: the result is applied (%s)" % (label, run.message))
     return run if run.applied else None
 
@@ -222,7 +223,7 @@ def check_retime(checks, label, ball, orig, run, new_truth):
     """The keys on impulses land on the new impulse frames, the others
     follow the warp, handles are the daemon's scaled handles, types
     converted as documented."""
-    doc = run.groups["FULL"].result
+    doc = run.by_roi["FULL"].result
     now = snapshot(ball)
     warp = doc.get("warp") or []
     matches = doc.get("matches") or []
@@ -234,17 +235,24 @@ def check_retime(checks, label, ball, orig, run, new_truth):
               % (label, len(matches), len(new_truth)))
     zkey = ("location", 2)
     # Keys on impulses: each match snapped to a key (warp pairs marked
-    # snapped; with a repeat, on the edited reference timeline); that key,
-    # in whichever channel has it, now sits on the match's new frame.
+    # snapped; with a repeat, on the edited reference timeline). The core
+    # snaps by offset (b1d0091): the key's new frame is the matches' own
+    # piecewise-linear map at the key, so it keeps its offset from the
+    # impulse at the local rate; that key, in whichever channel has it,
+    # now sits there.
     all_t = sorted({k["t"] for keys in now.values() for k in keys})
     snapped = [w for w in warp if w.get("snapped")]
+    by_matches = warp_map([(m["ref_frame"], m["new_frame"]) for m in matches])
     for m in matches:
-        w = min(snapped, key=lambda w: abs(w["new_frame"] - m["new_frame"])) if snapped else None
+        w = min(snapped, key=lambda w: abs(w["ref_frame"] - m["ref_frame"])) if snapped else None
         key_t = min(all_t, key=lambda t: abs(t - w["new_frame"])) if w else None
+        want = by_matches(w["ref_frame"]) if w else None
         checks.ok(w is not None and abs(key_t - w["new_frame"]) < 1e-3
-                  and abs(w["new_frame"] - m["new_frame"]) <= 1.0,
-                  "%s: the key snapped to the impulse (ref frame %.1f) is at %.2f, the impulse's new frame %.2f"
-                  % (label, w["ref_frame"] if w else -1, key_t if key_t is not None else -1, m["new_frame"]))
+                  and abs(w["new_frame"] - want) <= 0.05 and abs(w["ref_frame"] - m["ref_frame"]) <= 15,
+                  "%s: the key snapped to the impulse at ref frame %.1f (key %.1f) is at %.2f, the "
+                  "matches' map there %.2f (impulse's new frame %.2f)"
+                  % (label, m["ref_frame"], w["ref_frame"] if w else -1, key_t if key_t is not None else -1,
+                     want if want is not None else -1, m["new_frame"]))
     # The matched impulses are the fixture's (the correspondence's own
     # accuracy: within 3 frames, see the report).
     for m, truth in zip(matches, new_truth):
@@ -276,14 +284,19 @@ def check_retime(checks, label, ball, orig, run, new_truth):
     checks.ok(worst < 2e-3, "%s: %d handles equal the daemon's scaled handles (worst %.2g)" % (label, n, worst))
     # ... scaled as the method says: at each snapped warp key the handle
     # vectors are the original's times the tangent scales (keep_angle).
+    # Keys the no-overshoot clamp scaled (clamped_handles) keep their
+    # time offsets only.
     ts = doc.get("tangent_scales") or {}
+    clamped = {round(c.get("frame", -1), 3) for c in doc.get("clamped_handles") or []}
+    if clamped:
+        print("  %s: handles clamped at new frames %s" % (label, sorted(clamped)))
     for i, w in enumerate(warp if not doc.get("edits") else []):   # edits copy keys
         if not w.get("snapped") or i >= len(ts.get("left", [])):
             continue
         for ch in orig:
             ko = next((k for k in orig[ch] if abs(k["t"] - w["ref_frame"]) < 1e-3), None)
             kn = next((k for k in now[ch] if abs(k["t"] - w["new_frame"]) < 1e-3), None)
-            if ko is None or kn is None:
+            if ko is None or kn is None or round(kn["t"], 3) in clamped:
                 continue
             for h, lam in (("hl", ts["left"][i]), ("hr", ts["right"][i])):
                 vo = (ko[h][0] - ko["t"], ko[h][1] - ko["v"])
@@ -312,7 +325,7 @@ def remove_ball(scene):
 
 
 def bind_ball(checks, scene, ball, label, roi="FULL", total=4):
-    for fc in ball.animation_data.action.fcurves:
+    for fc in rt.channels(ball):
         fc.select = fc.data_path == "scale" or (fc.data_path == "location" and fc.array_index == 2)
     for ob in scene.objects:
         ob.select_set(ob == ball)
@@ -419,7 +432,7 @@ def main(checks, a):
         return
     ball = bpy.data.objects["Ball"]
     now = snapshot(ball)
-    doc = run.groups["FULL"].result
+    doc = run.by_roi["FULL"].result
     print("  B: edits %s" % doc.get("edits"))
     print("  B: unmatched %s" % doc.get("unmatched"))
     check_retime(checks, "B", ball, orig, run, truth)
@@ -464,10 +477,10 @@ def main(checks, a):
     run = retime(checks, "C")
     if run is None:
         return
-    checks.ok(sorted(run.groups) == ["LEFT", "RIGHT"], "C: one request per hand (%s)" % sorted(run.groups))
+    checks.ok(sorted(run.by_roi) == ["LEFT", "RIGHT"], "C: one request per hand (%s)" % sorted(run.by_roi))
     for h, roi in (("left", "LEFT"), ("right", "RIGHT")):
         b = bpy.data.objects["BallL" if h == "left" else "BallR"]
-        doc = run.groups[roi].result
+        doc = run.by_roi[roi].result
         truth = [FRAME_START + i["t"] * FPS for i in hnew["impulses"] if i["hand"] == h]
         ms = [m["new_frame"] for m in doc.get("matches") or []]
         print("  C %s: matches %s; truth %s" % (h, ["%.1f" % m for m in ms], ["%.1f" % t for t in truth]))

@@ -76,12 +76,12 @@ def build_rig(curves_doc):
     b = arm.edit_bones.new("Ball")
     b.head, b.tail = (0, 0, 0), (0, 0, 1)
     bpy.ops.object.mode_set(mode='OBJECT')
-    rig.animation_data_create()
-    act = bpy.data.actions.new("RIG-BallAction")
-    rig.animation_data.action = act
+    from retimed_blender import animdata
+    act = animdata.new_action(rig, "RIG-BallAction")
+    slot = animdata.slot_key(rig)
     for c in curves_doc["curves"]:
         dp, idx = fcurves.parse_channel_name(c["name"])
-        fc = act.fcurves.new(blender_path(dp), index=idx, action_group="Ball")
+        fc = animdata.new_fcurve(act, blender_path(dp), idx, "Ball", slot)
         fcurves.apply_curve(fc, c, keep_auto=True)
     return rig
 
@@ -89,7 +89,7 @@ def build_rig(curves_doc):
 def keys_of(rig, name):
     from retimed_blender import fcurves
     dp, idx = fcurves.parse_channel_name(name)
-    fc = fcurves.find_fcurve(rig.animation_data.action, blender_path(dp), idx)
+    fc = rt.find_channel(rig, blender_path(dp), idx)
     return fcurves.fcurve_to_json(fc, rig.name)["keys"]
 
 
@@ -180,8 +180,7 @@ def identity(checks, rig, names, st, pair, frame_at_t0):
     rt.pump_until(lambda: st.new_take != new_take, 60, "the import")
     res, err = rt.op(bpy.ops.retimed.retime)
     checks.ok(res == {'FINISHED'}, "identity: retime sent (%s)" % (err or "ok"))
-    run = operators.pending()
-    rt.pump_until(lambda: operators.pending() is None, 300, "the identity retime")
+    run = operators.last_run()
     checks.ok(run is not None and run.applied, "identity: applied (%s)" % (run.message if run else ""))
     rig = bpy.data.objects["RIG-Ball"]
     orig = fcurves.backup_of(rig.animation_data.action)
@@ -189,7 +188,7 @@ def identity(checks, rig, names, st, pair, frame_at_t0):
     worst, n = 0.0, 0
     for name in names:
         dp, idx = fcurves.parse_channel_name(name)
-        a = fcurves.fcurve_to_json(fcurves.find_fcurve(orig, blender_path(dp), idx), rig.name)["keys"]
+        a = fcurves.fcurve_to_json(fcurves.find_fcurve(orig, blender_path(dp), idx, rt.slot(rig)), rig.name)["keys"]
         b = keys_of(rig, name)
         checks.ok(len(a) == len(b), "identity: %s keeps its %d keys" % (name, len(a)))
         for ka, kb in zip(a, b):
@@ -218,13 +217,12 @@ def failures(checks, rig, names, st):
     import tempfile
     with tempfile.NamedTemporaryFile("w", suffix=".csv", delete=False) as f:
         f.write("t,s\n0,0\n0.0167,1\n0.0334,0\n")
-    res, err = rt.op(bpy.ops.retimed.take_import, filepath=f.name, role="NEW", name="tiny", frame_at_t0=4.0)
     old_new = st.new_take
+    res, err = rt.op(bpy.ops.retimed.take_import, filepath=f.name, role="NEW", name="tiny", frame_at_t0=4.0)
     rt.pump_until(lambda: st.new_take != old_new, 30, "the tiny import")
     checks.ok(st.new_take != old_new, "a 3-sample take imports")
     res, err = rt.op(bpy.ops.retimed.retime)
-    run = operators.pending()
-    rt.pump_until(lambda: operators.pending() is None, 60, "the refused retime")
+    run = operators.last_run()
     msg = run.message if run else err
     checks.ok(run is not None and not run.applied and "Retime failed, nothing changed" in msg
               and "Traceback" not in msg, "a 3-sample take: the retime says why: %s" % msg)
@@ -298,7 +296,7 @@ def main(checks, a):
     for n in names:
         dp, idx = fcurves.parse_channel_name(n)
         want.add((blender_path(dp), idx))
-    for fc in rig.animation_data.action.fcurves:
+    for fc in rt.channels(rig):
         fc.select = (fc.data_path, fc.array_index) in want
     rig.select_set(True)
     res, err = rt.op(bpy.ops.retimed.bind, roi="FULL")
@@ -317,12 +315,11 @@ def main(checks, a):
         st.regularization = float(reg)
         res, err = rt.op(bpy.ops.retimed.retime)
         checks.ok(res == {'FINISHED'}, "reg %s: retime sent (%s)" % (reg, err or "ok"))
-        run = operators.pending()
-        rt.pump_until(lambda: operators.pending() is None, 300, "the retime")
+        run = operators.last_run()
         checks.ok(run is not None and run.applied, "reg %s: applied (%s)" % (reg, run.message if run else ""))
         if run is None or not run.applied:
             continue
-        doc = run.groups["FULL"].result
+        doc = run.by_roi["FULL"].result
         ms = [(m["ref_frame"], m["new_frame"]) for m in doc["matches"]]
         print("  reg %s: our matches (frames): %s" % (reg, ", ".join("%.1f->%.1f" % m for m in ms)))
         print("  reg %s: edits %s; unmatched %s" % (reg, doc.get("edits"), doc.get("unmatched")))

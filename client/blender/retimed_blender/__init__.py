@@ -23,14 +23,14 @@ bl_info = {
 
 if "bpy" in locals():   # F8 / script reload: pick up edited submodules
     import importlib
-    for _m in ("client_adapter", "session", "fcurves", "props", "recording",
+    for _m in ("client_adapter", "session", "animdata", "fcurves", "props", "recording",
                "retiming", "preferences", "operators", "panels"):
         if _m in locals():
             importlib.reload(locals()[_m])
 
 import bpy  # noqa: E402
 
-from . import (client_adapter, fcurves, operators, panels, preferences,  # noqa: E402,F401
+from . import (animdata, client_adapter, fcurves, operators, panels, preferences,  # noqa: E402,F401
                props, recording, retiming, session)
 
 
@@ -45,7 +45,7 @@ def register():
     except Exception:       # preferences not reachable yet while enabling
         path = client_adapter.default_socket_path()
     session.LISTENERS[:] = [panels.on_session_change]
-    session.TICKERS[:] = [recording.pump_tick, operators._tick]
+    session.TICKERS[:] = [recording.pump_tick]
     session.start(path)
 
 

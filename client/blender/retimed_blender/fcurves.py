@@ -36,6 +36,8 @@ by moving keys by hand), at the cost of the method's handle scaling.
 import math
 import re
 
+from . import animdata
+
 # Axis letters per property, as the authors' curves.json names channels
 # ("pose.bones['Ball'].location Y").
 _AXES_XYZ = "XYZ"
@@ -234,11 +236,9 @@ def apply_curve(fc, curve, keep_auto=False):
     fc.update()
 
 
-def find_fcurve(action, data_path, array_index):
-    for fc in action.fcurves:
-        if fc.data_path == data_path and fc.array_index == array_index:
-            return fc
-    return None
+def find_fcurve(action, data_path, array_index, slot=""):
+    """The F-curve of slot ``slot`` (animdata.py: "" before 4.4)."""
+    return animdata.find_fcurve(action, data_path, array_index, slot)
 
 
 # ---------------------------------------------------------------- backup
@@ -273,32 +273,34 @@ def ensure_backup(action):
     return orig
 
 
-def source_fcurve(action, data_path, array_index):
+def source_fcurve(action, data_path, array_index, slot=""):
     """Where a retime reads a channel from: the backup when there is one
-    (the original timing), else the action itself."""
+    (the original timing), else the action itself. The backup is a copy,
+    so the same slot identifier names the same channels in it."""
     orig = backup_of(action)
     if orig is not None:
-        fc = find_fcurve(orig, data_path, array_index)
+        fc = find_fcurve(orig, data_path, array_index, slot)
         if fc is not None:
             return fc
-    return find_fcurve(action, data_path, array_index)
+    return find_fcurve(action, data_path, array_index, slot)
 
 
-def revert_action(action):
-    """Copies every channel of the backup back into the action (keys,
-    handles and types exactly as they were). Returns the number of
-    channels restored; 0 when the action has no backup."""
+def revert_action(action, slots=("",)):
+    """Copies every channel of the backup's ``slots`` back into the
+    action (keys, handles and types exactly as they were). Returns the
+    number of channels restored; 0 when the action has no backup."""
     orig = backup_of(action)
     if orig is None:
         return 0
     n = 0
-    for ofc in orig.fcurves:
-        fc = find_fcurve(action, ofc.data_path, ofc.array_index)
-        if fc is None:
-            fc = action.fcurves.new(ofc.data_path, index=ofc.array_index,
-                                    action_group=ofc.group.name if ofc.group else "")
-        apply_curve(fc, fcurve_to_json(ofc, ""), keep_auto=True)
-        n += 1
+    for slot in slots:
+        for ofc in animdata.channels(orig, slot):
+            fc = find_fcurve(action, ofc.data_path, ofc.array_index, slot)
+            if fc is None:
+                fc = animdata.new_fcurve(action, ofc.data_path, ofc.array_index,
+                                         animdata.group_name(ofc), slot)
+            apply_curve(fc, fcurve_to_json(ofc, ""), keep_auto=True)
+            n += 1
     return n
 
 

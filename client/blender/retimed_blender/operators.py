@@ -4,17 +4,20 @@ Each one is thin: it checks what the user can fix (nothing bound, no take
 chosen, not connected) and reports it with ``self.report``, then hands the
 work to recording.py, retiming.py or the session, which do their socket
 I/O off the main thread. Interactive invocations (a click) run modal and
-report the outcome when the daemon answers; ``execute`` (scripts, tests in
-background mode where modal operators and timers do not run) starts the
-same work and returns at once, the session pump finishing it.
+report the outcome when the daemon answers. ``execute`` of Retime and
+Import Take (scripts, ``blender -b``, render farms: no timers and no
+modal operators run there) waits for the answer, pumping the session on
+the main thread, and returns FINISHED or CANCELLED with the result
+applied; the other operators' work is short or is a click's anyway.
 """
 
 import os
+import time
 
 import bpy
-from bpy.props import EnumProperty, FloatProperty, StringProperty
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, StringProperty
 
-from . import fcurves, preferences, props, recording, retiming, session
+from . import animdata, fcurves, preferences, props, recording, retiming, session
 from .fcurves import CurvesError
 
 ROLE_ITEMS = [("REFERENCE", "Reference", "Performed over the animation as it is"),
@@ -212,9 +215,16 @@ class RETIMED_OT_take_import(bpy.types.Operator):
     name: StringProperty(name="Name", default="")
     frame_at_t0: FloatProperty(name="Frame at t = 0", default=1.0,
                                description="Animation frame at the take's t = 0")
+    wait: BoolProperty(
+        default=True, options={'HIDDEN', 'SKIP_SAVE'},
+        description="Return once the daemon has imported the take (scripts); "
+                    "the file browser's import does not wait")
+    timeout: FloatProperty(name="Timeout (s)", default=600.0, min=0.0,
+                           options={'HIDDEN', 'SKIP_SAVE'})
 
     def invoke(self, context, event):
         self.frame_at_t0 = context.scene.frame_start
+        self.wait = False
         context.window_manager.fileselect_add(self)
         return {'RUNNING_MODAL'}
 
@@ -250,7 +260,16 @@ class RETIMED_OT_take_import(bpy.types.Operator):
 
         def failed(err):
             s.note("ERROR", "Import failed: " + err.user_message())
-        s.request("take.import", params, on_done=done, on_error=failed, long=True)
+        job = s.request("take.import", params, on_done=done, on_error=failed, long=True)
+        if not self.wait:
+            return {'FINISHED'}
+        if not _wait(lambda: job.finished, self.timeout):
+            self.report({'ERROR'}, "The daemon did not import %s within %.0f s."
+                        % (os.path.basename(path), self.timeout))
+            return {'CANCELLED'}
+        if job.error is not None:
+            self.report({'ERROR'}, "Import failed: " + job.error.user_message())
+            return {'CANCELLED'}
         return {'FINISHED'}
 
 
@@ -258,21 +277,13 @@ class RETIMED_OT_take_import(bpy.types.Operator):
 
 def selected_channels(context):
     """(object, fcurve) for every selected F-curve of the selected objects
-    (or the active one): the channels the Graph Editor or Dope Sheet shows
-    selected."""
+    (or the active one), in the action slot each object plays: the
+    channels the Graph Editor or Dope Sheet shows selected."""
     obs = list(getattr(context, "selected_objects", None) or [])
     act_ob = getattr(context, "active_object", None)
     if act_ob is not None and act_ob not in obs:
         obs.append(act_ob)
-    out = []
-    for ob in obs:
-        ad = ob.animation_data
-        if ad is None or ad.action is None:
-            continue
-        for fc in ad.action.fcurves:
-            if fc.select:
-                out.append((ob, fc))
-    return out
+    return [(ob, fc) for ob in obs for fc in animdata.selected_fcurves(ob)]
 
 
 class RETIMED_OT_bind(bpy.types.Operator):
@@ -292,11 +303,13 @@ class RETIMED_OT_bind(bpy.types.Operator):
         st = context.scene.retimed
         n_new = 0
         for ob, fc in chans:
+            slot = animdata.slot_key(ob)
             b = next((b for b in st.bindings if b.object == ob and b.data_path == fc.data_path
-                      and b.array_index == fc.array_index), None)
+                      and b.array_index == fc.array_index and b.slot == slot), None)
             if b is None:
                 b = st.bindings.add()
                 b.object, b.data_path, b.array_index = ob, fc.data_path, fc.array_index
+                b.slot = slot
                 n_new += 1
             b.roi = self.roi
         self.report({'INFO'}, "%d channel%s bound to %s (%d new)" % (
@@ -332,22 +345,32 @@ class RETIMED_OT_bind_clear(bpy.types.Operator):
 
 # ---------------------------------------------------------------- retime
 
-_pending = None     # the RetimeRun an execute() started, applied by _tick
+_active = None      # the RetimeRun a modal Retime waits for
+_last = None        # the last RetimeRun that ended (scripts, tests)
 
 
 def pending():
-    return _pending
+    """The retime a click started and whose answer is awaited, or None."""
+    return _active if _active is not None and not _active.done else None
 
 
-def _tick():
-    """Session ticker: applies a retime started by execute() once every
-    group has its answer, as one undo step."""
-    global _pending
-    run = _pending
-    if run is None or not run.done:
-        return
-    _pending = None
-    finish(run, push_undo=True)
+def last_run():
+    """The last retime that ended (applied or not), for scripts."""
+    return _last
+
+
+def _wait(pred, timeout_s):
+    """Pumps the session on this (the main) thread until pred() or the
+    timeout (0: none). Only execute() does this: a script or ``blender
+    -b`` asked for the result, and no timer pumps in background mode."""
+    s = session.get()
+    end = time.monotonic() + timeout_s if timeout_s > 0 else None
+    while not pred():
+        if end is not None and time.monotonic() > end:
+            return False
+        s.pump()
+        time.sleep(0.005)
+    return True
 
 
 def finish(run, push_undo):
@@ -380,13 +403,18 @@ class RETIMED_OT_retime(bpy.types.Operator):
     bl_label = "Retime"
     bl_options = {'REGISTER', 'UNDO'}
 
+    timeout: FloatProperty(
+        name="Timeout (s)", default=600.0, min=0.0, options={'SKIP_SAVE'},
+        description="Scripts only (EXEC_DEFAULT): how long to wait for the daemon's "
+                    "answer; 0 waits for ever")
+
     _timer = None
 
     def _start(self, context):
         s = _session(self)
         if s is None or not _report_connection(self, s):
             return None
-        if _pending is not None and not _pending.done:
+        if pending() is not None:
             self.report({'ERROR'}, "A retime is already waiting for the daemon.")
             return None
         rec = recording.current()
@@ -396,8 +424,8 @@ class RETIMED_OT_retime(bpy.types.Operator):
         run = retiming.RetimeRun(context.scene, keep_auto=preferences.keep_auto(context))
         try:
             for b in context.scene.retimed.bindings:
-                ad = b.object.animation_data if b.object else None
-                if ad and ad.action and ad.action.get(fcurves.PROP_BACKUP_OF):
+                act = animdata.action_of(b.object) if b.object else None
+                if act is not None and act.get(fcurves.PROP_BACKUP_OF):
                     raise CurvesError("%s shows its original action (Compare): press "
                                       "Compare again before retiming." % b.object.name)
             run.gather(context.scene)
@@ -408,19 +436,35 @@ class RETIMED_OT_retime(bpy.types.Operator):
         return run
 
     def execute(self, context):
-        global _pending
+        """Scripts and ``blender -b``: waits for the daemon's answer and
+        applies it before returning, so the keys are retimed when
+        ``bpy.ops.retimed.retime('EXEC_DEFAULT')`` returns. Blocks the
+        caller meanwhile (a click runs invoke(), which does not)."""
+        global _last
+        _last = None
+        s = session.get()
+        if s is not None and s.connected is None:
+            _wait(lambda: s.connected is not None, 10.0)
         run = self._start(context)
         if run is None:
             return {'CANCELLED'}
-        _pending = run
-        self.report({'INFO'}, "Retiming %d channel group(s)..." % len(run.groups))
-        return {'FINISHED'}
+        if not _wait(lambda: run.done, self.timeout):
+            self.report({'ERROR'}, "The daemon did not answer within %.0f s; nothing "
+                        "changed." % self.timeout)
+            return {'CANCELLED'}
+        # The UNDO flag pushes a step only with a UI; background mode
+        # gets one from finish().
+        level, msg = finish(run, push_undo=bpy.app.background)
+        _last = run
+        self.report({level}, msg)
+        return {'FINISHED'} if run.applied else {'CANCELLED'}
 
     def invoke(self, context, event):
         run = self._start(context)
         if run is None:
             return {'CANCELLED'}
-        self._run = run
+        global _active
+        self._run = _active = run
         wm = context.window_manager
         self._timer = wm.event_timer_add(0.1, window=context.window)
         wm.modal_handler_add(self)
@@ -434,22 +478,30 @@ class RETIMED_OT_retime(bpy.types.Operator):
             return {'CANCELLED'}
         if not self._run.done:
             return {'PASS_THROUGH'}
+        global _last
         self._end(context)
         level, msg = finish(self._run, push_undo=False)   # the UNDO flag pushes
+        _last = self._run
         self.report({level}, msg)
         return {'FINISHED'} if self._run.applied else {'CANCELLED'}
 
     def _end(self, context):
+        global _active
+        _active = None
         context.window_manager.event_timer_remove(self._timer)
         context.workspace.status_text_set(None)
 
 
 def _bound_actions(scene):
+    """(object, action, slots) for each bound object: the slots its
+    bindings recorded ("" before Blender 4.4)."""
     out = {}
     for b in scene.retimed.bindings:
-        ad = b.object.animation_data if b.object else None
-        if ad and ad.action:
-            out[b.object.name] = (b.object, ad.action)
+        act = animdata.action_of(b.object) if b.object else None
+        if act is not None:
+            ob, _, slots = out.setdefault(b.object.name, (b.object, act, []))
+            if b.slot not in slots:
+                slots.append(b.slot)
     return list(out.values())
 
 
@@ -462,11 +514,11 @@ class RETIMED_OT_revert(bpy.types.Operator):
     def execute(self, context):
         scene = context.scene
         n = 0
-        for ob, act in _bound_actions(scene):
+        for ob, act, slots in _bound_actions(scene):
             if act.get(fcurves.PROP_BACKUP_OF):
                 self.report({'ERROR'}, "%s shows its original (Compare): press Compare again first." % ob.name)
                 return {'CANCELLED'}
-            n += fcurves.revert_action(act)
+            n += fcurves.revert_action(act, slots)
         if n == 0:
             self.report({'WARNING'}, "Nothing to revert: no bound action has been retimed.")
             return {'CANCELLED'}
@@ -486,16 +538,13 @@ class RETIMED_OT_compare(bpy.types.Operator):
 
     def execute(self, context):
         n = 0
-        for ob, act in _bound_actions(context.scene):
+        for ob, act, slots in _bound_actions(context.scene):
             of = act.get(fcurves.PROP_BACKUP_OF)
-            if of and of in bpy.data.actions:
-                ob.animation_data.action = bpy.data.actions[of]
+            other = bpy.data.actions.get(of) if of else fcurves.backup_of(act)
+            if other is not None:
+                # The copy has the same slot identifiers: keep the slot.
+                animdata.assign(ob, other, slots[0])
                 n += 1
-            else:
-                orig = fcurves.backup_of(act)
-                if orig is not None:
-                    ob.animation_data.action = orig
-                    n += 1
         if n == 0:
             self.report({'WARNING'}, "Nothing to compare: no bound action has been retimed.")
             return {'CANCELLED'}
@@ -514,7 +563,7 @@ def register():
 
 
 def unregister():
-    global _pending
-    _pending = None
+    global _active, _last
+    _active = _last = None
     for c in reversed(CLASSES):
         bpy.utils.unregister_class(c)

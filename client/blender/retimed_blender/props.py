@@ -70,6 +70,9 @@ class RetimedBinding(bpy.types.PropertyGroup):
     object: PointerProperty(type=bpy.types.Object, name="Object")
     data_path: StringProperty(name="Data path")
     array_index: IntProperty(name="Index", min=0)
+    slot: StringProperty(
+        name="Slot", default="",
+        description="The action slot the channel was bound in (Blender 4.4+; empty before)")
     roi: EnumProperty(items=ROI_ITEMS, name="ROI", default="FULL")
 
 

@@ -20,7 +20,7 @@ import time
 
 import bpy
 
-from . import fcurves, props
+from . import animdata, fcurves, props
 from .fcurves import CurvesError
 
 _ROI_MARK = {"FULL": "rt", "LEFT": "rtL", "RIGHT": "rtR"}
@@ -40,7 +40,7 @@ class RetimeRun:
     def __init__(self, scene, keep_auto=False):
         self.scene_name = scene.name
         self.keep_auto = keep_auto
-        self.groups = {}
+        self.by_roi = {}
         self.jobs = []
         self.applied = False
         self.summary = None
@@ -60,23 +60,22 @@ class RetimeRun:
             if ob is None:
                 raise CurvesError("Binding %d: its object was deleted; "
                                   "remove the binding." % (i + 1))
-            ad = ob.animation_data
-            act = ad.action if ad else None
+            act = animdata.action_of(ob)
             if act is None:
                 raise CurvesError("%s has no action to retime." % ob.name)
-            if fcurves.find_fcurve(act, b.data_path, b.array_index) is None:
+            if fcurves.find_fcurve(act, b.data_path, b.array_index, b.slot) is None:
                 raise CurvesError("%s: channel %s is gone; remove the binding."
                                   % (ob.name, fcurves.channel_name(b.data_path, b.array_index)))
-            src = fcurves.source_fcurve(act, b.data_path, b.array_index)
-            g = self.groups.setdefault(b.roi, Group(b.roi))
+            src = fcurves.source_fcurve(act, b.data_path, b.array_index, b.slot)
+            g = self.by_roi.setdefault(b.roi, Group(b.roi))
             key = (ob.name, b.data_path, b.array_index)
             if key in g.targets:
                 continue
-            g.targets[key] = (ob, act)
+            g.targets[key] = (ob, act, b.slot)
             g.before[key] = len(src.keyframe_points)
             g.curves.append(fcurves.fcurve_to_json(src, ob.name))
         owners = {}
-        for g in self.groups.values():
+        for g in self.by_roi.values():
             for key in g.targets:
                 if key in owners and owners[key] != g.roi:
                     raise CurvesError("%s %s is bound to two ROIs; keep one."
@@ -95,7 +94,7 @@ class RetimeRun:
             extra = props.parse_params(st.daemon_params)
         except ValueError as e:
             raise CurvesError("Parameters: %s (expected NAME=VALUE, ...)" % e)
-        for g in self.groups.values():
+        for g in self.by_roi.values():
             params = {
                 "ref": st.ref_take, "new": st.new_take,
                 "curves": fcurves.curves_document(g.curves, fps),
@@ -118,14 +117,14 @@ class RetimeRun:
     @property
     def failed(self):
         return any(g.error is not None or not (g.result or {}).get("matches")
-                   for g in self.groups.values())
+                   for g in self.by_roi.values())
 
     def errors(self):
         """Why each failed group failed. A result without a single matched
         impulse counts as failed: its warp would come from the takes' end
         points alone and squeeze the animation into the take's length."""
         out = []
-        for g in self.groups.values():
+        for g in self.by_roi.values():
             if g.error is not None:
                 out.append("%s: %s" % (props.roi_name(g.roi), g.error.user_message()))
             elif not (g.result or {}).get("matches"):
@@ -141,7 +140,7 @@ class RetimeRun:
         the markers and the summary. Does not push undo: the caller does
         (operator UNDO flag, or ed.undo_push)."""
         plan = []
-        for g in self.groups.values():
+        for g in self.by_roi.values():
             by_key = {}
             for c in g.result.get("curves") or []:
                 if "data_path" in c and "array_index" in c:
@@ -150,19 +149,19 @@ class RetimeRun:
                     dp, idx = fcurves.parse_channel_name(c.get("name", ""))
                     k = (c.get("object"), dp, idx)
                 by_key[k] = c
-            for key, (ob, act) in g.targets.items():
+            for key, (ob, act, slot) in g.targets.items():
                 c = by_key.get(key)
                 if c is None:
                     raise CurvesError("The daemon's result lacks %s %s."
                                       % (key[0], fcurves.channel_name(key[1], key[2])))
-                plan.append((g, key, act, c))
+                plan.append((g, key, act, slot, c))
         for act in {id(p[2]): p[2] for p in plan}.values():
             fcurves.ensure_backup(act)
-        for g, key, act, c in plan:
-            fc = fcurves.find_fcurve(act, key[1], key[2])
+        for g, key, act, slot, c in plan:
+            fc = fcurves.find_fcurve(act, key[1], key[2], slot)
             fcurves.apply_curve(fc, c, keep_auto=self.keep_auto)
         matches = []
-        for g in self.groups.values():
+        for g in self.by_roi.values():
             for m in g.result.get("matches") or []:
                 matches.append((_ROI_MARK[g.roi], m))
         if scene.retimed.markers:
@@ -192,7 +191,7 @@ def summarize(run, scene):
     """What was matched and what was not, per group, for the report and
     the panel's results box (stored as JSON on the scene)."""
     groups = []
-    for g in run.groups.values():
+    for g in run.by_roi.values():
         r = g.result
         keys = []
         for key in g.targets:
