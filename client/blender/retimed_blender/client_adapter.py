@@ -135,11 +135,21 @@ class RetimedError(Exception):
         if c == UNSUPPORTED_PROTOCOL:
             return ("This add-on and the daemon speak different protocol "
                     "versions (daemon: %s): update one of them." % d.get("supported"))
-        if c in (PARSE_ERROR, INVALID_REQUEST, METHOD_NOT_FOUND, INVALID_PARAMS,
-                 INTERNAL):
-            return "Protocol error %d from the daemon: %s%s" % (
-                c, self.message, (" (%s)" % d) if d else "")
+        if c == INVALID_PARAMS:
+            return "The daemon refused a setting: %s." % _plain(self.message)
+        if c in (PARSE_ERROR, INVALID_REQUEST, METHOD_NOT_FOUND, INTERNAL):
+            return ("The daemon could not handle the request (%s): are the add-on "
+                    "and the daemon of the same version?" % _plain(self.message))
         return "%s (code %s)" % (self.message, c)
+
+
+def _plain(message):
+    """The daemon's message without the JSON-RPC wording in front."""
+    m = (message or "").strip()
+    for prefix in ("invalid params: ", "invalid params", "internal error: "):
+        if m.lower().startswith(prefix):
+            m = m[len(prefix):]
+    return m.rstrip(".") or "no details"
 
 
 def _errors():

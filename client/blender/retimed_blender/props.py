@@ -23,6 +23,8 @@ ROI_ITEMS = [
     ("RIGHT", "Right", "The right half of the picture: the other hand"),
 ]
 FEATURE_ITEMS = [
+    ("AUTO", "From the takes", "Vertical when the gestures move mostly up and down (taps, "
+                               "bounces), horizontal when mostly sideways, else speed"),
     ("MAG", "Speed", "Rate of change of the flow's magnitude: any sharp stop (the daemon's default signal)"),
     ("VY", "Vertical", "Rate of change of vertical velocity: suits up/down bounces"),
     ("VX", "Horizontal", "Rate of change of horizontal velocity"),
@@ -33,10 +35,48 @@ _ROI_NAME = {"FULL": "full", "LEFT": "left", "RIGHT": "right"}
 
 def signal_column(roi, feature):
     """The take column (capture/extract.h) for a ROI and a feature: ``s``
-    is the whole frame's magnitude signal, the others are s_<f><suffix>."""
-    if roi == "FULL" and feature == "MAG":
+    is the whole frame's magnitude signal, the others are s_<f><suffix>.
+    AUTO reads as speed until the takes have chosen (choose_feature)."""
+    if roi == "FULL" and feature in ("MAG", "AUTO"):
         return "s"
-    return "s_%s%s" % (feature.lower(), _ROI_SUFFIX[roi])
+    return "s_%s%s" % ("mag" if feature == "AUTO" else feature.lower(), _ROI_SUFFIX[roi])
+
+
+# How much of the motion must be along one axis for that axis' signal to
+# be chosen. Measured (RMS of each column over the take, gen-video takes of
+# tests/blender/lib.sh and fixtures/demo): the demo's vertical taps give
+# vy/mag 1.01, vy/vx 3.3 (vertical: what the bundled ball needs, s_vy finds
+# its 4 impulses where s finds 5); the tap/snap/open mix 0.64 and the
+# open/close-only take 0.65 (speed: vy cancels on symmetric gestures).
+AXIS_SHARE = 0.85       # axis RMS / speed RMS
+AXIS_OVER_OTHER = 2.0   # axis RMS / the other axis' RMS
+
+
+def choose_feature(rms, roi):
+    """The feature for a ROI from the takes' per-column RMS (``rms``:
+    column -> RMS, summed over the takes): an axis that carries the
+    motion, else speed; speed when the takes lack the axis columns (a CSV
+    import with only ``s``)."""
+    suf = _ROI_SUFFIX[roi]
+    mag, vy, vx = (rms.get("s_%s%s" % (f, suf)) for f in ("mag", "vy", "vx"))
+    if not mag or vy is None or vx is None:
+        return "MAG"
+    for axis, a, other in (("VY", vy, vx), ("VX", vx, vy)):
+        if a >= AXIS_SHARE * mag and a >= AXIS_OVER_OTHER * other:
+            return axis
+    return "MAG"
+
+
+def column_label(column):
+    """'s_vy_left' -> 'Vertical (left half)', for messages."""
+    if column == "s":
+        return feature_label("MAG")
+    parts = column.split("_")
+    feat = {"mag": "MAG", "vy": "VY", "vx": "VX"}.get(parts[1] if len(parts) > 1 else "")
+    if feat is None:
+        return column
+    where = "_".join(parts[2:])
+    return feature_label(feat) + (" (%s half)" % where if where else "")
 
 
 def parse_params(text):
@@ -81,8 +121,8 @@ class RetimedSettings(bpy.types.PropertyGroup):
     bindings_index: IntProperty(default=0)
     bind_roi: EnumProperty(items=ROI_ITEMS, name="ROI", default="FULL",
                            description="The region of the picture that new bindings use")
-    feature: EnumProperty(items=FEATURE_ITEMS, name="Signal", default="MAG",
-                          description="Which motion feature marks the impulses")
+    feature: EnumProperty(items=FEATURE_ITEMS, name="Impulses from", default="AUTO",
+                          description="Which motion of the gestures marks the impulses")
     ref_take: StringProperty(name="Reference take", description="Id of the reference take (performed over the original animation)")
     new_take: StringProperty(name="New take", description="Id of the take with the new timing")
     regularization: FloatProperty(
@@ -104,7 +144,8 @@ class RetimedSettings(bpy.types.PropertyGroup):
                              unit='TIME_ABSOLUTE', subtype='TIME',
                              description="Stop the new take after this many seconds (0: when Stop is pressed)")
     take_name: StringProperty(name="Name", description="Name of the next take (empty: automatic)")
-    meter_roi: EnumProperty(items=ROI_ITEMS, name="Meter", default="FULL")
+    meter_roi: EnumProperty(items=ROI_ITEMS, name="Live signal", default="FULL",
+                            description="The part of the picture the live meter shows")
     markers: BoolProperty(name="Markers at impulses", default=True,
                           description="Put timeline markers at the matched impulses' new frames")
     daemon_params: StringProperty(

@@ -16,14 +16,25 @@ interpolation, absolute handles and their types, easing and key type
 """
 
 import json
+import math
 import time
 
 import bpy
 
-from . import animdata, fcurves, props
+from . import animdata, client_adapter, fcurves, props
 from .fcurves import CurvesError
 
 _ROI_MARK = {"FULL": "rt", "LEFT": "rtL", "RIGHT": "rtR"}
+_RMS = {}   # take id -> {column: RMS}: a saved take's signals never change
+
+
+def _column_rms(columns):
+    out = {}
+    for name, vals in columns.items():
+        xs = [x for x in vals if isinstance(x, (int, float))]
+        if xs:
+            out[name] = math.sqrt(sum(x * x for x in xs) / len(xs))
+    return out
 
 
 class Group:
@@ -34,6 +45,8 @@ class Group:
         self.result = None
         self.error = None
         self.before = {}      # key -> key count before
+        self.feature = None   # MAG, VY or VX once sent
+        self.column = None
 
 
 class RetimeRun:
@@ -46,6 +59,9 @@ class RetimeRun:
         self.summary = None
         self.message = ""
         self.level = "INFO"
+        self.takes = {}
+        self._waiting = 0
+        self._sess = None
 
     # ---- main thread: build and send
     def gather(self, scene):
@@ -83,36 +99,72 @@ class RetimeRun:
                 owners[key] = g.roi
 
     def send(self, sess, scene):
+        """Sends one retime request per ROI group. With the signal "From
+        the takes", first fetches the takes' signals (once per take: a
+        take's signals never change) to choose each group's column."""
         st = scene.retimed
         if not st.ref_take or not st.new_take:
             raise CurvesError("Pick a reference take and a new take first "
                               "(record them, or use the takes list).")
         if st.ref_take == st.new_take:
             raise CurvesError("The reference and the new take are the same take.")
-        fps = fcurves.scene_fps(scene)
         try:
             extra = props.parse_params(st.daemon_params)
         except ValueError as e:
             raise CurvesError("Parameters: %s (expected NAME=VALUE, ...)" % e)
-        for g in self.by_roi.values():
-            params = {
-                "ref": st.ref_take, "new": st.new_take,
-                "curves": fcurves.curves_document(g.curves, fps),
-                "column": props.signal_column(g.roi, st.feature),
-                "regularization": float(st.regularization),
-                "time_only_handles": bool(st.time_only_handles),
-                "amplitude": bool(st.amplitude),
-            }
-            if extra:
-                params["params"] = extra
+        self._sess = sess
+        self.takes = {"reference": st.ref_take, "new": st.new_take}
+        self._base = {"ref": st.ref_take, "new": st.new_take,
+                      "regularization": float(st.regularization),
+                      "time_only_handles": bool(st.time_only_handles),
+                      "amplitude": bool(st.amplitude)}
+        if extra:
+            self._base["params"] = extra
+        self._fps = fcurves.scene_fps(scene)
+        self._feature = st.feature
+        missing = [t for t in (st.ref_take, st.new_take) if t not in _RMS] \
+            if st.feature == "AUTO" else []
+        self._waiting = len(missing)
+        for tid in missing:
             self.jobs.append(sess.request(
+                "take.get", {"id": tid, "signals": True}, long=True,
+                on_done=lambda res, tid=tid: self._got_signals(tid, res, None),
+                on_error=lambda err: self._got_signals(None, None, err)))
+        if not missing:
+            self._send_groups()
+
+    def _got_signals(self, tid, res, err):
+        if err is not None:
+            for g in self.by_roi.values():
+                g.error = g.error or err
+        else:
+            _RMS[tid] = _column_rms((res.get("signals") or {}).get("columns") or {})
+        self._waiting -= 1
+        if self._waiting == 0 and err is None and not any(g.error for g in self.by_roi.values()):
+            self._send_groups()
+        elif self._waiting == 0:
+            self._waiting = -1       # failed: nothing more will be sent
+
+    def _send_groups(self):
+        for g in self.by_roi.values():
+            g.feature = self._feature
+            if g.feature == "AUTO":
+                rms = {}
+                for tid in self.takes.values():
+                    for c, v in _RMS.get(tid, {}).items():
+                        rms[c] = rms.get(c, 0.0) + v
+                g.feature = props.choose_feature(rms, g.roi)
+            g.column = props.signal_column(g.roi, g.feature)
+            params = dict(self._base, curves=fcurves.curves_document(g.curves, self._fps),
+                          column=g.column)
+            self.jobs.append(self._sess.request(
                 "retime", params, long=True,
                 on_done=lambda res, g=g: setattr(g, "result", res),
                 on_error=lambda err, g=g: setattr(g, "error", err)))
 
     @property
     def done(self):
-        return all(j.finished for j in self.jobs)
+        return self._waiting <= 0 and all(j.finished for j in self.jobs)
 
     @property
     def failed(self):
@@ -126,13 +178,29 @@ class RetimeRun:
         out = []
         for g in self.by_roi.values():
             if g.error is not None:
-                out.append("%s: %s" % (props.roi_name(g.roi), g.error.user_message()))
+                out.append("%s: %s" % (props.roi_name(g.roi), self._why(g)))
             elif not (g.result or {}).get("matches"):
                 n = len((g.result or {}).get("unmatched") or [])
                 out.append("%s: no impulse of the reference was found in the new take "
                            "(%d unmatched): check the ROI and the signal, or record again"
                            % (props.roi_name(g.roi), n))
         return out
+
+    def _why(self, g):
+        """The group's error for an animator: a signal the take lacks
+        (the daemon's -32602 on 'column') names the take and what it has."""
+        e = g.error
+        if e.code == client_adapter.INVALID_PARAMS and "column" in (e.message or "") and g.column:
+            for role, tid in self.takes.items():
+                t = self._sess.take(tid) if self._sess else None
+                cols = (t or {}).get("columns")
+                if cols and g.column not in cols:
+                    has = sorted({props.column_label(c) for c in cols})
+                    return ("the %s take '%s' has no '%s' signal; it has: %s. Pick another "
+                            "signal under Retime." % (role, t.get("name", tid),
+                                                       props.column_label(g.column),
+                                                       ", ".join(has)))
+        return e.user_message()
 
     # ---- main thread: apply
     def apply(self, scene):
@@ -204,6 +272,7 @@ def summarize(run, scene):
                          g.before.get(key), after])
         groups.append({
             "roi": props.roi_name(g.roi),
+            "signal": props.column_label(g.column) if g.column else "",
             "matched": [[m.get("ref_frame"), m.get("new_frame"), m.get("delta_e")]
                         for m in r.get("matches") or []],
             "unmatched": [{"take": u.get("take"), "frame": u.get("frame"),
@@ -240,7 +309,8 @@ def summary_lines(summary):
     out = []
     for g in summary.get("groups", []):
         chans = len(g["keys"])
-        out.append("%s: %d channel%s" % (g["roi"].capitalize(), chans, "" if chans == 1 else "s"))
+        out.append("%s: %d channel%s%s" % (g["roi"].capitalize(), chans, "" if chans == 1 else "s",
+                                           ", impulses from %s" % g["signal"] if g.get("signal") else ""))
         if g["matched"]:
             out.append("  matched: " + ", ".join("%s→%s" % (_f(a), _f(b))
                                                  for a, b, _ in g["matched"]))
