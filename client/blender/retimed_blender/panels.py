@@ -109,13 +109,13 @@ def _short_channel(b):
 
 class RETIMED_UL_bindings(bpy.types.UIList):
     def draw_item(self, context, layout, data, item, icon, active_data, active_propname, index=0):
-        split = layout.split(factor=0.7, align=True)
+        # The ROI as text: a dropdown this narrow reads "F"; Bind to
+        # changes it.
         ob = item.object
         act = context.active_object
         name = _short_channel(item) if ob is not None and ob == act else \
             "%s: %s" % (ob.name if ob else "(deleted)", _short_channel(item))
-        split.label(text=name, icon=_i('FCURVE'))
-        split.prop(item, "roi", text="")
+        layout.label(text="%s, %s" % (name, props.roi_name(item.roi)), icon=_i('FCURVE'))
 
 
 def _make(space):
@@ -138,11 +138,17 @@ def _make(space):
             if s is None:
                 lay.label(text="Add-on not running", icon=_i('ERROR'))
                 return
+            # One line when all is well: the camera's state (the daemon
+            # answers, or it could not say); details only when not.
             box = lay.box()
             col = box.column(align=True)
             row = col.row()
-            if s.connected:
-                row.label(text=s.server.get("server", "retimed"), icon=_i('LINKED'))
+            cam = s.camera or {}
+            state = cam.get("state")
+            if s.connected and state:
+                row.label(text="Camera %s" % state, icon=_i(_CAM_ICON.get(state, 'QUESTION')))
+            elif s.connected:
+                row.label(text="Daemon connected", icon=_i('LINKED'))
             elif s.connected is None:
                 row.label(text="Connecting...", icon=_i('SORTTIME'))
             else:
@@ -150,32 +156,30 @@ def _make(space):
             row.operator("retimed.reconnect", text="", icon=_i('FILE_REFRESH'), emboss=False)
             if s.connected is False and s.error:
                 _wrap(col, s.error, context=context)
-            cam = s.camera
-            if cam:
-                state = cam.get("state", "?")
-                col.label(text="Camera %s" % state, icon=_i(_CAM_ICON.get(state, 'QUESTION')))
-                if cam.get("width"):
-                    drops = cam.get("drops") or {}
-                    nd = int(drops.get("ring") or 0) + int(drops.get("capture") or 0)
-                    col.label(text="%dx%d %s, %.1f fps" % (
-                        cam.get("width", 0), cam.get("height", 0), cam.get("format") or "",
-                        float(cam.get("fps") or 0.0)), icon=_i('BLANK1'))
-                    col.label(text="%d frames dropped" % nd, icon=_i('BLANK1') if nd == 0 else 'ERROR')
-            elif s.connected:
-                col.label(text="Camera unknown", icon=_i('QUESTION'))
+            if s.connected and cam.get("width"):
+                col.label(text="%dx%d, %.0f fps" % (cam.get("width", 0), cam.get("height", 0),
+                                                    float(cam.get("fps") or 0.0)), icon=_i('BLANK1'))
+            drops = cam.get("drops") or {}
+            nd = int(drops.get("ring") or 0) + int(drops.get("capture") or 0)
+            if nd:
+                col.label(text="%d frames dropped" % nd, icon=_i('ERROR'))
             sc = context.scene.retimed
             col = lay.column(align=True)
             row = col.row(align=True)
-            row.label(text="Signal", icon=_i('RNDCURVE'))
+            row.label(text="Live signal", icon=_i('RNDCURVE'))
             row.prop(sc, "meter_roi", text="")
-            c = props.signal_column(sc.meter_roi, sc.feature)
+            feat = "MAG" if sc.feature == "AUTO" else sc.feature
+            c = props.signal_column(sc.meter_roi, feat)
             v = s.signal.get(c)
             peak = max(s.peaks.get(c, 0.0), 1e-9)
             f = min(1.0, abs(v) / peak) if isinstance(v, (int, float)) else 0.0
-            what = "%s, %s" % (props.feature_label(sc.feature), props.roi_name(sc.meter_roi))
+            what = props.column_label(c)
             _meter(col, f, what if isinstance(v, (int, float)) else "%s: no signal" % what)
-            for level, text in list(s.messages)[-2:]:
-                _wrap(lay, text, {'ERROR': 'ERROR', 'WARNING': 'ERROR'}.get(level, 'INFO'), context)
+            # Only what needs attention: outcomes show in Last Retime and
+            # in the status bar.
+            for level, text in list(s.messages)[-1:]:
+                if level in ('ERROR', 'WARNING'):
+                    _wrap(lay, text, 'ERROR', context)
 
     class Record(_Base, bpy.types.Panel):
         bl_space_type = space
@@ -199,18 +203,30 @@ def _make(space):
                 row.operator("retimed.record_stop", text="Stop", icon=_i('SNAP_FACE'))
                 return
             col = lay.column(align=True)
-            col.scale_y = 1.3
+            col.scale_y = 1.2
             op = col.operator("retimed.record", text="Record Reference", icon=_i('REC'))
             op.role = 'REFERENCE'
             op = col.operator("retimed.record", text="Record New Timing", icon=_i('TIME'))
             op.role = 'NEW'
-            row = lay.row(align=True)
-            row.label(text="Name")
-            row.prop(st, "take_name", text="")
-            col = lay.column(align=True)
+
+    class RecordOptions(_Base, bpy.types.Panel):
+        bl_space_type = space
+        bl_label = "Take Options"
+        bl_idname = "RETIMED_PT_%s_record_options" % tag
+        bl_parent_id = "RETIMED_PT_%s_record" % tag
+        bl_options = {'DEFAULT_CLOSED'}
+
+        def draw(self, context):
+            st = context.scene.retimed
+            split = self.layout.split(factor=0.3, align=True)
+            split.label(text="Name")
+            split.prop(st, "take_name", text="")
+            col = self.layout.column(align=True)
             col.label(text="New timing:")
             col.prop(st, "count_in")
             col.prop(st, "new_max_s")
+            if st.new_max_s == 0:
+                col.label(text="0 = unlimited: stops on Stop or Esc", icon=_i('INFO'))
             col.prop(st, "new_plays_animation")
 
     class Takes(_Base, bpy.types.Panel):
@@ -228,17 +244,19 @@ def _make(space):
             row.template_list("RETIMED_UL_takes", "", wm, "retimed_takes", wm,
                               "retimed_takes_index", rows=3)
             col = row.column(align=True)
-            col.operator("retimed.take_import", text="", icon=_i('IMPORT'))
             col.operator("retimed.take_delete", text="", icon=_i('X'))
-            col.separator()
             col.operator("retimed.reconnect", text="", icon=_i('FILE_REFRESH'))
-            row = lay.row(align=True)
-            row.label(text="Use as")
-            row.operator("retimed.take_use", text="R", icon=_i('PLAY')).role = 'REFERENCE'
-            row.operator("retimed.take_use", text="N", icon=_i('TIME')).role = 'NEW'
-            col = lay.column(align=True)
-            _wrap(col, "R: " + _take_label(s, st.ref_take), context=context)
-            _wrap(col, "N: " + _take_label(s, st.new_take), context=context)
+            lay.operator("retimed.take_import", text="Import Take...", icon=_i('IMPORT'))
+            split = lay.split(factor=0.18, align=True)
+            split.label(text="Use")
+            row = split.row(align=True)
+            row.operator("retimed.take_use", text="Reference").role = 'REFERENCE'
+            row.operator("retimed.take_use", text="New").role = 'NEW'
+            # The list marks the chosen takes R and N; names show in full
+            # only when a take is not in the list (another user's, gone).
+            for what, tid in (("Reference", st.ref_take), ("New", st.new_take)):
+                if not tid or (s is not None and s.take(tid) is None):
+                    lay.label(text="%s: %s" % (what, _take_label(s, tid)), icon=_i('ERROR') if tid else 'NONE')
 
     class Bindings(_Base, bpy.types.Panel):
         bl_space_type = space
@@ -250,11 +268,11 @@ def _make(space):
             lay = self.layout
             st = context.scene.retimed
             row = lay.row(align=True)
-            row.operator("retimed.bind", text="Bind", icon=_i('LINKED')).roi = st.bind_roi
+            row.operator("retimed.bind", text="Bind to", icon=_i('LINKED')).roi = st.bind_roi
             row.prop(st, "bind_roi", text="")
             row = lay.row()
             row.template_list("RETIMED_UL_bindings", "", st, "bindings", st,
-                              "bindings_index", rows=3)
+                              "bindings_index", rows=2, maxrows=3)
             col = row.column(align=True)
             col.operator("retimed.unbind", text="", icon=_i('REMOVE'))
             col.operator("retimed.bind_clear", text="", icon=_i('TRASH'))
@@ -269,33 +287,45 @@ def _make(space):
             lay = self.layout
             st = context.scene.retimed
             col = lay.column(align=True)
-            row = col.row(align=True)
-            row.label(text="Signal")
-            row.prop(st, "feature", text="")
+            split = col.split(factor=0.3, align=True)
+            split.label(text="Signal")
+            split.prop(st, "feature", text="")
             col.prop(st, "regularization")
             col.prop(st, "amplitude")
             col.prop(st, "markers")
             row = lay.row()
             row.scale_y = 1.4
             row.operator("retimed.retime", icon=_i('MOD_TIME'))
+
+    class Result(_Base, bpy.types.Panel):
+        bl_space_type = space
+        bl_label = "Last Retime"
+        bl_idname = "RETIMED_PT_%s_result" % tag
+        bl_parent_id = main_id
+
+        @classmethod
+        def poll(cls, context):
+            return bool(context.scene.retimed.last_result)
+
+        def draw(self, context):
+            try:
+                summary = json.loads(context.scene.retimed.last_result)
+            except ValueError:
+                return
+            lay = self.layout
             row = lay.row(align=True)
             row.operator("retimed.compare", icon=_i('UV_SYNC_SELECT'), text="Compare")
             row.operator("retimed.revert", icon=_i('LOOP_BACK'), text="Revert")
-            if st.last_result:
-                try:
-                    summary = json.loads(st.last_result)
-                except ValueError:
-                    return
-                box = lay.box()
-                box.label(text="Last retime, %s" % summary.get("time", ""), icon=_i('INFO'))
-                for line in retiming.summary_lines(summary):
-                    _wrap(box, line.strip(), context=context)
+            col = lay.column(align=True)
+            col.label(text="At %s" % summary.get("time", ""), icon=_i('INFO'))
+            for line in retiming.summary_lines(summary):
+                _wrap(col, line.strip(), context=context)
 
     class Advanced(_Base, bpy.types.Panel):
         bl_space_type = space
         bl_label = "Advanced"
         bl_idname = "RETIMED_PT_%s_advanced" % tag
-        bl_parent_id = "RETIMED_PT_%s_retime" % tag
+        bl_parent_id = main_id
         bl_options = {'DEFAULT_CLOSED'}
 
         def draw(self, context):
@@ -305,7 +335,7 @@ def _make(space):
             lay.label(text="Daemon parameters (NAME=VALUE):")
             lay.prop(st, "daemon_params", text="")
 
-    return (Main, Record, Takes, Bindings, Retime, Advanced)
+    return (Main, Record, RecordOptions, Takes, Bindings, Retime, Result, Advanced)
 
 
 CLASSES = (RETIMED_UL_takes, RETIMED_UL_bindings) + _make(SPACES[0]) + _make(SPACES[1])

@@ -140,7 +140,7 @@ class RetimedSettings(bpy.types.PropertyGroup):
     new_plays_animation: BoolProperty(
         name="Play animation", default=False,
         description="Play the animation while recording the new timing (stops at the end frame)")
-    new_max_s: FloatProperty(name="Max length", default=0.0, min=0.0, soft_max=600.0,
+    new_max_s: FloatProperty(name="Maximum length", default=0.0, min=0.0, soft_max=600.0,
                              unit='TIME_ABSOLUTE', subtype='TIME',
                              description="Stop the new take after this many seconds (0: when Stop is pressed)")
     take_name: StringProperty(name="Name", description="Name of the next take (empty: automatic)")
