@@ -371,25 +371,35 @@ $(BENCH_CAPTURE): $(call obj,tests/bench_capture/latency.c) $(LIBS_ALL) \
 bench-capture: $(BENCH_CAPTURE)
 	$(Q)$(BENCH_CAPTURE) --vv4l2 $(VV4L2_SO) $(BENCH_CAPTURE_ARGS)
 
-# ---- Blender add-on (client/blender/): $(BUILD)/retimed_blender.zip, the
-# package with a copy of the Python client in retimed_blender/vendor/ so
-# Blender's Python finds it without pip. Install it with Edit > Preferences
-# > Add-ons > Install.
+# ---- Blender add-on (client/blender/), two packagings of one package with
+# a copy of the Python client in retimed_blender/vendor/ (imported
+# relatively, so Blender's Python finds it without pip or sys.path edits):
+# $(BUILD)/retimed_blender.zip, the legacy add-on (Blender 3.4 to 4.1:
+# Edit > Preferences > Add-ons > Install; still installable on 4.2+ as a
+# legacy add-on), and $(BUILD)/retimed_blender-ext.zip, the 4.2+ extension
+# (blender_manifest.toml at the root; Get Extensions > Install from Disk).
 BLENDER_ADDON_ZIP := $(BUILD)/retimed_blender.zip
+BLENDER_EXT_ZIP   := $(BUILD)/retimed_blender-ext.zip
 BLENDER_ADDON_SRC := $(wildcard client/blender/retimed_blender/*.py) \
 		     $(wildcard client/python/retimed_client/*.py)
+BLENDER_ADDON_DIR := $(BUILD)/blender-addon/retimed_blender
 .PHONY: blender-addon
-blender-addon: $(BLENDER_ADDON_ZIP)
-all: $(BLENDER_ADDON_ZIP)
+blender-addon: $(BLENDER_ADDON_ZIP) $(BLENDER_EXT_ZIP)
+all: $(BLENDER_ADDON_ZIP) $(BLENDER_EXT_ZIP)
 $(BLENDER_ADDON_ZIP): $(BLENDER_ADDON_SRC)
 	@$(if $(Q),echo "  ZIP     $@")
-	$(Q)rm -rf $(BUILD)/blender-addon && mkdir -p $(BUILD)/blender-addon/retimed_blender/vendor
-	$(Q)cp client/blender/retimed_blender/*.py $(BUILD)/blender-addon/retimed_blender/
-	$(Q)if [ -d client/python/retimed_client ]; then \
-		mkdir -p $(BUILD)/blender-addon/retimed_blender/vendor/retimed_client && \
-		cp client/python/retimed_client/*.py \
-		   $(BUILD)/blender-addon/retimed_blender/vendor/retimed_client/; fi
+	$(Q)rm -rf $(BUILD)/blender-addon && mkdir -p $(BLENDER_ADDON_DIR)/vendor/retimed_client
+	$(Q)cp client/blender/retimed_blender/*.py $(BLENDER_ADDON_DIR)/
+	$(Q)printf '"""Copies of the packages the add-on needs (make blender-addon)."""\n' \
+		>$(BLENDER_ADDON_DIR)/vendor/__init__.py
+	$(Q)cp client/python/retimed_client/*.py $(BLENDER_ADDON_DIR)/vendor/retimed_client/
 	$(Q)rm -f $@ && cd $(BUILD)/blender-addon && python3 -m zipfile -c $(abspath $@) retimed_blender
+$(BLENDER_EXT_ZIP): $(BLENDER_ADDON_ZIP) client/blender/blender_manifest.toml
+	@$(if $(Q),echo "  ZIP     $@")
+	$(Q)rm -rf $(BUILD)/blender-ext && mkdir -p $(BUILD)/blender-ext
+	$(Q)cp -r $(BLENDER_ADDON_DIR)/. $(BUILD)/blender-ext/
+	$(Q)cp client/blender/blender_manifest.toml $(BUILD)/blender-ext/
+	$(Q)rm -f $@ && cd $(BUILD)/blender-ext && python3 -m zipfile -c $(abspath $@) $$(ls)
 
 # ---- checks ----
 # Under SANITIZE=1 the daemons the tests start preload the virtual camera

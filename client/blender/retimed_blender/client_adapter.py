@@ -7,24 +7,17 @@ how its exceptions are spelled. Everything here is plain Python (no bpy)
 and runs on the session's worker threads.
 
 Where ``retimed_client`` is found, first hit wins:
-1. the copy bundled in the add-on zip (``retimed_blender/vendor/``,
-   put there by ``make blender-addon``), so Blender's Python finds it
-   without pip;
-2. ``$RETIMED_CLIENT_PATH`` (a directory holding ``retimed_client/``);
-3. the repository's ``client/python/`` when the add-on runs from the
-   source tree (tests, development);
-4. whatever Blender's Python can already import.
+1. the copy bundled in the add-on (``retimed_blender/vendor/``, put there
+   by ``make blender-addon``), imported relatively: the package is
+   ``retimed_blender`` as a legacy add-on and
+   ``bl_ext.<repository>.retimed_blender`` as a 4.2+ extension, and
+   extensions must not edit ``sys.path``;
+2. whatever Blender's Python can already import (``pip install
+   client/python``, or ``PYTHONPATH=client/python`` when running the add-on
+   from the source tree).
 """
 
 import os
-import sys
-
-_HERE = os.path.dirname(os.path.abspath(__file__))
-_CANDIDATES = [
-    os.path.join(_HERE, "vendor"),
-    os.environ.get("RETIMED_CLIENT_PATH", ""),
-    os.path.normpath(os.path.join(_HERE, "..", "..", "python")),
-]
 
 _client = None
 _import_error = None
@@ -35,17 +28,15 @@ def _load():
     global _client, _import_error
     if _client is not None or _import_error is not None:
         return _client
-    for d in _CANDIDATES:
-        if d and os.path.isdir(os.path.join(d, "retimed_client")):
-            if d not in sys.path:
-                sys.path.insert(0, d)
-            break
     try:
-        import retimed_client
-    except Exception as e:  # ImportError, or a syntax error in a copy
-        _import_error = "the Python client 'retimed_client' cannot be " \
-            "imported (%s); reinstall the add-on zip" % e
-        return None
+        from .vendor import retimed_client
+    except ImportError:
+        try:
+            import retimed_client
+        except Exception as e:  # ImportError, or a syntax error in a copy
+            _import_error = "the Python client 'retimed_client' cannot be " \
+                "imported (%s); reinstall the add-on zip" % e
+            return None
     _client = retimed_client
     return _client
 
@@ -154,11 +145,8 @@ def _plain(message):
 
 def _errors():
     """retimed_client's exception classes (its errors module)."""
-    try:
-        from retimed_client import errors
-        return errors
-    except Exception:
-        return None
+    mod = _load()
+    return getattr(mod, "errors", None) if mod else None
 
 
 def _translate(exc, path):
@@ -202,9 +190,7 @@ def default_socket_path():
 
 def _client_class(mod):
     cls = getattr(mod, "Client", None)
-    if cls is None:
-        from retimed_client.client import Client as cls
-    return cls
+    return cls if cls is not None else mod.client.Client
 
 
 class Connection:
