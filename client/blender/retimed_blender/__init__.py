@@ -4,8 +4,14 @@ retimed daemon (client/python's retimed_client over its Unix socket).
 
 Layout: client_adapter.py (the Python client), session.py (worker threads,
 the main-thread queue and timer), recording.py (takes in sync with
-playback), fcurves.py (F-curves <-> curves JSON, backups), retiming.py (one
-retime pass), props.py, operators.py, panels.py, preferences.py.
+playback), animdata.py (where each Blender keeps F-curves: legacy, slots
+and channelbags), fcurves.py (F-curves <-> curves JSON, backups),
+retiming.py (one retime pass), props.py, operators.py, panels.py,
+preferences.py.
+
+Packaged twice by `make blender-addon`: a legacy add-on zip (bl_info
+below, Blender 3.4+) and a 4.2+ extension zip (blender_manifest.toml, which
+Blender reads instead of bl_info; keep the versions equal).
 """
 
 bl_info = {
