@@ -68,21 +68,35 @@ def find_slot(action, key):
 
 def _bag(action, key, ensure=False):
     """The channelbag of slot ``key`` in ``action`` (None if it has none
-    and ``ensure`` is false)."""
+    and ``ensure`` is false). The anim_utils helpers where this Blender
+    has them (``action_get_channelbag_for_slot``: api/4.5 and 5.0 pages;
+    ``action_ensure_channelbag_for_slot``: 5.0), else the strips'
+    ``channelbag(slot, ensure=)`` (api/4.4 ActionKeyframeStrip)."""
     slot = find_slot(action, key)
     if slot is None:
         return None
     au = _anim_utils()
-    bag = au.action_get_channelbag_for_slot(action, slot)    # 4.4+ docs
+    get = getattr(au, "action_get_channelbag_for_slot", None)
+    bag = get(action, slot) if get is not None else _strip_bag(action, slot)
     if bag is None and ensure:
-        ensure_fn = getattr(au, "action_ensure_channelbag_for_slot", None)
-        if ensure_fn is not None:                             # 5.0 docs
-            bag = ensure_fn(action, slot)
-        else:                                                 # 4.4 docs
-            layer = action.layers[0] if len(action.layers) else action.layers.new("Layer")
-            strip = layer.strips[0] if len(layer.strips) else layer.strips.new(type='KEYFRAME')
-            bag = strip.channelbag(slot, ensure=True)
+        make = getattr(au, "action_ensure_channelbag_for_slot", None)
+        bag = make(action, slot) if make is not None else _strip_bag(action, slot, True)
     return bag
+
+
+def _strip_bag(action, slot, ensure=False):
+    """The first keyframe strip's channelbag for ``slot`` (4.4 docs): with
+    ``ensure``, a layer and a strip are made when the action has none."""
+    for layer in action.layers:
+        for strip in layer.strips:
+            bag = strip.channelbag(slot, ensure=False)
+            if bag is not None:
+                return bag
+    if not ensure:
+        return None
+    layer = action.layers[0] if len(action.layers) else action.layers.new("Layer")
+    strip = layer.strips[0] if len(layer.strips) else layer.strips.new(type='KEYFRAME')
+    return strip.channelbag(slot, ensure=True)
 
 
 # ---------------------------------------------------------------- F-curves
