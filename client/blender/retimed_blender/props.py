@@ -22,12 +22,14 @@ ROI_ITEMS = [
                      "when the camera faces them)"),
     ("RIGHT", "Right", "The right half of the picture: the other hand"),
 ]
+# Numbered: .blend files store an enum's number, and files saved before
+# "From the takes" existed hold 0, 1, 2 for speed, vertical, horizontal.
 FEATURE_ITEMS = [
     ("AUTO", "From the takes", "Vertical when the gestures move mostly up and down (taps, "
-                               "bounces), horizontal when mostly sideways, else speed"),
-    ("MAG", "Speed", "Rate of change of the flow's magnitude: any sharp stop (the daemon's default signal)"),
-    ("VY", "Vertical", "Rate of change of vertical velocity: suits up/down bounces"),
-    ("VX", "Horizontal", "Rate of change of horizontal velocity"),
+                               "bounces), horizontal when mostly sideways, else speed", 3),
+    ("MAG", "Speed", "Rate of change of the flow's magnitude: any sharp stop (the daemon's default signal)", 0),
+    ("VY", "Vertical", "Rate of change of vertical velocity: suits up/down bounces", 1),
+    ("VX", "Horizontal", "Rate of change of horizontal velocity", 2),
 ]
 _ROI_SUFFIX = {"FULL": "", "LEFT": "_left", "RIGHT": "_right"}
 _ROI_NAME = {"FULL": "full", "LEFT": "left", "RIGHT": "right"}
@@ -98,7 +100,7 @@ def parse_params(text):
 
 
 def feature_label(feature):
-    return next(name for key, name, _ in FEATURE_ITEMS if key == feature)
+    return next(item[1] for item in FEATURE_ITEMS if item[0] == feature)
 
 
 def roi_name(roi):
@@ -121,7 +123,7 @@ class RetimedSettings(bpy.types.PropertyGroup):
     bindings_index: IntProperty(default=0)
     bind_roi: EnumProperty(items=ROI_ITEMS, name="ROI", default="FULL",
                            description="The region of the picture that new bindings use")
-    feature: EnumProperty(items=FEATURE_ITEMS, name="Impulses from", default="AUTO",
+    feature: EnumProperty(items=FEATURE_ITEMS, name="Signal", default="AUTO",
                           description="Which motion of the gestures marks the impulses")
     ref_take: StringProperty(name="Reference take", description="Id of the reference take (performed over the original animation)")
     new_take: StringProperty(name="New take", description="Id of the take with the new timing")
@@ -238,7 +240,7 @@ def register():
     bpy.types.WindowManager.retimed_takes = CollectionProperty(type=RetimedTakeItem)
     bpy.types.WindowManager.retimed_takes_index = IntProperty(default=0)
     bpy.types.WindowManager.retimed_meter = FloatProperty(
-        name="Signal", subtype='FACTOR', min=0.0, max=1.0, precision=2,
+        name="Live signal", subtype='FACTOR', min=0.0, max=1.0, precision=2,
         get=_meter_get, set=_meter_set,
         description="Live signal of the selected ROI, relative to its recent peak")
 
