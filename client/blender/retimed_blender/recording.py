@@ -212,10 +212,13 @@ class Recorder:
 def _slows_down(scene):
     """True when playback would fall behind real time under load: "play
     every frame", or "sync to audio" with no audio device (Blender then
-    plays every frame too)."""
-    if scene.sync_mode == 'NONE':
+    plays every frame too). False where this Blender has no
+    Scene.sync_mode (not checked against every release: never break
+    playback over it)."""
+    mode = getattr(scene, "sync_mode", None)
+    if mode == 'NONE':
         return True
-    if scene.sync_mode == 'AUDIO_SYNC':
+    if mode == 'AUDIO_SYNC':
         dev = getattr(bpy.context.preferences.system, "audio_device", "None")
         return dev in ("None", "NONE", "")
     return False
