@@ -16,7 +16,8 @@ and Retime wait for the daemon themselves.
    same files (the same core, run offline): times within 1e-3 frames,
    values 1e-5.
 2. Asking for the vertical signal of those takes: CANCELLED, and the
-   message names the take and what it has, without protocol wording.
+   message names the take and what it has, without protocol wording;
+   a CSV with a bad value: the import says which line.
 3. The demo's camera takes (fixtures/demo/*.rtv, imported as videos, all
    columns): "From the takes" must choose vertical (s_vy) for these taps,
    and match their 4 impulses.
@@ -140,6 +141,15 @@ def main(checks, a):
               "a signal the take lacks: %s" % msg)
     checks.ok(keys(ball) == now, "... and nothing changed")
     st.feature = "AUTO"
+    bad = os.path.join(a.work, "bad.csv")
+    with open(bad, "w") as f:
+        f.write("t,s\n0,0\n0.0167,abc\n0.0334,0\n")
+    ref_before = st.ref_take
+    res, err = rt.op(bpy.ops.retimed.take_import, filepath=bad, role="REFERENCE", name="bad")
+    msg = err.strip()
+    checks.ok(res == {'CANCELLED'} and "line 3 of the file" in msg and "params" not in msg
+              and st.ref_take == ref_before,
+              "a CSV the daemon cannot read: %s" % msg)
 
     # 3. the demo's camera takes: vertical taps, so vertical
     import_take(checks, os.path.join(DEMO, "ref.rtv"), "REFERENCE", "demo ref.rtv")

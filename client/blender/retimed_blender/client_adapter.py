@@ -18,6 +18,7 @@ Where ``retimed_client`` is found, first hit wins:
 """
 
 import os
+import re
 
 _client = None
 _import_error = None
@@ -119,8 +120,8 @@ class RetimedError(Exception):
             return "The daemon cannot write its takes (%s): %s" % (
                 d.get("errno", "storage error"), d.get("path", ""))
         if c == INVALID_DATA:
-            return "The daemon refused the data at %s: %s" % (
-                d.get("where", "?"), d.get("message", self.message))
+            return "The daemon could not use %s: %s." % (
+                _place(d.get("where", "")), _plain(d.get("message", self.message)))
         if c == LIMIT:
             return "Over the daemon's limit %s: %s" % (d.get("limit", "?"), self.message)
         if c == UNSUPPORTED_PROTOCOL:
@@ -141,6 +142,15 @@ def _plain(message):
         if m.lower().startswith(prefix):
             m = m[len(prefix):]
     return m.rstrip(".") or "no details"
+
+
+def _place(where):
+    """A JSON path of the request in words: 'params.csv:3' is line 3 of
+    the imported file (retiming.py names curves itself)."""
+    m = re.match(r"^params\.csv:(\d+)", where or "")
+    if m:
+        return "line %s of the file" % m.group(1)
+    return where or "what was sent"
 
 
 def _errors():

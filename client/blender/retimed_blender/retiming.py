@@ -17,6 +17,7 @@ interpolation, absolute handles and their types, easing and key type
 
 import json
 import math
+import re
 import time
 
 import bpy
@@ -190,6 +191,13 @@ class RetimeRun:
         """The group's error for an animator: a signal the take lacks
         (the daemon's -32602 on 'column') names the take and what it has."""
         e = g.error
+        where = (e.data or {}).get("where", "") if e.code == client_adapter.INVALID_DATA else ""
+        m = re.match(r"^params\.curves\.curves\[(\d+)\](?:\.keys\[(\d+)\])?", where)
+        if m and int(m.group(1)) < len(g.curves):
+            c = g.curves[int(m.group(1))]
+            key = " key %d" % (int(m.group(2)) + 1) if m.group(2) else ""
+            return "%s %s%s: %s" % (c.get("object", ""), c.get("name", ""), key,
+                                   (e.data or {}).get("message", e.message))
         if e.code == client_adapter.INVALID_PARAMS and "column" in (e.message or "") and g.column:
             for role, tid in self.takes.items():
                 t = self._sess.take(tid) if self._sess else None
