@@ -7,24 +7,18 @@ how its exceptions are spelled. Everything here is plain Python (no bpy)
 and runs on the session's worker threads.
 
 Where ``retimed_client`` is found, first hit wins:
-1. the copy bundled in the add-on zip (``retimed_blender/vendor/``,
-   put there by ``make blender-addon``), so Blender's Python finds it
-   without pip;
-2. ``$RETIMED_CLIENT_PATH`` (a directory holding ``retimed_client/``);
-3. the repository's ``client/python/`` when the add-on runs from the
-   source tree (tests, development);
-4. whatever Blender's Python can already import.
+1. the copy bundled in the add-on (``retimed_blender/vendor/``, put there
+   by ``make blender-addon``), imported relatively: the package is
+   ``retimed_blender`` as a legacy add-on and
+   ``bl_ext.<repository>.retimed_blender`` as a 4.2+ extension, and
+   extensions must not edit ``sys.path``;
+2. whatever Blender's Python can already import (``pip install
+   client/python``, or ``PYTHONPATH=client/python`` when running the add-on
+   from the source tree).
 """
 
 import os
-import sys
-
-_HERE = os.path.dirname(os.path.abspath(__file__))
-_CANDIDATES = [
-    os.path.join(_HERE, "vendor"),
-    os.environ.get("RETIMED_CLIENT_PATH", ""),
-    os.path.normpath(os.path.join(_HERE, "..", "..", "python")),
-]
+import re
 
 _client = None
 _import_error = None
@@ -35,17 +29,15 @@ def _load():
     global _client, _import_error
     if _client is not None or _import_error is not None:
         return _client
-    for d in _CANDIDATES:
-        if d and os.path.isdir(os.path.join(d, "retimed_client")):
-            if d not in sys.path:
-                sys.path.insert(0, d)
-            break
     try:
-        import retimed_client
-    except Exception as e:  # ImportError, or a syntax error in a copy
-        _import_error = "the Python client 'retimed_client' cannot be " \
-            "imported (%s); reinstall the add-on zip" % e
-        return None
+        from .vendor import retimed_client
+    except ImportError:
+        try:
+            import retimed_client
+        except Exception as e:  # ImportError, or a syntax error in a copy
+            _import_error = "the Python client 'retimed_client' cannot be " \
+                "imported (%s); reinstall the add-on zip" % e
+            return None
     _client = retimed_client
     return _client
 
@@ -128,27 +120,43 @@ class RetimedError(Exception):
             return "The daemon cannot write its takes (%s): %s" % (
                 d.get("errno", "storage error"), d.get("path", ""))
         if c == INVALID_DATA:
-            return "The daemon refused the data at %s: %s" % (
-                d.get("where", "?"), d.get("message", self.message))
+            return "The daemon could not use %s: %s." % (
+                _place(d.get("where", "")), _plain(d.get("message", self.message)))
         if c == LIMIT:
             return "Over the daemon's limit %s: %s" % (d.get("limit", "?"), self.message)
         if c == UNSUPPORTED_PROTOCOL:
             return ("This add-on and the daemon speak different protocol "
                     "versions (daemon: %s): update one of them." % d.get("supported"))
-        if c in (PARSE_ERROR, INVALID_REQUEST, METHOD_NOT_FOUND, INVALID_PARAMS,
-                 INTERNAL):
-            return "Protocol error %d from the daemon: %s%s" % (
-                c, self.message, (" (%s)" % d) if d else "")
+        if c == INVALID_PARAMS:
+            return "The daemon refused a setting: %s." % _plain(self.message)
+        if c in (PARSE_ERROR, INVALID_REQUEST, METHOD_NOT_FOUND, INTERNAL):
+            return ("The daemon could not handle the request (%s): are the add-on "
+                    "and the daemon of the same version?" % _plain(self.message))
         return "%s (code %s)" % (self.message, c)
+
+
+def _plain(message):
+    """The daemon's message without the JSON-RPC wording in front."""
+    m = (message or "").strip()
+    for prefix in ("invalid params: ", "invalid params", "internal error: "):
+        if m.lower().startswith(prefix):
+            m = m[len(prefix):]
+    return m.rstrip(".") or "no details"
+
+
+def _place(where):
+    """A JSON path of the request in words: 'params.csv:3' is line 3 of
+    the imported file (retiming.py names curves itself)."""
+    m = re.match(r"^params\.csv:(\d+)", where or "")
+    if m:
+        return "line %s of the file" % m.group(1)
+    return where or "what was sent"
 
 
 def _errors():
     """retimed_client's exception classes (its errors module)."""
-    try:
-        from retimed_client import errors
-        return errors
-    except Exception:
-        return None
+    mod = _load()
+    return getattr(mod, "errors", None) if mod else None
 
 
 def _translate(exc, path):
@@ -192,9 +200,7 @@ def default_socket_path():
 
 def _client_class(mod):
     cls = getattr(mod, "Client", None)
-    if cls is None:
-        from retimed_client.client import Client as cls
-    return cls
+    return cls if cls is not None else mod.client.Client
 
 
 class Connection:
