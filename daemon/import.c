@@ -181,9 +181,21 @@ static int csv_column(const char *text, size_t len, const char *where,
 	return rt_signal_csv_parse(text, len, where, &o, ret, fe);
 }
 
-/* The columns of a CSV into a table: s first, then the other numeric ones. */
+/* What the CSV says of itself (an exported take's "# frame_at_t0 = ..."):
+ * the take's frame at t = 0 and scene rate when the params gave none. */
+static void csv_defaults(const struct rt_csv_meta *cm, struct rtd_take_meta *m)
+{
+	if (!isfinite(m->frame_at_t0) && isfinite(cm->frame_at_t0))
+		m->frame_at_t0 = cm->frame_at_t0;
+	if (!isfinite(m->scene_fps) && isfinite(cm->scene_fps))
+		m->scene_fps = cm->scene_fps;
+}
+
+/* The columns of a CSV into a table: s first, then the other numeric ones;
+ * its metadata into m's unset fields. */
 static int csv_table(const char *text, size_t len, const char *where,
-		     struct rtd_signals **ret, struct rt_rpc_err *err)
+		     struct rtd_signals **ret, struct rtd_take_meta *m,
+		     struct rt_rpc_err *err)
 {
 	char names[RT_CSV_MAX_COLUMNS][RT_EXTRACT_NAME_MAX];
 	char cols[RTD_MAX_COLS][RT_EXTRACT_NAME_MAX];
@@ -196,6 +208,7 @@ static int csv_table(const char *text, size_t len, const char *where,
 
 	if (r < 0)
 		return rt_rpc_err_fmt(err, r, &fe);
+	csv_defaults(&base.meta, m);
 	snprintf(cols[0], RT_EXTRACT_NAME_MAX, "s");
 	memset(other, 0, sizeof(other));
 	for (size_t i = 0; i < nh && nc < RTD_MAX_COLS; i++) {
@@ -347,7 +360,7 @@ static int from_path(const char *path, const char *file,
 		r = rt_fmt_slurp_path(file, RT_CSV_MAX_BYTES, &text, &len, &fe);
 		if (r < 0)
 			return path_error(r, path, err);
-		r = csv_table(text, len, "params.path", &id->sig, err);
+		r = csv_table(text, len, "params.path", &id->sig, &id->meta, err);
 		free(text);
 		return r;
 	}
@@ -379,7 +392,7 @@ int rtd_m_take_import(void *ctx, const struct rt_rpc_request *req,
 	char file[64];
 	int fd = -1, r;
 
-	r = csv ? csv_table(csv, strlen(csv), "params.csv", &id->sig, err) :
+	r = csv ? csv_table(csv, strlen(csv), "params.csv", &id->sig, &id->meta, err) :
 		  open_as_client(path, id, &fd, file, sizeof(file), err);
 	if (r == 0 && !csv)
 		r = from_path(path, file, id, &frames_from, err);

@@ -178,7 +178,7 @@ int rtd_m_take_export(void *ctx, const struct rt_rpc_request *req,
 	(void)req;
 	(void)err;
 	if (mem) {
-		r = rtd_store_write_csv(rd->sig, rd->meta.id, mem);
+		r = rtd_store_write_csv(rd->sig, &rd->meta, mem);
 		if (fclose(mem) != 0 && r == 0)
 			r = -ENOMEM;
 	}

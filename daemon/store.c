@@ -262,10 +262,18 @@ static int finish_file(FILE *f, char *buf, int r)
 	return r < 0 ? r : e;
 }
 
-int rtd_store_write_csv(const struct rtd_signals *s, const char *id, FILE *f)
+int rtd_store_write_csv(const struct rtd_signals *s,
+			const struct rtd_take_meta *m, FILE *f)
 {
 	fprintf(f, "# retimed take %s: impulse signals (docs/formats.md), t in seconds from the take's start\n",
-		id);
+		m->id);
+	/* What the take says of itself, for whoever reads the file later
+	 * (names have no control characters: take.start checks them). */
+	fprintf(f, "# name = %s\n# role = %s\n", m->name, rtd_role_name(m->role));
+	if (isfinite(m->frame_at_t0))
+		fprintf(f, "# frame_at_t0 = %.17g\n", m->frame_at_t0);
+	if (isfinite(m->scene_fps))
+		fprintf(f, "# scene_fps = %.17g\n", m->scene_fps);
 	fputc('t', f);
 	for (size_t c = 0; c < s->n_cols; c++)
 		fprintf(f, ",%s", s->names[c]);
@@ -292,7 +300,7 @@ static int write_signals(int dirfd, const struct rtd_take_meta *m,
 
 	if (!f)
 		return -errno;
-	return finish_file(f, buf, rtd_store_write_csv(s, m->id, f));
+	return finish_file(f, buf, rtd_store_write_csv(s, m, f));
 }
 
 static int write_meta_file(int dirfd, const char *name,

@@ -68,7 +68,10 @@ int rtd_store_delete(const char *state_dir, const char *id);
 int rtd_store_path(const char *state_dir, const char *id, const char *file,
 		   char *buf, size_t size);
 
-/* The signals as signal CSV text, as signals.csv holds them. 0, -errno. */
-int rtd_store_write_csv(const struct rtd_signals *s, const char *id, FILE *f);
+/* The signals as signal CSV text, as signals.csv holds them: first the
+ * take's metadata as comments ("# name = ...", role, frame_at_t0 and
+ * scene_fps when set: formats/signal_csv.h reads them back). 0, -errno. */
+int rtd_store_write_csv(const struct rtd_signals *s,
+			const struct rtd_take_meta *m, FILE *f);
 
 #endif

@@ -38,6 +38,7 @@ struct csv {
 	size_t		n;
 	size_t		cap;
 	size_t		last_line;	/* line of sample n-1 */
+	struct rt_csv_meta meta;	/* from "# key = value" comments */
 };
 
 static int is_blank(char c)
@@ -93,13 +94,57 @@ static int next_line(struct csv *c, char **ret)
 	return 1;
 }
 
-/* Next line that is neither blank nor a comment. */
+/* positive: the value must be above 0 (a frame rate). */
+static int meta_number(struct csv *c, const char *key, const char *v,
+		       int positive, double *ret)
+{
+	char *end;
+	double x = strtod(v, &end);
+
+	if (end == v || *end || !isfinite(x) || fabs(x) > 1e12 ||
+	    (positive && !(x > 0))) {
+		rt_fmt_err_set(c->e, c->name, c->lineno, 0,
+			       "%s = '%.40s': expected a %snumber", key, v,
+			       positive ? "positive " : "");
+		return RT_EINPUT;
+	}
+	*ret = x;
+	return 0;
+}
+
+/* "# key = value" for the keys of struct rt_csv_meta; any other comment
+ * is text. */
+static int meta_line(struct csv *c, char *s)
+{
+	char *key = s + 1, *eq = strchr(s, '='), *v;
+
+	if (!eq)
+		return 0;
+	*eq = '\0';
+	key = trim(key);
+	v = trim(eq + 1);
+	if (!strcmp(key, "frame_at_t0"))
+		return meta_number(c, key, v, 0, &c->meta.frame_at_t0);
+	if (!strcmp(key, "scene_fps"))
+		return meta_number(c, key, v, 1, &c->meta.scene_fps);
+	if (!strcmp(key, "name") && strlen(v) < sizeof(c->meta.name))
+		snprintf(c->meta.name, sizeof(c->meta.name), "%s", v);
+	else if (!strcmp(key, "role") &&
+		 (!strcmp(v, "reference") || !strcmp(v, "new")))
+		snprintf(c->meta.role, sizeof(c->meta.role), "%s", v);
+	return 0;
+}
+
+/* Next line that is neither blank nor a comment; comments before the
+ * header may carry the take's metadata. */
 static int next_row(struct csv *c, char **ret)
 {
 	char *s;
 	int r;
 
 	while ((r = next_line(c, &s)) > 0) {
+		if (*s == '#' && !c->head_line && (r = meta_line(c, s)) < 0)
+			return r;
 		if (*s != '\0' && *s != '#') {
 			*ret = s;
 			return 1;
@@ -426,6 +471,8 @@ int rt_signal_csv_parse(const char *text, size_t len, const char *name,
 	c->end = text + len;
 	c->e = e;
 	c->frame_rate_hz = rate;
+	c->meta.frame_at_t0 = NAN;
+	c->meta.scene_fps = NAN;
 	r = read_header(c, value_name);
 	if (r == 0)
 		r = read_rows(c);
@@ -436,6 +483,7 @@ int rt_signal_csv_parse(const char *text, size_t len, const char *name,
 		.v = RT_TAKE_PTR(c->v),
 		.n = c->n,
 		.from_frame = c->frame_rate_hz > 0,
+		.meta = c->meta,
 	};
 	return 0;
 }

@@ -32,11 +32,24 @@ struct rt_csv_opts {
 					 * file has no `t`; 0 = none given */
 };
 
+/* A take's metadata, as `take.export` writes it in comment lines before
+ * the header ("# name = bounce", "# role = reference", "# frame_at_t0 = 3",
+ * "# scene_fps = 24"): what a CSV says of itself, for the defaults of
+ * `retimectl import`, `retime`, `plot` and of `take.import`. Other
+ * comments are free text; a known key with a bad value is an error. */
+struct rt_csv_meta {
+	char	name[129];	/* "" = not given */
+	char	role[16];	/* "reference", "new", or "" */
+	double	frame_at_t0;	/* NAN = not given */
+	double	scene_fps;	/* NAN = not given */
+};
+
 struct rt_csv_signal {
 	double	*t_s;		/* n times, seconds, strictly increasing */
 	double	*v;		/* n values */
 	size_t	n;		/* >= 2 */
 	int	from_frame;	/* 1: times came from `frame` / rate */
+	struct rt_csv_meta meta;
 };
 
 /* Parses text[0..len) (need not be NUL-terminated) read from a file called

@@ -172,6 +172,10 @@ struct ctl_run {
 /* Loads both takes, resamples them onto one rate and corresponds them. */
 int ctl_run_correspond(const struct ctl_opts *o, struct ctl_run *run);
 
+/* The takes' frames at t = 0 that the options left unset, from what the
+ * CSVs say of themselves ("# frame_at_t0 = 3": retimectl export). */
+void ctl_run_frame_defaults(struct ctl_opts *o, const struct ctl_run *run);
+
 /* Reads the curves and selects the channels: before the correspondence,
  * so a bad curves file is reported without waiting for it. */
 int ctl_run_load_curves(const struct ctl_opts *o, struct ctl_run *run);

@@ -310,7 +310,9 @@ void ctl_help_import(void)
 {
 	printf("Usage: retimectl import FILE --name NAME --role reference|new [OPTIONS]\n"
 	       "Makes a take from FILE: a signal CSV (docs/formats.md; read here and sent\n"
-	       "to the daemon, \"-\" = standard input) or a video (a recorded .rtv take or\n"
+	       "to the daemon, \"-\" = standard input; a CSV that 'retimectl export'\n"
+	       "wrote names its take, role, frame at t0 and scene fps: the defaults)\n"
+	       "or a video (a recorded .rtv take or\n"
 	       "any video OpenCV opens; the daemon reads it by its absolute path and\n"
 	       "computes its signals, which may take a while).\n\nOptions:\n");
 	ctl_dprint_options(IMPORT_MASK);
@@ -340,11 +342,35 @@ static json_t *roi_list(const char *s)
 	return arr;
 }
 
+/* An exported take's CSV names itself ("# name = ...", "# role = ...",
+ * formats/signal_csv.h): those are the defaults of --name and --role (the
+ * daemon takes its frame_at_t0 and scene_fps from the text itself). */
+static int csv_names(const struct ctl_dopts *o, const char *text, size_t len,
+		     struct rt_client_take_import *a, struct rt_csv_meta *m)
+{
+	struct rt_csv_signal s = { 0 };
+	struct rt_fmt_err fe = { 0 };
+	int r = rt_signal_csv_parse(text, len, o->pos[0], NULL, &s, &fe);
+
+	if (r < 0) {
+		ctl_err("%s", fe.msg);
+		return CTL_EXIT_INPUT;
+	}
+	*m = s.meta;
+	rt_csv_signal_clear(&s);
+	if (!a->name && m->name[0])
+		a->name = m->name;
+	if (!a->role && m->role[0])
+		a->role = m->role;
+	return 0;
+}
+
 static int import_file(rt_client *c, const struct ctl_dopts *o,
 		       struct rt_client_take_import *a, json_t **ret,
 		       struct rt_client_error *err)
 {
 	struct rt_fmt_err fe = { 0 };
+	struct rt_csv_meta meta;
 	char *text = NULL, *abs = NULL;
 	size_t len;
 	int r;
@@ -356,6 +382,16 @@ static int import_file(rt_client *c, const struct ctl_dopts *o,
 			return CTL_EXIT_INPUT;
 		}
 		a->csv = text;
+		r = csv_names(o, text, len, a, &meta);
+		if (r == 0 && (!a->name || !a->role))
+			r = ctl_usage("import", "expected --name NAME and --role reference|new "
+				      "(%s does not say them)", o->pos[0]);
+		if (r) {
+			free(text);
+			return r;
+		}
+	} else if (!a->name || !a->role) {
+		return ctl_usage("import", "expected --name NAME and --role reference|new");
 	} else {
 		abs = realpath(o->pos[0], NULL);
 		if (!abs) {
@@ -388,8 +424,6 @@ int ctl_cmd_import(int argc, char **argv)
 	}
 	if (o.n_pos != 1)
 		return ctl_usage("import", "expected the file to import");
-	if (!o.name || !o.role)
-		return ctl_usage("import", "expected --name NAME and --role reference|new");
 	a.name = o.name;
 	a.role = o.role;
 	a.frame_at_t0 = o.has_frame_at_t0 ? &o.frame_at_t0 : NULL;

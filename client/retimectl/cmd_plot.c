@@ -205,6 +205,8 @@ int ctl_cmd_plot(int argc, char **argv)
 		r = ctl_run_load_curves(&o, &run);
 	if (r == 0)
 		r = ctl_run_correspond(&o, &run);
+	if (r == 0)
+		ctl_run_frame_defaults(&o, &run);
 	if (r == 0 && o.curves)
 		r = ctl_run_retime(&o, &run);
 	if (r == 0)

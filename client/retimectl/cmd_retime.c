@@ -193,6 +193,8 @@ int ctl_cmd_retime(int argc, char **argv)
 	if (r == 0)
 		r = ctl_run_correspond(&o, &run);
 	if (r == 0)
+		ctl_run_frame_defaults(&o, &run);
+	if (r == 0)
 		r = ctl_run_retime(&o, &run);
 	if (r == 0)
 		r = write_result(&o, &run);

@@ -133,6 +133,14 @@ static void warn_edits(const struct ctl_run *run)
 	}
 }
 
+void ctl_run_frame_defaults(struct ctl_opts *o, const struct ctl_run *run)
+{
+	if (!o->ref_at0_given && isfinite(run->ref_raw.meta.frame_at_t0))
+		o->ref_frame_at_t0 = run->ref_raw.meta.frame_at_t0;
+	if (!o->new_at0_given && isfinite(run->new_raw.meta.frame_at_t0))
+		o->new_frame_at_t0 = run->new_raw.meta.frame_at_t0;
+}
+
 int ctl_run_retime(const struct ctl_opts *o, struct ctl_run *run)
 {
 	int r = rt_apply_corr(run->corr, &run->in, o->ref_frame_at_t0,

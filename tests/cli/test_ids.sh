@@ -61,6 +61,30 @@ ka = [k["t"] for c in a["curves"] for k in c["keys"]]
 kb = [k["t"] for c in b["curves"] for k in c["keys"]]
 assert len(ka) == len(kb) and all(abs(x - y) < 1e-6 for x, y in zip(ka, kb)), (ka, kb)
 PY
+# export keeps what the take says of itself; import and the offline
+# commands read it back.
+expect 0 "$CTL" export "$ref" -o "$TMP/ref_export.csv"
+expect 0 "$CTL" export "$new" -o "$TMP/new_export.csv"
+for line in "# name = ref" "# role = reference" "# frame_at_t0 = 3"; do
+	grep -qx -- "$line" "$TMP/ref_export.csv" || fail "the exported CSV lacks '$line'"
+done
+expect 0 "$CTL" import "$TMP/ref_export.csv" --json
+python3 -c 'import json,sys; t=json.load(open(sys.argv[1])); t=t.get("take", t)
+assert (t["name"], t["role"], t["frame_at_t0"]) == ("ref", "reference", 3), t' "$TMP/out" ||
+	fail "import of an exported CSV did not take its name, role and frame at t0"
+expect 0 "$CTL" retime --ref "$TMP/ref_export.csv" --new "$TMP/new_export.csv" \
+	--curves "$FX/curves.json" -o "$TMP/r_export.json" -q
+python3 - "$TMP/r_export.json" "$TMP/r_file.json" <<'PY' || fail "retime of exported CSVs did not use their frame at t0"
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+ka = [k["t"] for c in a["curves"] for k in c["keys"]]
+kb = [k["t"] for c in b["curves"] for k in c["keys"]]
+assert all(abs(x - y) < 1e-6 for x, y in zip(ka, kb)), (ka[:4], kb[:4])
+PY
+# A metadata key with a bad value is an error naming its line.
+printf '# frame_at_t0 = three\nt,s\n0,0\n0.1,1\n' >"$TMP/bad_meta.csv"
+expect 1 "$CTL" correspond "$TMP/bad_meta.csv" "$FX/new.csv"
+expect_err "bad_meta.csv:1: frame_at_t0 = 'three': expected a number"
 kill "$pid"
 wait "$pid" 2>/dev/null
 pid=""
