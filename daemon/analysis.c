@@ -116,9 +116,31 @@ static int check_values(const struct rtd_sig_in *s, struct rt_rpc_err *err)
 	return r;
 }
 
+/* The size cap: the correspondence's cost grows with ref x new (the
+ * DTW's grid, banded or not, and its tables), so one request cannot hold
+ * the compute thread for minutes (200k x 200k: 216 s, 820 MB). */
+static int check_cells(const struct rt_series *grid, size_t max_cells,
+		       struct rt_rpc_err *err)
+{
+	double cells = (double)grid[0].n * (double)grid[1].n;
+
+	if (!max_cells || cells <= (double)max_cells)
+		return 0;
+	rt_rpc_err_msg(err, RT_ETOOBIG, "limit exceeded: max_correspond_cells is %zu, "
+		       "got %zu x %zu = %.0f samples (ref x new at %.6g Hz)",
+		       max_cells, grid[0].n, grid[1].n, cells, grid[0].rate_hz);
+	rt_rpc_err_data(err, "limit", json_string("max_correspond_cells"));
+	rt_rpc_err_data(err, "max", json_integer((json_int_t)max_cells));
+	rt_rpc_err_data(err, "value", json_integer((json_int_t)cells));
+	rt_rpc_err_data(err, "ref_samples", json_integer((json_int_t)grid[0].n));
+	rt_rpc_err_data(err, "new_samples", json_integer((json_int_t)grid[1].n));
+	return RT_ETOOBIG;
+}
+
 static int correspond(const struct rtd_sig_in *ref,
 		      const struct rtd_sig_in *new_, const struct rt_params *p,
-		      struct run *run, struct rt_rpc_err *err)
+		      size_t max_cells, struct run *run,
+		      struct rt_rpc_err *err)
 {
 	const struct rt_samples take[2] = { { ref->t, ref->v, ref->n },
 					    { new_->t, new_->v, new_->n } };
@@ -136,6 +158,8 @@ static int correspond(const struct rtd_sig_in *ref,
 	}
 	run->ref = grid[0];
 	run->new_ = grid[1];
+	if ((r = check_cells(grid, max_cells, err)) < 0)
+		return r;
 	r = rt_correspond(&run->ref, &run->new_, p, &run->corr);
 	if (r < 0)
 		rt_rpc_err_msg(err, r, "correspondence failed: %s", rt_strerror(r));
@@ -144,11 +168,11 @@ static int correspond(const struct rtd_sig_in *ref,
 
 int rtd_analysis_correspond(const struct rtd_sig_in *ref,
 			    const struct rtd_sig_in *new_,
-			    const struct rt_params *p, json_t **ret,
-			    struct rt_rpc_err *err)
+			    const struct rt_params *p, size_t max_cells,
+			    json_t **ret, struct rt_rpc_err *err)
 {
 	struct run run = { 0 };
-	int r = correspond(ref, new_, p, &run, err);
+	int r = correspond(ref, new_, p, max_cells, &run, err);
 
 	if (r == 0)
 		r = rt_result_corr_json(run.corr, ret);
@@ -203,7 +227,7 @@ static int retime_doc(const struct rtd_retime_in *in,
 
 int rtd_analysis_retime(const struct rtd_sig_in *ref,
 			const struct rtd_sig_in *new_,
-			const struct rt_params *p,
+			const struct rt_params *p, size_t max_cells,
 			const struct rtd_retime_in *in, json_t **ret,
 			struct rt_rpc_err *err)
 {
@@ -214,7 +238,7 @@ int rtd_analysis_retime(const struct rtd_sig_in *ref,
 	 * correspondence. */
 	r = load_curves(in, &run, err);
 	if (r == 0)
-		r = correspond(ref, new_, p, &run, err);
+		r = correspond(ref, new_, p, max_cells, &run, err);
 	if (r == 0) {
 		/* Edits the curves cannot take are counted, not fatal: the
 		 * document says applied: false, as retimectl's does. */

@@ -38,18 +38,21 @@ struct rtd_retime_in {
 };
 
 /* The correspondence object of `retimectl correspond --json`.
- * 0, RT_ESHORT, RT_ETOOBIG (resampling past the sample limit), RT_ENOMATCH,
- * -ENOMEM; err says which side. */
+ * max_cells: the cap on ref x new samples of the common grid (the
+ * server's max_correspond_cells; 0 = none), checked before the DTW.
+ * 0, RT_ESHORT, RT_ETOOBIG (resampling past the sample limit, or over
+ * max_cells: data {limit, max, value, ref_samples, new_samples}),
+ * RT_ENOMATCH, -ENOMEM; err says which side. */
 int rtd_analysis_correspond(const struct rtd_sig_in *ref,
 			    const struct rtd_sig_in *new_,
-			    const struct rt_params *p, json_t **ret,
-			    struct rt_rpc_err *err);
+			    const struct rt_params *p, size_t max_cells,
+			    json_t **ret, struct rt_rpc_err *err);
 
 /* The retime document of `retimectl retime -o`. Also RT_EINPUT and the
  * curves codes with err's where naming "params.curves...". */
 int rtd_analysis_retime(const struct rtd_sig_in *ref,
 			const struct rtd_sig_in *new_,
-			const struct rt_params *p,
+			const struct rt_params *p, size_t max_cells,
 			const struct rtd_retime_in *in, json_t **ret,
 			struct rt_rpc_err *err);
 

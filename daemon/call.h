@@ -32,6 +32,7 @@ struct rtd_call {
 	int		status;		/* the handler's return, for finish */
 	const struct rtd_method_ext *ext;
 	void		*data;		/* the method's, freed by free_data */
+	int		big;		/* parsed on rt-parse: freed there too */
 };
 
 struct rtd_method_ext {
@@ -48,6 +49,19 @@ struct rtd_method_ext {
 /* Queues a call built by the loop itself (a save at exit or after an
  * interruption: no client). 0 or -EAGAIN. */
 int rtd_call_submit(struct rtd *d, struct rtd_call *call);
+
+/* A parsed request from c (taken: *req is left cleared): run on the loop
+ * or started as a call. big: from rt-parse, so freed there. 0 or
+ * -ECONNRESET (c closed). */
+int rtd_dispatch_request(struct rtd_client *c, struct rt_rpc_request *req,
+			 int big);
+
+/* ---- parse.c ---- */
+/* Queues line (copied) to rt-parse and pauses c. 0, -ENOMEM, -EAGAIN. */
+int rtd_parse_submit(struct rtd_client *c, const char *line, size_t len);
+/* Frees req on rt-parse (inline if that cannot be queued); *req is
+ * cleared. */
+void rtd_parse_dispose(struct rtd *d, struct rt_rpc_request *req);
 
 /* Per-method hooks (methods_*.c). */
 extern const struct rtd_method_ext rtd_ext_take_stop;

@@ -1,6 +1,9 @@
-/* client.c: client connections: accept (with the client cap and
- * SO_PEERCRED logged), reading into the protocol's line framer, and the
- * per-client output queue.
+/* client.c: client connections: accept (SO_PEERCRED, the client caps:
+ * max_clients, max_clients_per_uid), reading into the protocol's line
+ * framer, the per-client output queue, and the time limits of a
+ * connection that holds a slot without using it (first_request_s,
+ * partial_line_s: checked on the loop's timer, so enforced within one
+ * tick, at most 1 s, past the limit).
  *
  * Sockets are non-blocking. A line to send is written at once when nothing
  * is queued (the common case costs one write); what the kernel does not
@@ -43,32 +46,27 @@ static int run_lines(struct rtd_client *c);
 
 /* ---- accept ---- */
 
-static void log_peer(struct rtd_client *c)
+static struct ucred peer_of(int fd)
 {
-	struct ucred cr;
+	struct ucred cr = { .pid = 0, .uid = (uid_t)-1, .gid = (gid_t)-1 };
 	socklen_t len = sizeof(cr);
 
-	if (getsockopt(c->fd, SOL_SOCKET, SO_PEERCRED, &cr, &len) == 0) {
-		c->pid = cr.pid;
-		c->uid = cr.uid;
-		c->gid = cr.gid;
-	}
-	rt_log(LOG_INFO, "client %llu connected: pid %d uid %u gid %u",
-	       (unsigned long long)c->id, (int)c->pid, (unsigned)c->uid,
-	       (unsigned)c->gid);
+	if (getsockopt(fd, SOL_SOCKET, SO_PEERCRED, &cr, &len) < 0)
+		rt_log(LOG_WARNING, "SO_PEERCRED: %s, ignoring", strerror(errno));
+	return cr;
 }
 
-/* Client number max_clients + 1 gets one error line and is closed. */
-static void refuse(struct rtd *d, int fd)
+/* One error line to a connection not taken, then close. */
+static void refuse(int fd, const char *limit, uint64_t max, uint64_t value,
+		   const char *what)
 {
 	struct rt_rpc_err err = { 0 };
 	char *line = NULL;
 	size_t len;
 
-	rt_rpc_err_limit(&err, "max_clients", d->cfg.max_clients,
-			 (uint64_t)d->n_clients + 1);
-	rt_rpc_err_msg(&err, RT_ETOOBIG, "too many clients (%u at most)",
-		       d->cfg.max_clients);
+	rt_rpc_err_limit(&err, limit, max, value);
+	rt_rpc_err_msg(&err, RT_ETOOBIG, "%s (%llu at most)", what,
+		       (unsigned long long)max);
 	if (rt_rpc_error_line(NULL, RT_ETOOBIG, &err, &line, &len) == 0) {
 		/* Best effort: a fresh socket's buffer takes one short line. */
 		if (write(fd, line, len) < 0)
@@ -79,7 +77,40 @@ static void refuse(struct rtd *d, int fd)
 	close(fd);
 }
 
-static int add_client(struct rtd *d, int fd)
+static unsigned clients_of(const struct rtd *d, uid_t uid)
+{
+	unsigned n = 0;
+
+	for (const struct rtd_client *c = d->clients; c; c = c->next)
+		n += !c->dead && c->uid == uid;
+	return n;
+}
+
+/* The client caps: max_clients for all, max_clients_per_uid for each
+ * uid but root's (root can stop the daemon anyway, and the system's own
+ * tools must get in). 1 when fd was refused. */
+static int over_caps(struct rtd *d, int fd, const struct ucred *cr)
+{
+	unsigned mine;
+
+	if (d->n_clients >= d->cfg.max_clients) {
+		rt_log(LOG_WARNING, "client refused: %zu clients, the limit",
+		       d->n_clients);
+		refuse(fd, "max_clients", d->cfg.max_clients,
+		       (uint64_t)d->n_clients + 1, "too many clients");
+		return 1;
+	}
+	if (cr->uid == 0 || (mine = clients_of(d, cr->uid)) <
+	    d->cfg.max_clients_per_uid)
+		return 0;
+	rt_log(LOG_WARNING, "client of uid %u (pid %d) refused: %u clients of that uid, the limit",
+	       (unsigned)cr->uid, (int)cr->pid, mine);
+	refuse(fd, "max_clients_per_uid", d->cfg.max_clients_per_uid,
+	       (uint64_t)mine + 1, "too many clients of this uid");
+	return 1;
+}
+
+static int add_client(struct rtd *d, int fd, const struct ucred *cr)
 {
 	struct rtd_client *c = calloc(1, sizeof(*c));
 
@@ -93,6 +124,10 @@ static int add_client(struct rtd *d, int fd)
 	c->id = ++d->next_client_id;
 	c->events = EPOLLIN;
 	c->signal_rate_hz = RT_RPC_SIGNAL_RATE_DEFAULT_HZ;
+	c->pid = cr->pid;
+	c->uid = cr->uid;
+	c->gid = cr->gid;
+	c->connected_us = rtd_now_us();
 	if (rtd_loop_watch(d, fd, &c->src, c->events, 0) < 0) {
 		rt_framer_clear(&c->in);
 		free(c);
@@ -103,7 +138,9 @@ static int add_client(struct rtd *d, int fd)
 		d->clients->prev = c;
 	d->clients = c;
 	d->n_clients++;
-	log_peer(c);
+	rt_log(LOG_INFO, "client %llu connected: pid %d uid %u gid %u",
+	       (unsigned long long)c->id, (int)c->pid, (unsigned)c->uid,
+	       (unsigned)c->gid);
 	return 0;
 }
 
@@ -114,19 +151,17 @@ void rtd_client_accept(struct rtd *d)
 	for (int i = 0; i < 64; i++) {
 		int fd = accept4(d->listen_fd, NULL, NULL,
 				 SOCK_NONBLOCK | SOCK_CLOEXEC);
+		struct ucred cr;
 
 		if (fd < 0) {
 			if (errno != EAGAIN && errno != EINTR)
 				rt_log(LOG_WARNING, "accept: %s, ignoring", strerror(errno));
 			return;
 		}
-		if (d->n_clients >= d->cfg.max_clients) {
-			rt_log(LOG_WARNING, "client refused: %zu clients, the limit",
-			       d->n_clients);
-			refuse(d, fd);
+		cr = peer_of(fd);
+		if (over_caps(d, fd, &cr))
 			continue;
-		}
-		if (add_client(d, fd) < 0) {
+		if (add_client(d, fd, &cr) < 0) {
 			rt_log(LOG_ERR, "cannot take a client: out of memory");
 			close(fd);
 		}
@@ -159,6 +194,8 @@ void rtd_client_close(struct rtd_client *c, const char *why)
 	c->dead = 1;
 	d->n_clients--;
 	d->n_dead++;
+	/* Nobody will read what its queued calls would compute. */
+	rtd_dispatch_cancel(d, c->id);
 }
 
 void rtd_client_reap(struct rtd *d)
@@ -321,12 +358,30 @@ int rtd_client_send_owned(struct rtd_client *c, char *line, size_t len)
 
 /* ---- input ---- */
 
-/* The line cap: one -32007 error, then the connection closes. */
+/* One -32007 error (id null) naming limit, then the connection closes
+ * once it is written (or CLOSE_GRACE_US passed). 0 or -ECONNRESET. */
+static int cut_off(struct rtd_client *c, struct rt_rpc_err *err,
+		   const char *why)
+{
+	char *line = NULL;
+	size_t len;
+
+	c->closing = 1;
+	c->closing_since_us = rtd_now_us();
+	if (rt_rpc_error_line(NULL, RT_ETOOBIG, err, &line, &len) < 0) {
+		rt_rpc_err_clear(err);
+		rtd_client_close(c, why);
+		return -ECONNRESET;
+	}
+	rt_rpc_err_clear(err);
+	return rtd_client_send_owned(c, line, len) < 0 ? -ECONNRESET :
+		flush_out(c);
+}
+
+/* The line cap. */
 static int over_limit(struct rtd_client *c)
 {
 	struct rt_rpc_err err = { 0 };
-	char *line = NULL;
-	size_t len;
 
 	rt_rpc_err_limit(&err, "max_line_bytes", c->d->cfg.max_line_bytes,
 			 (uint64_t)c->d->cfg.max_line_bytes + 1);
@@ -334,15 +389,25 @@ static int over_limit(struct rtd_client *c)
 		       c->d->cfg.max_line_bytes);
 	rt_log(LOG_WARNING, "client %llu (pid %d) sent a line over %zu bytes: closing it",
 	       (unsigned long long)c->id, (int)c->pid, c->d->cfg.max_line_bytes);
-	c->closing = 1;
-	c->closing_since_us = rtd_now_us();
-	if (rt_rpc_error_line(NULL, RT_ETOOBIG, &err, &line, &len) < 0) {
-		rtd_client_close(c, "line over max_line_bytes");
-		return -ECONNRESET;
-	}
-	rt_rpc_err_clear(&err);
-	return rtd_client_send_owned(c, line, len) < 0 ? -ECONNRESET :
-		flush_out(c);
+	return cut_off(c, &err, "line over max_line_bytes");
+}
+
+/* A time limit (first_request_s, partial_line_s): data {limit, max,
+ * value} in seconds. */
+static void timed_out(struct rtd_client *c, const char *limit, double max_s,
+		      double waited_s, const char *what)
+{
+	struct rt_rpc_err err = { 0 };
+
+	rt_rpc_err_msg(&err, RT_ETOOBIG, "limit exceeded: %s is %.3g s: %s",
+		       limit, max_s, what);
+	rt_rpc_err_data(&err, "limit", json_string(limit));
+	rt_rpc_err_data(&err, "max", json_real(max_s));
+	rt_rpc_err_data(&err, "value", json_real(waited_s));
+	rt_log(LOG_WARNING, "client %llu (pid %d uid %u): %s after %.3g s: closing it",
+	       (unsigned long long)c->id, (int)c->pid, (unsigned)c->uid, what,
+	       waited_s);
+	cut_off(c, &err, limit);
 }
 
 /* Runs the complete lines held, until paused. 0 or -ECONNRESET. */
@@ -358,16 +423,28 @@ static int run_lines(struct rtd_client *c)
 			return 0;
 		if (r == RT_ETOOBIG)
 			return over_limit(c);
+		c->requested = 1;
 		if (rtd_dispatch_line(c, line, len) < 0)
 			return -ECONNRESET;
 	}
 	return 0;
 }
 
+/* When the partial line began, for partial_line_s: now when this read
+ * ended a line (the rest is a new one) or started one. */
+static void note_partial(struct rtd_client *c, int ended_one)
+{
+	if (!rt_framer_partial(&c->in))
+		c->line_begun_us = 0;
+	else if (ended_one || !c->line_begun_us)
+		c->line_begun_us = rtd_now_us();
+}
+
 /* Reads what is there (bounded). 1 at EOF, 0, or -ECONNRESET. */
 static int read_some(struct rtd_client *c)
 {
 	for (int i = 0; i < READS_PER_WAKE; i++) {
+		size_t line_start;
 		char *p;
 		ssize_t n;
 		int r = rt_framer_space(&c->in, READ_CHUNK, &p);
@@ -385,8 +462,10 @@ static int read_some(struct rtd_client *c)
 			return 0;
 		if (n <= 0)
 			return 1;
+		line_start = c->in.line_start;
 		if (rt_framer_commit(&c->in, (size_t)n) == RT_ETOOBIG)
 			return 0;
+		note_partial(c, line_start != c->in.line_start);
 		if ((size_t)n < READ_CHUNK)
 			return 0;
 	}
@@ -428,9 +507,33 @@ void rtd_client_resume(struct rtd_client *c)
 	if (c->dead)
 		return;
 	c->paused = 0;
+	/* Its partial line waited for us, not the other way round. */
+	if (c->line_begun_us)
+		c->line_begun_us = rtd_now_us();
 	if (run_lines(c) < 0)
 		return;
 	set_events(c, wanted_events(c));
+}
+
+/* A connection that holds a slot without using it: no complete line
+ * within first_request_s of connecting, or a line begun partial_line_s
+ * ago and still not ended (only while we read it: a paused or
+ * backlogged client's line waits for us). */
+static void check_idle(struct rtd_client *c, int64_t now_us)
+{
+	const struct rtd_config *cfg = &c->d->cfg;
+	double age_s = (double)(now_us - c->connected_us) / 1e6;
+	double line_s = (double)(now_us - c->line_begun_us) / 1e6;
+
+	if (c->closing)
+		return;
+	if (!c->requested && age_s > cfg->first_request_s)
+		timed_out(c, "first_request_s", cfg->first_request_s, age_s,
+			  "no complete request since it connected");
+	else if (c->line_begun_us && !c->paused && !backlogged(c) &&
+		 line_s > cfg->partial_line_s)
+		timed_out(c, "partial_line_s", cfg->partial_line_s, line_s,
+			  "a line begun and not ended");
 }
 
 void rtd_client_tick(struct rtd *d, int64_t now_us)
@@ -453,6 +556,8 @@ void rtd_client_tick(struct rtd *d, int64_t now_us)
 			       (unsigned long long)c->id, (int)c->pid,
 			       c->out_len - c->out_off, d->cfg.client_stall_s);
 			rtd_client_close(c, "output untaken for client_stall_s");
+		} else {
+			check_idle(c, now_us);
 		}
 	}
 }

@@ -71,6 +71,10 @@ static const struct key keys[] = {
 	{ "server", "max_clients", K_UINT, F(max_clients), 1, 4096 },
 	{ "server", "client_out_bytes", K_SIZE, F(client_out_bytes), 65536, (double)((size_t)4 << 30) },
 	{ "server", "client_stall_s", K_DOUBLE, F(client_stall_s), 0.5, 3600 },
+	{ "server", "max_clients_per_uid", K_UINT, F(max_clients_per_uid), 1, 4096 },
+	{ "server", "first_request_s", K_DOUBLE, F(first_request_s), 0.1, 3600 },
+	{ "server", "partial_line_s", K_DOUBLE, F(partial_line_s), 0.1, 3600 },
+	{ "server", "max_correspond_cells", K_SIZE, F(max_correspond_cells), 1e4, 1e15 },
 	{ "storage", "state_dir", K_STR, F(state_dir), 0, 0 },
 	{ "storage", "keep_frames", K_BOOL, F(keep_frames), 0, 1 },
 	{ "storage", "frame_queue", K_SIZE, F(frame_queue_bytes), (double)((size_t)1 << 20), (double)((size_t)4 << 30) },
@@ -154,6 +158,10 @@ void rtd_config_default(struct rtd_config *c)
 	c->max_clients = 64;
 	c->client_out_bytes = (size_t)16 << 20;
 	c->client_stall_s = 30;
+	c->max_clients_per_uid = 16;
+	c->first_request_s = 10;
+	c->partial_line_s = 30;
+	c->max_correspond_cells = (size_t)1 << 32;
 	c->frame_queue_bytes = (size_t)32 << 20;
 	c->max_take_s = 3600;
 	c->save_retry_s = 30;

@@ -10,7 +10,8 @@
  *   [analysis] size (WxH or W), preset, roi (NAME=X,Y,W,H; repeatable),
  *              fps_low_ratio
  *   [server]   socket, group, mode, max_line_bytes, max_clients,
- *              client_out_bytes, client_stall_s
+ *              client_out_bytes, client_stall_s, max_clients_per_uid,
+ *              first_request_s, partial_line_s, max_correspond_cells
  *   [storage]  state_dir, keep_frames, frame_queue, max_take_s,
  *              save_retry_s
  * The struct is plain data (no heap), copied freely. */
@@ -57,6 +58,10 @@ struct rtd_config {
 	unsigned	max_clients;
 	size_t		client_out_bytes;
 	double		client_stall_s;	/* output untaken that long: cut */
+	unsigned	max_clients_per_uid;	/* uid 0 exempt */
+	double		first_request_s;	/* no complete line yet: cut */
+	double		partial_line_s;		/* a line begun that long ago */
+	size_t		max_correspond_cells;	/* grid samples ref x new */
 
 	/* [storage] */
 	char		state_dir[RTD_PATH_MAX];

@@ -14,6 +14,9 @@
  *                     params); results come back through an eventfd.
  *   rt-store          storage writes (save, rename, delete), in order, so
  *                     the loop never waits on fsync.
+ *   rt-parse          the JSON parse (and the final free) of request lines
+ *                     over RTD_PARSE_OFF_LOOP bytes: a 60 MB line takes
+ *                     seconds to parse and must not hold the watchdog.
  * The result cache (cache.c) is the one structure the compute thread and
  * the loop share; it has its own mutex. */
 #ifndef RT_DAEMON_DAEMON_H
@@ -40,6 +43,8 @@
 #define RTD_JOBS_MAX		256	/* queued jobs per worker */
 #define RTD_HISTORY		4096	/* raw samples kept for a past t = 0 */
 #define RTD_FUTURE_MAX_US	(10 * 1000000LL)	/* t = 0 at most this ahead */
+/* Lines longer than this are parsed on rt-parse (~4 ms of jansson). */
+#define RTD_PARSE_OFF_LOOP	((size_t)256 << 10)
 
 /* What an epoll event points at. */
 enum rtd_src_kind {
@@ -49,6 +54,7 @@ enum rtd_src_kind {
 	RTD_SRC_CAMERA,
 	RTD_SRC_COMPUTE,
 	RTD_SRC_STORE,
+	RTD_SRC_PARSE,
 	RTD_SRC_CLIENT,
 };
 
@@ -73,7 +79,11 @@ struct rtd_client {
 	size_t		out_len;
 	size_t		out_cap;
 	uint32_t	events;		/* epoll interest now */
-	int		paused;		/* a storage call pending: lines wait */
+	int		paused;		/* a storage call or a parse pending:
+					 * lines wait */
+	int		requested;	/* a complete line arrived */
+	int64_t		connected_us;
+	int64_t		line_begun_us;	/* the partial line's first byte, 0 */
 	unsigned	inflight;	/* long calls running */
 	int		closing;	/* flush what is queued, then close */
 	int		dead;		/* closed; freed by rtd_client_reap */
@@ -114,6 +124,7 @@ struct rtd {
 	struct rtd_src	src_camera;
 	struct rtd_src	src_compute;
 	struct rtd_src	src_store;
+	struct rtd_src	src_parse;
 	int		listen_fd;
 	int		listen_activated;	/* from systemd: not ours to unlink */
 	int		sig_fd;
@@ -127,6 +138,7 @@ struct rtd {
 	int64_t		cam_retry_us;		/* next open attempt */
 	rtd_worker	*compute;
 	rtd_worker	*store;
+	rtd_worker	*parse;
 	struct rtd_cache *cache;
 	struct rt_rpc_table table;
 	struct rt_rpc_limits limits;
@@ -201,8 +213,12 @@ int rtd_client_settle(struct rtd_client *c);
 void rtd_client_tick(struct rtd *d, int64_t now_us);
 
 /* ---- dispatch.c ---- */
-/* One complete line from c. 0, or -ECONNRESET when c was closed. */
+/* One complete line from c. 0, or -ECONNRESET when c was closed. A line
+ * over RTD_PARSE_OFF_LOOP is copied to rt-parse and c paused until it is
+ * parsed and dispatched. */
 int rtd_dispatch_line(struct rtd_client *c, const char *line, size_t len);
+/* A client that left: its queued long calls and parses are dropped. */
+void rtd_dispatch_cancel(struct rtd *d, uint64_t client_id);
 /* Sends a reply line to the client with that id, if still there. */
 void rtd_reply(struct rtd *d, uint64_t client_id, char *line, size_t len);
 extern const struct rt_rpc_method rtd_methods[];

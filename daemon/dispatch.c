@@ -67,10 +67,12 @@ void rtd_reply(struct rtd *d, uint64_t client_id, char *line, size_t len)
 
 /* ---- calls off the loop ---- */
 
-static void call_free(struct rtd_call *call)
+static void call_free(struct rtd *d, struct rtd_call *call)
 {
 	if (call->ext && call->ext->free_data && call->data)
 		call->ext->free_data(call->data);
+	if (call->big)
+		rtd_parse_dispose(d, &call->req);
 	rt_rpc_request_clear(&call->req);
 	free(call->reply);
 	free(call);
@@ -83,6 +85,9 @@ static void call_run(struct rtd_job *j)
 	/* The handler records its own return in call->status. */
 	if (rt_rpc_run(&call->req, call, &call->reply, &call->reply_len) < 0)
 		call->reply = NULL;
+	/* Freed here, off the loop: a huge request's tree takes long to
+	 * free; finish() and the reply need only call->data. */
+	rt_rpc_request_clear(&call->req);
 }
 
 static void call_done(struct rtd_job *j, void *ctx)
@@ -92,6 +97,11 @@ static void call_done(struct rtd_job *j, void *ctx)
 	struct rtd_client *c = call->client_id ?
 			       rtd_client_find(d, call->client_id) : NULL;
 
+	if (j->cancelled) {
+		/* Its client left before it ran: nothing to apply. */
+		call_free(d, call);
+		return;
+	}
 	if (call->ext->finish)
 		call->ext->finish(d, call);
 	if (c) {
@@ -105,13 +115,27 @@ static void call_done(struct rtd_job *j, void *ctx)
 		else
 			rtd_client_settle(c);
 	}
-	call_free(call);
+	call_free(d, call);
+}
+
+void rtd_dispatch_cancel(struct rtd *d, uint64_t client_id)
+{
+	size_t n = 0;
+
+	if (d->compute)
+		n += rtd_worker_cancel(d->compute, client_id);
+	if (d->parse)
+		n += rtd_worker_cancel(d->parse, client_id);
+	if (n)
+		rt_log(LOG_INFO, "client %llu left: %zu queued job%s dropped",
+		       (unsigned long long)client_id, n, n == 1 ? "" : "s");
 }
 
 int rtd_call_submit(struct rtd *d, struct rtd_call *call)
 {
 	call->job.run = call_run;
 	call->job.done = call_done;
+	call->job.owner = call->client_id;
 	call->d = d;
 	return rtd_worker_submit(call->kind == RTD_STORE ? d->store : d->compute,
 				 &call->job);
@@ -135,7 +159,7 @@ static int reply_error(struct rtd_client *c, const json_t *id, int r,
 }
 
 static int start_call(struct rtd_client *c, struct rt_rpc_request *req,
-		      const struct rtd_method_ext *ext)
+		      const struct rtd_method_ext *ext, int big)
 {
 	struct rtd *d = c->d;
 	struct rt_rpc_err err = { 0 };
@@ -146,19 +170,20 @@ static int start_call(struct rtd_client *c, struct rt_rpc_request *req,
 		rt_rpc_err_limit(&err, "client_inflight", d->limits.client_inflight,
 				 (uint64_t)c->inflight + 1);
 		r = reply_error(c, req->id, RT_ETOOBIG, &err);
-		rt_rpc_request_clear(req);
+		rtd_parse_dispose(d, req);
 		return r;
 	}
 	call = calloc(1, sizeof(*call));
 	if (!call) {
 		r = reply_error(c, req->id, -ENOMEM, &err);
-		rt_rpc_request_clear(req);
+		rtd_parse_dispose(d, req);
 		return r;
 	}
 	call->d = d;
 	call->client_id = c->id;
 	call->kind = ext->kind;
 	call->ext = ext;
+	call->big = big;
 	call->req = *req;
 	memset(req, 0, sizeof(*req));
 	r = ext->prepare ? ext->prepare(d, call, &err) : 0;
@@ -170,7 +195,7 @@ static int start_call(struct rtd_client *c, struct rt_rpc_request *req,
 	}
 	if (r < 0) {
 		r = reply_error(c, call->req.id, r, &err);
-		call_free(call);
+		call_free(d, call);
 		return r;
 	}
 	if (call->kind == RTD_LONG)
@@ -180,14 +205,41 @@ static int start_call(struct rtd_client *c, struct rt_rpc_request *req,
 	return 0;
 }
 
-int rtd_dispatch_line(struct rtd_client *c, const char *line, size_t len)
+int rtd_dispatch_request(struct rtd_client *c, struct rt_rpc_request *req,
+			 int big)
 {
-	struct rt_rpc_request req = { 0 };
-	const struct rtd_method_ext *ext;
+	const struct rtd_method_ext *ext = ext_of(req->def);
 	char *reply = NULL;
 	size_t rlen = 0;
 	int r;
 
+	if (ext->kind != RTD_QUICK)
+		return start_call(c, req, ext, big);
+	r = rt_rpc_run(req, c, &reply, &rlen);
+	if (big)
+		rtd_parse_dispose(c->d, req);
+	rt_rpc_request_clear(req);
+	if (r < 0) {
+		rtd_client_close(c, "out of memory for its reply");
+		return -ECONNRESET;
+	}
+	return reply ? rtd_client_send_owned(c, reply, rlen) : 0;
+}
+
+int rtd_dispatch_line(struct rtd_client *c, const char *line, size_t len)
+{
+	struct rt_rpc_request req = { 0 };
+	char *reply = NULL;
+	size_t rlen = 0;
+	int r;
+
+	if (len > RTD_PARSE_OFF_LOOP && c->d->parse) {
+		r = rtd_parse_submit(c, line, len);
+		if (r == 0)
+			return 0;
+		rt_log(LOG_WARNING, "client %llu: cannot queue its %zu-byte line: %s, parsing it here",
+		       (unsigned long long)c->id, len, strerror(-r));
+	}
 	r = rt_rpc_prepare(&c->d->table, line, len, &req, &reply, &rlen);
 	if (r < 0) {
 		rtd_client_close(c, "out of memory for its request");
@@ -195,12 +247,5 @@ int rtd_dispatch_line(struct rtd_client *c, const char *line, size_t len)
 	}
 	if (r == 1)
 		return reply ? rtd_client_send_owned(c, reply, rlen) : 0;
-	ext = ext_of(req.def);
-	if (ext->kind != RTD_QUICK)
-		return start_call(c, &req, ext);
-	if (rt_rpc_run(&req, c, &reply, &rlen) < 0) {
-		rtd_client_close(c, "out of memory for its reply");
-		return -ECONNRESET;
-	}
-	return reply ? rtd_client_send_owned(c, reply, rlen) : 0;
+	return rtd_dispatch_request(c, &req, 0);
 }

@@ -1,7 +1,7 @@
 /* loop.c: the main loop: one epoll set over the listening socket, the
  * clients, a signalfd (SIGTERM, SIGINT: stop; SIGHUP: reload the config),
- * a timerfd (the watchdog, camera retries, status), the camera's eventfd
- * and the two workers' eventfds. Level-triggered, one thread; nothing in
+ * a timerfd (the watchdog, camera retries, status, client timeouts), the
+ * camera's eventfd and the three workers' eventfds. Level-triggered, one thread; nothing in
  * it blocks: sockets are non-blocking, computations and storage run on
  * the workers, the capture on its own threads.
  *
@@ -79,6 +79,7 @@ int rtd_loop_init(struct rtd *d)
 	d->src_camera.kind = RTD_SRC_CAMERA;
 	d->src_compute.kind = RTD_SRC_COMPUTE;
 	d->src_store.kind = RTD_SRC_STORE;
+	d->src_parse.kind = RTD_SRC_PARSE;
 	d->epfd = epoll_create1(EPOLL_CLOEXEC);
 	if (d->epfd < 0)
 		return -errno;
@@ -88,6 +89,7 @@ int rtd_loop_init(struct rtd *d)
 	    (r = rtd_loop_watch(d, d->cam.efd, &d->src_camera, EPOLLIN, 0)) < 0 ||
 	    (r = rtd_loop_watch(d, rtd_worker_fd(d->compute), &d->src_compute, EPOLLIN, 0)) < 0 ||
 	    (r = rtd_loop_watch(d, rtd_worker_fd(d->store), &d->src_store, EPOLLIN, 0)) < 0 ||
+	    (r = rtd_loop_watch(d, rtd_worker_fd(d->parse), &d->src_parse, EPOLLIN, 0)) < 0 ||
 	    (r = rtd_loop_watch(d, d->listen_fd, &d->src_listen, EPOLLIN, 0)) < 0)
 		return r;
 	return 0;
@@ -194,6 +196,9 @@ static void on_event(struct rtd *d, struct rtd_src *src, uint32_t events)
 		break;
 	case RTD_SRC_STORE:
 		rtd_worker_complete(d->store, d);
+		break;
+	case RTD_SRC_PARSE:
+		rtd_worker_complete(d->parse, d);
 		break;
 	case RTD_SRC_CLIENT:
 		rtd_client_io((struct rtd_client *)src, events);

@@ -269,8 +269,12 @@ static int start(struct rtd *d)
 		return -ENOMEM;
 	if ((r = rtd_loop_signals(d)) < 0 || (r = load_takes(d)) < 0 ||
 	    (r = rtd_cache_new(&d->cache)) < 0 ||
-	    (r = rtd_worker_new(RTD_JOBS_MAX, &d->compute)) < 0 ||
-	    (r = rtd_worker_new(RTD_JOBS_MAX, &d->store)) < 0 ||
+	    (r = rtd_worker_new(RTD_JOBS_MAX, RTD_WORKER_FAIR, "rt-compute",
+				&d->compute)) < 0 ||
+	    (r = rtd_worker_new(RTD_JOBS_MAX, RTD_WORKER_FIFO, "rt-store",
+				&d->store)) < 0 ||
+	    (r = rtd_worker_new(RTD_JOBS_MAX, RTD_WORKER_FIFO, "rt-parse",
+				&d->parse)) < 0 ||
 	    (r = rtd_camera_init(&d->cam, &d->cfg)) < 0)
 		return r;
 	if (d->cam.state != RTD_CAM_NONE)
@@ -296,6 +300,9 @@ static void stop(struct rtd *d)
 	 * every queued job runs. */
 	rtd_record_end(d, 0);
 	rtd_take_retry(d, INT64_MAX);
+	/* Parsed lines may still start calls on the other two. */
+	rtd_worker_free(d->parse, d);
+	d->parse = NULL;
 	rtd_worker_free(d->compute, d);
 	d->compute = NULL;
 	rtd_worker_free(d->store, d);

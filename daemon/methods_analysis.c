@@ -38,6 +38,7 @@ struct corr_data {
 	struct side	ref;
 	struct side	new_;
 	struct rtd_cache *cache;
+	size_t		max_cells;	/* the server's max_correspond_cells */
 };
 
 static void corr_free(void *p)
@@ -90,6 +91,7 @@ static int corr_prepare(struct rtd *d, struct rtd_call *call,
 	if (!cd)
 		return -ENOMEM;
 	cd->cache = d->cache;
+	cd->max_cells = d->cfg.max_correspond_cells;
 	call->data = cd;
 	if ((r = resolve(d, call->req.params, "ref", &cd->ref, err)) < 0 ||
 	    (r = resolve(d, call->req.params, "new", &cd->new_, err)) < 0)
@@ -262,7 +264,7 @@ int rtd_m_correspond(void *ctx, const struct rt_rpc_request *req,
 		return 0;
 	sig_in(&cd->ref, "ref", &ref);
 	sig_in(&cd->new_, "new", &new_);
-	r = rtd_analysis_correspond(&ref, &new_, &p, ret, err);
+	r = rtd_analysis_correspond(&ref, &new_, &p, cd->max_cells, ret, err);
 	if (r == 0)
 		rtd_cache_put(cd->cache, key, *ret, result_size(*ret, 0));
 	return r;
@@ -360,7 +362,7 @@ static int retime_run(struct corr_data *cd, const struct retime_opts *o,
 
 	sig_in(&cd->ref, "ref", &ref);
 	sig_in(&cd->new_, "new", &new_);
-	r = rtd_analysis_retime(&ref, &new_, p, &in, ret, err);
+	r = rtd_analysis_retime(&ref, &new_, p, cd->max_cells, &in, ret, err);
 	if (r == 0)
 		rtd_cache_put(cd->cache, key, *ret, result_size(*ret, in.curves_len));
 	return r;

@@ -29,6 +29,26 @@ static int camera_error(struct rtd *d, int r, struct rt_rpc_err *err)
 	return -ENODEV;
 }
 
+/* The limits protocol/ does not know of (they are the daemon's): added
+ * to hello's "limits" beside its own. */
+static int hello_limits(const struct rtd_config *cfg, json_t *result)
+{
+	json_t *l = json_object_get(result, "limits");
+
+	if (!l || json_object_set_new(l, "max_clients_per_uid",
+				      json_integer(cfg->max_clients_per_uid)) ||
+	    json_object_set_new(l, "first_request_s",
+				json_real(cfg->first_request_s)) ||
+	    json_object_set_new(l, "partial_line_s",
+				json_real(cfg->partial_line_s)) ||
+	    json_object_set_new(l, "max_correspond_cells",
+				json_integer((json_int_t)cfg->max_correspond_cells))) {
+		json_decref(result);
+		return -ENOMEM;
+	}
+	return 0;
+}
+
 int rtd_m_hello(void *ctx, const struct rt_rpc_request *req, json_t **ret,
 		struct rt_rpc_err *err)
 {
@@ -50,7 +70,11 @@ int rtd_m_hello(void *ctx, const struct rt_rpc_request *req, json_t **ret,
 	*ret = rt_rpc_hello_result(proto, RTD_SERVER_NAME,
 				   c->d->cam.state == RTD_CAM_NONE ? caps_cam + 1 :
 				   caps_cam, &c->d->limits);
-	return *ret ? 0 : -ENOMEM;
+	if (!*ret || (r = hello_limits(&c->d->cfg, *ret)) < 0) {
+		*ret = NULL;
+		return -ENOMEM;
+	}
+	return 0;
 }
 
 static json_int_t n_unsaved(const struct rtd *d)
