@@ -209,16 +209,19 @@ int rtd_dispatch_request(struct rtd_client *c, struct rt_rpc_request *req,
 			 int big)
 {
 	const struct rtd_method_ext *ext = ext_of(req->def);
+	struct rt_rpc_request keep = { 0 };
 	char *reply = NULL;
 	size_t rlen = 0;
 	int r;
 
 	if (ext->kind != RTD_QUICK)
 		return start_call(c, req, ext, big);
-	r = rt_rpc_run(req, c, &reply, &rlen);
+	/* rt_rpc_run frees the request: with a reference of our own to a
+	 * huge tree that is a decrement, and the free goes to rt-parse. */
 	if (big)
-		rtd_parse_dispose(c->d, req);
-	rt_rpc_request_clear(req);
+		keep.root = json_incref(req->root);
+	r = rt_rpc_run(req, c, &reply, &rlen);
+	rtd_parse_dispose(c->d, &keep);
 	if (r < 0) {
 		rtd_client_close(c, "out of memory for its reply");
 		return -ECONNRESET;

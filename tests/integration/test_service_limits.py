@@ -1,0 +1,382 @@
+"""test_service_limits.py: the limits that keep the service alive (issue
+14 D), each reproduced against the real daemon on its own socket, bounded
+in time:
+- four 60 MB lines at once while a status loop runs and the test, as the
+  service manager, times the WATCHDOG=1 pings: status latency and the
+  ping gap stay under 5 s (they were 22 s: the lines were parsed on the
+  main loop);
+- a partial line (no LF) is cut after partial_line_s with -32007;
+- 64 idle connections (max_clients 64): each is cut after
+  first_request_s, and a new client is served within that time;
+- max_clients_per_uid: connection 5 of a non-root uid gets -32007 (root
+  is exempt);
+- a client that queues four long correspondences and disconnects: the
+  queued ones are dropped, and another client's small correspond is
+  answered after at most the one already running;
+- two clients' long jobs interleave on the compute thread (round robin);
+- max_correspond_cells: -32007 naming the limit and both sizes.
+Figures are printed (docs/reliability.md quotes them). Load goes only to
+the daemon's socket in the test's temporary directory."""
+
+import json
+import math
+import os
+import socket
+import threading
+import time
+
+import harness as h
+from test_notify import Manager
+
+IDLE_S = 2          # first_request_s and partial_line_s of the tests
+HUGE = 60 * 1000 * 1000
+WATCHDOG_US = 3000000   # pings every 1 s (a third)
+
+
+def req(method, params=None, rid=1):
+    o = {"jsonrpc": "2.0", "id": rid, "method": method}
+    if params is not None:
+        o["params"] = params
+    return (json.dumps(o) + "\n").encode()
+
+
+def quantile(xs, q):
+    xs = sorted(xs)
+    return xs[min(len(xs) - 1, int(q * len(xs)))] if xs else 0.0
+
+
+def status_loop(d, stop, lat):
+    c = d.client(timeout=60)
+    while not stop.is_set():
+        t0 = time.monotonic()
+        c.status()
+        lat.append(time.monotonic() - t0)
+        if lat[-1] > 0.3 and os.environ.get("RT_DEBUG"):
+            print("slow status at %.2f: %.2f s" % (t0, lat[-1]))
+        time.sleep(0.02)
+    c.close()
+
+
+def huge_sender(path, out):
+    """One 60 MB line (status with a 30M-number pad: parsing it builds
+    ~1.3 GB of jansson), after a hello; out gets (reply, seconds)."""
+    s = h.raw_socket(path)
+    s.settimeout(120)
+    buf = [b""]
+    h.rpc(s, {"jsonrpc": "2.0", "id": 0, "method": "hello"}, buf)
+    pad = b"[]," * ((HUGE - 80) // 3)
+    line = b'{"jsonrpc":"2.0","id":1,"method":"status","params":{"pad":[' + \
+        pad + b'1]}}\n'
+    t0 = time.monotonic()
+    s.sendall(line)
+    r = h.read_line(s, buf)
+    out.append((json.loads(r) if r else None, time.monotonic() - t0))
+    if os.environ.get("RT_DEBUG"):
+        print("huge sent at %.2f, reply at %.2f" % (t0, time.monotonic()))
+    s.close()
+
+
+def dog_gaps(m, stop, gaps):
+    last = time.monotonic()
+    while not stop.is_set():
+        for msg in m.read(0.2):
+            if msg.get("WATCHDOG") == "1":
+                t = time.monotonic()
+                gaps.append(t - last)
+                last = t
+    gaps.append(time.monotonic() - last)
+
+
+def huge_lines(tmp):
+    m = Manager(tmp)
+    d = h.Daemon(os.path.join(tmp, "huge"), source=os.path.join(h.DEMO, "ref.rtv"),
+                 loop=1, env={"NOTIFY_SOCKET": m.path,
+                              "WATCHDOG_USEC": str(WATCHDOG_US)},
+                 name="retimed-huge")
+    os.makedirs(d.tmp)
+    d.start()
+    m.wait_for("READY", 20)
+    stop, lat, gaps, out = threading.Event(), [], [], []
+    loops = [threading.Thread(target=status_loop, args=(d, stop, lat)),
+             threading.Thread(target=dog_gaps, args=(m, stop, gaps))]
+    for t in loops:
+        t.start()
+    time.sleep(1.5)
+    t0 = time.monotonic()
+    senders = [threading.Thread(target=huge_sender, args=(d.sock, out))
+               for _ in range(4)]
+    for t in senders:
+        t.start()
+    for t in senders:
+        t.join(150)
+    wall = time.monotonic() - t0
+    time.sleep(1.5)
+    stop.set()
+    for t in loops:
+        t.join(30)
+    h.check(len(out) == 4 and all(r and r["error"]["code"] == -32602
+                                  for r, _ in out),
+            "the huge lines' replies: %r" % [(r and r.get("error"), s)
+                                             for r, s in out])
+    print("test_service_limits: four 60 MB lines answered in %.1f s; "
+          "status %d calls, p50 %.3f s, p99 %.3f s, max %.3f s; "
+          "watchdog gap max %.2f s (WatchdogSec %.0f s)" %
+          (wall, len(lat), quantile(lat, 0.5), quantile(lat, 0.99),
+           max(lat), max(gaps), WATCHDOG_US / 1e6))
+    h.check(max(lat) <= 5.0, "status waited %.1f s" % max(lat))
+    h.check(max(gaps) <= 5.0, "watchdog gap %.1f s" % max(gaps))
+    h.check(d.stop() == 0, "retimed did not exit 0")
+
+
+def partial_line(d):
+    s = h.raw_socket(d.sock)
+    buf = [b""]
+    h.rpc(s, {"jsonrpc": "2.0", "id": 0, "method": "hello"}, buf)
+    t0 = time.monotonic()
+    s.sendall(b'{"jsonrpc":"2.0","id":1,"method":"status"')
+    r = json.loads(h.read_line(s, buf))
+    waited = time.monotonic() - t0
+    h.check(r["id"] is None and r["error"]["code"] == -32007 and
+            r["error"]["data"]["limit"] == "partial_line_s",
+            "partial line: %r" % r)
+    h.check(h.read_line(s, buf) == b"", "not closed after partial_line_s")
+    h.check(IDLE_S <= waited <= IDLE_S + 2, "cut after %.2f s" % waited)
+    print("test_service_limits: a partial line cut after %.2f s "
+          "(partial_line_s %d)" % (waited, IDLE_S))
+
+
+def idle_connections(d):
+    idle = [h.raw_socket(d.sock) for _ in range(64)]
+    time.sleep(0.2)
+    t0 = time.monotonic()
+    refused = 0
+    while True:
+        h.check(time.monotonic() - t0 < IDLE_S + 5, "never served")
+        s = h.raw_socket(d.sock)
+        try:
+            s.sendall(req("status"))
+        except (BrokenPipeError, ConnectionResetError):
+            pass    # refused: its error line is still there to read
+        r = json.loads(h.read_line(s))
+        if "result" in r:
+            break
+        h.check(r["error"]["data"]["limit"] == "max_clients", "refusal %r" % r)
+        refused += 1
+        s.close()
+        time.sleep(0.1)
+    served = time.monotonic() - t0
+    s.close()
+    r = json.loads(h.read_line(idle[0]))
+    h.check(r["error"]["data"]["limit"] == "first_request_s",
+            "idle connection: %r" % r)
+    for i in idle:
+        i.close()
+    h.check(served <= IDLE_S + 1.5, "served after %.2f s" % served)
+    print("test_service_limits: 64 idle connections; a new client served "
+          "after %.2f s (%d refusals; first_request_s %d)" %
+          (served, refused, IDLE_S))
+
+
+def uid_conns(path, n, uid):
+    """n connections (as uid when given, in a forked child), a status on
+    each: their first reply lines."""
+    rfd, wfd = os.pipe()
+    pid = os.fork() if uid is not None else 0
+    if pid:
+        os.close(wfd)
+        with os.fdopen(rfd) as f:
+            out = f.read()
+        os.waitpid(pid, 0)
+        return json.loads(out)
+    os.close(rfd)
+    out, socks = [], []
+    try:
+        if uid is not None:
+            os.setgid(uid)
+            os.setuid(uid)
+        for _ in range(n):
+            s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+            s.connect(path)
+            s.settimeout(10)
+            try:
+                s.sendall(req("status"))
+            except (BrokenPipeError, ConnectionResetError):
+                pass
+            line = h.read_line(s)
+            out.append(json.loads(line) if line else None)
+            socks.append(s)
+    except Exception as e:
+        out.append({"exception": repr(e)})
+    os.write(wfd, json.dumps(out).encode())
+    os.close(wfd)
+    if uid is None:
+        for s in socks:
+            s.close()
+        return out
+    os._exit(0)
+
+
+def per_uid(d, tmp, cap):
+    """cap + 1 connections of one uid: the last is refused. As root the
+    test runs them as nobody (uid 65534), root being exempt."""
+    uid = None
+    if os.geteuid() == 0:
+        os.chmod(tmp, 0o755)
+        os.chmod(d.tmp, 0o755)
+        os.chmod(d.sock, 0o666)
+        uid = 65534
+        roots = [h.raw_socket(d.sock) for _ in range(cap + 2)]
+        for s in roots:
+            h.check("result" in h.rpc(s, {"jsonrpc": "2.0", "id": 1,
+                                          "method": "status"}),
+                    "root refused")
+    out = uid_conns(d.sock, cap + 1, uid)
+    h.check(all(o and "result" in o for o in out[:cap]), "first %d: %r" %
+            (cap, out[:cap]))
+    h.check(out[cap]["error"]["code"] == -32007 and
+            out[cap]["error"]["data"]["limit"] == "max_clients_per_uid",
+            "connection %d: %r" % (cap + 1, out[cap]))
+    if uid is not None:
+        for s in roots:
+            s.close()
+    print("test_service_limits: uid %d: connection %d refused "
+          "(max_clients_per_uid %d), root exempt" %
+          (os.geteuid() if uid is None else uid, cap + 1, cap))
+
+
+def csv_take(n, seed):
+    """n samples at 60 Hz with an impulse about every 1.7 s."""
+    rows = ["t,s"]
+    for i in range(n):
+        t = i / 60.0
+        k = round(t / 1.7 + seed * 0.01)
+        rows.append("%.6f,%.6f" % (t, math.exp(-((t - k * 1.7) ** 2) / 0.01)
+                                   + 0.001 * ((i * 7 + seed) % 13)))
+    return "\n".join(rows) + "\n"
+
+
+def long_job(rid, ref, new, k):
+    """A long correspond, never cached (its params differ by k)."""
+    return req("correspond", {"ref": ref, "new": new,
+                              "params": {"full_max_cells": 16777216 + k}}, rid)
+
+
+class Replies:
+    """Reads reply lines of a raw socket on a thread: (id, time)."""
+
+    def __init__(self, s, n, t0):
+        self.s, self.n, self.t0, self.got = s, n, t0, []
+        self.t = threading.Thread(target=self.loop, daemon=True)
+        self.t.start()
+
+    def loop(self):
+        buf = [b""]
+        self.s.settimeout(120)
+        while len(self.got) < self.n:
+            line = h.read_line(self.s, buf)
+            if not line:
+                return
+            r = json.loads(line)
+            self.got.append((r["id"], time.monotonic() - self.t0,
+                             "error" in r))
+
+
+def cancel_and_fair(d):
+    c = d.client(timeout=120)
+    ref = c.take_import("long ref", "reference", csv=csv_take(60000, 1))
+    new = c.take_import("long new", "new", csv=csv_take(60000, 2))
+    t0 = time.monotonic()
+    c.correspond(ref["id"], new["id"], params={"full_max_cells": 16777216})
+    one = time.monotonic() - t0
+    small = {"t": [0, 1, 2, 3], "s": [0, 1, 0, 0]}
+    tiny = {"t": [0, 1, 2, 3], "s": [0, 0, 1, 0]}
+
+    # A client queues four and leaves: three are dropped.
+    a = h.raw_socket(d.sock)
+    a.sendall(b"".join(long_job(i, ref["id"], new["id"], i)
+                       for i in range(1, 5)))
+    time.sleep(0.3)
+    a.close()
+    time.sleep(0.2)
+    t0 = time.monotonic()
+    try:
+        c.correspond(small, tiny)
+    except h.retimed_client.RPCError:
+        pass    # 4 samples may match nothing: the answer is what counts
+    waited = time.monotonic() - t0
+    with open(d.log) as f:
+        dropped = "3 queued jobs dropped" in f.read()
+    h.check(dropped, "the queued jobs were not dropped")
+    h.check(waited < 2.5 * one + 1, "small correspond waited %.1f s "
+            "(one long job %.1f s)" % (waited, one))
+    print("test_service_limits: a client left with 4 long jobs queued "
+          "(%.2f s each): 3 dropped, another's correspond answered after "
+          "%.2f s" % (one, waited))
+
+    # Two clients: four jobs, then two; they alternate.
+    a, b = h.raw_socket(d.sock), h.raw_socket(d.sock)
+    t0 = time.monotonic()
+    ra, rb = Replies(a, 4, t0), Replies(b, 2, t0)
+    a.sendall(b"".join(long_job(i, ref["id"], new["id"], 100 + i)
+                       for i in range(1, 5)))
+    time.sleep(0.2)
+    b.sendall(b"".join(long_job(i, ref["id"], new["id"], 200 + i)
+                       for i in range(1, 3)))
+    ra.t.join(120)
+    rb.t.join(120)
+    order = sorted([("a", i, t) for i, t, _ in ra.got] +
+                   [("b", i, t) for i, t, _ in rb.got], key=lambda x: x[2])
+    who = "".join(o[0] for o in order)
+    h.check(len(order) == 6, "replies %r" % order)
+    h.check(who == "ababaa", "completion order %s" % who)
+    print("test_service_limits: completion order of a's 4 and b's 2 long "
+          "jobs: %s (FIFO would be aaaabb); b done after %.1f s of %.1f s" %
+          (who, rb.got[-1][1], order[-1][2]))
+    a.close()
+    b.close()
+    c.close()
+
+
+def size_cap(tmp):
+    d = h.Daemon(os.path.join(tmp, "cap"), name="retimed-cap",
+                 args=["--set", "server.max_correspond_cells=1000000"])
+    os.makedirs(d.tmp)
+    d.start()
+    c = d.client()
+    h.check(c.server_info["limits"]["max_correspond_cells"] == 1000000,
+            "hello: %r" % c.server_info["limits"])
+    sig = {"t": [i / 60 for i in range(2000)],
+           "s": [float(i % 97 == 0) for i in range(2000)]}
+    t0 = time.monotonic()
+    e = h.expect_error(h.retimed_client.RPCError, c.correspond, sig, sig)
+    h.check(e.code == -32007 and e.data["limit"] == "max_correspond_cells"
+            and e.data["ref_samples"] == 2000 and
+            e.data["new_samples"] == 2000 and e.data["max"] == 1000000 and
+            e.data["value"] == 4000000, "size cap: %r" % e)
+    print("test_service_limits: correspond 2000 x 2000 over "
+          "max_correspond_cells 1e6: -32007 in %.3f s: %s" %
+          (time.monotonic() - t0, e))
+    h.check(d.stop() == 0, "retimed did not exit 0")
+
+
+def main(tmp):
+    if os.environ.get("RT_ONLY") == "huge":    # e.g. against an older build
+        huge_lines(tmp)
+        return
+    size_cap(tmp)
+    d = h.Daemon(os.path.join(tmp, "idle"), name="retimed-idle",
+                 args=["--set", "server.first_request_s=%d" % IDLE_S,
+                       "--set", "server.partial_line_s=%d" % IDLE_S,
+                       "--set", "server.max_clients_per_uid=4"])
+    os.makedirs(d.tmp)
+    d.start()
+    partial_line(d)
+    idle_connections(d)
+    per_uid(d, tmp, 4)
+    cancel_and_fair(d)
+    h.check(d.stop() == 0, "retimed did not exit 0")
+    huge_lines(tmp)
+
+
+if __name__ == "__main__":
+    h.run(main, limit_s=400)
