@@ -440,6 +440,39 @@ static void note_partial(struct rtd_client *c, int ended_one)
 		c->line_begun_us = rtd_now_us();
 }
 
+/* Request bytes held for all clients: their framers' buffers and the
+ * line copies waiting on rt-parse. O(clients). */
+static size_t input_bytes(const struct rtd *d)
+{
+	size_t n = d->parse_bytes;
+
+	for (const struct rtd_client *c = d->clients; c; c = c->next)
+		n += c->in.cap;
+	return n;
+}
+
+/* max_input_bytes: the whole daemon's, so 64 connections each sending a
+ * line just under max_line_bytes cannot take 4 GiB. The one that would
+ * grow a big line (past RTD_PARSE_OFF_LOOP) past the budget is cut; small
+ * lines always get through. 1 when c was cut. */
+static int over_budget(struct rtd_client *c)
+{
+	struct rt_rpc_err err = { 0 };
+	size_t held;
+
+	if (rt_framer_partial(&c->in) <= RTD_PARSE_OFF_LOOP ||
+	    (held = input_bytes(c->d)) <= c->d->cfg.max_input_bytes)
+		return 0;
+	rt_rpc_err_limit(&err, "max_input_bytes", c->d->cfg.max_input_bytes, held);
+	rt_rpc_err_msg(&err, RT_ETOOBIG, "limit exceeded: max_input_bytes is %zu: the server holds %zu bytes of requests",
+		       c->d->cfg.max_input_bytes, held);
+	rt_log(LOG_WARNING, "client %llu (pid %d uid %u): its line would take the requests held past max_input_bytes (%zu): closing it",
+	       (unsigned long long)c->id, (int)c->pid, (unsigned)c->uid,
+	       c->d->cfg.max_input_bytes);
+	cut_off(c, &err, "max_input_bytes");
+	return 1;
+}
+
 /* Reads what is there (bounded). 1 at EOF, 0, or -ECONNRESET. */
 static int read_some(struct rtd_client *c)
 {
@@ -447,7 +480,11 @@ static int read_some(struct rtd_client *c)
 		size_t line_start;
 		char *p;
 		ssize_t n;
-		int r = rt_framer_space(&c->in, READ_CHUNK, &p);
+		int r;
+
+		if (over_budget(c))
+			return c->dead ? -ECONNRESET : 0;
+		r = rt_framer_space(&c->in, READ_CHUNK, &p);
 
 		if (r == RT_ETOOBIG)
 			return 0;	/* run_lines answers and closes */
@@ -504,6 +541,8 @@ void rtd_client_io(struct rtd_client *c, uint32_t events)
 
 void rtd_client_resume(struct rtd_client *c)
 {
+	char *p;
+
 	if (c->dead)
 		return;
 	c->paused = 0;
@@ -512,6 +551,11 @@ void rtd_client_resume(struct rtd_client *c)
 		c->line_begun_us = rtd_now_us();
 	if (run_lines(c) < 0)
 		return;
+	/* After a huge line, an idle client must not keep its buffer (and
+	 * its share of max_input_bytes): asking for room compacts the
+	 * framer and gives an emptied big buffer back. */
+	if (c->in.cap > RTD_PARSE_OFF_LOOP)
+		(void)rt_framer_space(&c->in, 1, &p);
 	set_events(c, wanted_events(c));
 }
 

@@ -75,6 +75,7 @@ static const struct key keys[] = {
 	{ "server", "first_request_s", K_DOUBLE, F(first_request_s), 0.1, 3600 },
 	{ "server", "partial_line_s", K_DOUBLE, F(partial_line_s), 0.1, 3600 },
 	{ "server", "max_correspond_cells", K_SIZE, F(max_correspond_cells), 1e4, 1e15 },
+	{ "server", "max_input_bytes", K_SIZE, F(max_input_bytes), (double)((size_t)1 << 20), (double)((size_t)64 << 30) },
 	{ "storage", "state_dir", K_STR, F(state_dir), 0, 0 },
 	{ "storage", "keep_frames", K_BOOL, F(keep_frames), 0, 1 },
 	{ "storage", "frame_queue", K_SIZE, F(frame_queue_bytes), (double)((size_t)1 << 20), (double)((size_t)4 << 30) },
@@ -162,6 +163,7 @@ void rtd_config_default(struct rtd_config *c)
 	c->first_request_s = 10;
 	c->partial_line_s = 30;
 	c->max_correspond_cells = (size_t)1 << 32;
+	c->max_input_bytes = (size_t)1 << 30;
 	c->frame_queue_bytes = (size_t)32 << 20;
 	c->max_take_s = 3600;
 	c->save_retry_s = 30;

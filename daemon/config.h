@@ -11,7 +11,8 @@
  *              fps_low_ratio
  *   [server]   socket, group, mode, max_line_bytes, max_clients,
  *              client_out_bytes, client_stall_s, max_clients_per_uid,
- *              first_request_s, partial_line_s, max_correspond_cells
+ *              first_request_s, partial_line_s, max_correspond_cells,
+ *              max_input_bytes
  *   [storage]  state_dir, keep_frames, frame_queue, max_take_s,
  *              save_retry_s
  * The struct is plain data (no heap), copied freely. */
@@ -62,6 +63,7 @@ struct rtd_config {
 	double		first_request_s;	/* no complete line yet: cut */
 	double		partial_line_s;		/* a line begun that long ago */
 	size_t		max_correspond_cells;	/* grid samples ref x new */
+	size_t		max_input_bytes;	/* request bytes held, all clients */
 
 	/* [storage] */
 	char		state_dir[RTD_PATH_MAX];

@@ -162,6 +162,7 @@ struct rtd {
 	size_t		n_clients;		/* live ones */
 	size_t		n_dead;			/* closed, not yet freed */
 	uint64_t	next_client_id;
+	size_t		parse_bytes;		/* line copies queued on rt-parse */
 
 	/* Watchdog and status. */
 	uint64_t	watchdog_usec;		/* 0 = not asked for */

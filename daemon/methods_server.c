@@ -42,7 +42,9 @@ static int hello_limits(const struct rtd_config *cfg, json_t *result)
 	    json_object_set_new(l, "partial_line_s",
 				json_real(cfg->partial_line_s)) ||
 	    json_object_set_new(l, "max_correspond_cells",
-				json_integer((json_int_t)cfg->max_correspond_cells))) {
+				json_integer((json_int_t)cfg->max_correspond_cells)) ||
+	    json_object_set_new(l, "max_input_bytes",
+				json_integer((json_int_t)cfg->max_input_bytes))) {
 		json_decref(result);
 		return -ENOMEM;
 	}

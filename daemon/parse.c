@@ -11,8 +11,8 @@
  * Costs on the loop per huge line: one memcpy of the line (60 MB: ~20
  * ms) and two job round trips. rt-parse is FIFO: huge lines are parsed
  * one at a time, so at most one jansson tree is being built at once
- * (a 60 MB line of numbers peaks at ~1.3 GB); the copies waiting hold
- * their bytes (at most client_inflight + 1 per connection). */
+ * (a 60 MB line of numbers peaks at ~1.3 GB); the copies waiting count
+ * in d->parse_bytes, part of the max_input_bytes budget (client.c). */
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
@@ -81,6 +81,8 @@ static void parse_done(struct rtd_job *j, void *ctx)
 	struct rtd *d = ctx;
 	struct rtd_client *c;
 
+	if (pj->table.methods)
+		d->parse_bytes -= pj->len;
 	if (!j->cancelled && pj->table.methods) {
 		c = rtd_client_find(d, j->owner);
 		if (c)
@@ -111,6 +113,7 @@ int rtd_parse_submit(struct rtd_client *c, const char *line, size_t len)
 		return -EAGAIN;
 	}
 	c->paused = 1;
+	c->d->parse_bytes += len;
 	return 0;
 }
 

@@ -206,13 +206,18 @@ static void start(void)
 	if (!d.history || d.epfd < 0)
 		die("start", -ENOMEM);
 	if ((r = rtd_cache_new(&d.cache)) < 0 ||
-	    (r = rtd_worker_new(RTD_JOBS_MAX, &d.compute)) < 0 ||
-	    (r = rtd_worker_new(RTD_JOBS_MAX, &d.store)) < 0 ||
+	    (r = rtd_worker_new(RTD_JOBS_MAX, RTD_WORKER_FAIR, "rt-compute",
+				&d.compute)) < 0 ||
+	    (r = rtd_worker_new(RTD_JOBS_MAX, RTD_WORKER_FIFO, "rt-store",
+				&d.store)) < 0 ||
+	    (r = rtd_worker_new(RTD_JOBS_MAX, RTD_WORKER_FIFO, "rt-parse",
+				&d.parse)) < 0 ||
 	    (r = rtd_camera_init(&d.cam, &d.cfg)) < 0 ||
 	    (r = rtd_listen_open(&d)) < 0)
 		die("start", r);
 	watch_worker(d.compute, &d.src_compute, RTD_SRC_COMPUTE);
 	watch_worker(d.store, &d.src_store, RTD_SRC_STORE);
+	watch_worker(d.parse, &d.src_parse, RTD_SRC_PARSE);
 }
 
 static void rebuild_list(void);
@@ -351,6 +356,8 @@ static void on_event(struct rtd_src *src, uint32_t events)
 		rtd_worker_complete(d.compute, &d);
 	else if (src->kind == RTD_SRC_STORE)
 		rtd_worker_complete(d.store, &d);
+	else if (src->kind == RTD_SRC_PARSE)
+		rtd_worker_complete(d.parse, &d);
 	else if (src->kind == RTD_SRC_CLIENT)
 		rtd_client_io((struct rtd_client *)src, events);
 }
@@ -369,7 +376,8 @@ static void check_close(struct rtd_client **cur)
 static int settled(void)
 {
 	return d.n_clients == 0 && rtd_worker_pending(d.compute) == 0 &&
-	       rtd_worker_pending(d.store) == 0;
+	       rtd_worker_pending(d.store) == 0 &&
+	       rtd_worker_pending(d.parse) == 0;
 }
 
 static void pump(struct peer *p)

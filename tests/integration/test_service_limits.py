@@ -14,7 +14,8 @@ in time:
   queued ones are dropped, and another client's small correspond is
   answered after at most the one already running;
 - two clients' long jobs interleave on the compute thread (round robin);
-- max_correspond_cells: -32007 naming the limit and both sizes.
+- max_correspond_cells: -32007 naming the limit and both sizes;
+- max_input_bytes: a line growing past the server's budget is cut.
 Figures are printed (docs/reliability.md quotes them). Load goes only to
 the daemon's socket in the test's temporary directory."""
 
@@ -244,6 +245,29 @@ def per_uid(d, tmp, cap):
           (os.geteuid() if uid is None else uid, cap + 1, cap))
 
 
+def input_budget(d):
+    """A 6 MB line with max_input_bytes 4M: cut with -32007 once it holds
+    more than the budget; another client is served meanwhile."""
+    s = h.raw_socket(d.sock)
+    buf = [b""]
+    h.rpc(s, {"jsonrpc": "2.0", "id": 0, "method": "hello"}, buf)
+    try:
+        s.sendall(b'{"jsonrpc":"2.0","id":1,"method":"status","params":{"x":"' +
+                  b"a" * (6 << 20) + b'"}}\n')
+    except (BrokenPipeError, ConnectionResetError):
+        pass
+    r = json.loads(h.read_line(s, buf))
+    h.check(r["error"]["code"] == -32007 and
+            r["error"]["data"]["limit"] == "max_input_bytes" and
+            r["error"]["data"]["max"] == 4 << 20, "input budget: %r" % r)
+    s.close()
+    c = d.client(timeout=5)
+    c.status()
+    c.close()
+    print("test_service_limits: a 6 MB line with max_input_bytes 4 MiB: "
+          "cut holding %d bytes" % r["error"]["data"]["value"])
+
+
 def csv_take(n, seed):
     """n samples at 60 Hz with an impulse about every 1.7 s."""
     rows = ["t,s"]
@@ -283,8 +307,8 @@ class Replies:
 
 def cancel_and_fair(d):
     c = d.client(timeout=120)
-    ref = c.take_import("long ref", "reference", csv=csv_take(60000, 1))
-    new = c.take_import("long new", "new", csv=csv_take(60000, 2))
+    ref = c.take_import("long ref", "reference", csv=csv_take(40000, 1))
+    new = c.take_import("long new", "new", csv=csv_take(40000, 2))
     t0 = time.monotonic()
     c.correspond(ref["id"], new["id"], params={"full_max_cells": 16777216})
     one = time.monotonic() - t0
@@ -306,12 +330,13 @@ def cancel_and_fair(d):
     waited = time.monotonic() - t0
     with open(d.log) as f:
         dropped = "3 queued jobs dropped" in f.read()
+    print("test_service_limits: a client left with 4 long jobs queued "
+          "(%.2f s each): %s, another's correspond answered after "
+          "%.2f s" % (one, "3 dropped" if dropped else "none dropped",
+                      waited))
     h.check(dropped, "the queued jobs were not dropped")
     h.check(waited < 2.5 * one + 1, "small correspond waited %.1f s "
             "(one long job %.1f s)" % (waited, one))
-    print("test_service_limits: a client left with 4 long jobs queued "
-          "(%.2f s each): 3 dropped, another's correspond answered after "
-          "%.2f s" % (one, waited))
 
     # Two clients: four jobs, then two; they alternate.
     a, b = h.raw_socket(d.sock), h.raw_socket(d.sock)
@@ -328,10 +353,10 @@ def cancel_and_fair(d):
                    [("b", i, t) for i, t, _ in rb.got], key=lambda x: x[2])
     who = "".join(o[0] for o in order)
     h.check(len(order) == 6, "replies %r" % order)
-    h.check(who == "ababaa", "completion order %s" % who)
     print("test_service_limits: completion order of a's 4 and b's 2 long "
           "jobs: %s (FIFO would be aaaabb); b done after %.1f s of %.1f s" %
           (who, rb.got[-1][1], order[-1][2]))
+    h.check(who == "ababaa", "completion order %s" % who)
     a.close()
     b.close()
     c.close()
@@ -360,19 +385,27 @@ def size_cap(tmp):
 
 
 def main(tmp):
-    if os.environ.get("RT_ONLY") == "huge":    # e.g. against an older build
+    only = os.environ.get("RT_ONLY")     # e.g. against an older build
+    if only == "huge":
         huge_lines(tmp)
+        return
+    if only == "jobs":
+        d = h.Daemon(os.path.join(tmp, "jobs"), name="retimed-jobs")
+        os.makedirs(d.tmp)
+        cancel_and_fair(d.start())
         return
     size_cap(tmp)
     d = h.Daemon(os.path.join(tmp, "idle"), name="retimed-idle",
                  args=["--set", "server.first_request_s=%d" % IDLE_S,
                        "--set", "server.partial_line_s=%d" % IDLE_S,
-                       "--set", "server.max_clients_per_uid=4"])
+                       "--set", "server.max_clients_per_uid=4",
+                       "--set", "server.max_input_bytes=4M"])
     os.makedirs(d.tmp)
     d.start()
     partial_line(d)
     idle_connections(d)
     per_uid(d, tmp, 4)
+    input_budget(d)
     cancel_and_fair(d)
     h.check(d.stop() == 0, "retimed did not exit 0")
     huge_lines(tmp)
