@@ -1,5 +1,5 @@
 #!/bin/sh
-# test_integration_limits.sh: tests/integration/test_service_limits.py against the real
+# test_integration_service_limits.sh: tests/integration/test_service_limits.py against the real
 # daemon (what it checks: the script's docstring). Run from the repo root
 # by tests/run.sh. Env: RT_BUILD (build dir). Exit status: the test's.
 set -u

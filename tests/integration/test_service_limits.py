@@ -312,6 +312,8 @@ def cancel_and_fair(d):
     t0 = time.monotonic()
     c.correspond(ref["id"], new["id"], params={"full_max_cells": 16777216})
     one = time.monotonic() - t0
+    if os.environ.get("RT_ONLY") == "fair":
+        return fair(d, ref, new)
     small = {"t": [0, 1, 2, 3], "s": [0, 1, 0, 0]}
     tiny = {"t": [0, 1, 2, 3], "s": [0, 0, 1, 0]}
 
@@ -337,8 +339,12 @@ def cancel_and_fair(d):
     h.check(dropped, "the queued jobs were not dropped")
     h.check(waited < 2.5 * one + 1, "small correspond waited %.1f s "
             "(one long job %.1f s)" % (waited, one))
+    fair(d, ref, new)
+    c.close()
 
-    # Two clients: four jobs, then two; they alternate.
+
+def fair(d, ref, new):
+    """Two clients: four jobs, then two; they alternate."""
     a, b = h.raw_socket(d.sock), h.raw_socket(d.sock)
     t0 = time.monotonic()
     ra, rb = Replies(a, 4, t0), Replies(b, 2, t0)
@@ -359,7 +365,6 @@ def cancel_and_fair(d):
     h.check(who == "ababaa", "completion order %s" % who)
     a.close()
     b.close()
-    c.close()
 
 
 def size_cap(tmp):
@@ -389,7 +394,7 @@ def main(tmp):
     if only == "huge":
         huge_lines(tmp)
         return
-    if only == "jobs":
+    if only in ("jobs", "fair"):
         d = h.Daemon(os.path.join(tmp, "jobs"), name="retimed-jobs")
         os.makedirs(d.tmp)
         cancel_and_fair(d.start())
