@@ -246,6 +246,7 @@ def main(tmp):
     print("test_load: " + machine())
     d = h.Daemon(tmp, source=REF, loop=1,
                  args=["--set", "server.max_clients=%d" % (N_CLIENTS + 2),
+                       "--set", "server.max_clients_per_uid=%d" % (N_CLIENTS + 2),
                        "--set", "server.client_stall_s=%g" % STALL_S]
                  ).start()
     ctrl = d.client(timeout=120)

@@ -400,16 +400,27 @@ def main(tmp):
         cancel_and_fair(d.start())
         return
     size_cap(tmp)
+    root = os.geteuid() == 0
+    # Not as root, the test's own 64 connections would meet the uid cap:
+    # that is then tested on a daemon of its own.
     d = h.Daemon(os.path.join(tmp, "idle"), name="retimed-idle",
                  args=["--set", "server.first_request_s=%d" % IDLE_S,
                        "--set", "server.partial_line_s=%d" % IDLE_S,
-                       "--set", "server.max_clients_per_uid=4",
+                       "--set", "server.max_clients_per_uid=%d" %
+                       (4 if root else 100),
                        "--set", "server.max_input_bytes=4M"])
     os.makedirs(d.tmp)
     d.start()
     partial_line(d)
     idle_connections(d)
-    per_uid(d, tmp, 4)
+    if root:
+        per_uid(d, tmp, 4)
+    else:
+        u = h.Daemon(os.path.join(tmp, "uid"), name="retimed-uid",
+                     args=["--set", "server.max_clients_per_uid=4"])
+        os.makedirs(u.tmp)
+        per_uid(u.start(), tmp, 4)
+        h.check(u.stop() == 0, "retimed did not exit 0")
     input_budget(d)
     cancel_and_fair(d)
     h.check(d.stop() == 0, "retimed did not exit 0")
