@@ -3,7 +3,10 @@
  * framer, the per-client output queue, and the time limits of a
  * connection that holds a slot without using it (first_request_s,
  * partial_line_s: checked on the loop's timer, so enforced within one
- * tick, at most 1 s, past the limit).
+ * tick, at most 1 s, past the limit), and the budget of request bytes
+ * held for all clients together (max_input_bytes). Costs beyond the I/O:
+ * a walk of the client list at each accept (the uid count) and at each
+ * 64 KiB read of a line already past 256 KiB (the budget).
  *
  * Sockets are non-blocking. A line to send is written at once when nothing
  * is queued (the common case costs one write); what the kernel does not
@@ -33,6 +36,7 @@
 #define READS_PER_WAKE	16
 #define CLOSE_GRACE_US	(5 * 1000000LL)
 #define BACKLOG		((size_t)256 << 10)
+#define EVICT_AGE_US	(1000000LL)	/* idle that long: may make room */
 
 /* Enough waits for c that its requests should wait too. */
 static int backlogged(const struct rtd_client *c)
@@ -86,27 +90,60 @@ static unsigned clients_of(const struct rtd *d, uid_t uid)
 	return n;
 }
 
-/* The client caps: max_clients for all, max_clients_per_uid for each
- * uid but root's (root can stop the daemon anyway, and the system's own
- * tools must get in). 1 when fd was refused. */
+static int cut_off(struct rtd_client *c, struct rt_rpc_err *err,
+		   const char *why);
+
+/* The server is full: the oldest connection that has sent no request
+ * since it connected (EVICT_AGE_US ago at least, so a client between its
+ * connect and its hello is safe) makes room for the new one, which is
+ * then served at once rather than after first_request_s. 1 when one
+ * went. */
+static int evict_idle(struct rtd *d)
+{
+	struct rtd_client *old = NULL;
+	struct rt_rpc_err err = { 0 };
+	int64_t now = rtd_now_us();
+
+	for (struct rtd_client *c = d->clients; c; c = c->next)
+		if (!c->dead && !c->closing && !c->requested &&
+		    now - c->connected_us > EVICT_AGE_US &&
+		    (!old || c->connected_us < old->connected_us))
+			old = c;
+	if (!old)
+		return 0;
+	rt_log(LOG_WARNING, "client %llu (pid %d uid %u) closed for a new one: %zu clients and it sent no request in %.3g s",
+	       (unsigned long long)old->id, (int)old->pid, (unsigned)old->uid,
+	       d->n_clients, (double)(now - old->connected_us) / 1e6);
+	rt_rpc_err_limit(&err, "max_clients", d->cfg.max_clients,
+			 (uint64_t)d->n_clients + 1);
+	rt_rpc_err_msg(&err, RT_ETOOBIG, "too many clients (%u at most): this connection sent no request and made room for a new one",
+		       d->cfg.max_clients);
+	cut_off(old, &err, "made room for a new client");
+	/* A short error on an idle socket is written at once, and closes. */
+	return d->n_clients < d->cfg.max_clients;
+}
+
+/* The client caps: max_clients_per_uid for each uid but root's (root
+ * can stop the daemon anyway, and the system's own tools must get in),
+ * then max_clients for all, where an idle connection may make room.
+ * 1 when fd was refused. */
 static int over_caps(struct rtd *d, int fd, const struct ucred *cr)
 {
-	unsigned mine;
+	unsigned mine = cr->uid == 0 ? 0 : clients_of(d, cr->uid);
 
-	if (d->n_clients >= d->cfg.max_clients) {
-		rt_log(LOG_WARNING, "client refused: %zu clients, the limit",
-		       d->n_clients);
-		refuse(fd, "max_clients", d->cfg.max_clients,
-		       (uint64_t)d->n_clients + 1, "too many clients");
+	if (cr->uid != 0 && mine >= d->cfg.max_clients_per_uid) {
+		rt_log(LOG_WARNING, "client of uid %u (pid %d) refused: %u clients of that uid, the limit",
+		       (unsigned)cr->uid, (int)cr->pid, mine);
+		refuse(fd, "max_clients_per_uid", d->cfg.max_clients_per_uid,
+		       (uint64_t)mine + 1, "too many clients of this uid");
 		return 1;
 	}
-	if (cr->uid == 0 || (mine = clients_of(d, cr->uid)) <
-	    d->cfg.max_clients_per_uid)
+	if (d->n_clients < d->cfg.max_clients || evict_idle(d))
 		return 0;
-	rt_log(LOG_WARNING, "client of uid %u (pid %d) refused: %u clients of that uid, the limit",
-	       (unsigned)cr->uid, (int)cr->pid, mine);
-	refuse(fd, "max_clients_per_uid", d->cfg.max_clients_per_uid,
-	       (uint64_t)mine + 1, "too many clients of this uid");
+	rt_log(LOG_WARNING, "client refused: %zu clients, the limit",
+	       d->n_clients);
+	refuse(fd, "max_clients", d->cfg.max_clients,
+	       (uint64_t)d->n_clients + 1, "too many clients");
 	return 1;
 }
 

@@ -6,8 +6,9 @@ in time:
   ping gap stay under 5 s (they were 22 s: the lines were parsed on the
   main loop);
 - a partial line (no LF) is cut after partial_line_s with -32007;
-- 64 idle connections (max_clients 64): each is cut after
-  first_request_s, and a new client is served within that time;
+- 64 idle connections (max_clients 64): the oldest makes room for a new
+  client, served after about 1 s; the others are cut after
+  first_request_s;
 - max_clients_per_uid: connection 5 of a non-root uid gets -32007 (root
   is exempt);
 - a client that queues four long correspondences and disconnects: the
@@ -147,6 +148,9 @@ def partial_line(d):
 
 
 def idle_connections(d):
+    """64 idle connections fill max_clients: a new client is served once
+    the oldest idle one is 1 s old (it makes room), the others are cut
+    after first_request_s."""
     idle = [h.raw_socket(d.sock) for _ in range(64)]
     time.sleep(0.2)
     t0 = time.monotonic()
@@ -166,16 +170,21 @@ def idle_connections(d):
         s.close()
         time.sleep(0.1)
     served = time.monotonic() - t0
+    r0 = json.loads(h.read_line(idle[0]))
+    h.check(r0["error"]["data"]["limit"] == "max_clients" and
+            h.read_line(idle[0]) == b"", "the oldest idle one: %r" % r0)
+    r1 = json.loads(h.read_line(idle[-1]))
+    cut = time.monotonic() - t0 + 0.2
+    h.check(r1["error"]["data"]["limit"] == "first_request_s",
+            "an idle connection: %r" % r1)
     s.close()
-    r = json.loads(h.read_line(idle[0]))
-    h.check(r["error"]["data"]["limit"] == "first_request_s",
-            "idle connection: %r" % r)
     for i in idle:
         i.close()
-    h.check(served <= IDLE_S + 1.5, "served after %.2f s" % served)
+    h.check(served <= 1.5, "served after %.2f s" % served)
     print("test_service_limits: 64 idle connections; a new client served "
-          "after %.2f s (%d refusals; first_request_s %d)" %
-          (served, refused, IDLE_S))
+          "after %.2f s (%d refusals), the oldest idle one closed for it; "
+          "the others cut after %.2f s (first_request_s %d)" %
+          (served + 0.2, refused, cut, IDLE_S))
 
 
 def uid_conns(path, n, uid):
