@@ -1,8 +1,10 @@
 /* dispatch.c: from a line to a reply: the method table handed to
  * protocol/ (rt_rpc_prepare, rt_rpc_run), and the routing of each method
  * by its kind (call.h): quick on the loop, long on the compute thread,
- * store on the storage thread. Costs: a table lookup per line, plus the
- * handler. */
+ * store on the storage thread; lines over RTD_PARSE_OFF_LOOP are parsed
+ * on rt-parse first (parse.c), and a leaving client's queued long calls
+ * are dropped (rtd_dispatch_cancel). Costs: a table lookup per line, plus
+ * the handler. */
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
