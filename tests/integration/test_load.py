@@ -365,8 +365,9 @@ def main(tmp):
     h.check(stop["n_samples"] >= frames - 1 and stop["duration_s"] > 8,
             "%d samples in %.3f s (%.1f frames)" % (stop["n_samples"],
                                                     stop["duration_s"], frames))
-    csv = ctrl.take_export(stop["id"])["csv"].splitlines()
-    h.check(all(l.endswith(",0") for l in csv[2:]), "a gap in the take")
+    csv = [l for l in ctrl.take_export(stop["id"])["csv"].splitlines()
+           if not l.startswith("#")]     # the take's name, role, ...
+    h.check(all(l.endswith(",0") for l in csv[1:]), "a gap in the take")
     # The stalled client: held below its cap (its requests wait), then cut
     # for taking nothing, alone.
     h.check(closed and len(cuts) == 1 and
