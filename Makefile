@@ -1,6 +1,7 @@
 # retimed: one Makefile; every output goes under $(BUILD)/.
 #   make            build the libraries and retimectl
 #   make check      install missing packages, build with -Werror, run every test
+#   make check-systemd  the units under a real systemd, in a container
 #   make demo       install, build, run the embedded default
 #   make bench      benchmarks, figures written to docs/benchmarks.md
 #   make install    PREFIX/DESTDIR aware
@@ -170,10 +171,11 @@ RETIMED      := $(BUILD)/retimed
 DAEMON_PKGS  := jansson inih libsystemd
 SBINDIR      ?= $(PREFIX)/sbin
 UNITDIR      ?= $(PREFIX)/lib/systemd/system
+USERUNITDIR  ?= $(PREFIX)/lib/systemd/user
 SYSUSERSDIR  ?= $(PREFIX)/lib/sysusers.d
 TMPFILESDIR  ?= $(PREFIX)/lib/tmpfiles.d
 SYSCONFDIR   ?= /etc
-.PHONY: install-daemon
+.PHONY: install-daemon check-systemd
 all: $(RETIMED)
 
 $(BUILD)/obj/daemon/%.o: daemon/%.c
@@ -192,6 +194,10 @@ install-daemon: $(RETIMED)
 		>$(BUILD)/retimed.service
 	install -Dm644 $(BUILD)/retimed.service $(DESTDIR)$(UNITDIR)/retimed.service
 	install -Dm644 systemd/retimed.socket $(DESTDIR)$(UNITDIR)/retimed.socket
+	sed 's|/usr/local/sbin/retimed|$(SBINDIR)/retimed|g' systemd/retimed-user.service \
+		>$(BUILD)/retimed-user.service
+	install -Dm644 $(BUILD)/retimed-user.service $(DESTDIR)$(USERUNITDIR)/retimed.service
+	install -Dm644 systemd/retimed-user.socket $(DESTDIR)$(USERUNITDIR)/retimed.socket
 	install -Dm644 systemd/retimed.sysusers $(DESTDIR)$(SYSUSERSDIR)/retimed.conf
 	install -Dm644 systemd/retimed.tmpfiles $(DESTDIR)$(TMPFILESDIR)/retimed.conf
 	install -Dm644 docs/man/retimed.8 $(DESTDIR)$(PREFIX)/share/man/man8/retimed.8
@@ -409,6 +415,18 @@ check: deps
 	$(if $(CHECK_FUZZ),$(Q)$(MAKE) --no-print-directory fuzz-build)
 	$(Q)$(CHECK_ENV) FUZZ_CHECK_SECONDS=$(FUZZ_CHECK_SECONDS) RT_SHARED=$(SHARED) \
 		RT_BUILD=$(BUILD) sh tests/run.sh $(UNIT_BINS) $(CHECK_FUZZ)
+	$(Q)$(MAKE) --no-print-directory check-systemd
+
+# The units under a real systemd as PID 1, in a throw-away container
+# (tests/systemd/boot_test.py): about 30 s. Skips loudly where no
+# container can start. The ASan build is not what the units run.
+ifeq ($(SANITIZE),1)
+check-systemd:
+	@echo "SKIP: check-systemd: SANITIZE=1 (the units run the plain build: run it without SANITIZE=1)"
+else
+check-systemd: all
+	$(Q)RT_BUILD=$(BUILD) sh tests/systemd/check-systemd.sh
+endif
 
 check-unit: $(UNIT_BINS)
 	$(Q)RT_SHARED=$(SHARED) RT_BUILD=$(BUILD) sh tests/run.sh --unit-only $(UNIT_BINS)

@@ -9,6 +9,7 @@ build-essential pkg-config python3
 libcmocka-dev
 libjansson-dev
 libinih-dev libsystemd-dev systemd
+systemd-container util-linux
 libcairo2-dev
 libopencv-dev
 libturbojpeg0-dev

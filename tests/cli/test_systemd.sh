@@ -1,8 +1,9 @@
 #!/bin/sh
-# test_systemd.sh: the systemd units pass `systemd-analyze verify` (syntax,
-# the ExecStart binary, the man pages they cite) and the service rates 2.0
-# or lower in `systemd-analyze security --offline=true`; sysusers.d and
-# tmpfiles.d entries apply to an empty root. Run from the repo root.
+# test_systemd.sh: the systemd units (system and user) pass `systemd-analyze
+# verify` (syntax, the ExecStart binary, the man pages they cite) and the
+# service rates 2.0 or lower in `systemd-analyze security --offline=true`;
+# sysusers.d and tmpfiles.d entries apply to an empty root. Run from the
+# repo root. Under a real PID 1: tests/systemd/boot_test.py.
 # Env: RT_BUILD (build dir). Missing tools or binary: a failure.
 set -u
 RT_BUILD=${RT_BUILD:-build}
@@ -38,6 +39,23 @@ MANPATH="$TMP/man:" systemd-analyze verify $man_opt "$TMP/retimed.service" \
 [ -s "$TMP/verify" ] && {
 	cat "$TMP/verify" >&2
 	fail "systemd-analyze verify printed warnings"
+}
+
+# The user units (installed as retimed.service and retimed.socket in the
+# user unit directory), as a user manager loads them; verify --user needs
+# a runtime directory of its own.
+mkdir -p "$TMP/user" "$TMP/xdg"
+chmod 700 "$TMP/xdg"
+sed "s|/usr/local/sbin/retimed|$bin|" systemd/retimed-user.service >"$TMP/user/retimed.service"
+cp systemd/retimed-user.socket "$TMP/user/retimed.socket"
+XDG_RUNTIME_DIR="$TMP/xdg" MANPATH="$TMP/man:" systemd-analyze verify --user $man_opt \
+	"$TMP/user/retimed.service" "$TMP/user/retimed.socket" >"$TMP/verify-user" 2>&1 || {
+	cat "$TMP/verify-user" >&2
+	fail "systemd-analyze verify --user"
+}
+[ -s "$TMP/verify-user" ] && {
+	cat "$TMP/verify-user" >&2
+	fail "systemd-analyze verify --user printed warnings"
 }
 
 # A unit without its man page must fail the check above (the test can fail).
