@@ -276,10 +276,12 @@ class Test:
                     "EnvironmentFile=/etc/retimed/test.env\n" % TEST_DIR)
         # First boot with an empty /etc applies the presets, Debian's
         # "enable *": retimed would start at boot, before the cases look
-        # at what tmpfiles and the socket alone do.
+        # at what tmpfiles and the socket alone do, and so would whatever
+        # else this machine has installed (a database, docker). What the
+        # cases need (journald, dbus, logind, user@) is static.
         preset = os.path.join(self.out, "00-retimed-check.preset")
         with open(preset, "w") as f:
-            f.write("disable retimed.service\ndisable retimed.socket\n")
+            f.write("disable *\n")
         for d in (root, self.etc, dropin):
             os.chmod(d, 0o755)
         return [((root + "/usr/local", "/usr/local"), True),
@@ -422,8 +424,10 @@ class Test:
         uid = self.c.ids["rtuser"][0]
         j = self.journal("-u", "retimed.service")
         assert "uid %s " % uid in j, "the daemon never logged rtuser's uid %s" % uid
-        return "take %s owner %s; rtpeer's rm refused (-32011)" % (
-            ref, show.get("owner", show.get("uid", "?")))
+        assert show.get("owner_uid") == int(uid), \
+            "owner_uid %s, not rtuser's %s" % (show.get("owner_uid"), uid)
+        return "take %s owner_uid %s (rtuser); rtpeer's rm refused (-32011)" % (
+            ref, show.get("owner_uid"))
 
     def case_watchdog(self):
         ids = self.takes()
@@ -658,9 +662,17 @@ class Test:
             self.case("stop", self.case_stop)
             self.case("security", self.case_security)
             self.case("user-unit", self.case_user_unit)
-            if self.failed or self.args.keep:
-                self.keep_logs()
+        except Skip:
+            raise
+        except BaseException:   # a signal too: keep what the journal says
+            self.failed.append("(the run itself)")
+            raise
         finally:
+            if (self.failed or self.args.keep) and self.c.pid1:
+                try:
+                    self.keep_logs()
+                except Exception as e:   # the container may be gone
+                    log("# could not keep the journal: %s" % e)
             self.c.stop()
         log("# %s; whole run %.1f s" % ("; ".join(self.figures),
                                         time.monotonic() - t0))
@@ -678,6 +690,13 @@ def main():
     if args.out is None:
         args.out = os.path.join(args.build, "check-systemd")
     t = Test(args)
+
+    # timeout(1) and Ctrl-C end the run through the finally clauses, which
+    # stop the container.
+    def stop(sig, frame):
+        raise KeyboardInterrupt("signal %d" % sig)
+    signal.signal(signal.SIGTERM, stop)
+    signal.signal(signal.SIGINT, stop)
     try:
         return t.go()
     except Skip as e:

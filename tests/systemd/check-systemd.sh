@@ -8,7 +8,8 @@
 set -u
 RT_BUILD=${RT_BUILD:-build}
 command -v python3 >/dev/null || { echo "FAIL: check-systemd: python3 missing" >&2; exit 1; }
-timeout -k 10 "${RT_SYSTEMD_TIMEOUT:-300}" python3 tests/systemd/boot_test.py --build "$RT_BUILD"
+# -k: time to save the journal and stop the container after the TERM.
+timeout -k 60 "${RT_SYSTEMD_TIMEOUT:-300}" python3 tests/systemd/boot_test.py --build "$RT_BUILD"
 rc=$?
 case $rc in
 0) exit 0 ;;
