@@ -203,7 +203,7 @@ class Test:
         return self.c.sh(["retimectl"] + list(args), user=user,
                          timeout=timeout, check=check, env=env)
 
-    def show(self, unit, *props, user_env=None):
+    def show(self, unit, *props):
         args = ["systemctl", "show", unit, "--property=" + ",".join(props)]
         p = self.c.sh(args)
         return dict(l.split("=", 1) for l in p.stdout.splitlines() if "=" in l)
@@ -349,9 +349,9 @@ class Test:
         jl = j.splitlines()
         assert jl.index(ready[0]) < jl.index(started[-1]), \
             "active before READY=1:\n" + j
-        st_out = self.c.sh(["systemctl", "status", "--no-pager", "retimed.service"],
-                           check=False).stdout
-        assert 'Status: "' + p["StatusText"] in st_out or "Status: " in st_out, st_out
+        st_out = self.c.sh(["systemctl", "status", "--no-pager", "--full",
+                            "retimed.service"], check=False).stdout
+        assert 'Status: "%s"' % p["StatusText"] in st_out, st_out
         ready_ms = (int(p["ActiveEnterTimestampMonotonic"]) -
                     int(p["ExecMainStartTimestampMonotonic"])) / 1000
         self.figures.append("first client to answer %.2f s, exec to READY=1 %.0f ms"
@@ -434,8 +434,7 @@ class Test:
         assert ids, "no takes before the watchdog case"
         before = self.show("retimed.service", "MainPID", "NRestarts")
         pid = int(before["MainPID"])
-        # The daemon's pid as the container sees it is its pid here too
-        # only in the host's namespace: signal it from inside.
+        # MainPID is in the container's pid namespace: signalled from there.
         self.c.sh(["kill", "-STOP", str(pid)])
         t0 = time.monotonic()
 
