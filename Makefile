@@ -413,13 +413,16 @@ check: deps
 	$(Q)$(MAKE) --no-print-directory check-deps
 	$(Q)$(MAKE) --no-print-directory all $(UNIT_BINS) $(SYNTH_BIN)
 	$(if $(CHECK_FUZZ),$(Q)$(MAKE) --no-print-directory fuzz-build)
-	$(Q)$(CHECK_ENV) FUZZ_CHECK_SECONDS=$(FUZZ_CHECK_SECONDS) RT_SHARED=$(SHARED) \
-		RT_BUILD=$(BUILD) sh tests/run.sh $(UNIT_BINS) $(CHECK_FUZZ)
-	$(Q)$(MAKE) --no-print-directory check-systemd
+	$(Q)rc=0; $(CHECK_ENV) FUZZ_CHECK_SECONDS=$(FUZZ_CHECK_SECONDS) RT_SHARED=$(SHARED) \
+		RT_BUILD=$(BUILD) sh tests/run.sh $(UNIT_BINS) $(CHECK_FUZZ) || rc=1; \
+	$(MAKE) --no-print-directory check-systemd || rc=1; \
+	exit $$rc
 
 # The units under a real systemd as PID 1, in a throw-away container
-# (tests/systemd/boot_test.py): about 30 s. Skips loudly where no
-# container can start. The ASan build is not what the units run.
+# (tests/systemd/boot_test.py): about 30 s, run by check even when
+# tests/run.sh failed, so that one failure does not hide the other. Skips
+# loudly where no container can start. The ASan build is not what the
+# units run.
 ifeq ($(SANITIZE),1)
 check-systemd:
 	@echo "SKIP: check-systemd: SANITIZE=1 (the units run the plain build: run it without SANITIZE=1)"
