@@ -15,6 +15,8 @@ units, retimed(8) and docs/reliability.md promise, each as its own case:
   session, refused          record/correspond/retime as a member of group
                             retimed under the full hardening; a user
                             outside the group is refused by the socket mode
+  owners                    the daemon sees each client's own uid: another
+                            member of the group cannot remove the take
   watchdog                  SIGSTOP: killed and restarted within
                             WatchdogSec + margin, takes still there
   reload, stop              config reread on reload; a recording take
