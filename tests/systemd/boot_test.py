@@ -630,18 +630,18 @@ class Test:
         log("# kept the container's journal and the daemon's log in %s" % self.out)
 
     def go(self):
-        os.makedirs(self.out, exist_ok=True)
-        for f in ("journal.txt", "retimed.log"):
-            try:
-                os.unlink(os.path.join(self.out, f))
-            except OSError:
-                pass
         if os.geteuid() != 0:
             raise Skip("not root (systemd-nspawn needs it)")
         for tool in ("systemd-nspawn", "nsenter", "setpriv"):
             if not shutil.which(tool):
                 raise Skip("%s missing (scripts/install-deps.sh installs "
                            "systemd-container)" % tool)
+        os.makedirs(self.out, exist_ok=True)
+        for f in ("journal.txt", "retimed.log"):
+            try:
+                os.unlink(os.path.join(self.out, f))
+            except OSError:
+                pass
         if not os.path.exists(os.path.join(self.build, "libvv4l2.so")):
             raise RuntimeError("no %s/libvv4l2.so: build it first" % self.build)
         t0 = time.monotonic()
