@@ -474,14 +474,18 @@ class Test:
 
     def reload(self, pid, orig):
         # max_clients = 1: a second client while one is connected is turned
-        # away, which the default 64 never does.
+        # away, which the default 64 never does. The first one asks
+        # something: a full server makes room by closing a connection
+        # that never sent a request (docs/protocol.md, max_clients).
         assert "max_clients = 64" in orig, "the installed config changed"
         with open(self.conf, "w") as f:
             f.write(orig.replace("max_clients = 64", "max_clients = 1"))
         self.c.sh(["systemctl", "reload", "retimed.service"], timeout=30)
         assert self.main_pid() == pid, "reload restarted the daemon"
         hold = ("import socket, time; s = socket.socket(socket.AF_UNIX); "
-                "s.connect('/run/retimed/retimed.sock'); time.sleep(2)")
+                "s.connect('/run/retimed/retimed.sock'); "
+                "s.sendall(b'{\"jsonrpc\":\"2.0\",\"id\":1,\"method\":\"status\"}\\n'); "
+                "time.sleep(2)")
         h = subprocess.Popen(self.c.enter("rtuser") + ["python3", "-c", hold],
                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         try:
