@@ -688,6 +688,10 @@ int rt_correspond(const struct rt_series *ref, const struct rt_series *new_,
 	}
 	if (r >= 0)
 		r = finish(&s, c, round, ref->n, new_->n);
+	/* An empty correspondence would retime by the end points alone, and
+	 * a caller could take it for a match: it is an error. */
+	if (r >= 0 && c->n_pairs == 0)
+		r = RT_ENOMATCH;
 	session_clear(&s);
 	if (r < 0) {
 		rt_corr_free(c);

@@ -79,7 +79,8 @@ struct rt_corr {
 
 /* ref and new must share one rate within 1e-4 relative (resample first;
  * the reference's rate is used for both); n >= 2 each.
- * 0, RT_ESHORT, -EINVAL (rates differ), -ENOMEM. *ret owned by caller. */
+ * 0, RT_ESHORT, -EINVAL (rates differ), -ENOMEM, RT_ENOMATCH (no impulse
+ * pair found: never an empty result). *ret owned by caller. */
 int rt_correspond(const struct rt_series *ref, const struct rt_series *new_,
 		  const struct rt_params *p, struct rt_corr **ret);
 void rt_corr_free(struct rt_corr *c);

@@ -1,6 +1,7 @@
 /* signal.c: validation, rate estimate, uniform resampling, derivative and
  * z-score of impulse signals. All O(n); the rate estimate sorts a copy of
- * the n-1 intervals (O(n log n)). */
+ * the n-1 intervals (O(n log n)), then snaps to a nominal rate (an integer
+ * one, or N * 1000/1001) when every stamp sits on its grid (O(n)). */
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
@@ -36,6 +37,37 @@ static int cmp_double(const void *a, const void *b)
 	return (x > y) - (x < y);
 }
 
+/* Whether every stamp sits within 1 % of a period of the grid t_s[0] +
+ * k / rate_hz (drops skip whole periods, so k need not be i). */
+static int on_grid(const double *t_s, size_t n, double rate_hz)
+{
+	for (size_t i = 1; i < n; i++) {
+		double k = (t_s[i] - t_s[0]) * rate_hz;
+
+		if (fabs(k - round(k)) > 0.01)
+			return 0;
+	}
+	return 1;
+}
+
+/* The mean interval of stamps on an exact 60 Hz grid comes out as
+ * 60.0000004 Hz (the stamps' printed precision), which shifts every
+ * resampled time by ~1e-7 s. When the estimate is within 2e-4 of an
+ * integer rate or of its NTSC variant (N * 1000 / 1001: 59.94, 29.97,
+ * 23.976) and the stamps sit on that rate's grid, the nominal rate is
+ * the rate. */
+static double snap_rate(const double *t_s, size_t n, double est)
+{
+	const double nominal[2] = { round(est),
+				    round(est * 1.001) * 1000.0 / 1001.0 };
+
+	for (int k = 0; k < 2; k++)
+		if (nominal[k] > 0 && fabs(est / nominal[k] - 1) < 2e-4 &&
+		    on_grid(t_s, n, nominal[k]))
+			return nominal[k];
+	return est;
+}
+
 int rt_signal_rate(const double *t_s, size_t n, double *ret_rate_hz)
 {
 	double *dt;
@@ -65,7 +97,7 @@ int rt_signal_rate(const double *t_s, size_t n, double *ret_rate_hz)
 			cnt++;
 		}
 	}
-	*ret_rate_hz = (double)cnt / sum;
+	*ret_rate_hz = snap_rate(t_s, n, (double)cnt / sum);
 	return 0;
 }
 

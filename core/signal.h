@@ -26,8 +26,11 @@ struct rt_series {
 int rt_signal_validate(const double *t_s, const double *v, size_t n,
 		       size_t *ret_index);
 
-/* Estimates the nominal rate from timestamps: the median sample interval,
- * robust to drops. 0 or RT_ESHORT. */
+/* Estimates the nominal rate from timestamps: the mean of the intervals
+ * near the median one, robust to drops; exactly an integer rate or its
+ * N * 1000/1001 variant (59.94 Hz = 60000/1001) when the estimate is
+ * within 2e-4 of it and every stamp lies within 1 % of a period of its
+ * grid. 0, RT_ESHORT or RT_EORDER. */
 int rt_signal_rate(const double *t_s, size_t n, double *ret_rate_hz);
 
 /* Resamples (t_s, v) onto a grid at rate_hz over [start_s, stop_s]

@@ -80,6 +80,11 @@ int ctl_run_correspond(const struct ctl_opts *o, struct ctl_run *run)
 	    load_take(o, o->new_, &run->new_raw) || resample_pair(o, run))
 		return CTL_EXIT_INPUT;
 	r = rt_correspond(&run->ref, &run->new_, &o->params, &run->corr);
+	if (r == RT_ENOMATCH) {
+		ctl_err("%s and %s: no impulse of one take matches one of the other (%s); nothing to retime by",
+			o->ref, o->new_, rt_strerror(r));
+		return CTL_EXIT_INPUT;
+	}
 	if (r < 0) {
 		ctl_err("correspondence of %s and %s failed: %s", o->ref,
 			o->new_, rt_strerror(r));

@@ -11,6 +11,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "base/rt_err.h"
 #include "core/correspond.h"
 #include "synth/synth_eval.h"
 
@@ -349,12 +350,17 @@ int synth_eval_case(const struct synth_case *sc, const struct rt_params *p,
 	acc->seconds += now_s() - t0;
 	acc->cases++;
 	if (rc < 0) {
-		/* A failed run found nothing: its truth counts as missed. */
-		acc->runs_failed++;
+		/* A failed run found nothing: its truth counts as missed. A
+		 * refusal (no impulse pair at all) is an answer, not a
+		 * failure of the harness. */
+		if (rc == RT_ENOMATCH)
+			acc->runs_refused++;
+		else
+			acc->runs_failed++;
 		acc->n_true += sc->n_truth;
 		acc->n_extra += sc->n_extra;
 		acc->extra_missed += sc->n_extra;
-		return rc;
+		return rc == RT_ENOMATCH ? 0 : rc;
 	}
 	rc = score(sc, c, p, acc);
 	rt_corr_free(c);
@@ -382,6 +388,7 @@ void synth_score_add(struct synth_score *a, const struct synth_score *s)
 {
 	a->cases += s->cases;
 	a->runs_failed += s->runs_failed;
+	a->runs_refused += s->runs_refused;
 	a->n_true += s->n_true;
 	a->n_pred += s->n_pred;
 	a->n_correct += s->n_correct;

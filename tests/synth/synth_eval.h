@@ -35,6 +35,7 @@
 struct synth_score {
 	size_t	cases;
 	size_t	runs_failed;	/* rt_correspond() returned an error */
+	size_t	runs_refused;	/* ... RT_ENOMATCH: no pair found (not failed) */
 	size_t	n_true;
 	size_t	n_pred;		/* scored predictions (repeat pairs apart) */
 	size_t	n_correct;
@@ -59,7 +60,8 @@ struct synth_score {
 };
 
 /* Runs one case and adds its figures to *acc (zero it first). 0, or
- * rt_correspond()'s error (also counted in acc->runs_failed). */
+ * rt_correspond()'s error (also counted in acc->runs_failed); RT_ENOMATCH
+ * counts in acc->runs_refused and returns 0. */
 int synth_eval_case(const struct synth_case *c, const struct rt_params *p,
 		    struct synth_score *acc);
 

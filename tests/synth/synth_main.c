@@ -121,7 +121,7 @@ static void print_header(FILE *f)
 		"| family | cases | true pairs | predicted | precision | recall "
 		"| err mean | err max | near misses (mean err) | extras right / "
 		"wrong take / missed | spurious unmatched | repeat pairs "
-		"| perfect cases | failed runs | ms/case |\n"
+		"| perfect cases | failed / refused runs | ms/case |\n"
 		"|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:"
 		"|---:|---:|---:|\n");
 }
@@ -140,9 +140,9 @@ static void print_row(FILE *f, const char *name, const struct synth_score *s)
 			s->extra_wrong_take, s->extra_missed, s->n_extra);
 	else
 		fprintf(f, "-");
-	fprintf(f, " | %zu | %zu | %zu / %zu | %zu | %.1f |\n",
+	fprintf(f, " | %zu | %zu | %zu / %zu | %zu / %zu | %.1f |\n",
 		s->unmatched_spurious, s->repeat_pairs, s->perfect, s->cases,
-		s->runs_failed,
+		s->runs_failed, s->runs_refused,
 		s->cases ? 1e3 * s->seconds / (double)s->cases : 0.0);
 }
 

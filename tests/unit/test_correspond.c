@@ -518,16 +518,38 @@ static void bad_input_is_an_error(void **st)
 	assert_int_equal(rt_correspond(&a, &b, &p, &c), -EINVAL);
 	assert_int_equal(rt_correspond(&a, &one, &p, &c), RT_ESHORT);
 	assert_null(c);
-	/* a flat signal is not an error: it just has no impulse */
+	/* a flat signal has no impulse: never a silent empty result */
 	v[1] = 0;
-	assert_int_equal(rt_correspond(&a, &a, &p, &c), 0);
-	assert_int_equal(c->n_pairs, 0);
-	rt_corr_free(c);
+	assert_int_equal(rt_correspond(&a, &a, &p, &c), RT_ENOMATCH);
+	assert_null(c);
+}
+
+/* Stamps on an exact 60 Hz or 59.94 Hz grid, printed with 6 decimals (as
+ * the authors' CSVs), give exactly the nominal rate, drops or not; stamps
+ * off any grid keep the estimate. */
+static void rate_snaps_to_nominal(void **st)
+{
+	(void)st;
+	double t[400], rate;
+	const double nominal[2] = { 60.0, 60000.0 / 1001.0 };
+
+	for (int k = 0; k < 2; k++) {
+		for (size_t i = 0; i < 400; i++)
+			t[i] = round((double)(i + (i > 200)) / nominal[k] *
+				     1e6) / 1e6;
+		assert_int_equal(rt_signal_rate(t, 400, &rate), 0);
+		assert_true(rate == nominal[k]);
+	}
+	for (size_t i = 0; i < 400; i++)
+		t[i] = (double)i / 60.003;
+	assert_int_equal(rt_signal_rate(t, 400, &rate), 0);
+	assert_true(fabs(rate - 60.003) < 1e-9);
 }
 
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(rate_snaps_to_nominal),
 		cmocka_unit_test(scene_retiming),
 		cmocka_unit_test(scene_samenumber),
 		cmocka_unit_test(scene_semantic),
