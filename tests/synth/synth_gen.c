@@ -282,6 +282,36 @@ static double next_time(const struct tempo_map *m, struct rng *r,
 	return fmax(t + g, t_new_min);
 }
 
+/* The height of the shared event nearest before (dir -1) or after (+1)
+ * event i in one take, or 0 when there is none. */
+static double shared_amp(const struct layout *l, size_t i, int dir,
+			 int take_new)
+{
+	for (size_t j = i; dir < 0 ? j-- > 0 : ++j < l->n;)
+		if (l->ev[j].in_ref && l->ev[j].in_new)
+			return take_new ? l->ev[j].amp_new : l->ev[j].amp_ref;
+	return 0;
+}
+
+/* An extra as high as its neighbours: the geometric mean of the shared
+ * ones around it in its own take (the one before, at an end). */
+static void level_extras(struct layout *l)
+{
+	for (size_t i = 0; i < l->n; i++) {
+		struct event *e = &l->ev[i];
+		int tn = e->in_new;
+		double a, b;
+
+		if (e->in_ref && e->in_new)
+			continue;
+		a = shared_amp(l, i, -1, tn);
+		b = shared_amp(l, i, +1, tn);
+		a = a > 0 && b > 0 ? sqrt(a * b) : fmax(a, b);
+		if (a > 0)
+			e->amp_ref = e->amp_new = a;
+	}
+}
+
 static void place_events(struct layout *l, const struct tempo_map *m,
 			 struct rng *r, const struct synth_config *cfg)
 {
@@ -601,6 +631,8 @@ static int draw(const struct synth_config *cfg, struct rng *r,
 		rc = lay_out_kinds(l, r, n_shared, &cfg->extras);
 		if (rc == 0)
 			place_events(l, m, r, cfg);
+		if (rc == 0 && cfg->same_height)
+			level_extras(l);
 	}
 	if (rc < 0)
 		return rc;
@@ -679,6 +711,19 @@ static const struct {
 	[SYNTH_MIXED] = { "mixed", "local tempo, SNR 6-30, width 1-6, "
 		"amplitude ratio 0.5-2, gaps 0.4-2 s, one extra anywhere "
 		"half the time" },
+	[SYNTH_SAME_NEW_END] = { "same_new_end", "base + 1 impulse only in "
+		"the new take after the last shared one, as high as its "
+		"neighbours" },
+	[SYNTH_SAME_REF_END] = { "same_ref_end", "the same in the reference" },
+	[SYNTH_SAME_NEW_MID] = { "same_new_mid", "base + 1 impulse only in "
+		"the new take between two shared ones, as high as its "
+		"neighbours" },
+	[SYNTH_SAME_REF_MID] = { "same_ref_mid", "the same in the reference" },
+	[SYNTH_TWO_EXTRAS] = { "two_extras", "base + 2 impulses only in one "
+		"take (drawn), between shared ones" },
+	[SYNTH_MISS_PLUS_EXTRA] = { "miss_plus_extra", "base + 1 impulse "
+		"only in the reference and 1 only in the new take, between "
+		"shared ones" },
 };
 
 const char *synth_family_name(enum synth_family f)
@@ -757,6 +802,30 @@ void synth_family_config(enum synth_family f, struct synth_config *c)
 	case SYNTH_EXTRA_REF_MID:
 		c->extras.ref_mid = 1;
 		break;
+	case SYNTH_SAME_NEW_END:
+		c->extras.new_end = 1;
+		c->same_height = 1;
+		break;
+	case SYNTH_SAME_REF_END:
+		c->extras.ref_end = 1;
+		c->same_height = 1;
+		break;
+	case SYNTH_SAME_NEW_MID:
+		c->extras.new_mid = 1;
+		c->same_height = 1;
+		break;
+	case SYNTH_SAME_REF_MID:
+		c->extras.ref_mid = 1;
+		c->same_height = 1;
+		break;
+	case SYNTH_TWO_EXTRAS:
+		c->n_min = 4;
+		break;
+	case SYNTH_MISS_PLUS_EXTRA:
+		c->extras.ref_mid = 1;
+		c->extras.new_mid = 1;
+		c->n_min = 4;
+		break;
 	case SYNTH_MIXED:
 		c->local_tempo = 0.4;
 		c->snr_min = 6;
@@ -782,6 +851,10 @@ static void family_extras(enum synth_family f, uint64_t seed,
 		c->extras.new_end = rng_uint(&r, 1, 2);
 	else if (f == SYNTH_EXTRA_REF_END)
 		c->extras.ref_end = rng_uint(&r, 1, 2);
+	else if (f == SYNTH_TWO_EXTRAS && rng_unit(&r) < 0.5)
+		c->extras.ref_mid = 2;
+	else if (f == SYNTH_TWO_EXTRAS)
+		c->extras.new_mid = 2;
 	else if (f == SYNTH_MIXED && rng_unit(&r) < 0.5)
 		*slot[rng_uint(&r, 0, 3)] = 1;
 }

@@ -47,6 +47,8 @@ struct synth_config {
 	double	lead_min_s, lead_max_s;	/* quiet time before the first impulse */
 	double	tail_min_s, tail_max_s;	/* and after the last one, per take */
 	struct synth_extras extras;
+	int	same_height;		/* an extra as high as its neighbours
+					 * in its take (their geometric mean) */
 	size_t	n_ref_fixed;		/* benchmarks: exact lengths, 0 = free */
 	size_t	n_new_fixed;
 };
@@ -112,6 +114,13 @@ enum synth_family {
 	SYNTH_EXTRA_NEW_MID,
 	SYNTH_EXTRA_REF_MID,
 	SYNTH_MIXED,
+	/* issue 12: extras that height alone cannot tell apart */
+	SYNTH_SAME_NEW_END,
+	SYNTH_SAME_REF_END,
+	SYNTH_SAME_NEW_MID,
+	SYNTH_SAME_REF_MID,
+	SYNTH_TWO_EXTRAS,
+	SYNTH_MISS_PLUS_EXTRA,
 	SYNTH_N_FAMILIES
 };
 
