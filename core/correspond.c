@@ -567,6 +567,7 @@ static int note_unmatched(struct session *s, const struct rt_bar *bar,
 			      : s->ref.t0_s + (double)bar->x / s->ref.rate_hz,
 		.cost = bar->cost,
 		.edit = edit,
+		.margin = NAN,
 	};
 	return 0;
 }
@@ -619,6 +620,148 @@ static int balance(struct session *s, const struct rt_corr *c,
 	}
 	free(bars);
 	return r < 0 ? r : applied;
+}
+
+/* ---- count handling by hypotheses (hypotheses.h) ---- */
+
+static int note_hyp_extra(struct session *s, const struct rt_hyp *h,
+			  size_t k, size_t edit)
+{
+	const struct rt_hyp_extra *x = &h->extra[k];
+	int t = x->take == RT_TAKE_NEW;
+	struct rt_bar bar = {
+		.x = t ? 0 : x->at, .y = t ? x->at : 0, .take = x->take,
+		.cost = h->cand[t][x->cand].h,
+	};
+	int r = note_unmatched(s, &bar, edit);
+
+	if (r == 0)
+		s->um[s->n_um - 1].margin = x->margin;
+	return r;
+}
+
+/* Where an edit starts changing the reference: later edits must lie
+ * wholly before it, so their times stay valid. */
+static double changed_from(const struct rt_edit *e)
+{
+	return e->kind == RT_EDIT_REPEAT ? e->t1_s : e->t0_s;
+}
+
+struct planned {
+	struct rt_edit	e;
+	size_t		extra;
+	int		ok;
+};
+
+static int cmp_planned_desc(const void *pa, const void *pb)
+{
+	const struct planned *a = pa, *b = pb;
+
+	if (a->e.t1_s != b->e.t1_s)
+		return (a->e.t1_s < b->e.t1_s) - (a->e.t1_s > b->e.t1_s);
+	return (a->e.t0_s < b->e.t0_s) - (a->e.t0_s > b->e.t0_s);
+}
+
+/* One edit per unmatched impulse, applied latest first; extras sharing
+ * an edit (two at one end: one crop) share its index. Returns the
+ * number of edits applied. */
+static int apply_hyp(struct session *s, const struct rt_hyp *h,
+		     const struct rt_params *p)
+{
+	struct planned *pl = calloc(h->n_extra + 1, sizeof(*pl));
+	size_t *edit_of = malloc((h->n_extra + 1) * sizeof(*edit_of));
+	double limit = INFINITY;
+	int r = pl && edit_of ? 0 : -ENOMEM, applied = 0;
+
+	for (size_t k = 0; r == 0 && k < h->n_extra; k++) {
+		pl[k].extra = k;
+		pl[k].ok = rt_plan_hyp_edit(h, k, &s->ref, &pl[k].e) == 0;
+		edit_of[k] = SIZE_MAX;
+	}
+	if (r == 0)
+		qsort(pl, h->n_extra, sizeof(*pl), cmp_planned_desc);
+	for (size_t k = 0; r == 0 && k < h->n_extra; k++) {
+		const struct rt_edit *last = s->n_edits ? &s->edits[s->n_edits - 1] : NULL;
+
+		if (!pl[k].ok)
+			continue;
+		if (last && applied && pl[k].e.kind == last->kind &&
+		    pl[k].e.kind != RT_EDIT_REPEAT &&
+		    pl[k].e.t0_s == last->t0_s && pl[k].e.t1_s == last->t1_s) {
+			edit_of[pl[k].extra] = s->n_edits - 1;
+			continue;
+		}
+		if (pl[k].e.t1_s > limit + 1e-9 ||
+		    rt_series_edit(&s->ref, &pl[k].e, p->blend_samples) < 0)
+			continue;
+		limit = changed_from(&pl[k].e);
+		r = add_edit(s, &pl[k].e);
+		edit_of[pl[k].extra] = s->n_edits - 1;
+		applied++;
+	}
+	for (size_t k = 0; r == 0 && k < h->n_extra; k++)
+		r = note_hyp_extra(s, h, k, edit_of[k]);
+	free(pl);
+	free(edit_of);
+	return r < 0 ? r : applied;
+}
+
+enum { HYP_DECLINED, HYP_DONE, HYP_EDITED };
+
+static size_t near_cand(const struct rt_hyp *h, int t, size_t at, size_t tol)
+{
+	for (size_t k = 0; k < h->n_pair; k++)
+		if (dist(h->cand[t][h->pair[k][t]].at, at) <= tol)
+			return k;
+	return SIZE_MAX;
+}
+
+/* A pass pair the hypothesis pairs differently: its reference impulse
+ * (or its new one) is paired there with another impulse. Only pairs of
+ * a clear ΔE count: when counts differ, the pass's own pairs are the weak
+ * ones, which is why the hypothesis is asked. */
+static int contradicts(const struct rt_hyp *h, const struct rt_corr *c,
+		       const struct rt_params *p, size_t tol)
+{
+	for (size_t i = 0; i < c->n_pairs; i++) {
+		const struct rt_match *m = &c->pairs[i];
+		size_t kr = near_cand(h, 0, m->ref_index, tol);
+		size_t kn = near_cand(h, 1, m->new_index, tol);
+
+		if (!(m->delta_e >= p->hyp_trust_de))
+			continue;
+		if ((kr != SIZE_MAX &&
+		     dist(h->cand[1][h->pair[kr][1]].at, m->new_index) > tol) ||
+		    (kn != SIZE_MAX &&
+		     dist(h->cand[0][h->pair[kn][0]].at, m->ref_index) > tol))
+			return 1;
+	}
+	return 0;
+}
+
+/* Decides the unmatched impulses on the takes' candidates (hypotheses.h)
+ * and edits the reference to match. Declined when the alignment is too
+ * big (-E2BIG) or contradicts a clear pair of the first pass c: the
+ * caller falls back to bars. */
+static int hyp_balance(struct session *s, const struct rt_params *p,
+		       const struct rt_corr *c)
+{
+	size_t tol = (size_t)lround(p->suppress_s * s->ref.rate_hz / 3);
+	struct rt_hyp h;
+	int r = rt_hyp_choose(s->refz, s->ref.n, s->newz.v, s->newz.n,
+			      s->ref.rate_hz, p, &h);
+
+	if (r == -E2BIG)
+		return HYP_DECLINED;
+	if (r < 0)
+		return r;
+	if (contradicts(&h, c, p, tol < 3 ? 3 : tol)) {
+		rt_hyp_clear(&h);
+		return HYP_DECLINED;
+	}
+	r = apply_hyp(s, &h, p);
+	rt_hyp_clear(&h);
+	return r < 0 ? r : r > 0 ? HYP_EDITED : HYP_DONE;
 }
 
 static int session_init(struct session *s, const struct rt_series *ref,
@@ -675,17 +818,32 @@ int rt_correspond(const struct rt_series *ref, const struct rt_series *new_,
 	    fabs(ref->rate_hz - new_->rate_hz) > 1e-4 * ref->rate_hz)
 		return -EINVAL;
 	r = session_init(&s, ref, new_);
-	while (r >= 0) {
-		round++;
+	if (r >= 0) {
+		round = 1;
 		r = run_pass(&s, p, &c);
-		if (r < 0 || !p->fix_counts)
-			break;
+	}
+	if (r >= 0 && p->fix_counts && p->hypotheses) {
+		r = hyp_balance(&s, p, c);
+		if (r == HYP_EDITED) {
+			rt_corr_free(c);
+			c = NULL;
+			round = 2;
+			r = run_pass(&s, p, &c);
+			goto done;
+		}
+		if (r != HYP_DECLINED)
+			goto done;
+	}
+	while (r >= 0 && p->fix_counts) {
 		r = balance(&s, c, p, round < p->max_rounds);
 		if (r <= 0)
 			break;	/* balanced, or nothing could be done */
 		rt_corr_free(c);
 		c = NULL;
+		round++;
+		r = run_pass(&s, p, &c);
 	}
+done:
 	if (r >= 0)
 		r = finish(&s, c, round, ref->n, new_->n);
 	/* An empty correspondence would retime by the end points alone, and

@@ -49,8 +49,13 @@ struct rt_unmatched {
 	enum rt_take take;	/* which take has the impulse the other lacks */
 	double	t_s;		/* its time, that take's time base (pre-edit) */
 	size_t	index;
-	double	cost;		/* C at the bar, std units */
+	double	cost;		/* C at the bar, or |z| of the impulse left
+				 * out by a hypothesis, std units */
 	size_t	edit;		/* index into edits[], or SIZE_MAX: none done */
+	double	margin;		/* confidence: how much worse the best
+				 * alignment pairing this impulse is
+				 * (hypotheses.h cost units); +inf when no
+				 * such alignment exists, NAN for a bar */
 };
 
 struct rt_corr {

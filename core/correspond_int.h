@@ -3,6 +3,7 @@
 #define RT_CORE_CORRESPOND_INT_H
 
 #include "core/correspond.h"
+#include "core/hypotheses.h"
 
 /* A high-cost cell on the path, far from any accepted peak. */
 struct rt_bar {
@@ -22,6 +23,16 @@ int rt_find_bars(const struct rt_corr *c, const double *a, size_t na,
  * applies (too few matched impulses around it). */
 int rt_plan_edit(const struct rt_corr *c, const struct rt_bar *bar,
 		 const struct rt_series *ref, struct rt_edit *ret);
+
+/* The edit for one unmatched impulse of a hypothesis (hypotheses.h):
+ * a new-take extra repeats the reference segment spanning it (as
+ * rt_plan_edit); a reference extra between pairs is cut out from midway
+ * after the previous reference impulse (paired or not) to midway before
+ * the next; at an end the reference is cropped midway between its last
+ * (first) pair and the first (last) extra there. -ENOENT if no edit
+ * applies (too few pairs). */
+int rt_plan_hyp_edit(const struct rt_hyp *h, size_t k,
+		     const struct rt_series *ref, struct rt_edit *ret);
 
 /* Applies an edit to a raw reference series, cross-fading blend samples
  * at a splice. */

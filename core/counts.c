@@ -7,6 +7,7 @@
  * fastest along the new take's axis when a new-take impulse faces a quiet
  * reference. The edit then repeats or removes the reference segment between
  * the matched impulses around it, or crops the reference's end or start.
+ * The same edits follow a hypothesis of hypotheses.h (rt_plan_hyp_edit).
  * Costs: O(path) for bars, O(n) per series edit. */
 #include <errno.h>
 #include <math.h>
@@ -217,6 +218,89 @@ int rt_plan_edit(const struct rt_corr *c, const struct rt_bar *bar,
 	if (bar->take == RT_TAKE_NEW)
 		return plan_repeat(c, bar->y, ref, ret);
 	return plan_remove(c, bar->x, ref, ret);
+}
+
+/* ---- edits that follow a hypothesis ---- */
+
+static size_t cand_at(const struct rt_hyp *h, int t, size_t i)
+{
+	return h->cand[t][i].at;
+}
+
+/* The hypothesis' pairs as sample indices, the shape rt_plan_edit's
+ * planners read. m has room for h->n_pair. */
+static void hyp_pairs(const struct rt_hyp *h, struct rt_match *m,
+		      struct rt_corr *c)
+{
+	for (size_t k = 0; k < h->n_pair; k++)
+		m[k] = (struct rt_match){
+			.ref_index = cand_at(h, 0, h->pair[k][0]),
+			.new_index = cand_at(h, 1, h->pair[k][1]) };
+	*c = (struct rt_corr){ .pairs = m, .n_pairs = h->n_pair };
+}
+
+/* Nearest reference candidate before (dir -1) or after (+1) i, paired or
+ * not; SIZE_MAX when none. */
+static size_t ref_neighbour(const struct rt_hyp *h, size_t i, int dir)
+{
+	if (dir < 0)
+		return i > 0 ? cand_at(h, 0, i - 1) : SIZE_MAX;
+	return i + 1 < h->n_cand[0] ? cand_at(h, 0, i + 1) : SIZE_MAX;
+}
+
+static int plan_ref_extra(const struct rt_hyp *h, const struct rt_corr *c,
+			  size_t i, const struct rt_series *ref,
+			  struct rt_edit *e)
+{
+	size_t x = cand_at(h, 0, i), n = c->n_pairs;
+
+	if (n < 1)
+		return -ENOENT;
+	if (x > c->pairs[n - 1].ref_index) {
+		size_t f = x;	/* the first extra after the last pair */
+
+		for (size_t k = i; k-- > 0 && cand_at(h, 0, k) >
+					      c->pairs[n - 1].ref_index;)
+			f = cand_at(h, 0, k);
+		*e = (struct rt_edit){ .kind = RT_EDIT_CROP_AFTER,
+			.t0_s = ref_time(ref, (c->pairs[n - 1].ref_index + f) / 2),
+			.t1_s = ref_time(ref, ref->n - 1) };
+	} else if (x < c->pairs[0].ref_index) {
+		size_t l = x;	/* the last extra before the first pair */
+
+		for (size_t k = i + 1; k < h->n_cand[0] &&
+				       cand_at(h, 0, k) < c->pairs[0].ref_index; k++)
+			l = cand_at(h, 0, k);
+		*e = (struct rt_edit){ .kind = RT_EDIT_CROP_BEFORE,
+			.t0_s = ref->t0_s,
+			.t1_s = ref_time(ref, (c->pairs[0].ref_index + l + 1) / 2) };
+	} else {
+		size_t lo = ref_neighbour(h, i, -1), hi = ref_neighbour(h, i, 1);
+
+		*e = (struct rt_edit){ .kind = RT_EDIT_REMOVE,
+			.t0_s = ref_time(ref, (lo + x) / 2),
+			.t1_s = ref_time(ref, (x + hi) / 2) };
+	}
+	return 0;
+}
+
+int rt_plan_hyp_edit(const struct rt_hyp *h, size_t k,
+		     const struct rt_series *ref, struct rt_edit *ret)
+{
+	const struct rt_hyp_extra *x = &h->extra[k];
+	struct rt_match *m = malloc((h->n_pair + 1) * sizeof(*m));
+	struct rt_corr c;
+	int r;
+
+	if (!m)
+		return -ENOMEM;
+	hyp_pairs(h, m, &c);
+	if (x->take == RT_TAKE_NEW)
+		r = plan_repeat(&c, x->at, ref, ret);
+	else
+		r = plan_ref_extra(h, &c, x->cand, ref, ret);
+	free(m);
+	return r;
 }
 
 static size_t index_at(const struct rt_series *s, double t)

@@ -31,6 +31,25 @@ struct rt_params {
 	double	bar_cost_min;		/* ... but never below this, 5 */
 	size_t	bar_window_cells;	/* "far from a peak", path cells, 10 */
 	size_t	max_rounds;		/* edit + rematch rounds at most, 3 */
+	/* ... which impulses one take lacks (core/hypotheses.h): */
+	int	hypotheses;		/* decide on impulse candidates, else
+					 * by bars on the path; 1 */
+	double	hyp_cand_rel;		/* candidate: |z| >= this * H, 0.12 */
+	double	hyp_noise_sigmas;	/* ... and >= this * noise level, 3 */
+	double	hyp_report_rel;		/* left out and >= this * H: an
+					 * unmatched impulse, 0.5 */
+	double	hyp_report_sigmas;	/* ... and >= this * noise level, 5 */
+	double	hyp_skip;		/* cost of leaving an impulse of height
+					 * H out, 1 */
+	double	hyp_end_factor;		/* ... times this before the first or
+					 * after the last pair, 0.7 */
+	double	hyp_tempo_w;		/* weight of (Δ log tempo)^2, 1.5 */
+	double	hyp_tempo_clip;		/* ... tempo ratios clipped at this, 2 */
+	double	hyp_sign;		/* cost of pairing opposite signs, 0:
+					 * the peak sample's lobe may differ */
+	double	hyp_amp_clip;		/* height ratios clipped at this, 8 */
+	double	hyp_trust_de;		/* a first-pass pair of this ΔE that a
+					 * hypothesis contradicts vetoes it, 8 */
 	size_t	blend_samples;		/* cross-fade at a signal splice, 4 */
 
 	/* Memory: full tables up to this many cells, else a band around a

@@ -18,6 +18,7 @@
 
 #include "base/rt_err.h"
 #include "core/correspond.h"
+#include "formats/params_text.h"
 #include "synth/synth_eval.h"
 #include "synth/synth_gen.h"
 #include "synth/synth_machine.h"
@@ -40,7 +41,7 @@ static void usage(FILE *f)
 		"usage: synth [--seeds N] [--seed0 S] [--family NAME] "
 		"[--report FILE]\n"
 		"             [--delta-e-min X] [--area-max-pct X] "
-		"[--bar-cost X]\n"
+		"[--bar-cost X] [--param NAME=VALUE]\n"
 		"       synth --case FAMILY SEED\n"
 		"       synth --dump FAMILY SEED DIR\n");
 }
@@ -57,6 +58,7 @@ static int need(int argc, int i, int k)
 static int parse_param(struct opts *o, const char *name, const char *v)
 {
 	double x = strtod(v, NULL);
+	struct rt_fmt_err e = { 0 };
 
 	if (strcmp(name, "--delta-e-min") == 0)
 		o->p.delta_e_min = x;
@@ -64,7 +66,8 @@ static int parse_param(struct opts *o, const char *name, const char *v)
 		o->p.area_max_pct = x;
 	else if (strcmp(name, "--bar-cost") == 0)
 		o->p.bar_cost = x;
-	else
+	else if (strcmp(name, "--param") != 0 ||
+		 rt_params_set_kv(&o->p, v, &e) < 0)
 		return 0;
 	o->overridden = 1;
 	return 1;
