@@ -708,40 +708,56 @@ static int apply_hyp(struct session *s, const struct rt_hyp *h,
 
 enum { HYP_DECLINED, HYP_DONE, HYP_EDITED };
 
-static size_t near_cand(const struct rt_hyp *h, int t, size_t at, size_t tol)
+/* How the hypothesis sees pass pair m: 1 it has the pair too, -1 it
+ * pairs or leaves out its impulses otherwise, 0 neither impulse is a
+ * candidate (a weak pair the hypothesis cannot judge). */
+static int verdict(const struct rt_hyp *h, const struct rt_match *m,
+		   size_t tol)
 {
-	for (size_t k = 0; k < h->n_pair; k++)
-		if (dist(h->cand[t][h->pair[k][t]].at, at) <= tol)
-			return k;
-	return SIZE_MAX;
-}
+	int seen = 0;
 
-/* A pass pair the hypothesis pairs differently: its reference impulse
- * (or its new one) is paired there with another impulse. Only pairs of
- * a clear ΔE count: when counts differ, the pass's own pairs are the weak
- * ones, which is why the hypothesis is asked. */
-static int contradicts(const struct rt_hyp *h, const struct rt_corr *c,
-		       const struct rt_params *p, size_t tol)
-{
-	for (size_t i = 0; i < c->n_pairs; i++) {
-		const struct rt_match *m = &c->pairs[i];
-		size_t kr = near_cand(h, 0, m->ref_index, tol);
-		size_t kn = near_cand(h, 1, m->new_index, tol);
+	for (size_t k = 0; k < h->n_pair; k++) {
+		int xr = dist(h->cand[0][h->pair[k][0]].at, m->ref_index) <= tol;
+		int xn = dist(h->cand[1][h->pair[k][1]].at, m->new_index) <= tol;
 
-		if (!(m->delta_e >= p->hyp_trust_de))
-			continue;
-		if ((kr != SIZE_MAX &&
-		     dist(h->cand[1][h->pair[kr][1]].at, m->new_index) > tol) ||
-		    (kn != SIZE_MAX &&
-		     dist(h->cand[0][h->pair[kn][0]].at, m->ref_index) > tol))
+		if (xr && xn)
 			return 1;
 	}
-	return 0;
+	for (int t = 0; t < 2 && !seen; t++)
+		for (size_t i = 0; i < h->n_cand[t] && !seen; i++)
+			seen = dist(h->cand[t][i].at,
+				    t ? m->new_index : m->ref_index) <= tol;
+	return seen ? -1 : 0;
+}
+
+/* The first pass outvotes the hypothesis when the ΔE of the pairs it
+ * contradicts sums to hyp_trust_de or more and to more than that of the
+ * pairs it keeps. When counts differ the pass's pairs are weak, which is
+ * why the hypothesis is asked; when the pass is sure of several pairs, a
+ * supervisor's tempo change is likelier than a shifted alignment (the
+ * authors' bouncing_ball_retiming: four pairs of ΔE 2.2-6.1 against a
+ * shift that smooths the tempo). */
+static int outvoted(const struct rt_hyp *h, const struct rt_corr *c,
+		    const struct rt_params *p, size_t tol)
+{
+	double against = 0, with = 0;
+
+	for (size_t i = 0; i < c->n_pairs; i++) {
+		double de = fmin(c->pairs[i].delta_e, 1e6);
+
+		int v = verdict(h, &c->pairs[i], tol);
+
+		if (v < 0)
+			against += de;
+		else if (v > 0)
+			with += de;
+	}
+	return against >= p->hyp_trust_de && against > with;
 }
 
 /* Decides the unmatched impulses on the takes' candidates (hypotheses.h)
  * and edits the reference to match. Declined when the alignment is too
- * big (-E2BIG) or contradicts a clear pair of the first pass c: the
+ * big (-E2BIG) or outvoted by the pairs of the first pass c: the
  * caller falls back to bars. */
 static int hyp_balance(struct session *s, const struct rt_params *p,
 		       const struct rt_corr *c)
@@ -755,7 +771,7 @@ static int hyp_balance(struct session *s, const struct rt_params *p,
 		return HYP_DECLINED;
 	if (r < 0)
 		return r;
-	if (contradicts(&h, c, p, tol < 3 ? 3 : tol)) {
+	if (outvoted(&h, c, p, tol < 3 ? 3 : tol)) {
 		rt_hyp_clear(&h);
 		return HYP_DECLINED;
 	}

@@ -140,14 +140,21 @@ struct align {
 	const struct rt_params	*p;
 	double			*skip[2];	/* per candidate */
 	double			*pre[2];	/* prefix sums of skip */
+	double			*pmax[2];	/* max height ratio r over [0, i) */
+	double			*smax[2];	/* ... over [i, n) */
 	double			*cost;		/* n0 * n1 * NS */
 	int32_t			*back;		/* previous state, -1: first */
 	long			forbid[2];	/* candidate never left out */
 };
 
+static double ratio(const struct align *al, int t, size_t i)
+{
+	return fmin(1.0, al->c[t][i].h / al->hh[t]);
+}
+
 static double skip_cost(const struct align *al, int t, size_t i)
 {
-	double r = fmin(1.0, al->c[t][i].h / al->hh[t]);
+	double r = ratio(al, t, i);
 
 	if ((long)i == al->forbid[t])
 		return INFINITY;
@@ -160,12 +167,33 @@ static double skips(const struct align *al, int t, size_t i0, size_t i1)
 	return i1 > i0 ? al->pre[t][i1] - al->pre[t][i0] : 0;
 }
 
+/* Impulses left out of both takes at one end, or between the same two
+ * pairs, face each other: they are more likely one gesture placed at a
+ * different tempo than a gesture added in one take and another dropped
+ * in the other. The smaller of the two largest left out costs once more. */
+static double facing(const struct align *al, double ra, double rb)
+{
+	return al->p->hyp_skip * fmin(ra, rb);
+}
+
+/* Largest height ratio of candidates [i0, i1) of take t that may be
+ * left out. */
+static double range_max(const struct align *al, int t, size_t i0, size_t i1)
+{
+	double m = 0;
+
+	for (size_t i = i0; i < i1; i++)
+		if ((long)i != al->forbid[t])
+			m = fmax(m, ratio(al, t, i));
+	return m;
+}
+
 static double match_cost(const struct align *al, size_t i, size_t j)
 {
 	const struct rt_imp *a = &al->c[0][i], *b = &al->c[1][j];
 	double d = fabs(log(a->h / al->hh[0]) - log(b->h / al->hh[1]));
 
-	return 0.5 * fmin(d, log(al->p->hyp_amp_clip)) +
+	return al->p->hyp_amp_w * fmin(d, log(al->p->hyp_amp_clip)) +
 	       (a->sign != b->sign ? al->p->hyp_sign : 0);
 }
 
@@ -188,7 +216,9 @@ static void relax(struct align *al, size_t i, size_t j, size_t di,
 	size_t pi = i - di, pj = j - dj, s = 1 + (di - 1) * S + (dj - 1);
 	double q = log_tempo(al, pi, pj, i, j), best = INFINITY;
 	int32_t arg = -1;
-	double mid = skips(al, 0, pi + 1, i) + skips(al, 1, pj + 1, j);
+	double mid = skips(al, 0, pi + 1, i) + skips(al, 1, pj + 1, j) +
+		     facing(al, range_max(al, 0, pi + 1, i),
+			    range_max(al, 1, pj + 1, j));
 
 	for (size_t ps = 0; ps < NS; ps++) {
 		double c = al->cost[sidx(al, pi, pj, ps)], r = 0;
@@ -228,7 +258,8 @@ static void fill(struct align *al)
 			}
 			al->cost[sidx(al, i, j, 0)] =
 				here + ef * (skips(al, 0, 0, i) +
-					     skips(al, 1, 0, j));
+					     skips(al, 1, 0, j)) +
+				facing(al, al->pmax[0][i], al->pmax[1][j]);
 			for (size_t di = 1; di <= S && di <= i; di++)
 				for (size_t dj = 1; dj <= S && dj <= j; dj++)
 					relax(al, i, j, di, dj, here);
@@ -250,7 +281,9 @@ static long finish(const struct align *al, double *ret_cost)
 			for (size_t s = 0; s < NS; s++) {
 				double c = al->cost[sidx(al, i, j, s)] +
 					   ef * (skips(al, 0, i + 1, al->n[0]) +
-						 skips(al, 1, j + 1, al->n[1]));
+						 skips(al, 1, j + 1, al->n[1])) +
+					   facing(al, al->smax[0][i + 1],
+						  al->smax[1][j + 1]);
 
 				if (c < best) {
 					best = c;
@@ -277,7 +310,9 @@ static int align_init(struct align *al, const struct rt_hyp *h,
 		al->hh[t] = h->height[t];
 		al->skip[t] = malloc((al->n[t] + 1) * sizeof(double));
 		al->pre[t] = malloc((al->n[t] + 1) * sizeof(double));
-		if (!al->skip[t] || !al->pre[t])
+		al->pmax[t] = malloc((al->n[t] + 1) * sizeof(double));
+		al->smax[t] = malloc((al->n[t] + 1) * sizeof(double));
+		if (!al->skip[t] || !al->pre[t] || !al->pmax[t] || !al->smax[t])
 			return -ENOMEM;
 	}
 	al->cost = malloc((cells * NS + 1) * sizeof(double));
@@ -290,6 +325,8 @@ static void align_clear(struct align *al)
 	for (int t = 0; t < 2; t++) {
 		free(al->skip[t]);
 		free(al->pre[t]);
+		free(al->pmax[t]);
+		free(al->smax[t]);
 	}
 	free(al->cost);
 	free(al->back);
@@ -305,6 +342,15 @@ static double run(struct align *al, long *ret_end)
 			al->skip[t][i] = skip_cost(al, t, i);
 			al->pre[t][i + 1] = al->pre[t][i] + al->skip[t][i];
 		}
+		/* A forbidden candidate cannot be left out: it faces nothing. */
+		al->pmax[t][0] = 0;
+		for (size_t i = 0; i < al->n[t]; i++)
+			al->pmax[t][i + 1] = fmax(al->pmax[t][i],
+						  isfinite(al->skip[t][i]) ? ratio(al, t, i) : 0);
+		al->smax[t][al->n[t]] = 0;
+		for (size_t i = al->n[t]; i-- > 0;)
+			al->smax[t][i] = fmax(al->smax[t][i + 1],
+					      isfinite(al->skip[t][i]) ? ratio(al, t, i) : 0);
 	}
 	fill(al);
 	*ret_end = finish(al, &c);

@@ -47,6 +47,7 @@ struct rt_params {
 	double	hyp_tempo_clip;		/* ... tempo ratios clipped at this, 2 */
 	double	hyp_sign;		/* cost of pairing opposite signs, 0:
 					 * the peak sample's lobe may differ */
+	double	hyp_amp_w;		/* weight of |Δ log height|, 0.5 */
 	double	hyp_amp_clip;		/* height ratios clipped at this, 8 */
 	double	hyp_trust_de;		/* a first-pass pair of this ΔE that a
 					 * hypothesis contradicts vetoes it, 8 */

@@ -76,6 +76,8 @@ static const struct row rows[] = {
 	REAL(hyp_tempo_clip, 1, FINITE,
 	     "... tempo changes clipped at this ratio (2)"),
 	REAL(hyp_sign, 0, FINITE, "cost of pairing impulses of opposite sign (0)"),
+	REAL(hyp_amp_w, 0, FINITE,
+	     "weight of the height mismatch of a pair, |log ratio| to each take's height (0.5)"),
 	REAL(hyp_amp_clip, 1, FINITE,
 	     "height ratios between takes clipped at this (8)"),
 	REAL(hyp_trust_de, 0, INFINITY,
