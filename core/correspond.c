@@ -415,6 +415,145 @@ out:
 	return r;
 }
 
+/* Local alternatives: ΔE of detours confined to a band of the
+ * suppression window around the path (exact on the banded tables). With
+ * an impulse more in one take, shifting the whole alignment by one
+ * impulse costs almost nothing more, so the global ΔE is low at every
+ * impulse; a detour within the window cannot shift, and tells the
+ * impulses apart again. The score is global + local_weight * (local -
+ * global): local >= global always (fewer alternatives). Skipped (left
+ * global) when the banded path differs from the full one. O(n * w). */
+static int local_scores(struct pass *ps, const double *a, size_t na,
+			const double *b, size_t nb, double rate_hz,
+			const struct rt_params *p)
+{
+	size_t w = (size_t)lround(p->local_window_s * rate_hz), n;
+	RT_CLEANUP(rt_freep) uint32_t *lo = malloc(na * sizeof(*lo));
+	RT_CLEANUP(rt_freep) uint32_t *hi = malloc(na * sizeof(*hi));
+	RT_CLEANUP(rt_freep) double *de = malloc(ps->n_path * sizeof(*de));
+	const struct rt_cell *lp;
+	rt_dtw *d = NULL;
+	int r;
+
+	if (!(p->local_weight > 0))
+		return 0;
+	if (!lo || !hi || !de)
+		return -ENOMEM;
+	band_from_path(ps->path, ps->n_path, 1, w ? w : 1, na, nb, lo, hi);
+	r = rt_dtw_new(a, na, b, nb, lo, hi, &d);
+	if (r < 0)
+		return r;
+	n = rt_dtw_path(d, &lp);
+	if (n == ps->n_path &&
+	    memcmp(lp, ps->path, n * sizeof(*lp)) == 0 &&
+	    (r = rt_dtw_delta_e(d, de)) == 0)
+		for (size_t k = 1; k + 1 < n; k++)
+			ps->de[k] += p->local_weight * fmax(0, de[k] - ps->de[k]);
+	rt_dtw_free(d);
+	return r;
+}
+
+/* ---- impulse instants ---- */
+
+/* Offset in (-0.5, 0.5) of the parabola through |v| at i-1, i, i+1 when
+ * i is a strict local maximum of |v| within one lobe; 0 when the fit does
+ * not support
+ * sub-sample precision (an edge, a plateau, not a maximum). */
+static double subsample(const double *v, size_t n, size_t i)
+{
+	double l, c, r, den;
+
+	if (i == 0 || i + 1 >= n)
+		return 0;
+	/* Across a zero crossing |v| is no parabola: one lobe only. */
+	if (v[i - 1] * v[i] <= 0 || v[i + 1] * v[i] <= 0)
+		return 0;
+	l = fabs(v[i - 1]);
+	c = fabs(v[i]);
+	r = fabs(v[i + 1]);
+	den = l - 2 * c + r;
+	if (!(c > l && c > r) || !(den < 0))
+		return 0;
+	return fmax(-0.5, fmin(0.5, 0.5 * (l - r) / den));
+}
+
+/* The L1 path pairs samples of similar value, not necessarily the two
+ * peaks, and ΔE along one passage is nearly flat, so the cell a peak
+ * lands on is off by a few samples at a broad or tempo-changed impulse.
+ * The instant is the path cell where both takes peak on the same lobe
+ * (largest |a| + |b| of one sign), within the impulse's half-height
+ * width (at most instant_radius_s) of the accepted cell on both axes and
+ * among cells whose ΔE is within instant_de_rel of its; each axis is then refined to a sub-sample
+ * offset where |v| has a strict maximum there. O(pairs * radius). */
+
+/* Both takes peak together: |a| + |b| where the two samples share a
+ * sign (the same lobe of one gesture), else nothing. */
+static double both(const struct pass *ps, const double *a, const double *b,
+		   size_t k)
+{
+	double u = a[ps->path[k].x], v = b[ps->path[k].y];
+
+	return u * v > 0 ? fabs(u) + fabs(v) : 0;
+}
+
+/* Width at half height of the strongest lobe of v within rad of i, in
+ * samples: how far an instant can be uncertain there. A real take's
+ * bounce is 1-2 samples wide, and moving its match further only trades
+ * one lobe of a biphasic impulse for another. */
+static size_t lobe_width(const double *v, size_t n, size_t i, size_t rad)
+{
+	size_t pk = i, lo, hi;
+
+	for (size_t j = i > rad ? i - rad : 0; j <= i + rad && j < n; j++)
+		if (fabs(v[j]) > fabs(v[pk]))
+			pk = j;
+	lo = hi = pk;
+	while (lo > 0 && v[lo - 1] * v[pk] > 0 &&
+	       fabs(v[lo - 1]) >= 0.5 * fabs(v[pk]))
+		lo--;
+	while (hi + 1 < n && v[hi + 1] * v[pk] > 0 &&
+	       fabs(v[hi + 1]) >= 0.5 * fabs(v[pk]))
+		hi++;
+	return hi - lo + 1;
+}
+
+static void refine_instants(const struct pass *ps, const double *a,
+			    size_t na, const double *b, size_t nb,
+			    double rate_hz, const struct rt_params *p,
+			    struct rt_match *m, size_t n)
+{
+	size_t rad = (size_t)lround(p->instant_radius_s * rate_hz);
+
+	for (size_t i = 0; i < n && rad > 0; i++) {
+		size_t k0 = m[i].path_index, best = k0;
+		size_t wa = lobe_width(a, na, ps->path[k0].x, rad);
+		size_t wb = lobe_width(b, nb, ps->path[k0].y, rad);
+		size_t r = wa > wb ? wa : wb;
+		double score = both(ps, a, b, k0);
+		double floor_de = (1 - p->instant_de_rel) * ps->de[k0];
+
+		for (size_t k = k0 > 2 * rad ? k0 - 2 * rad : 1;
+		     k <= k0 + 2 * rad && k + 1 < ps->n_path; k++) {
+			const struct rt_cell *q = &ps->path[k];
+			double sc = both(ps, a, b, k);
+
+			if (dist(q->x, ps->path[k0].x) <= (r < rad ? r : rad) &&
+			    dist(q->y, ps->path[k0].y) <= (r < rad ? r : rad) &&
+			    ps->de[k] >= floor_de && sc > score) {
+				score = sc;
+				best = k;
+			}
+		}
+		m[i].path_index = best;
+		m[i].ref_index = ps->path[best].x;
+		m[i].new_index = ps->path[best].y;
+		m[i].ref_t_s = ((double)m[i].ref_index +
+				subsample(a, na, m[i].ref_index)) / rate_hz;
+		m[i].new_t_s = ((double)m[i].new_index +
+				subsample(b, nb, m[i].new_index)) / rate_hz;
+	}
+}
+
 static int pass_fill(struct rt_corr *c, struct pass *ps, const double *a,
 		     size_t na, const double *b, size_t nb, double rate_hz,
 		     const struct rt_params *p)
@@ -433,12 +572,15 @@ static int pass_fill(struct rt_corr *c, struct pass *ps, const double *a,
 	c->n_path = ps->n_path;
 	r = rt_dtw_delta_e(ps->dtw, ps->de);
 	if (r == 0)
+		r = local_scores(ps, a, na, b, nb, rate_hz, p);
+	if (r == 0)
 		r = find_peaks(ps, rate_hz, p, &c->pairs, &c->n_pairs);
 	if (r == 0 && p->square_weight > 0)
 		r = square_peaks(ps, a, na, b, nb, rate_hz, p, &c->pairs,
 				 &c->n_pairs);
 	if (r < 0)
 		return r;
+	refine_instants(ps, a, na, b, nb, rate_hz, p, c->pairs, c->n_pairs);
 	c->anchors[0] = match_at(ps, 0, rate_hz);
 	c->anchors[1] = match_at(ps, ps->n_path - 1, rate_hz);
 	c->dtw_cost = rt_dtw_cost(ps->dtw);

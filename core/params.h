@@ -20,6 +20,14 @@ struct rt_params {
 	double	local_max_rel_eps;	/* ΔE ties within this relative gap, 1e-9 */
 	double	square_weight;		/* weight of the 3x3-square ΔE in the
 					 * score, 0 = the spec's cell ΔE only */
+	double	local_weight;	/* share of the local ΔE (detours within
+					 * local_window_s of the path) added to
+					 * the global one, 0 = spec only */
+	double	local_window_s;	/* ... band half-width, s, 0.25 */
+	double	instant_radius_s;	/* a peak moves along the path to where
+					 * both takes peak, within this, 0.1 s */
+	double	instant_de_rel;		/* ... among cells of a ΔE within this
+					 * share of the peak's, 1 = any */
 	double	square_gate;		/* ... counted where both takes exceed
 					 * this |z| within ±2 samples, 2 */
 
@@ -37,20 +45,22 @@ struct rt_params {
 	double	hyp_cand_rel;		/* candidate: |z| >= this * H, 0.12 */
 	double	hyp_noise_sigmas;	/* ... and >= this * noise level, 3 */
 	double	hyp_report_rel;		/* left out and >= this * H: an
-					 * unmatched impulse, 0.5 */
+					 * unmatched impulse, 0.3 */
 	double	hyp_report_sigmas;	/* ... and >= this * noise level, 5 */
 	double	hyp_skip;		/* cost of leaving an impulse of height
 					 * H out, 1 */
 	double	hyp_end_factor;		/* ... times this before the first or
-					 * after the last pair, 0.7 */
-	double	hyp_tempo_w;		/* weight of (Δ log tempo)^2, 1.5 */
+					 * after the last pair, 0.85 */
+	double	hyp_tempo_w;		/* weight of (Δ log tempo)^2, 3 */
 	double	hyp_tempo_clip;		/* ... tempo ratios clipped at this, 2 */
 	double	hyp_sign;		/* cost of pairing opposite signs, 0:
 					 * the peak sample's lobe may differ */
 	double	hyp_amp_w;		/* weight of |Δ log height|, 0.5 */
 	double	hyp_amp_clip;		/* height ratios clipped at this, 8 */
-	double	hyp_trust_de;		/* a first-pass pair of this ΔE that a
-					 * hypothesis contradicts vetoes it, 8 */
+	double	hyp_trust_de;		/* first-pass pairs a hypothesis
+					 * contradicts veto it when their ΔE
+					 * sums to this and more than the
+					 * kept ones', 8 */
 	size_t	blend_samples;		/* cross-fade at a signal splice, 4 */
 
 	/* Memory: full tables up to this many cells, else a band around a

@@ -91,10 +91,12 @@ struct extra {
 };
 
 static const struct extra known_extras[] = {
-	{ "bouncing_ball_retiming", 1.0344, 1.0344,
+	{ "bouncing_ball_retiming", 1.0677, 1.0690,
 	  "a real contact: curves.json has the vector (contact) key at frame "
 	  "68 = 1.08 s; the authors' area test read the previous cell's "
-	  "area (0.27 %) instead of the cell's neighbourhood minimum" },
+	  "area (0.27 %) instead of the cell's neighbourhood minimum. The "
+	  "path cell is (1.0344, 1.0344) (frame 65); both takes peak on one "
+	  "lobe two samples later (frame 67, issue 12's impulse instants)" },
 };
 
 static int is_known_extra(const char *scene, const struct rt_match *m,
