@@ -581,6 +581,8 @@ static int pass_fill(struct rt_corr *c, struct pass *ps, const double *a,
 	if (r < 0)
 		return r;
 	refine_instants(ps, a, na, b, nb, rate_hz, p, c->pairs, c->n_pairs);
+	for (size_t i = 0; i < c->n_pairs; i++)
+		c->pairs[i].de_margin = c->pairs[i].delta_e - p->delta_e_min;
 	c->anchors[0] = match_at(ps, 0, rate_hz);
 	c->anchors[1] = match_at(ps, ps->n_path - 1, rate_hz);
 	c->dtw_cost = rt_dtw_cost(ps->dtw);
@@ -643,6 +645,9 @@ struct session {
 	size_t			n_um;
 	struct rt_edit		*edits;
 	size_t			n_edits;
+	unsigned		warnings;
+	double			hyp_cost;
+	size_t			n_hyp_close;
 };
 
 static void session_clear(struct session *s)
@@ -914,9 +919,14 @@ static int hyp_balance(struct session *s, const struct rt_params *p,
 	if (r < 0)
 		return r;
 	if (outvoted(&h, c, p, tol < 3 ? 3 : tol)) {
+		s->warnings |= h.n_extra ? RT_CORR_WARN_VETOED : 0;
 		rt_hyp_clear(&h);
 		return HYP_DECLINED;
 	}
+	s->hyp_cost = h.cost;
+	s->n_hyp_close = h.n_close;
+	if (h.n_close)
+		s->warnings |= RT_CORR_WARN_CLOSE;
 	r = apply_hyp(s, &h, p);
 	rt_hyp_clear(&h);
 	return r < 0 ? r : r > 0 ? HYP_EDITED : HYP_DONE;
@@ -950,6 +960,10 @@ static int finish(struct session *s, struct rt_corr *c, size_t rounds,
 	c->rounds = rounds;
 	c->n_ref = n_ref;
 	c->n_new = n_new;
+	c->hyp_cost = s->hyp_cost;
+	c->n_hyp_close = s->n_hyp_close;
+	c->warnings = s->warnings | (c->n_pairs < 2 ? RT_CORR_WARN_FEW_PAIRS : 0) |
+		      (c->n_unmatched ? RT_CORR_WARN_COUNTS : 0);
 	c->ref_scale = rt_signal_std(s->ref.v, s->ref.n);
 	c->new_scale = s->new_scale;
 	c->ref_norm = s->ref;
@@ -965,7 +979,7 @@ static int finish(struct session *s, struct rt_corr *c, size_t rounds,
 int rt_correspond(const struct rt_series *ref, const struct rt_series *new_,
 		  const struct rt_params *p, struct rt_corr **ret)
 {
-	struct session s = { 0 };
+	struct session s = { .hyp_cost = NAN };
 	struct rt_corr *c = NULL;
 	size_t round = 0;
 	int r;

@@ -26,6 +26,7 @@ struct rt_match {
 	double	delta_e;	/* std units; +inf for the path's end points */
 	double	area_pct;	/* detour area, % of the (na-1)(nb-1) rectangle */
 	size_t	path_index;	/* position on the final path */
+	double	de_margin;	/* confidence: ΔE above delta_e_min, std units */
 };
 
 enum rt_take { RT_TAKE_REF = 0, RT_TAKE_NEW = 1 };
@@ -58,6 +59,15 @@ struct rt_unmatched {
 				 * such alignment exists, NAN for a bar */
 };
 
+/* Result-level warnings (rt_corr.warnings), worded by formats/ */
+enum rt_corr_warning {
+	RT_CORR_WARN_FEW_PAIRS	= 1u << 0,	/* fewer than two pairs */
+	RT_CORR_WARN_COUNTS	= 1u << 1,	/* the takes' impulse counts differ */
+	RT_CORR_WARN_CLOSE	= 1u << 2,	/* another hypothesis within 10 % */
+	RT_CORR_WARN_VETOED	= 1u << 3,	/* the first pass outvoted the
+						 * hypothesis: bars decided */
+};
+
 struct rt_corr {
 	struct rt_match	*pairs;		/* impulses only, in path order */
 	size_t		n_pairs;
@@ -73,6 +83,11 @@ struct rt_corr {
 	int		banded;		/* 1 when the final pass used a band */
 	double		ref_scale;	/* population std of the (edited) raw */
 	double		new_scale;	/* reference and new take: z = (v-m)/std */
+	unsigned	warnings;	/* enum rt_corr_warning bits */
+	double		hyp_cost;	/* cost of the chosen hypothesis, NAN if
+					 * none was used */
+	size_t		n_hyp_close;	/* unmatched impulses whose margin is
+					 * under 10 % of hyp_cost */
 
 	/* For plots and diagnostics: the final pass. */
 	struct rt_series ref_norm;	/* edited, z-scored reference */

@@ -120,9 +120,11 @@ int rt_signal_resample(const double *t_s, const double *v, size_t n,
 		stop_s = t_s[n - 1];
 	if (!(stop_s > start_s))
 		return RT_ESHORT;
-	/* The small slack keeps a grid point that rounding puts a hair past
-	 * the last sample. */
-	m = (size_t)floor((stop_s - start_s) * rate_hz + 1e-6) + 1;
+	/* The slack keeps a grid point that rounding, or a rate snapped to
+	 * its nominal value (stamps within 1 % of a period of its grid, see
+	 * snap_rate), puts a hair past the last sample; it takes the last
+	 * sample's value. */
+	m = (size_t)floor((stop_s - start_s) * rate_hz + 0.01) + 1;
 	if (m < 2)
 		return RT_ESHORT;
 	ov = malloc(m * sizeof(*ov));

@@ -2,7 +2,9 @@
  * result_json.h). Builds jansson trees only; writing is rt_json_write_path.
  * O(pairs + edits + unmatched + curves). */
 #include <errno.h>
+#include <math.h>
 #include <stdint.h>
+#include <stdio.h>
 
 #include "base/rt_cleanup.h"
 #include "formats/params_text.h"
@@ -43,21 +45,79 @@ static int append(json_t *a, json_t *v)
 
 static json_t *pair_json(const struct rt_match *m)
 {
-	return json_pack("{s:o,s:o,s:I,s:I,s:o,s:o}",
+	return json_pack("{s:o,s:o,s:I,s:I,s:o,s:o,s:o}",
 			 "ref_t", rt_json_number(m->ref_t_s),
 			 "new_t", rt_json_number(m->new_t_s),
 			 "ref_index", (json_int_t)m->ref_index,
 			 "new_index", (json_int_t)m->new_index,
 			 "delta_e", rt_json_number(m->delta_e),
-			 "area_pct", rt_json_number(m->area_pct));
+			 "area_pct", rt_json_number(m->area_pct),
+			 "de_margin", rt_json_number(m->de_margin));
+}
+
+/* margin: +inf (no alternative pairs it) is written as the string
+ * "inf", NAN (found by a bar, no hypothesis) as null. */
+static json_t *margin_json(double m)
+{
+	return isinf(m) && m > 0 ? json_string("inf") : rt_json_number(m);
 }
 
 static json_t *unmatched_json(const struct rt_corr *c,
 			      const struct rt_unmatched *u)
 {
-	return json_pack("{s:s,s:o,s:s}", "take", rt_take_name(u->take),
+	return json_pack("{s:s,s:o,s:s,s:o,s:o}", "take", rt_take_name(u->take),
 			 "t", rt_json_number(u->t_s),
-			 "action", rt_unmatched_action(c, u));
+			 "action", rt_unmatched_action(c, u),
+			 "height", rt_json_number(u->cost),
+			 "margin", margin_json(u->margin));
+}
+
+static size_t count_take(const struct rt_corr *c, enum rt_take t)
+{
+	size_t n = 0;
+
+	for (size_t i = 0; i < c->n_unmatched; i++)
+		n += c->unmatched[i].take == t;
+	return n;
+}
+
+size_t rt_corr_warnings(const struct rt_corr *c, char (*out)[RT_WARN_LEN],
+			size_t max)
+{
+	size_t n = 0;
+
+	if ((c->warnings & RT_CORR_WARN_FEW_PAIRS) && n < max)
+		snprintf(out[n++], RT_WARN_LEN,
+			 "only %zu matched impulse%s: the warp is a plain offset or one segment; check the takes",
+			 c->n_pairs, c->n_pairs == 1 ? "" : "s");
+	if ((c->warnings & RT_CORR_WARN_COUNTS) && n < max)
+		snprintf(out[n++], RT_WARN_LEN,
+			 "the takes differ by impulses: %zu only in the reference, %zu only in the new take",
+			 count_take(c, RT_TAKE_REF), count_take(c, RT_TAKE_NEW));
+	if ((c->warnings & RT_CORR_WARN_CLOSE) && n < max)
+		snprintf(out[n++], RT_WARN_LEN,
+			 "%zu unmatched impulse%s chosen within 10 %% of another hypothesis: check %s",
+			 c->n_hyp_close, c->n_hyp_close == 1 ? "" : "s",
+			 c->n_hyp_close == 1 ? "it" : "them");
+	if ((c->warnings & RT_CORR_WARN_VETOED) && n < max)
+		snprintf(out[n++], RT_WARN_LEN,
+			 "the impulse-count hypothesis contradicted clear matches and was not used");
+	return n;
+}
+
+static int add_warnings(json_t *o, const struct rt_corr *c)
+{
+	char w[8][RT_WARN_LEN];
+	size_t n = rt_corr_warnings(c, w, 8);
+	json_t *a = json_array();
+	int r;
+
+	if (set(o, "warnings", a) < 0)
+		return -ENOMEM;
+	for (size_t i = 0; i < n; i++)
+		if ((r = append(a, json_string(w[i]))) < 0)
+			return r;
+	return 0;
 }
 
 int rt_result_corr_json(const struct rt_corr *c, json_t **ret)
@@ -76,7 +136,8 @@ int rt_result_corr_json(const struct rt_corr *c, json_t **ret)
 			return r;
 	if (set(o, "dtw_cost", rt_json_number(c->dtw_cost)) < 0 ||
 	    set(o, "n_ref", json_integer((json_int_t)c->n_ref)) < 0 ||
-	    set(o, "n_new", json_integer((json_int_t)c->n_new)) < 0)
+	    set(o, "n_new", json_integer((json_int_t)c->n_new)) < 0 ||
+	    add_warnings(o, c) < 0)
 		return -ENOMEM;
 	*ret = json_incref(o);
 	return 0;
@@ -137,10 +198,12 @@ static json_t *unmatched_frames_json(const struct rt_retime_report *r,
 	double at0 = u->take == RT_TAKE_REF ? r->ref_frame_at_t0 :
 		r->new_frame_at_t0;
 
-	return json_pack("{s:s,s:o,s:o,s:s}", "take", rt_take_name(u->take),
+	return json_pack("{s:s,s:o,s:o,s:s,s:o,s:o}", "take", rt_take_name(u->take),
 			 "t", rt_json_number(u->t_s),
 			 "frame", rt_json_number(at0 + u->t_s * fps),
-			 "action", rt_unmatched_action(r->corr, u));
+			 "action", rt_unmatched_action(r->corr, u),
+			 "height", rt_json_number(u->cost),
+			 "margin", margin_json(u->margin));
 }
 
 static int add_warp(json_t *root, const struct rt_retime_out *out)
@@ -175,7 +238,7 @@ static int add_lists(json_t *root, const struct rt_retime_report *r,
 	int rc;
 
 	if (set(root, "matches", matches) < 0 || set(root, "edits", edits) < 0 ||
-	    set(root, "unmatched", um) < 0)
+	    set(root, "unmatched", um) < 0 || add_warnings(root, c) < 0)
 		return -ENOMEM;
 	for (size_t i = 0; i < c->n_pairs; i++)
 		if ((rc = append(matches, match_json(r, i, fps))) < 0)

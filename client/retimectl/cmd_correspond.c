@@ -1,6 +1,7 @@
 /* cmd_correspond.c: "retimectl correspond REF NEW": the matched impulses of
  * two takes, as a table or (--json) as the result object of
  * docs/formats.md. No curves, no daemon. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -21,8 +22,9 @@ void ctl_help_correspond(void)
 	       "or videos whose signals are extracted first: --roi, --size, --preset,\n"
 	       "--frames; --column picks the signal, default s)\n"
 	       "and prints them: reference and new time, frame (sample index at the\n"
-	       "common rate), ΔE and detour area, then the impulses one take lacks and\n"
-	       "what was done about them. With --json, the result object of\n"
+	       "common rate), ΔE and detour area, then the impulses one take lacks\n"
+	       "(with their height and the margin of the chosen hypothesis), what was\n"
+	       "done about them, and warnings. With --json, the result object of\n"
 	       "docs/formats.md.\n"
 	       "REF and NEW may also be take ids of the daemon (retimectl takes): then\n"
 	       "the daemon corresponds them (a file given with an id is sent along);\n"
@@ -48,6 +50,17 @@ static void print_edit(const struct rt_edit *e)
 	}
 }
 
+static void print_warnings(const struct rt_corr *c)
+{
+	char w[8][RT_WARN_LEN];
+	size_t n = rt_corr_warnings(c, w, 8);
+
+	if (n)
+		printf("\nwarnings:\n");
+	for (size_t i = 0; i < n; i++)
+		printf("  %s\n", w[i]);
+}
+
 static void print_table(const struct ctl_opts *o, const struct ctl_run *run)
 {
 	const struct rt_corr *c = run->corr;
@@ -70,12 +83,17 @@ static void print_table(const struct ctl_opts *o, const struct ctl_run *run)
 		       m->delta_e, m->area_pct);
 	}
 	if (c->n_unmatched) {
-		printf("\nunmatched impulses:\n  take      t (s)      fr  action\n");
+		printf("\nunmatched impulses:\n  take      t (s)      fr   height   margin  action\n");
 		for (size_t i = 0; i < c->n_unmatched; i++) {
 			const struct rt_unmatched *u = &c->unmatched[i];
 
-			printf("  %-4s %10.4f %7zu  %s\n", rt_take_name(u->take),
-			       u->t_s, u->index, rt_unmatched_action(c, u));
+			char m[16] = "       -";	/* a bar: no hypothesis */
+
+			if (!isnan(u->margin))
+				snprintf(m, sizeof(m), "%8.3f", u->margin);
+			printf("  %-4s %10.4f %7zu %8.2f %s  %s\n",
+			       rt_take_name(u->take), u->t_s, u->index, u->cost,
+			       m, rt_unmatched_action(c, u));
 		}
 	}
 	if (c->n_edits) {
@@ -83,6 +101,7 @@ static void print_table(const struct ctl_opts *o, const struct ctl_run *run)
 		for (size_t i = 0; i < c->n_edits; i++)
 			print_edit(&c->edits[i]);
 	}
+	print_warnings(c);
 }
 
 static int print_json(const struct ctl_run *run)

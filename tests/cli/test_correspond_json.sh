@@ -19,7 +19,9 @@ def rows(path):
         if line and not line.startswith("#"):
             n += 1
     return n - 1  # the header
-assert set(doc) == {"pairs", "unmatched", "dtw_cost", "n_ref", "n_new"}, set(doc)
+assert set(doc) == {"pairs", "unmatched", "dtw_cost", "n_ref", "n_new",
+                    "warnings"}, set(doc)
+assert all(isinstance(w, str) for w in doc["warnings"]), doc["warnings"]
 assert doc["n_ref"] == rows(sys.argv[2] + "/ref.csv"), doc["n_ref"]
 assert doc["n_new"] == rows(sys.argv[2] + "/new.csv"), doc["n_new"]
 assert isinstance(doc["dtw_cost"], float) and doc["dtw_cost"] > 0
@@ -27,14 +29,16 @@ assert len(doc["pairs"]) >= 2, "too few impulses matched"
 prev = None
 for p in doc["pairs"]:
     assert set(p) == {"ref_t", "new_t", "ref_index", "new_index",
-                      "delta_e", "area_pct"}, set(p)
+                      "delta_e", "area_pct", "de_margin"}, set(p)
+    assert abs(p["de_margin"] - (p["delta_e"] - 2)) < 1e-9, p
     assert isinstance(p["ref_index"], int) and isinstance(p["new_index"], int)
     assert p["delta_e"] > 2 and 0 <= p["area_pct"] < 0.1, p
     if prev:
         assert p["ref_t"] > prev["ref_t"] and p["new_t"] > prev["new_t"]
     prev = p
 for u in doc["unmatched"]:
-    assert set(u) == {"take", "t", "action"}, set(u)
+    assert set(u) == {"take", "t", "action", "height", "margin"}, set(u)
+    assert u["margin"] is None or u["margin"] == "inf" or u["margin"] >= 0, u
     assert u["take"] in ("ref", "new")
     assert u["action"] in ("segment repeated", "segment removed",
                            "cropped", "none"), u["action"]

@@ -34,7 +34,7 @@ for m in out["matches"]:
     assert set(m) == {"ref_t", "new_t", "ref_frame", "new_frame", "ref_index",
                       "new_index", "delta_e", "area_pct"}, set(m)
 for u in out["unmatched"]:
-    assert set(u) == {"take", "t", "frame", "action"}, set(u)
+    assert set(u) == {"take", "t", "frame", "action", "height", "margin"}, set(u)
 PY
 }
 

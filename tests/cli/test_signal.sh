@@ -58,9 +58,11 @@ grep -q '^# rois: full=0,0,1,1 hand=0.2,0.1,0.5,0.6 top=0,0,1,0.5$' "$TMP/poing.
 expect 0 "$CTL" correspond "$TMP/plat.csv" "$VIDEOS/plat.mp4" --json
 python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert d["dtw_cost"] == 0 and d["n_ref"] == d["n_new"] == 108, d' \
 	"$TMP/out" || fail "the CSV and the video disagree"
+# A 30-frame stretch may hold no impulse (correspond then refuses, as it
+# must): this checks the signals, so any detour counts as a peak here.
 expect 0 "$CTL" correspond "$VIDEOS/poing.mp4" "$TMP/poing.csv" $FAST \
 	--roi hand=0.2,0.1,0.5,0.6 --roi top=0,0,1,0.5 --frames 10:40 \
-	--column s_vy_hand --json
+	--column s_vy_hand --param delta_e_min=0 --param area_max_pct=100 --json
 python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert d["dtw_cost"] == 0, d' \
 	"$TMP/out" || fail "s_vy_hand of the CSV and the video disagree"
 

@@ -709,27 +709,43 @@ static void result_corr_shape(void **state)
 	};
 	struct rt_edit edits[1] = { { RT_EDIT_REPEAT, 0.2, 0.7 } };
 	struct rt_unmatched um[2] = {
-		{ .take = RT_TAKE_NEW, .t_s = 1.5, .edit = 0 },
-		{ .take = RT_TAKE_REF, .t_s = 0.1, .edit = SIZE_MAX },
+		{ .take = RT_TAKE_NEW, .t_s = 1.5, .edit = 0, .cost = 6,
+		  .margin = 0.05 },
+		{ .take = RT_TAKE_REF, .t_s = 0.1, .edit = SIZE_MAX,
+		  .margin = INFINITY },
 	};
 	struct rt_corr c = { .pairs = pairs, .n_pairs = 2, .edits = edits,
 			     .n_edits = 1, .unmatched = um, .n_unmatched = 2,
-			     .dtw_cost = 12.5, .n_ref = 100, .n_new = 120 };
+			     .dtw_cost = 12.5, .n_ref = 100, .n_new = 120,
+			     .warnings = RT_CORR_WARN_COUNTS | RT_CORR_WARN_CLOSE,
+			     .n_hyp_close = 1 };
 	static const char *const top[] = { "pairs", "unmatched", "dtw_cost",
-					   "n_ref", "n_new" };
+					   "n_ref", "n_new", "warnings" };
 	static const char *const pk[] = { "ref_t", "new_t", "ref_index",
-					  "new_index", "delta_e", "area_pct" };
-	static const char *const uk[] = { "take", "t", "action" };
-	json_t *j, *u;
+					  "new_index", "delta_e", "area_pct",
+					  "de_margin" };
+	static const char *const uk[] = { "take", "t", "action", "height",
+					  "margin" };
+	json_t *j, *u, *w;
 
 	(void)state;
 	assert_int_equal(rt_result_corr_json(&c, &j), 0);
-	keys_are(j, top, 5);
-	keys_are(json_array_get(json_object_get(j, "pairs"), 1), pk, 6);
+	keys_are(j, top, 6);
+	keys_are(json_array_get(json_object_get(j, "pairs"), 1), pk, 7);
 	assert_int_equal(json_integer_value(json_object_get(json_array_get(
 		json_object_get(j, "pairs"), 1), "new_index")), 50);
 	u = json_object_get(j, "unmatched");
-	keys_are(json_array_get(u, 0), uk, 3);
+	keys_are(json_array_get(u, 0), uk, 5);
+	assert_true(json_real_value(json_object_get(json_array_get(u, 0),
+						    "margin")) == 0.05);
+	assert_string_equal(json_string_value(json_object_get(json_array_get(u, 1),
+							      "margin")), "inf");
+	w = json_object_get(j, "warnings");
+	assert_int_equal(json_array_size(w), 2);
+	assert_non_null(strstr(json_string_value(json_array_get(w, 0)),
+			       "1 only in the reference, 1 only in the new take"));
+	assert_non_null(strstr(json_string_value(json_array_get(w, 1)),
+			       "within 10 %"));
 	assert_string_equal(json_string_value(json_object_get(json_array_get(u, 0),
 							      "take")), "new");
 	assert_string_equal(json_string_value(json_object_get(json_array_get(u, 0),
