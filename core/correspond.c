@@ -912,7 +912,7 @@ static int hyp_balance(struct session *s, const struct rt_params *p,
 	size_t tol = (size_t)lround(p->suppress_s * s->ref.rate_hz / 3);
 	struct rt_hyp h;
 	int r = rt_hyp_choose(s->refz, s->ref.n, s->newz.v, s->newz.n,
-			      s->ref.rate_hz, p, &h);
+			      s->ref.rate_hz, c->path, c->n_path, p, &h);
 
 	if (r == -E2BIG)
 		return HYP_DECLINED;

@@ -142,7 +142,9 @@ struct align {
 	double			*pre[2];	/* prefix sums of skip */
 	double			*pmax[2];	/* max height ratio r over [0, i) */
 	double			*smax[2];	/* ... over [i, n) */
-	double			*cost;		/* n0 * n1 * NS */
+	size_t			w;		/* band width in new candidates */
+	size_t			*jlo;		/* per ref candidate: first one */
+	double			*cost;		/* n0 * w * NS */
 	int32_t			*back;		/* previous state, -1: first */
 	long			forbid[2];	/* candidate never left out */
 };
@@ -204,9 +206,14 @@ static double log_tempo(const struct align *al, size_t i0, size_t j0,
 		   ((double)al->c[0][i1].at - (double)al->c[0][i0].at));
 }
 
+static int in_band(const struct align *al, size_t i, size_t j)
+{
+	return j >= al->jlo[i] && j < al->jlo[i] + al->w && j < al->n[1];
+}
+
 static size_t sidx(const struct align *al, size_t i, size_t j, size_t s)
 {
-	return (i * al->n[1] + j) * NS + s;
+	return (i * al->w + (j - al->jlo[i])) * NS + s;
 }
 
 /* Best cost into pair (i, j) from the pair (i - di, j - dj). */
@@ -220,6 +227,10 @@ static void relax(struct align *al, size_t i, size_t j, size_t di,
 		     facing(al, range_max(al, 0, pi + 1, i),
 			    range_max(al, 1, pj + 1, j));
 
+	al->cost[sidx(al, i, j, s)] = INFINITY;
+	al->back[sidx(al, i, j, s)] = -1;
+	if (!in_band(al, pi, pj))
+		return;
 	for (size_t ps = 0; ps < NS; ps++) {
 		double c = al->cost[sidx(al, pi, pj, ps)], r = 0;
 
@@ -249,7 +260,7 @@ static void fill(struct align *al)
 	double ef = al->p->hyp_end_factor;
 
 	for (size_t i = 0; i < al->n[0]; i++) {
-		for (size_t j = 0; j < al->n[1]; j++) {
+		for (size_t j = al->jlo[i]; in_band(al, i, j); j++) {
 			double here = match_cost(al, i, j);
 
 			for (size_t s = 0; s < NS; s++) {
@@ -277,7 +288,7 @@ static long finish(const struct align *al, double *ret_cost)
 	long arg = -1;
 
 	for (size_t i = 0; i < al->n[0]; i++)
-		for (size_t j = 0; j < al->n[1]; j++)
+		for (size_t j = al->jlo[i]; in_band(al, i, j); j++)
 			for (size_t s = 0; s < NS; s++) {
 				double c = al->cost[sidx(al, i, j, s)] +
 					   ef * (skips(al, 0, i + 1, al->n[0]) +
@@ -294,14 +305,68 @@ static long finish(const struct align *al, double *ret_cost)
 	return arg;
 }
 
-static int align_init(struct align *al, const struct rt_hyp *h,
-		      const struct rt_params *p)
+/* First new candidate at or after sample y. */
+static size_t lower_bound(const struct rt_imp *c, size_t n, size_t y)
 {
-	size_t cells = h->n_cand[0] * h->n_cand[1];
+	size_t lo = 0, hi = n;
+
+	while (lo < hi) {
+		size_t mid = (lo + hi) / 2;
+
+		if (c[mid].at < y)
+			lo = mid + 1;
+		else
+			hi = mid;
+	}
+	return lo;
+}
+
+/* The band: with more than 2 RT_HYP_BAND + 1 new candidates, each
+ * reference candidate may pair only the RT_HYP_BAND new ones either side
+ * of where the first pass's path takes it (a long take's alignment stays
+ * O(n)); else every pair. */
+static void make_band(struct align *al, const struct rt_cell *path,
+		      size_t n_path)
+{
+	size_t k = 0;
+
+	al->w = al->n[1];
+	if (!path || al->n[1] <= 2 * RT_HYP_BAND + 1) {
+		for (size_t i = 0; i < al->n[0]; i++)
+			al->jlo[i] = 0;
+		return;
+	}
+	al->w = 2 * RT_HYP_BAND + 1;
+	for (size_t i = 0; i < al->n[0]; i++) {
+		size_t c;
+
+		while (k + 1 < n_path && path[k].x < al->c[0][i].at)
+			k++;
+		c = lower_bound(al->c[1], al->n[1], path[k].y);
+		al->jlo[i] = c > RT_HYP_BAND ? c - RT_HYP_BAND : 0;
+		if (al->jlo[i] + al->w > al->n[1])
+			al->jlo[i] = al->n[1] - al->w;
+	}
+}
+
+static int align_init(struct align *al, const struct rt_hyp *h,
+		      const struct rt_params *p, const struct rt_cell *path,
+		      size_t n_path)
+{
+	size_t cells;
 
 	memset(al, 0, sizeof(*al));
 	al->p = p;
 	al->forbid[0] = al->forbid[1] = -1;
+	al->c[0] = h->cand[0];
+	al->c[1] = h->cand[1];
+	al->n[0] = h->n_cand[0];
+	al->n[1] = h->n_cand[1];
+	al->jlo = malloc((al->n[0] + 1) * sizeof(*al->jlo));
+	if (!al->jlo)
+		return -ENOMEM;
+	make_band(al, path, n_path);
+	cells = al->n[0] * al->w;
 	if (cells > RT_HYP_MAX_CELLS)
 		return -E2BIG;
 	for (int t = 0; t < 2; t++) {
@@ -330,6 +395,7 @@ static void align_clear(struct align *al)
 	}
 	free(al->cost);
 	free(al->back);
+	free(al->jlo);
 }
 
 static double run(struct align *al, long *ret_end)
@@ -367,8 +433,8 @@ static int collect_pairs(const struct align *al, long end, struct rt_hyp *h)
 	for (long s = end; s >= 0; s = al->back[s]) {
 		size_t cell = (size_t)s / NS;
 
-		h->pair[n][0] = cell / al->n[1];
-		h->pair[n][1] = cell % al->n[1];
+		h->pair[n][0] = cell / al->w;
+		h->pair[n][1] = al->jlo[cell / al->w] + cell % al->w;
 		n++;
 	}
 	for (size_t k = 0; k < n / 2; k++) {
@@ -431,8 +497,8 @@ static void margins(struct align *al, struct rt_hyp *h)
 }
 
 int rt_hyp_choose(const double *a, size_t na, const double *b, size_t nb,
-		  double rate_hz, const struct rt_params *p,
-		  struct rt_hyp *ret)
+		  double rate_hz, const struct rt_cell *path, size_t n_path,
+		  const struct rt_params *p, struct rt_hyp *ret)
 {
 	size_t w = (size_t)lround(p->suppress_s * rate_hz);
 	struct rt_hyp h = { 0 };
@@ -446,7 +512,7 @@ int rt_hyp_choose(const double *a, size_t na, const double *b, size_t nb,
 		r = rt_hyp_candidates(b, nb, w, p, &h.cand[1], &h.n_cand[1],
 				      &h.height[1], &h.noise[1]);
 	if (r == 0)
-		r = align_init(&al, &h, p);
+		r = align_init(&al, &h, p, path, n_path);
 	if (r == 0) {
 		h.cost = run(&al, &end);
 		r = collect_pairs(&al, end, &h);

@@ -19,10 +19,11 @@
  *
  * Data: state (i, j, di, dj) = candidate i of the reference paired with
  * candidate j of the new take, the previous pair di and dj candidates
- * back (1..RT_HYP_STEP): na * nb * RT_HYP_STEP^2 doubles and back
- * pointers. Costs: O(n) for candidates, O(na * nb * RT_HYP_STEP^4) for an
- * alignment, one more per unmatched impulse for its margin; refused
- * (-E2BIG) past RT_HYP_MAX_CELLS pairs of candidates. */
+ * back (1..RT_HYP_STEP): na * w * (1 + RT_HYP_STEP^2) doubles and back
+ * pointers, w = nb, or 2 RT_HYP_BAND + 1 around the first pass's path
+ * when nb is larger. Costs: O(n log n) for candidates, O(na * w *
+ * RT_HYP_STEP^4) for an alignment, one more per unmatched impulse for its
+ * margin; refused (-E2BIG) past RT_HYP_MAX_CELLS states' cells. */
 #ifndef RT_CORE_HYPOTHESES_H
 #define RT_CORE_HYPOTHESES_H
 
@@ -32,6 +33,7 @@
 #include "core/params.h"
 
 #define RT_HYP_STEP		3	/* at most 2 left out between pairs */
+#define RT_HYP_BAND		12	/* new candidates either side, banded */
 #define RT_HYP_MAX_CELLS	(1u << 20)
 
 struct rt_imp {
@@ -67,10 +69,12 @@ int rt_hyp_candidates(const double *z, size_t n, size_t w,
 		      const struct rt_params *p, struct rt_imp **ret,
 		      size_t *ret_n, double *ret_h, double *ret_noise);
 
-/* Candidates of both takes and their alignment. 0, -ENOMEM, -E2BIG. */
+/* Candidates of both takes and their alignment; path (may be NULL) is a
+ * first DTW pass's, which bands the alignment of many candidates.
+ * 0, -ENOMEM, -E2BIG. */
 int rt_hyp_choose(const double *a, size_t na, const double *b, size_t nb,
-		  double rate_hz, const struct rt_params *p,
-		  struct rt_hyp *ret);
+		  double rate_hz, const struct rt_cell *path, size_t n_path,
+		  const struct rt_params *p, struct rt_hyp *ret);
 void rt_hyp_clear(struct rt_hyp *h);
 
 #endif

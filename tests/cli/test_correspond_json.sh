@@ -1,6 +1,6 @@
 #!/bin/sh
 # test_correspond_json.sh: "retimectl correspond --json" on every real pair
-# prints exactly the documented shape: the five top-level keys, six per
+# prints exactly the documented shape: the six top-level keys, seven per
 # pair, three per unmatched impulse, sample counts as in the files, pairs
 # in increasing time; the one-more-bounce scene reports its extra impulse.
 . "$(dirname "$0")/lib.sh"
