@@ -7,14 +7,24 @@
  * cell and its two path neighbours) must stay under the area threshold;
  * then one candidate per suppression window on both axes, largest ΔE first.
  * End points are anchors: always kept, never suppressing nor suppressed.
+ * Each accepted peak then moves along the path to where both takes peak
+ * (refine_instants), at sub-sample precision where the fit supports it.
+ * Optionally (local_weight) ΔE gains a local term: detours within a band
+ * around the path.
  *
- * Around the passes (rt_correspond): high-cost bars far from any accepted
- * peak mean one take has an impulse the other lacks; the Sobel gradient of
- * the cost map there says which. The reference is edited (segment repeated,
- * removed, or cropped) and matched again, at most params.max_rounds times.
+ * Around the passes (rt_correspond): after a first pass, which impulses
+ * one take lacks is decided as a hypothesis on the takes' impulse
+ * candidates (hypotheses.h); the reference is edited to match (segment
+ * repeated, removed, or cropped) and matched once more. When the first
+ * pass's clear pairs outvote the hypothesis (or the candidates are too
+ * many), the method's §5 bars decide instead: high-cost cells far from
+ * any accepted peak, the Sobel gradient of the cost map there saying
+ * which take holds the extra, edit and rematch at most params.max_rounds
+ * times. No pair at all is RT_ENOMATCH, never an empty result.
  *
  * Costs: a pass is O(band cells) time and memory (see dtw.h) plus
- * O(candidates * (na + nb)) for detours. */
+ * O(candidates * (na + nb)) for detours; the hypothesis O(candidates *
+ * band) (hypotheses.h); one more pass when it edits. */
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>

@@ -163,9 +163,14 @@ static double skip_cost(const struct align *al, int t, size_t i)
 	return al->p->hyp_skip * r;
 }
 
-/* Sum of skips of candidates [i0, i1) of take t. */
+/* Sum of skips of candidates [i0, i1) of take t; +inf when it holds the
+ * forbidden one (kept out of the prefix sums: inf - inf is no cost). */
 static double skips(const struct align *al, int t, size_t i0, size_t i1)
 {
+	long f = al->forbid[t];
+
+	if (f >= 0 && (size_t)f >= i0 && (size_t)f < i1)
+		return INFINITY;
 	return i1 > i0 ? al->pre[t][i1] - al->pre[t][i0] : 0;
 }
 
@@ -406,7 +411,8 @@ static double run(struct align *al, long *ret_end)
 		al->pre[t][0] = 0;
 		for (size_t i = 0; i < al->n[t]; i++) {
 			al->skip[t][i] = skip_cost(al, t, i);
-			al->pre[t][i + 1] = al->pre[t][i] + al->skip[t][i];
+			al->pre[t][i + 1] = al->pre[t][i] +
+					    (isfinite(al->skip[t][i]) ? al->skip[t][i] : 0);
 		}
 		/* A forbidden candidate cannot be left out: it faces nothing. */
 		al->pmax[t][0] = 0;

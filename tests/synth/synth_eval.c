@@ -314,6 +314,7 @@ static int score_extras(const struct synth_case *sc, const struct rt_corr *c,
 	s->n_extra += sc->n_extra;
 	s->extra_right += n_right;
 	s->unmatched_spurious += spurious;
+	s->cases_spurious += spurious > 0;
 	free(used);
 	free(right);
 	return n_right == sc->n_extra && spurious == 0;
@@ -402,6 +403,7 @@ void synth_score_add(struct synth_score *a, const struct synth_score *s)
 	a->extra_wrong_take += s->extra_wrong_take;
 	a->extra_missed += s->extra_missed;
 	a->unmatched_spurious += s->unmatched_spurious;
+	a->cases_spurious += s->cases_spurious;
 	a->perfect += s->perfect;
 	a->seconds += s->seconds;
 	for (int k = 0; k < SYNTH_STRATA; k++) {

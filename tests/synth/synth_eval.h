@@ -49,6 +49,7 @@ struct synth_score {
 	size_t	extra_wrong_take;
 	size_t	extra_missed;
 	size_t	unmatched_spurious;
+	size_t	cases_spurious;	/* cases with at least one spurious entry */
 	size_t	perfect;	/* every pair and extra right, nothing else */
 	double	seconds;	/* in rt_correspond() */
 	/* Recall strata: reference width <=2, <=4, >4 samples; amplitude

@@ -232,10 +232,13 @@ static void report_method(FILE *f, const struct opts *o)
 "reported on the right take, nothing spurious.\n\n",
 		SYNTH_TOL, SYNTH_NEAR_TOL, SYNTH_EXTRA_TOL);
 	fprintf(f, "Parameters: %s (delta_e_min %.3g, area_max_pct %.3g, "
-		"suppress_s %.3g, bar_cost %.3g). Seeds %llu-%llu per family.\n\n",
+		"suppress_s %.3g, bar_cost %.3g, hypotheses %d, "
+		"instant_radius_s %.3g, local_weight %.3g). Seeds %llu-%llu per "
+		"family.\n\n",
 		o->overridden ? "**overridden**" : "`rt_params_default()`",
 		o->p.delta_e_min, o->p.area_max_pct, o->p.suppress_s,
-		o->p.bar_cost, (unsigned long long)o->seed0,
+		o->p.bar_cost, o->p.hypotheses, o->p.instant_radius_s,
+		o->p.local_weight, (unsigned long long)o->seed0,
 		(unsigned long long)(o->seed0 + o->seeds - 1));
 }
 
@@ -245,7 +248,8 @@ static void report_families(FILE *f)
 	for (int k = 0; k < SYNTH_N_FAMILIES; k++)
 		fprintf(f, "| %s | %s |\n", synth_family_name(k),
 			synth_family_what(k));
-	fprintf(f, "\nAll families: 3-8 shared impulses (close: 4-10), lead "
+	fprintf(f, "\nAll families: 3-8 shared impulses (close: 4-10; "
+		"two_extras, miss_plus_extra: 4-8), lead "
 		"and tail 0.3-1 s, width jitter between takes x e^U(-0.2,0.2), "
 		"amplitudes within a take x e^U(-0.47,0.47) (1/1.6-1.6). For "
 		"scale, the ten real takes of ../shared/data/pairs measure SNR "
@@ -258,12 +262,13 @@ static void report_weak(FILE *f, const struct synth_score *fam,
 {
 	int any = 0;
 
-	fprintf(f, "\nFamilies below 0.9 recall or precision:");
+	fprintf(f, "\nFamilies below 0.93 recall or precision (issue 12's "
+		"acceptance, snr4 aside):");
 	for (int k = 0; k < SYNTH_N_FAMILIES; k++) {
 		if (o->family >= 0 && o->family != k)
 			continue;
-		if (synth_recall(&fam[k]) < 0.9 ||
-		    synth_precision(&fam[k]) < 0.9) {
+		if (synth_recall(&fam[k]) < 0.93 ||
+		    synth_precision(&fam[k]) < 0.93) {
 			fprintf(f, "%s %s (P %.2f, R %.2f)", any ? "," : "",
 				synth_family_name(k),
 				synth_precision(&fam[k]), synth_recall(&fam[k]));
@@ -311,8 +316,63 @@ static void report_scales(FILE *f, const struct synth_score *fam,
 		synth_recall(&b));
 }
 
+static void before_after_row(FILE *f, const char *name,
+			     const struct synth_score *b,
+			     const struct synth_score *a)
+{
+	fprintf(f, "| %s | %.3f | %.3f | %.3f | %.3f | ", name,
+		synth_precision(b), synth_recall(b), synth_precision(a),
+		synth_recall(a));
+	if (a->n_extra)
+		fprintf(f, "%zu / %zu of %zu | ", b->extra_right,
+			a->extra_right, a->n_extra);
+	else
+		fprintf(f, "- | ");
+	fprintf(f, "%zu (%zu) / %zu (%zu) | %zu / %zu |\n",
+		b->unmatched_spurious, b->cases_spurious,
+		a->unmatched_spurious, a->cases_spurious, b->perfect,
+		a->perfect);
+}
+
+/* Issue 12: the previous defaults (no hypotheses, no instant refinement:
+ * exactly the figures this report had before) beside the current ones. */
+static void report_before_after(FILE *f, const struct synth_score *fam,
+				const struct synth_score *old,
+				const struct opts *o)
+{
+	struct synth_score a = { 0 }, b = { 0 };
+
+	fprintf(f, "\n## Before and after issue 12\n\n*Before*: the previous "
+		"defaults, `hypotheses=0 instant_radius_s=0` (unmatched impulses "
+		"by bars on the path, matches on the path cell of largest ΔE): "
+		"the figures this report had, family for family. *After*: the "
+		"defaults above (unmatched impulses decided as hypotheses on "
+		"impulse candidates, core/hypotheses.h; impulse instants where "
+		"both takes peak). Same seeds. Spurious: entries (cases).\n\n"
+		"| family | precision before | recall before | precision | "
+		"recall | extras right before / after | spurious before / "
+		"after | perfect before / after |\n"
+		"|---|---:|---:|---:|---:|---:|---:|---:|\n");
+	for (int k = 0; k < SYNTH_N_FAMILIES; k++) {
+		if (o->family >= 0 && o->family != k)
+			continue;
+		before_after_row(f, synth_family_name(k), &old[k], &fam[k]);
+		synth_score_add(&b, &old[k]);
+		synth_score_add(&a, &fam[k]);
+	}
+	before_after_row(f, "**overall**", &b, &a);
+	fprintf(f, "\nExtras reported on the right take: %.1f %% before, "
+		"%.1f %% after; cases with a spurious unmatched entry: %.1f %% "
+		"before, %.1f %% after.\n",
+		b.n_extra ? 100.0 * (double)b.extra_right / (double)b.n_extra : 0,
+		a.n_extra ? 100.0 * (double)a.extra_right / (double)a.n_extra : 0,
+		b.cases ? 100.0 * (double)b.cases_spurious / (double)b.cases : 0,
+		a.cases ? 100.0 * (double)a.cases_spurious / (double)a.cases : 0);
+}
+
 static int write_report(const char *path, const struct synth_score *fam,
-			const struct synth_score *cell, const struct opts *o)
+			const struct synth_score *cell,
+			const struct synth_score *old, const struct opts *o)
 {
 	struct synth_machine m;
 	FILE *f = fopen(path, "w");
@@ -327,6 +387,8 @@ static int write_report(const char *path, const struct synth_score *fam,
 	fprintf(f, "## Results\n\n");
 	print_tables(f, fam, o);
 	report_weak(f, fam, o);
+	if (old)
+		report_before_after(f, fam, old, o);
 	if (cell)
 		report_scales(f, fam, cell, o);
 	fprintf(f, "\n## Reproduce\n\n```\nmake accuracy    # = build/tests/synth "
@@ -541,7 +603,18 @@ static int run_all(const struct opts *o)
 			    synth_eval_family((enum synth_family)k, o->seed0,
 					      o->seeds, &pc, &cell[k]) < 0)
 				return 1;
-		if (write_report(o->report, fam, with_cell ? cell : NULL, o) < 0)
+		static struct synth_score old[SYNTH_N_FAMILIES];
+		struct rt_params po = o->p;
+
+		po.hypotheses = 0;
+		po.instant_radius_s = 0;
+		for (int k = 0; k < SYNTH_N_FAMILIES; k++)
+			if ((o->family < 0 || o->family == k) &&
+			    synth_eval_family((enum synth_family)k, o->seed0,
+					      o->seeds, &po, &old[k]) < 0)
+				return 1;
+		if (write_report(o->report, fam, with_cell ? cell : NULL, old,
+				 o) < 0)
 			return 1;
 		printf("\nsynth: wrote %s\n", o->report);
 	}

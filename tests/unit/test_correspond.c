@@ -365,6 +365,43 @@ static void extra_at_ref_end_crops(void **st)
 	rt_series_clear(&b);
 }
 
+/* Issue 12: an extra tap as high as the others at the end of the new
+ * take. Shifting the whole alignment by one tap costs almost nothing, so
+ * the global ΔE alone hid every impulse; the hypothesis on the impulse
+ * candidates names the extra, the reference's last segment is repeated,
+ * and the shared taps are matched where both takes peak. */
+static void same_height_extra_at_end(void **st)
+{
+	(void)st;
+	const double rt[] = { 1.0, 2.3, 3.0, 4.4 };
+	const double nt[] = { 0.9, 2.2, 2.9, 4.3, 5.2 };
+	const double amp[] = { 7, 7, 7, 7, 7 };
+	struct rt_series a, b;
+	struct rt_params p;
+	struct rt_corr *c = NULL;
+
+	rt_test_seed(31);
+	rt_params_default(&p);
+	make_series(&a, 330, rt, amp, 4);
+	make_series(&b, 360, nt, amp, 5);
+	assert_int_equal(rt_correspond(&a, &b, &p, &c), 0);
+	assert_int_equal(c->n_unmatched, 1);
+	assert_int_equal(c->unmatched[0].take, RT_TAKE_NEW);
+	assert_true(fabs(c->unmatched[0].t_s - 5.2) < 0.05);
+	assert_true(c->unmatched[0].margin > 0);
+	assert_int_equal(c->edits[0].kind, RT_EDIT_REPEAT);
+	assert_true(c->warnings & RT_CORR_WARN_COUNTS);
+	for (size_t i = 0; i < 4; i++)
+		if (find_pair(c, RATE, rt[i], nt[i], 1.0) < 0)
+			fail_msg("pair (%.3f, %.3f) missing", rt[i], nt[i]);
+	for (size_t i = 0; i < c->n_pairs; i++)
+		assert_true(c->pairs[i].de_margin ==
+			    c->pairs[i].delta_e - p.delta_e_min);
+	rt_corr_free(c);
+	rt_series_clear(&a);
+	rt_series_clear(&b);
+}
+
 /* 60 s takes: the band around the coarse path gives the same impulses as
  * the full grid (the banded mode's measured error on this case: none). */
 static void band_matches_full_on_60s(void **st)
@@ -552,6 +589,7 @@ int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(rate_snaps_to_nominal),
+		cmocka_unit_test(same_height_extra_at_end),
 		cmocka_unit_test(scene_retiming),
 		cmocka_unit_test(scene_samenumber),
 		cmocka_unit_test(scene_semantic),
