@@ -6,7 +6,7 @@
  * minus a small margin (see docs/accuracy.md for the full report on 50
  * seeds): a change that loses impulses fails here; a change that finds
  * more should raise them. Seeds 1..SEEDS of each family, the same cases as
- * the first seeds of the report. Cost: ~100 correspondences of a few
+ * the first seeds of the report. Cost: ~220 correspondences of a few
  * hundred samples squared, well under a second. */
 #include <stdarg.h>
 #include <stddef.h>
@@ -28,27 +28,37 @@ struct floor {
 	double	extra_right;	/* share of extras reported on the right take */
 };
 
-/* Measured on seeds 1..12 with the default parameters (two-scale core:
- * the 3x3 square's ΔE adds broad impulses the cell test misses), then
- * lowered by 0.05 and rounded down to 0.05: about one impulse of slack per
- * family. Measured (recall / precision / extras right): base .955/.955,
- * tempo_local .960/.960, snr8 .806/.892, snr4 .297/.559, amplitude
- * .935/.983, broad .853/.853, close .917/.975, extra_new_end .875/.918/4
- * of 18, extra_ref_end .717/.729/5 of 17, extra_new_mid .930/.981/4 of
- * 12, extra_ref_mid .851/.864/9 of 12, mixed .726/.818/0 of 5. */
+/* Measured on seeds 1..12 with the default parameters (issue 12:
+ * hypotheses on impulse candidates decide the unmatched impulses, matches
+ * at the instant both takes peak), then lowered by 0.05 and rounded down
+ * to 0.05: about one impulse of slack per family. Measured (recall /
+ * precision / extras right): base .985/.985, tempo_local .987/.987, snr8
+ * .833/.909, snr4 .328/.538, amplitude .952/1, broad 1/1, close .940/1,
+ * extra_new_end .984/1/18 of 18, extra_ref_end .900/.885/14 of 17,
+ * extra_new_mid .982/1/12 of 12, extra_ref_mid .970/.956/10 of 12, mixed
+ * .790/.875/2 of 5, same_new_end .969/.954/12 of 12, same_ref_end
+ * 1/.985/12 of 12, same_new_mid 1/.969/10 of 12, same_ref_mid
+ * .949/.949/11 of 12, two_extras .931/.944/22 of 24, miss_plus_extra
+ * .944/.985/24 of 24. */
 static const struct floor floors[] = {
 	{ SYNTH_BASE,          0.90, 0.90, 0 },
 	{ SYNTH_TEMPO_LOCAL,   0.90, 0.90, 0 },
-	{ SYNTH_SNR8,          0.75, 0.80, 0 },
-	{ SYNTH_SNR4,          0.20, 0.50, 0 },
-	{ SYNTH_AMPLITUDE,     0.85, 0.90, 0 },
-	{ SYNTH_BROAD,         0.80, 0.80, 0 },
-	{ SYNTH_CLOSE,         0.85, 0.90, 0 },
-	{ SYNTH_EXTRA_NEW_END, 0.80, 0.85, 0.15 },
-	{ SYNTH_EXTRA_REF_END, 0.65, 0.65, 0.20 },
-	{ SYNTH_EXTRA_NEW_MID, 0.85, 0.90, 0.25 },
-	{ SYNTH_EXTRA_REF_MID, 0.80, 0.80, 0.65 },
-	{ SYNTH_MIXED,         0.65, 0.75, 0 },
+	{ SYNTH_SNR8,          0.75, 0.85, 0 },
+	{ SYNTH_SNR4,          0.25, 0.45, 0 },
+	{ SYNTH_AMPLITUDE,     0.90, 0.95, 0 },
+	{ SYNTH_BROAD,         0.95, 0.95, 0 },
+	{ SYNTH_CLOSE,         0.85, 0.95, 0 },
+	{ SYNTH_EXTRA_NEW_END, 0.90, 0.95, 0.95 },
+	{ SYNTH_EXTRA_REF_END, 0.85, 0.80, 0.75 },
+	{ SYNTH_EXTRA_NEW_MID, 0.90, 0.95, 0.95 },
+	{ SYNTH_EXTRA_REF_MID, 0.90, 0.90, 0.75 },
+	{ SYNTH_MIXED,         0.70, 0.80, 0.35 },
+	{ SYNTH_SAME_NEW_END,  0.90, 0.90, 0.95 },
+	{ SYNTH_SAME_REF_END,  0.95, 0.90, 0.95 },
+	{ SYNTH_SAME_NEW_MID,  0.95, 0.90, 0.75 },
+	{ SYNTH_SAME_REF_MID,  0.85, 0.85, 0.85 },
+	{ SYNTH_TWO_EXTRAS,    0.85, 0.85, 0.85 },
+	{ SYNTH_MISS_PLUS_EXTRA, 0.85, 0.90, 0.95 },
 };
 
 static void check_family(void **state)
