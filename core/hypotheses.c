@@ -463,9 +463,62 @@ static int is_paired(const struct rt_hyp *h, int t, size_t i)
 	return 0;
 }
 
+/* Where candidate i of take t would sit in the other take: interpolated
+ * between the pairs around it (the nearest pair's offset at an end).
+ * -1 when there is no pair. */
+static long predicted(const struct rt_hyp *h, int t, size_t i)
+{
+	double x = (double)h->cand[t][i].at;
+	size_t k = 0;
+
+	if (h->n_pair == 0)
+		return -1;
+	while (k < h->n_pair && (double)h->cand[t][h->pair[k][t]].at < x)
+		k++;
+	if (k == 0 || k == h->n_pair) {
+		size_t e = k ? k - 1 : 0;
+
+		return lround(x - (double)h->cand[t][h->pair[e][t]].at +
+			      (double)h->cand[!t][h->pair[e][!t]].at);
+	}
+	{
+		double x0 = (double)h->cand[t][h->pair[k - 1][t]].at;
+		double x1 = (double)h->cand[t][h->pair[k][t]].at;
+		double y0 = (double)h->cand[!t][h->pair[k - 1][!t]].at;
+		double y1 = (double)h->cand[!t][h->pair[k][!t]].at;
+
+		return lround(y0 + (x - x0) / (x1 - x0) * (y1 - y0));
+	}
+}
+
+/* Whether the other take shows an impulse where a left-out candidate
+ * would pair: a maximum of |z| within w/2 of the predicted place of at
+ * least hyp_partner_sigmas noise levels and hyp_partner_rel of the height
+ * the candidate has relative to its take. Then the candidate list missed
+ * a weak partner (low SNR, a gesture done softly), and the impulse is
+ * not one the take lacks. */
+static int has_partner(const struct rt_hyp *h, int t, size_t i,
+		       const double *z, size_t n, size_t w,
+		       const struct rt_params *p)
+{
+	long q = predicted(h, t, i);
+	double m = 0, need;
+
+	if (q < 0 || (size_t)q >= n)
+		return 0;
+	for (size_t j = (size_t)q > w / 2 ? (size_t)q - w / 2 : 0;
+	     j <= (size_t)q + w / 2 && j < n; j++)
+		m = fmax(m, fabs(z[j]));
+	need = fmax(p->hyp_partner_sigmas * h->noise[!t],
+		    p->hyp_partner_rel * h->height[!t] *
+		    fmin(1, h->cand[t][i].h / h->height[t]));
+	return m >= need;
+}
+
 /* Left-out candidates high enough to be impulses, in time order. */
 static int collect_extras(const struct rt_hyp *h, const struct rt_params *p,
-			  struct rt_hyp *out)
+			  const double *const z[2], const size_t nz[2],
+			  size_t w, struct rt_hyp *out)
 {
 	size_t n = 0, cap = h->n_cand[0] + h->n_cand[1] + 1;
 
@@ -476,7 +529,9 @@ static int collect_extras(const struct rt_hyp *h, const struct rt_params *p,
 		for (size_t i = 0; i < h->n_cand[t]; i++)
 			if (!is_paired(h, t, i) &&
 			    h->cand[t][i].h >= fmax(p->hyp_report_rel * h->height[t],
-						    p->hyp_report_sigmas * h->noise[t]))
+						    p->hyp_report_sigmas * h->noise[t]) &&
+			    !(p->hyp_partner_rel > 0 &&
+			      has_partner(h, t, i, z[!t], nz[!t], w, p)))
 				out->extra[n++] = (struct rt_hyp_extra){
 					.take = t ? RT_TAKE_NEW : RT_TAKE_REF,
 					.cand = i, .at = h->cand[t][i].at,
@@ -524,7 +579,8 @@ int rt_hyp_choose(const double *a, size_t na, const double *b, size_t nb,
 		r = collect_pairs(&al, end, &h);
 	}
 	if (r == 0)
-		r = collect_extras(&h, p, &h);
+		r = collect_extras(&h, p, (const double *const[2]){ a, b },
+				   (const size_t[2]){ na, nb }, w, &h);
 	if (r == 0)
 		margins(&al, &h);
 	align_clear(&al);

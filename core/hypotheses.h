@@ -14,7 +14,9 @@
  * (the paper's common case: a gesture more or fewer at an end).
  * A left-out candidate of height >= hyp_report_rel * H and >=
  * hyp_report_sigmas noise levels is an unmatched impulse; lower ones are
- * noise (the threshold adapts to each take's SNR). Its confidence is the margin: the best
+ * noise (the threshold adapts to each take's SNR); and not when the
+ * other take peaks where it would pair (hyp_partner_*: a weak partner
+ * the candidates missed at low SNR). Its confidence is the margin: the best
  * cost with it forced into a pair, minus the chosen cost.
  *
  * Data: state (i, j, di, dj) = candidate i of the reference paired with

@@ -28,6 +28,8 @@ void rt_params_default(struct rt_params *p)
 		.hyp_noise_sigmas = 3.0,
 		.hyp_report_rel = 0.3,
 		.hyp_report_sigmas = 5.0,
+		.hyp_partner_rel = 0.3,
+		.hyp_partner_sigmas = 2.5,
 		.hyp_skip = 1.0,
 		.hyp_end_factor = 0.85,
 		.hyp_tempo_w = 3.0,

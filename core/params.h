@@ -47,6 +47,10 @@ struct rt_params {
 	double	hyp_report_rel;		/* left out and >= this * H: an
 					 * unmatched impulse, 0.3 */
 	double	hyp_report_sigmas;	/* ... and >= this * noise level, 5 */
+	double	hyp_partner_rel;	/* ... unless the other take peaks where
+					 * it would pair, this share of its
+					 * relative height, 0 = no check; 0.3 */
+	double	hyp_partner_sigmas;	/* ... and this many noise levels, 2.5 */
 	double	hyp_skip;		/* cost of leaving an impulse of height
 					 * H out, 1 */
 	double	hyp_end_factor;		/* ... times this before the first or
