@@ -33,6 +33,7 @@
 #include "base/rt_cleanup.h"
 #include "base/rt_err.h"
 #include "core/correspond.h"
+#include "core/hypotheses.h"
 #include "correspond_int.h"
 
 const char *rt_edit_kind_name(enum rt_edit_kind k)
@@ -425,6 +426,32 @@ out:
 	return r;
 }
 
+/* The local term's weight, adapted to the takes' SNR (H over the noise
+ * level, hypotheses.h; the lower take's): full at local_snr_full and
+ * above, none at local_snr_off and below, linear between. Local detours
+ * raise every ΔE, noise's too: at low SNR they would pass noise. */
+static int snr_gate(const double *a, size_t na, const double *b, size_t nb,
+		    double rate_hz, const struct rt_params *p, double *ret)
+{
+	size_t w = (size_t)lround(p->suppress_s * rate_hz), n;
+	double snr = INFINITY, h, noise;
+	struct rt_imp *m;
+
+	for (int t = 0; t < 2; t++) {
+		int r = rt_hyp_candidates(t ? b : a, t ? nb : na, w, p, &m, &n,
+					  &h, &noise);
+
+		if (r < 0)
+			return r;
+		free(m);
+		snr = fmin(snr, noise > 0 ? h / noise : INFINITY);
+	}
+	*ret = p->local_weight *
+	       fmax(0, fmin(1, (snr - p->local_snr_off) /
+				  fmax(1e-9, p->local_snr_full - p->local_snr_off)));
+	return 0;
+}
+
 /* Local alternatives: ΔE of detours confined to a band of the
  * suppression window around the path (exact on the banded tables). With
  * an impulse more in one take, shifting the whole alignment by one
@@ -445,10 +472,15 @@ static int local_scores(struct pass *ps, const double *a, size_t na,
 	rt_dtw *d = NULL;
 	int r;
 
+	double wt;
+
 	if (!(p->local_weight > 0))
 		return 0;
 	if (!lo || !hi || !de)
 		return -ENOMEM;
+	r = snr_gate(a, na, b, nb, rate_hz, p, &wt);
+	if (r < 0 || !(wt > 0))
+		return r;
 	band_from_path(ps->path, ps->n_path, 1, w ? w : 1, na, nb, lo, hi);
 	r = rt_dtw_new(a, na, b, nb, lo, hi, &d);
 	if (r < 0)
@@ -458,7 +490,7 @@ static int local_scores(struct pass *ps, const double *a, size_t na,
 	    memcmp(lp, ps->path, n * sizeof(*lp)) == 0 &&
 	    (r = rt_dtw_delta_e(d, de)) == 0)
 		for (size_t k = 1; k + 1 < n; k++)
-			ps->de[k] += p->local_weight * fmax(0, de[k] - ps->de[k]);
+			ps->de[k] += wt * fmax(0, de[k] - ps->de[k]);
 	rt_dtw_free(d);
 	return r;
 }

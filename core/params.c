@@ -17,6 +17,8 @@ void rt_params_default(struct rt_params *p)
 		.instant_de_rel = 1.0,
 		.local_weight = 0.0,
 		.local_window_s = 0.25,
+		.local_snr_off = 6.0,
+		.local_snr_full = 12.0,
 		.fix_counts = 1,
 		.bar_cost = 7.0,
 		.bar_rel = 0.6,

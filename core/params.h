@@ -24,6 +24,9 @@ struct rt_params {
 					 * local_window_s of the path) added to
 					 * the global one, 0 = spec only */
 	double	local_window_s;	/* ... band half-width, s, 0.25 */
+	double	local_snr_off;	/* ... none at this SNR (H / noise) or
+					 * below, 6 */
+	double	local_snr_full;	/* ... all of it at this or above, 12 */
 	double	instant_radius_s;	/* a peak moves along the path to where
 					 * both takes peak, within this, 0.1 s */
 	double	instant_de_rel;		/* ... among cells of a ΔE within this

@@ -343,7 +343,7 @@ static void report_before_after(FILE *f, const struct synth_score *fam,
 	struct synth_score a = { 0 }, b = { 0 };
 
 	fprintf(f, "\n## Before and after issue 12\n\n*Before*: the previous "
-		"defaults, `hypotheses=0 instant_radius_s=0` (unmatched impulses "
+		"defaults, `hypotheses=0 instant_radius_s=0 local_weight=0` (unmatched impulses "
 		"by bars on the path, matches on the path cell of largest ΔE): "
 		"the figures this report had, family for family. *After*: the "
 		"defaults above (unmatched impulses decided as hypotheses on "
@@ -608,6 +608,7 @@ static int run_all(const struct opts *o)
 
 		po.hypotheses = 0;
 		po.instant_radius_s = 0;
+		po.local_weight = 0;
 		for (int k = 0; k < SYNTH_N_FAMILIES; k++)
 			if ((o->family < 0 || o->family == k) &&
 			    synth_eval_family((enum synth_family)k, o->seed0,
