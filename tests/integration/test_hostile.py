@@ -17,6 +17,7 @@ answers within 1 s throughout; at the end the daemon exits 0 and a
 restart finds the same takes."""
 
 import json
+import math
 import os
 import time
 
@@ -25,6 +26,11 @@ import harness as h
 REF = os.path.join(h.DEMO, "ref.rtv")
 SIG = {"t": [0, 1, 2, 3], "s": [1, 2, 1, 0]}
 SIG5 = {"t": [0, 1, 2, 3, 4], "s": [0, 1, 0, 1, 0]}
+# Two clear impulses over a little texture, 3 s at 60 Hz: a pair that
+# matches (correspond refuses a pair with no impulse, -32004).
+SIGI = {"t": [i / 60 for i in range(180)],
+        "s": [8.0 if i in (40, 120) else 0.1 * math.sin(1.7 * i)
+              for i in range(180)]}
 
 
 def req(method, params=None, rid=1):
@@ -125,19 +131,19 @@ def huge_numbers(k):
     k.expect(req("camera.set", {"exposure_max_100us": 1e30}), -32602,
              "exposure 1e30", field="exposure_max_100us")
     k.expect(req("hello", {"protocol": 2 ** 62}), -32010, "protocol 2^62")
-    # In range but extreme: answered, every number in the answer finite.
-    r = k.result(req("correspond", {
+    # In range but extreme: answered (four samples hold no impulse pair:
+    # the documented -32004, never an empty result), the connection
+    # usable after it.
+    k.expect(req("correspond", {
         "ref": {"t": [0, 1, 2, 3], "s": [1e308, -1e308, 1e308, 0]},
-        "new": SIG}), "signal values +-1e308")
-    h.check(isinstance(r["dtw_cost"], float) and r["n_ref"] == 4,
-            "correspond on 1e308: %r" % r)
-    r = k.result(req("retime", {"ref": SIG5, "new": SIG5, "curves": curves(
+        "new": SIG}), -32004, "signal values +-1e308")
+    r = k.result(req("retime", {"ref": SIGI, "new": SIGI, "curves": curves(
         [{"t": 1, "v": 1e308}, {"t": 2, "v": -1e308}])}), "curve values 1e308")
     vals = [x["v"] for x in r["curves"][0]["keys"]]
     h.check(vals == [1e308, -1e308], "values changed: %r" % vals)
-    k.result(req("correspond", {"ref": SIG, "new": SIG,
+    k.expect(req("correspond", {"ref": SIG, "new": SIG,
                                 "params": {"delta_e_min": 1e308}}),
-             "delta_e_min 1e308")
+             -32004, "delta_e_min 1e308")
 
 
 def non_finite(k):
@@ -357,10 +363,12 @@ def during_take(d, k):
             "take.list while recording: %r" % listed[-1])
     st = k.result(req("status"), "status")
     h.check(st["recording"]["id"] == tid, "status.recording %r" % st)
+    csv = "t,s\n" + "".join("%.6f,%r\n" % (t, v)
+                              for t, v in zip(SIGI["t"], SIGI["s"]))
     imp = k.result(req("take.import", {"name": "during", "role": "new",
-                                       "csv": "t,s\n0,1\n0.1,2\n0.2,1\n"}),
+                                       "csv": csv}),
                    "take.import while recording")["take"]
-    k.result(req("correspond", {"ref": imp["id"], "new": SIG}),
+    k.result(req("correspond", {"ref": imp["id"], "new": SIGI}),
              "correspond while recording")
     # Hostile lines on the recording's own connection do not end it.
     k.expect(b"{bad", -32700, "a parse error while recording")
