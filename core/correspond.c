@@ -525,8 +525,12 @@ static double subsample(const double *v, size_t n, size_t i)
  * The instant is the path cell where both takes peak on the same lobe
  * (largest |a| + |b| of one sign), within the impulse's half-height
  * width (at most instant_radius_s) of the accepted cell on both axes and
- * among cells whose ΔE is within instant_de_rel of its; each axis is then refined to a sub-sample
- * offset where |v| has a strict maximum there. O(pairs * radius). */
+ * among cells whose ΔE is within instant_de_rel of its; with
+ * instant_subsample each axis is then refined to a sub-sample offset
+ * where |v| has a strict maximum within one lobe. That offset carries
+ * sample-level differences between two analyses of one take (a live take
+ * and its file, resampled on grids a hair apart: 1.7e-4 s in test_faults)
+ * into the times, a hundredth of a frame. O(pairs * radius). */
 
 /* Both takes peak together: |a| + |b| where the two samples share a
  * sign (the same lobe of one gesture), else nothing. */
@@ -590,9 +594,11 @@ static void refine_instants(const struct pass *ps, const double *a,
 		m[i].ref_index = ps->path[best].x;
 		m[i].new_index = ps->path[best].y;
 		m[i].ref_t_s = ((double)m[i].ref_index +
-				subsample(a, na, m[i].ref_index)) / rate_hz;
+				(p->instant_subsample ?
+				 subsample(a, na, m[i].ref_index) : 0)) / rate_hz;
 		m[i].new_t_s = ((double)m[i].new_index +
-				subsample(b, nb, m[i].new_index)) / rate_hz;
+				(p->instant_subsample ?
+				 subsample(b, nb, m[i].new_index) : 0)) / rate_hz;
 	}
 }
 
@@ -974,6 +980,68 @@ static int hyp_balance(struct session *s, const struct rt_params *p,
 	return r < 0 ? r : r > 0 ? HYP_EDITED : HYP_DONE;
 }
 
+/* Forgets what a declined hypothesis did: the reference as it came, no
+ * unmatched impulse, no edit. */
+static int session_rewind(struct session *s, struct rt_series *orig)
+{
+	rt_series_clear(&s->ref);
+	s->ref = *orig;
+	*orig = (struct rt_series){ 0 };
+	free(s->um);
+	free(s->edits);
+	s->um = NULL;
+	s->edits = NULL;
+	s->n_um = s->n_edits = 0;
+	s->hyp_cost = NAN;
+	s->n_hyp_close = 0;
+	s->warnings &= ~RT_CORR_WARN_CLOSE;
+	return zscored(&s->ref, &s->refz);
+}
+
+/* Reference extras edited away: the first pass may have paired them
+ * (wrongly), so the edited pass may pair that many fewer. */
+static size_t removed_extras(const struct session *s)
+{
+	size_t n = 0;
+
+	for (size_t i = 0; i < s->n_um; i++)
+		n += s->um[i].take == RT_TAKE_REF && s->um[i].edit != SIZE_MAX;
+	return n;
+}
+
+/* The hypothesis round after the first pass *c: decide, edit, match
+ * again. An edited pass that pairs fewer impulses than the first one
+ * (less the reference extras edited away) means the hypothesis broke matches it should have kept (a take at 30
+ * fps upsampled, whose impulses are broad and low): it is declined and
+ * everything rewound, so the caller falls back to bars on *c. */
+static int hyp_round(struct session *s, const struct rt_params *p,
+		     struct rt_corr **c)
+{
+	struct rt_series orig;
+	struct rt_corr *c2 = NULL;
+	int r = rt_series_copy(&s->ref, &orig);
+
+	if (r < 0)
+		return r;
+	r = hyp_balance(s, p, *c);
+	if (r == HYP_EDITED)
+		r = run_pass(s, p, &c2);
+	if (r >= 0 && c2 && c2->n_pairs + removed_extras(s) < (*c)->n_pairs) {
+		rt_corr_free(c2);
+		c2 = NULL;
+		r = session_rewind(s, &orig);
+		s->warnings |= RT_CORR_WARN_VETOED;
+		if (r == 0)
+			r = HYP_DECLINED;
+	} else if (r >= 0 && c2) {
+		rt_corr_free(*c);
+		*c = c2;
+		r = HYP_EDITED;
+	}
+	rt_series_clear(&orig);
+	return r;
+}
+
 static int session_init(struct session *s, const struct rt_series *ref,
 			const struct rt_series *new_)
 {
@@ -1037,16 +1105,11 @@ int rt_correspond(const struct rt_series *ref, const struct rt_series *new_,
 		r = run_pass(&s, p, &c);
 	}
 	if (r >= 0 && p->fix_counts && p->hypotheses) {
-		r = hyp_balance(&s, p, c);
-		if (r == HYP_EDITED) {
-			rt_corr_free(c);
-			c = NULL;
-			round = 2;
-			r = run_pass(&s, p, &c);
+		r = hyp_round(&s, p, &c);
+		if (r != HYP_DECLINED) {
+			round = r == HYP_EDITED ? 2 : 1;
 			goto done;
 		}
-		if (r != HYP_DECLINED)
-			goto done;
 	}
 	while (r >= 0 && p->fix_counts) {
 		r = balance(&s, c, p, round < p->max_rounds);

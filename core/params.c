@@ -15,6 +15,7 @@ void rt_params_default(struct rt_params *p)
 		.square_gate = 2.0,
 		.instant_radius_s = 0.1,
 		.instant_de_rel = 1.0,
+		.instant_subsample = 1,
 		.local_weight = 0.0,
 		.local_window_s = 0.25,
 		.local_snr_off = 6.0,

@@ -29,6 +29,8 @@ struct rt_params {
 	double	local_snr_full;	/* ... all of it at this or above, 12 */
 	double	instant_radius_s;	/* a peak moves along the path to where
 					 * both takes peak, within this, 0.1 s */
+	int	instant_subsample;	/* ... then a sub-sample offset from the
+					 * peak's parabola; 1 */
 	double	instant_de_rel;		/* ... among cells of a ΔE within this
 					 * share of the peak's, 1 = any */
 	double	square_gate;		/* ... counted where both takes exceed

@@ -94,6 +94,8 @@ static const struct row rows[] = {
 	     "... all of it at this SNR or above (12)"),
 	REAL(instant_radius_s, 0, FINITE,
 	     "a peak moves along the path to the cell where both takes peak, within this, seconds, 0 = off (0.1)"),
+	SWITCH(instant_subsample,
+	       "... then a sub-sample offset from the peak's parabola, within one lobe (1)"),
 	REAL(instant_de_rel, 0, 1,
 	     "... among the cells whose ΔE is within this share of the peak's, 1 = any (1)"),
 	SWITCH(hypotheses,

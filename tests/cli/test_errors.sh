@@ -145,7 +145,7 @@ for kv in delta_e_min=2 area_max_pct=0.1 area_use_neighbours=1 suppress_s=0.25 \
 	warp_anchors=1 amplitude=0 amplitude_window=3 gain_min=0.25 gain_max=4 \
 	smooth_strict=0 ends_unit_scale=0 local_weight=0 local_window_s=0.25 \
 	local_snr_off=6 local_snr_full=12 \
-	instant_radius_s=0.1 instant_de_rel=1 hypotheses=1 hyp_cand_rel=0.12 \
+	instant_radius_s=0.1 instant_subsample=1 instant_de_rel=1 hypotheses=1 hyp_cand_rel=0.12 \
 	hyp_noise_sigmas=3 hyp_report_rel=0.3 hyp_report_sigmas=5 hyp_partner_rel=0.3 \
 	hyp_partner_sigmas=2.5 hyp_skip=1 \
 	hyp_end_factor=0.85 hyp_tempo_w=3 hyp_tempo_clip=2 hyp_sign=0 \

@@ -142,9 +142,12 @@ def baseline(tmp, out):
     s_vy = pairs(c, off["id"], take["id"], "s_vy")
     s = pairs(c, off["id"], take["id"], "s")
     # The live take is the offline analysis (test_session checks it to
-    # the bit): the four taps pair with themselves.
+    # the bit): the four taps pair with themselves. Within 1e-3 s (0.06
+    # frame), not 1e-5: matches are reported at sub-frame instants (issue
+    # 12), and the two takes' stamps put them on grids a hair apart, which
+    # moves a peak's parabola by ~1e-4 s.
     for col, got in (("s_vy", s_vy), ("s", s)):
-        h.check(at_taps(got) and all(abs(a - b) < 1e-5 for a, b in got),
+        h.check(at_taps(got) and all(abs(a - b) < 1e-3 for a, b in got),
                 "clean take vs offline on %s: %r" % (col, got))
     h.check(d.stop() == 0, "exit status")
 

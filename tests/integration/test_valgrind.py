@@ -26,6 +26,7 @@ import sys
 import time
 
 import harness as h
+from retimed_client import NoImpulses  # noqa: E402  (harness sets the path)
 
 MEMCHECK = ["--tool=memcheck", "--error-exitcode=99", "--leak-check=full",
             "--show-leak-kinds=definite,indirect",
@@ -100,6 +101,17 @@ def malformed(d):
     s.close()
 
 
+def correspond(c, ref, new):
+    """The correspondence, or "no impulses" when the daemon refuses
+    (-32004): under valgrind the camera drops most frames, and the takes
+    may hold no impulse pair at all; either answer must be valgrind-clean
+    and the same across a restart."""
+    try:
+        return c.correspond(ref["id"], new["id"], column="s_vy")
+    except NoImpulses:
+        return "no impulses"
+
+
 def first_run(tmp, curves):
     d = VgDaemon(tmp, source=os.path.join(h.DEMO, "ref.rtv"), loop=1)
     d.start(wait=False)
@@ -108,8 +120,11 @@ def first_run(tmp, curves):
     c.hello()
     ref = record(c, d, "reference", "ref", 3)
     new = record(c, d, "new", "new", 3)
-    corr = c.correspond(ref["id"], new["id"], column="s_vy")
-    c.retime(ref["id"], new["id"], curves, column="s_vy")
+    corr = correspond(c, ref, new)
+    try:
+        c.retime(ref["id"], new["id"], curves, column="s_vy")
+    except NoImpulses:
+        pass  # the same refusal as correspond's, as valgrind-clean
     c.take_rename(new["id"], "new renamed")
     c.take_get(ref["id"], signals=True)
     c.take_export(ref["id"])
@@ -129,7 +144,7 @@ def second_run(tmp, ref, new, corr):
     c = d.client(timeout=300)
     ids = sorted(t["id"] for t in c.take_list())
     h.check(ids == sorted([ref["id"], new["id"]]), "after restart %r" % ids)
-    again = c.correspond(ref["id"], new["id"], column="s_vy")
+    again = correspond(c, ref, new)
     h.check(again == corr, "correspondence changed across the restart")
     c.close()
     check_clean(d, d.stop(timeout=300), "second run")

@@ -681,7 +681,7 @@ static void params_text(void **state)
 	assert_string_equal(buf, "time_only");
 	while (rt_param_info_at(n))
 		n++;
-	assert_int_equal(n, 51);	/* every field of struct rt_params */
+	assert_int_equal(n, 52);	/* every field of struct rt_params */
 	j = rt_params_json(&p);
 	assert_int_equal(json_object_size(j), n);
 	assert_string_equal(json_string_value(json_object_get(j, "snap_max_frames")),
