@@ -7,14 +7,24 @@
  * cell and its two path neighbours) must stay under the area threshold;
  * then one candidate per suppression window on both axes, largest ΔE first.
  * End points are anchors: always kept, never suppressing nor suppressed.
+ * Each accepted peak then moves along the path to where both takes peak
+ * (refine_instants), at sub-sample precision where the fit supports it.
+ * Optionally (local_weight) ΔE gains a local term: detours within a band
+ * around the path.
  *
- * Around the passes (rt_correspond): high-cost bars far from any accepted
- * peak mean one take has an impulse the other lacks; the Sobel gradient of
- * the cost map there says which. The reference is edited (segment repeated,
- * removed, or cropped) and matched again, at most params.max_rounds times.
+ * Around the passes (rt_correspond): after a first pass, which impulses
+ * one take lacks is decided as a hypothesis on the takes' impulse
+ * candidates (hypotheses.h); the reference is edited to match (segment
+ * repeated, removed, or cropped) and matched once more. When the first
+ * pass's clear pairs outvote the hypothesis (or the candidates are too
+ * many), the method's §5 bars decide instead: high-cost cells far from
+ * any accepted peak, the Sobel gradient of the cost map there saying
+ * which take holds the extra, edit and rematch at most params.max_rounds
+ * times. No pair at all is RT_ENOMATCH, never an empty result.
  *
  * Costs: a pass is O(band cells) time and memory (see dtw.h) plus
- * O(candidates * (na + nb)) for detours. */
+ * O(candidates * (na + nb)) for detours; the hypothesis O(candidates *
+ * band) (hypotheses.h); one more pass when it edits. */
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
@@ -23,6 +33,7 @@
 #include "base/rt_cleanup.h"
 #include "base/rt_err.h"
 #include "core/correspond.h"
+#include "core/hypotheses.h"
 #include "correspond_int.h"
 
 const char *rt_edit_kind_name(enum rt_edit_kind k)
@@ -428,6 +439,182 @@ out:
 	return r;
 }
 
+/* The local term's weight, adapted to the takes' SNR (H over the noise
+ * level, hypotheses.h; the lower take's): full at local_snr_full and
+ * above, none at local_snr_off and below, linear between. Local detours
+ * raise every ΔE, noise's too: at low SNR they would pass noise. */
+static int snr_gate(const double *a, size_t na, const double *b, size_t nb,
+		    double rate_hz, const struct rt_params *p, double *ret)
+{
+	size_t w = (size_t)lround(p->suppress_s * rate_hz), n;
+	double snr = INFINITY, h, noise;
+	struct rt_imp *m;
+
+	for (int t = 0; t < 2; t++) {
+		int r = rt_hyp_candidates(t ? b : a, t ? nb : na, w, p, &m, &n,
+					  &h, &noise);
+
+		if (r < 0)
+			return r;
+		free(m);
+		snr = fmin(snr, noise > 0 ? h / noise : INFINITY);
+	}
+	*ret = p->local_weight *
+	       fmax(0, fmin(1, (snr - p->local_snr_off) /
+				  fmax(1e-9, p->local_snr_full - p->local_snr_off)));
+	return 0;
+}
+
+/* Local alternatives: ΔE of detours confined to a band of the
+ * suppression window around the path (exact on the banded tables). With
+ * an impulse more in one take, shifting the whole alignment by one
+ * impulse costs almost nothing more, so the global ΔE is low at every
+ * impulse; a detour within the window cannot shift, and tells the
+ * impulses apart again. The score is global + local_weight * (local -
+ * global): local >= global always (fewer alternatives). Skipped (left
+ * global) when the banded path differs from the full one. O(n * w). */
+static int local_scores(struct pass *ps, const double *a, size_t na,
+			const double *b, size_t nb, double rate_hz,
+			const struct rt_params *p)
+{
+	size_t w = (size_t)lround(p->local_window_s * rate_hz), n;
+	RT_CLEANUP(rt_freep) uint32_t *lo = malloc(na * sizeof(*lo));
+	RT_CLEANUP(rt_freep) uint32_t *hi = malloc(na * sizeof(*hi));
+	RT_CLEANUP(rt_freep) double *de = malloc(ps->n_path * sizeof(*de));
+	const struct rt_cell *lp;
+	rt_dtw *d = NULL;
+	int r;
+
+	double wt;
+
+	if (!(p->local_weight > 0))
+		return 0;
+	if (!lo || !hi || !de)
+		return -ENOMEM;
+	r = snr_gate(a, na, b, nb, rate_hz, p, &wt);
+	if (r < 0 || !(wt > 0))
+		return r;
+	band_from_path(ps->path, ps->n_path, 1, w ? w : 1, na, nb, lo, hi);
+	r = rt_dtw_new(a, na, b, nb, lo, hi, &d);
+	if (r < 0)
+		return r;
+	n = rt_dtw_path(d, &lp);
+	if (n == ps->n_path &&
+	    memcmp(lp, ps->path, n * sizeof(*lp)) == 0 &&
+	    (r = rt_dtw_delta_e(d, de)) == 0)
+		for (size_t k = 1; k + 1 < n; k++)
+			ps->de[k] += wt * fmax(0, de[k] - ps->de[k]);
+	rt_dtw_free(d);
+	return r;
+}
+
+/* ---- impulse instants ---- */
+
+/* Offset in (-0.5, 0.5) of the parabola through |v| at i-1, i, i+1 when
+ * i is a strict local maximum of |v| within one lobe; 0 when the fit does
+ * not support
+ * sub-sample precision (an edge, a plateau, not a maximum). */
+static double subsample(const double *v, size_t n, size_t i)
+{
+	double l, c, r, den;
+
+	if (i == 0 || i + 1 >= n)
+		return 0;
+	/* Across a zero crossing |v| is no parabola: one lobe only. */
+	if (v[i - 1] * v[i] <= 0 || v[i + 1] * v[i] <= 0)
+		return 0;
+	l = fabs(v[i - 1]);
+	c = fabs(v[i]);
+	r = fabs(v[i + 1]);
+	den = l - 2 * c + r;
+	if (!(c > l && c > r) || !(den < 0))
+		return 0;
+	return fmax(-0.5, fmin(0.5, 0.5 * (l - r) / den));
+}
+
+/* The L1 path pairs samples of similar value, not necessarily the two
+ * peaks, and ΔE along one passage is nearly flat, so the cell a peak
+ * lands on is off by a few samples at a broad or tempo-changed impulse.
+ * The instant is the path cell where both takes peak on the same lobe
+ * (largest |a| + |b| of one sign), within the impulse's half-height
+ * width (at most instant_radius_s) of the accepted cell on both axes and
+ * among cells whose ΔE is within instant_de_rel of its; with
+ * instant_subsample each axis is then refined to a sub-sample offset
+ * where |v| has a strict maximum within one lobe. That offset carries
+ * sample-level differences between two analyses of one take (a live take
+ * and its file, resampled on grids a hair apart: 1.7e-4 s in test_faults)
+ * into the times, a hundredth of a frame. O(pairs * radius). */
+
+/* Both takes peak together: |a| + |b| where the two samples share a
+ * sign (the same lobe of one gesture), else nothing. */
+static double both(const struct pass *ps, const double *a, const double *b,
+		   size_t k)
+{
+	double u = a[ps->path[k].x], v = b[ps->path[k].y];
+
+	return u * v > 0 ? fabs(u) + fabs(v) : 0;
+}
+
+/* Width at half height of the strongest lobe of v within rad of i, in
+ * samples: how far an instant can be uncertain there. A real take's
+ * bounce is 1-2 samples wide, and moving its match further only trades
+ * one lobe of a biphasic impulse for another. */
+static size_t lobe_width(const double *v, size_t n, size_t i, size_t rad)
+{
+	size_t pk = i, lo, hi;
+
+	for (size_t j = i > rad ? i - rad : 0; j <= i + rad && j < n; j++)
+		if (fabs(v[j]) > fabs(v[pk]))
+			pk = j;
+	lo = hi = pk;
+	while (lo > 0 && v[lo - 1] * v[pk] > 0 &&
+	       fabs(v[lo - 1]) >= 0.5 * fabs(v[pk]))
+		lo--;
+	while (hi + 1 < n && v[hi + 1] * v[pk] > 0 &&
+	       fabs(v[hi + 1]) >= 0.5 * fabs(v[pk]))
+		hi++;
+	return hi - lo + 1;
+}
+
+static void refine_instants(const struct pass *ps, const double *a,
+			    size_t na, const double *b, size_t nb,
+			    double rate_hz, const struct rt_params *p,
+			    struct rt_match *m, size_t n)
+{
+	size_t rad = (size_t)lround(p->instant_radius_s * rate_hz);
+
+	for (size_t i = 0; i < n && rad > 0; i++) {
+		size_t k0 = m[i].path_index, best = k0;
+		size_t wa = lobe_width(a, na, ps->path[k0].x, rad);
+		size_t wb = lobe_width(b, nb, ps->path[k0].y, rad);
+		size_t r = wa > wb ? wa : wb;
+		double score = both(ps, a, b, k0);
+		double floor_de = (1 - p->instant_de_rel) * ps->de[k0];
+
+		for (size_t k = k0 > 2 * rad ? k0 - 2 * rad : 1;
+		     k <= k0 + 2 * rad && k + 1 < ps->n_path; k++) {
+			const struct rt_cell *q = &ps->path[k];
+			double sc = both(ps, a, b, k);
+
+			if (dist(q->x, ps->path[k0].x) <= (r < rad ? r : rad) &&
+			    dist(q->y, ps->path[k0].y) <= (r < rad ? r : rad) &&
+			    ps->de[k] >= floor_de && sc > score) {
+				score = sc;
+				best = k;
+			}
+		}
+		m[i].path_index = best;
+		m[i].ref_index = ps->path[best].x;
+		m[i].new_index = ps->path[best].y;
+		m[i].ref_t_s = ((double)m[i].ref_index +
+				(p->instant_subsample ?
+				 subsample(a, na, m[i].ref_index) : 0)) / rate_hz;
+		m[i].new_t_s = ((double)m[i].new_index +
+				(p->instant_subsample ?
+				 subsample(b, nb, m[i].new_index) : 0)) / rate_hz;
+	}
+}
+
 static int pass_fill(struct rt_corr *c, struct pass *ps, const double *a,
 		     size_t na, const double *b, size_t nb, double rate_hz,
 		     const struct rt_params *p)
@@ -446,12 +633,17 @@ static int pass_fill(struct rt_corr *c, struct pass *ps, const double *a,
 	c->n_path = ps->n_path;
 	r = rt_dtw_delta_e(ps->dtw, ps->de);
 	if (r == 0)
+		r = local_scores(ps, a, na, b, nb, rate_hz, p);
+	if (r == 0)
 		r = find_peaks(ps, rate_hz, p, &c->pairs, &c->n_pairs);
 	if (r == 0 && p->square_weight > 0)
 		r = square_peaks(ps, a, na, b, nb, rate_hz, p, &c->pairs,
 				 &c->n_pairs);
 	if (r < 0)
 		return r;
+	refine_instants(ps, a, na, b, nb, rate_hz, p, c->pairs, c->n_pairs);
+	for (size_t i = 0; i < c->n_pairs; i++)
+		c->pairs[i].de_margin = c->pairs[i].delta_e - p->delta_e_min;
 	c->anchors[0] = match_at(ps, 0, rate_hz);
 	c->anchors[1] = match_at(ps, ps->n_path - 1, rate_hz);
 	c->dtw_cost = rt_dtw_cost(ps->dtw);
@@ -514,6 +706,9 @@ struct session {
 	size_t			n_um;
 	struct rt_edit		*edits;
 	size_t			n_edits;
+	unsigned		warnings;
+	double			hyp_cost;
+	size_t			n_hyp_close;
 };
 
 static void session_clear(struct session *s)
@@ -580,6 +775,7 @@ static int note_unmatched(struct session *s, const struct rt_bar *bar,
 			      : s->ref.t0_s + (double)bar->x / s->ref.rate_hz,
 		.cost = bar->cost,
 		.edit = edit,
+		.margin = NAN,
 	};
 	return 0;
 }
@@ -634,6 +830,231 @@ static int balance(struct session *s, const struct rt_corr *c,
 	return r < 0 ? r : applied;
 }
 
+/* ---- count handling by hypotheses (hypotheses.h) ---- */
+
+static int note_hyp_extra(struct session *s, const struct rt_hyp *h,
+			  size_t k, size_t edit)
+{
+	const struct rt_hyp_extra *x = &h->extra[k];
+	int t = x->take == RT_TAKE_NEW;
+	struct rt_bar bar = {
+		.x = t ? 0 : x->at, .y = t ? x->at : 0, .take = x->take,
+		.cost = h->cand[t][x->cand].h,
+	};
+	int r = note_unmatched(s, &bar, edit);
+
+	if (r == 0)
+		s->um[s->n_um - 1].margin = x->margin;
+	return r;
+}
+
+/* Where an edit starts changing the reference: later edits must lie
+ * wholly before it, so their times stay valid. */
+static double changed_from(const struct rt_edit *e)
+{
+	return e->kind == RT_EDIT_REPEAT ? e->t1_s : e->t0_s;
+}
+
+struct planned {
+	struct rt_edit	e;
+	size_t		extra;
+	int		ok;
+};
+
+static int cmp_planned_desc(const void *pa, const void *pb)
+{
+	const struct planned *a = pa, *b = pb;
+
+	if (a->e.t1_s != b->e.t1_s)
+		return (a->e.t1_s < b->e.t1_s) - (a->e.t1_s > b->e.t1_s);
+	return (a->e.t0_s < b->e.t0_s) - (a->e.t0_s > b->e.t0_s);
+}
+
+/* One edit per unmatched impulse, applied latest first; extras sharing
+ * an edit (two at one end: one crop) share its index. Returns the
+ * number of edits applied. */
+static int apply_hyp(struct session *s, const struct rt_hyp *h,
+		     const struct rt_params *p)
+{
+	struct planned *pl = calloc(h->n_extra + 1, sizeof(*pl));
+	size_t *edit_of = malloc((h->n_extra + 1) * sizeof(*edit_of));
+	double limit = INFINITY;
+	int r = pl && edit_of ? 0 : -ENOMEM, applied = 0;
+
+	for (size_t k = 0; r == 0 && k < h->n_extra; k++) {
+		pl[k].extra = k;
+		pl[k].ok = rt_plan_hyp_edit(h, k, &s->ref, &pl[k].e) == 0;
+		edit_of[k] = SIZE_MAX;
+	}
+	if (r == 0)
+		qsort(pl, h->n_extra, sizeof(*pl), cmp_planned_desc);
+	for (size_t k = 0; r == 0 && k < h->n_extra; k++) {
+		const struct rt_edit *last = s->n_edits ? &s->edits[s->n_edits - 1] : NULL;
+
+		if (!pl[k].ok)
+			continue;
+		if (last && applied && pl[k].e.kind == last->kind &&
+		    pl[k].e.kind != RT_EDIT_REPEAT &&
+		    pl[k].e.t0_s == last->t0_s && pl[k].e.t1_s == last->t1_s) {
+			edit_of[pl[k].extra] = s->n_edits - 1;
+			continue;
+		}
+		if (pl[k].e.t1_s > limit + 1e-9 ||
+		    rt_series_edit(&s->ref, &pl[k].e, p->blend_samples) < 0)
+			continue;
+		limit = changed_from(&pl[k].e);
+		r = add_edit(s, &pl[k].e);
+		edit_of[pl[k].extra] = s->n_edits - 1;
+		applied++;
+	}
+	for (size_t k = 0; r == 0 && k < h->n_extra; k++)
+		r = note_hyp_extra(s, h, k, edit_of[k]);
+	free(pl);
+	free(edit_of);
+	return r < 0 ? r : applied;
+}
+
+enum { HYP_DECLINED, HYP_DONE, HYP_EDITED };
+
+/* How the hypothesis sees pass pair m: 1 it has the pair too, -1 it
+ * pairs or leaves out its impulses otherwise, 0 neither impulse is a
+ * candidate (a weak pair the hypothesis cannot judge). */
+static int verdict(const struct rt_hyp *h, const struct rt_match *m,
+		   size_t tol)
+{
+	int seen = 0;
+
+	for (size_t k = 0; k < h->n_pair; k++) {
+		int xr = dist(h->cand[0][h->pair[k][0]].at, m->ref_index) <= tol;
+		int xn = dist(h->cand[1][h->pair[k][1]].at, m->new_index) <= tol;
+
+		if (xr && xn)
+			return 1;
+	}
+	for (int t = 0; t < 2 && !seen; t++)
+		for (size_t i = 0; i < h->n_cand[t] && !seen; i++)
+			seen = dist(h->cand[t][i].at,
+				    t ? m->new_index : m->ref_index) <= tol;
+	return seen ? -1 : 0;
+}
+
+/* The first pass outvotes the hypothesis when the ΔE of the pairs it
+ * contradicts sums to hyp_trust_de or more and to more than that of the
+ * pairs it keeps. When counts differ the pass's pairs are weak, which is
+ * why the hypothesis is asked; when the pass is sure of several pairs, a
+ * supervisor's tempo change is likelier than a shifted alignment (the
+ * authors' bouncing_ball_retiming: four pairs of ΔE 2.2-6.1 against a
+ * shift that smooths the tempo). */
+static int outvoted(const struct rt_hyp *h, const struct rt_corr *c,
+		    const struct rt_params *p, size_t tol)
+{
+	double against = 0, with = 0;
+
+	for (size_t i = 0; i < c->n_pairs; i++) {
+		double de = fmin(c->pairs[i].delta_e, 1e6);
+
+		int v = verdict(h, &c->pairs[i], tol);
+
+		if (v < 0)
+			against += de;
+		else if (v > 0)
+			with += de;
+	}
+	return against >= p->hyp_trust_de && against > with;
+}
+
+/* Decides the unmatched impulses on the takes' candidates (hypotheses.h)
+ * and edits the reference to match. Declined when the alignment is too
+ * big (-E2BIG) or outvoted by the pairs of the first pass c: the
+ * caller falls back to bars. */
+static int hyp_balance(struct session *s, const struct rt_params *p,
+		       const struct rt_corr *c)
+{
+	size_t tol = (size_t)lround(p->suppress_s * s->ref.rate_hz / 3);
+	struct rt_hyp h;
+	int r = rt_hyp_choose(s->refz, s->ref.n, s->newz.v, s->newz.n,
+			      s->ref.rate_hz, c->path, c->n_path, p, &h);
+
+	if (r == -E2BIG)
+		return HYP_DECLINED;
+	if (r < 0)
+		return r;
+	if (outvoted(&h, c, p, tol < 3 ? 3 : tol)) {
+		s->warnings |= h.n_extra ? RT_CORR_WARN_VETOED : 0;
+		rt_hyp_clear(&h);
+		return HYP_DECLINED;
+	}
+	s->hyp_cost = h.cost;
+	s->n_hyp_close = h.n_close;
+	if (h.n_close)
+		s->warnings |= RT_CORR_WARN_CLOSE;
+	r = apply_hyp(s, &h, p);
+	rt_hyp_clear(&h);
+	return r < 0 ? r : r > 0 ? HYP_EDITED : HYP_DONE;
+}
+
+/* Forgets what a declined hypothesis did: the reference as it came, no
+ * unmatched impulse, no edit. */
+static int session_rewind(struct session *s, struct rt_series *orig)
+{
+	rt_series_clear(&s->ref);
+	s->ref = *orig;
+	*orig = (struct rt_series){ 0 };
+	free(s->um);
+	free(s->edits);
+	s->um = NULL;
+	s->edits = NULL;
+	s->n_um = s->n_edits = 0;
+	s->hyp_cost = NAN;
+	s->n_hyp_close = 0;
+	s->warnings &= ~RT_CORR_WARN_CLOSE;
+	return zscored(&s->ref, &s->refz);
+}
+
+/* Reference extras edited away: the first pass may have paired them
+ * (wrongly), so the edited pass may pair that many fewer. */
+static size_t removed_extras(const struct session *s)
+{
+	size_t n = 0;
+
+	for (size_t i = 0; i < s->n_um; i++)
+		n += s->um[i].take == RT_TAKE_REF && s->um[i].edit != SIZE_MAX;
+	return n;
+}
+
+/* The hypothesis round after the first pass *c: decide, edit, match
+ * again. An edited pass that pairs fewer impulses than the first one
+ * (less the reference extras edited away) means the hypothesis broke matches it should have kept (a take at 30
+ * fps upsampled, whose impulses are broad and low): it is declined and
+ * everything rewound, so the caller falls back to bars on *c. */
+static int hyp_round(struct session *s, const struct rt_params *p,
+		     struct rt_corr **c)
+{
+	struct rt_series orig;
+	struct rt_corr *c2 = NULL;
+	int r = rt_series_copy(&s->ref, &orig);
+
+	if (r < 0)
+		return r;
+	r = hyp_balance(s, p, *c);
+	if (r == HYP_EDITED)
+		r = run_pass(s, p, &c2);
+	if (r >= 0 && c2 && c2->n_pairs + removed_extras(s) < (*c)->n_pairs) {
+		rt_corr_free(c2);
+		c2 = NULL;
+		r = session_rewind(s, &orig);
+		s->warnings |= RT_CORR_WARN_VETOED;
+		if (r == 0)
+			r = HYP_DECLINED;
+	} else if (r >= 0 && c2) {
+		rt_corr_free(*c);
+		*c = c2;
+		r = HYP_EDITED;
+	}
+	rt_series_clear(&orig);
+	return r;
+}
+
 static int session_init(struct session *s, const struct rt_series *ref,
 			const struct rt_series *new_)
 {
@@ -662,6 +1083,10 @@ static int finish(struct session *s, struct rt_corr *c, size_t rounds,
 	c->rounds = rounds;
 	c->n_ref = n_ref;
 	c->n_new = n_new;
+	c->hyp_cost = s->hyp_cost;
+	c->n_hyp_close = s->n_hyp_close;
+	c->warnings = s->warnings | (c->n_pairs < 2 ? RT_CORR_WARN_FEW_PAIRS : 0) |
+		      (c->n_unmatched ? RT_CORR_WARN_COUNTS : 0);
 	c->ref_scale = rt_signal_std(s->ref.v, s->ref.n);
 	c->new_scale = s->new_scale;
 	c->ref_norm = s->ref;
@@ -677,7 +1102,7 @@ static int finish(struct session *s, struct rt_corr *c, size_t rounds,
 int rt_correspond(const struct rt_series *ref, const struct rt_series *new_,
 		  const struct rt_params *p, struct rt_corr **ret)
 {
-	struct session s = { 0 };
+	struct session s = { .hyp_cost = NAN };
 	struct rt_corr *c = NULL;
 	size_t round = 0;
 	int r;
@@ -688,19 +1113,33 @@ int rt_correspond(const struct rt_series *ref, const struct rt_series *new_,
 	    fabs(ref->rate_hz - new_->rate_hz) > 1e-4 * ref->rate_hz)
 		return -EINVAL;
 	r = session_init(&s, ref, new_);
-	while (r >= 0) {
-		round++;
+	if (r >= 0) {
+		round = 1;
 		r = run_pass(&s, p, &c);
-		if (r < 0 || !p->fix_counts)
-			break;
+	}
+	if (r >= 0 && p->fix_counts && p->hypotheses) {
+		r = hyp_round(&s, p, &c);
+		if (r != HYP_DECLINED) {
+			round = r == HYP_EDITED ? 2 : 1;
+			goto done;
+		}
+	}
+	while (r >= 0 && p->fix_counts) {
 		r = balance(&s, c, p, round < p->max_rounds);
 		if (r <= 0)
 			break;	/* balanced, or nothing could be done */
 		rt_corr_free(c);
 		c = NULL;
+		round++;
+		r = run_pass(&s, p, &c);
 	}
+done:
 	if (r >= 0)
 		r = finish(&s, c, round, ref->n, new_->n);
+	/* An empty correspondence would retime by the end points alone, and
+	 * a caller could take it for a match: it is an error. */
+	if (r >= 0 && c->n_pairs == 0)
+		r = RT_ENOMATCH;
 	session_clear(&s);
 	if (r < 0) {
 		rt_corr_free(c);

@@ -18,6 +18,7 @@
 
 #include "base/rt_err.h"
 #include "core/correspond.h"
+#include "formats/params_text.h"
 #include "synth/synth_eval.h"
 #include "synth/synth_gen.h"
 #include "synth/synth_machine.h"
@@ -40,7 +41,7 @@ static void usage(FILE *f)
 		"usage: synth [--seeds N] [--seed0 S] [--family NAME] "
 		"[--report FILE]\n"
 		"             [--delta-e-min X] [--area-max-pct X] "
-		"[--bar-cost X]\n"
+		"[--bar-cost X] [--param NAME=VALUE]\n"
 		"       synth --case FAMILY SEED\n"
 		"       synth --dump FAMILY SEED DIR\n");
 }
@@ -57,6 +58,7 @@ static int need(int argc, int i, int k)
 static int parse_param(struct opts *o, const char *name, const char *v)
 {
 	double x = strtod(v, NULL);
+	struct rt_fmt_err e = { 0 };
 
 	if (strcmp(name, "--delta-e-min") == 0)
 		o->p.delta_e_min = x;
@@ -64,7 +66,8 @@ static int parse_param(struct opts *o, const char *name, const char *v)
 		o->p.area_max_pct = x;
 	else if (strcmp(name, "--bar-cost") == 0)
 		o->p.bar_cost = x;
-	else
+	else if (strcmp(name, "--param") != 0 ||
+		 rt_params_set_kv(&o->p, v, &e) < 0)
 		return 0;
 	o->overridden = 1;
 	return 1;
@@ -121,7 +124,7 @@ static void print_header(FILE *f)
 		"| family | cases | true pairs | predicted | precision | recall "
 		"| err mean | err max | near misses (mean err) | extras right / "
 		"wrong take / missed | spurious unmatched | repeat pairs "
-		"| perfect cases | failed runs | ms/case |\n"
+		"| perfect cases | failed / refused runs | ms/case |\n"
 		"|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:"
 		"|---:|---:|---:|\n");
 }
@@ -140,9 +143,9 @@ static void print_row(FILE *f, const char *name, const struct synth_score *s)
 			s->extra_wrong_take, s->extra_missed, s->n_extra);
 	else
 		fprintf(f, "-");
-	fprintf(f, " | %zu | %zu | %zu / %zu | %zu | %.1f |\n",
+	fprintf(f, " | %zu | %zu | %zu / %zu | %zu / %zu | %.1f |\n",
 		s->unmatched_spurious, s->repeat_pairs, s->perfect, s->cases,
-		s->runs_failed,
+		s->runs_failed, s->runs_refused,
 		s->cases ? 1e3 * s->seconds / (double)s->cases : 0.0);
 }
 
@@ -229,10 +232,13 @@ static void report_method(FILE *f, const struct opts *o)
 "reported on the right take, nothing spurious.\n\n",
 		SYNTH_TOL, SYNTH_NEAR_TOL, SYNTH_EXTRA_TOL);
 	fprintf(f, "Parameters: %s (delta_e_min %.3g, area_max_pct %.3g, "
-		"suppress_s %.3g, bar_cost %.3g). Seeds %llu-%llu per family.\n\n",
+		"suppress_s %.3g, bar_cost %.3g, hypotheses %d, "
+		"instant_radius_s %.3g, local_weight %.3g). Seeds %llu-%llu per "
+		"family.\n\n",
 		o->overridden ? "**overridden**" : "`rt_params_default()`",
 		o->p.delta_e_min, o->p.area_max_pct, o->p.suppress_s,
-		o->p.bar_cost, (unsigned long long)o->seed0,
+		o->p.bar_cost, o->p.hypotheses, o->p.instant_radius_s,
+		o->p.local_weight, (unsigned long long)o->seed0,
 		(unsigned long long)(o->seed0 + o->seeds - 1));
 }
 
@@ -242,7 +248,8 @@ static void report_families(FILE *f)
 	for (int k = 0; k < SYNTH_N_FAMILIES; k++)
 		fprintf(f, "| %s | %s |\n", synth_family_name(k),
 			synth_family_what(k));
-	fprintf(f, "\nAll families: 3-8 shared impulses (close: 4-10), lead "
+	fprintf(f, "\nAll families: 3-8 shared impulses (close: 4-10; "
+		"two_extras, miss_plus_extra: 4-8), lead "
 		"and tail 0.3-1 s, width jitter between takes x e^U(-0.2,0.2), "
 		"amplitudes within a take x e^U(-0.47,0.47) (1/1.6-1.6). For "
 		"scale, the ten real takes of ../shared/data/pairs measure SNR "
@@ -255,12 +262,13 @@ static void report_weak(FILE *f, const struct synth_score *fam,
 {
 	int any = 0;
 
-	fprintf(f, "\nFamilies below 0.9 recall or precision:");
+	fprintf(f, "\nFamilies below 0.93 recall or precision (issue 12's "
+		"acceptance, snr4 aside):");
 	for (int k = 0; k < SYNTH_N_FAMILIES; k++) {
 		if (o->family >= 0 && o->family != k)
 			continue;
-		if (synth_recall(&fam[k]) < 0.9 ||
-		    synth_precision(&fam[k]) < 0.9) {
+		if (synth_recall(&fam[k]) < 0.93 ||
+		    synth_precision(&fam[k]) < 0.93) {
 			fprintf(f, "%s %s (P %.2f, R %.2f)", any ? "," : "",
 				synth_family_name(k),
 				synth_precision(&fam[k]), synth_recall(&fam[k]));
@@ -308,8 +316,63 @@ static void report_scales(FILE *f, const struct synth_score *fam,
 		synth_recall(&b));
 }
 
+static void before_after_row(FILE *f, const char *name,
+			     const struct synth_score *b,
+			     const struct synth_score *a)
+{
+	fprintf(f, "| %s | %.3f | %.3f | %.3f | %.3f | ", name,
+		synth_precision(b), synth_recall(b), synth_precision(a),
+		synth_recall(a));
+	if (a->n_extra)
+		fprintf(f, "%zu / %zu of %zu | ", b->extra_right,
+			a->extra_right, a->n_extra);
+	else
+		fprintf(f, "- | ");
+	fprintf(f, "%zu (%zu) / %zu (%zu) | %zu / %zu |\n",
+		b->unmatched_spurious, b->cases_spurious,
+		a->unmatched_spurious, a->cases_spurious, b->perfect,
+		a->perfect);
+}
+
+/* Issue 12: the previous defaults (no hypotheses, no instant refinement:
+ * exactly the figures this report had before) beside the current ones. */
+static void report_before_after(FILE *f, const struct synth_score *fam,
+				const struct synth_score *old,
+				const struct opts *o)
+{
+	struct synth_score a = { 0 }, b = { 0 };
+
+	fprintf(f, "\n## Before and after issue 12\n\n*Before*: the previous "
+		"defaults, `hypotheses=0 instant_radius_s=0 local_weight=0` (unmatched impulses "
+		"by bars on the path, matches on the path cell of largest ΔE): "
+		"the figures this report had, family for family. *After*: the "
+		"defaults above (unmatched impulses decided as hypotheses on "
+		"impulse candidates, core/hypotheses.h; impulse instants where "
+		"both takes peak). Same seeds. Spurious: entries (cases).\n\n"
+		"| family | precision before | recall before | precision | "
+		"recall | extras right before / after | spurious before / "
+		"after | perfect before / after |\n"
+		"|---|---:|---:|---:|---:|---:|---:|---:|\n");
+	for (int k = 0; k < SYNTH_N_FAMILIES; k++) {
+		if (o->family >= 0 && o->family != k)
+			continue;
+		before_after_row(f, synth_family_name(k), &old[k], &fam[k]);
+		synth_score_add(&b, &old[k]);
+		synth_score_add(&a, &fam[k]);
+	}
+	before_after_row(f, "**overall**", &b, &a);
+	fprintf(f, "\nExtras reported on the right take: %.1f %% before, "
+		"%.1f %% after; cases with a spurious unmatched entry: %.1f %% "
+		"before, %.1f %% after.\n",
+		b.n_extra ? 100.0 * (double)b.extra_right / (double)b.n_extra : 0,
+		a.n_extra ? 100.0 * (double)a.extra_right / (double)a.n_extra : 0,
+		b.cases ? 100.0 * (double)b.cases_spurious / (double)b.cases : 0,
+		a.cases ? 100.0 * (double)a.cases_spurious / (double)a.cases : 0);
+}
+
 static int write_report(const char *path, const struct synth_score *fam,
-			const struct synth_score *cell, const struct opts *o)
+			const struct synth_score *cell,
+			const struct synth_score *old, const struct opts *o)
 {
 	struct synth_machine m;
 	FILE *f = fopen(path, "w");
@@ -324,6 +387,8 @@ static int write_report(const char *path, const struct synth_score *fam,
 	fprintf(f, "## Results\n\n");
 	print_tables(f, fam, o);
 	report_weak(f, fam, o);
+	if (old)
+		report_before_after(f, fam, old, o);
 	if (cell)
 		report_scales(f, fam, cell, o);
 	fprintf(f, "\n## Reproduce\n\n```\nmake accuracy    # = build/tests/synth "
@@ -538,7 +603,19 @@ static int run_all(const struct opts *o)
 			    synth_eval_family((enum synth_family)k, o->seed0,
 					      o->seeds, &pc, &cell[k]) < 0)
 				return 1;
-		if (write_report(o->report, fam, with_cell ? cell : NULL, o) < 0)
+		static struct synth_score old[SYNTH_N_FAMILIES];
+		struct rt_params po = o->p;
+
+		po.hypotheses = 0;
+		po.instant_radius_s = 0;
+		po.local_weight = 0;
+		for (int k = 0; k < SYNTH_N_FAMILIES; k++)
+			if ((o->family < 0 || o->family == k) &&
+			    synth_eval_family((enum synth_family)k, o->seed0,
+					      o->seeds, &po, &old[k]) < 0)
+				return 1;
+		if (write_report(o->report, fam, with_cell ? cell : NULL, old,
+				 o) < 0)
 			return 1;
 		printf("\nsynth: wrote %s\n", o->report);
 	}
