@@ -77,7 +77,8 @@ python3 -c 'import json,sys; assert json.load(open(sys.argv[1]))["dtw_cost"] == 
 
 # retime and plot take videos too.
 s=bouncing_ball_retiming
-expect 0 "$CTL" retime --ref "$VIDEOS/plat.mp4" --new "$TMP/plat_signal" $FAST \
+# (plat_signal is plat.csv: the default setting, so the video's too.)
+expect 0 "$CTL" retime --ref "$VIDEOS/plat.mp4" --new "$TMP/plat_signal" \
 	--curves "$PAIRS/$s/curves.json" -o "$TMP/retimed.json" -q
 python3 - "$PAIRS/$s/curves.json" "$TMP/retimed.json" <<'PY' || fail "retime of a video against itself moved keys"
 import json, sys
@@ -87,9 +88,12 @@ for ca, cb in zip(a["curves"], b["curves"]):
     for ka, kb in zip(ca["keys"], cb["keys"]):
         assert abs(ka["t"] - kb["t"]) < 1e-9, (ka["t"], kb["t"])
 PY
-# Two clips with nothing in common: no impulse matched, so nothing is
-# retimed and nothing written (a silent warp squeezed whole shots).
-expect 1 "$CTL" retime --ref "$VIDEOS/plat.mp4" --new "$TMP/poing_clip" $FAST \
+# Two takes with no gesture (a still room): no impulse matched, so nothing
+# is retimed and nothing written (a silent warp squeezed whole shots).
+python3 -c 'import math
+print("t,s")
+for i in range(240): print("%.6f,%.6f" % (i / 60, 0.01 * math.sin(0.3 * i)))' >"$TMP/still.csv"
+expect 1 "$CTL" retime --ref "$TMP/still.csv" --new "$TMP/still.csv" \
 	--curves "$PAIRS/$s/curves.json" -o "$TMP/none.json" -q
 expect_err "no impulse of"
 [ ! -e "$TMP/none.json" ] || fail "a refused retime wrote its output"
