@@ -709,6 +709,8 @@ struct session {
 	unsigned		warnings;
 	double			hyp_cost;
 	size_t			n_hyp_close;
+	size_t			pass_edits;	/* edits before the current pass */
+	double			pass_ref_t0;	/* its reference's t0 */
 };
 
 static void session_clear(struct session *s)
@@ -747,6 +749,10 @@ static int run_pass(struct session *s, const struct rt_params *p,
 
 	if (r < 0)
 		return r;
+	/* What this pass finds unmatched is on this reference's timeline,
+	 * whatever its round edits afterwards. */
+	s->pass_edits = s->n_edits;
+	s->pass_ref_t0 = s->ref.t0_s;
 	r = rt_correspond_pass(s->refz, s->ref.n, s->newz.v, s->newz.n,
 			       s->ref.rate_hz, p, &c);
 	if (r < 0)
@@ -772,7 +778,8 @@ static int note_unmatched(struct session *s, const struct rt_bar *bar,
 		.take = bar->take,
 		.index = is_new ? bar->y : bar->x,
 		.t_s = is_new ? s->newz.t0_s + (double)bar->y / s->newz.rate_hz
-			      : s->ref.t0_s + (double)bar->x / s->ref.rate_hz,
+			      : s->pass_ref_t0 + (double)bar->x / s->ref.rate_hz,
+		.n_edits_before = s->pass_edits,
 		.cost = bar->cost,
 		.edit = edit,
 		.margin = NAN,
@@ -1005,6 +1012,9 @@ static int session_rewind(struct session *s, struct rt_series *orig)
 	s->um = NULL;
 	s->edits = NULL;
 	s->n_um = s->n_edits = 0;
+	/* Back on the first pass, whose reference this is again. */
+	s->pass_edits = 0;
+	s->pass_ref_t0 = s->ref.t0_s;
 	s->hyp_cost = NAN;
 	s->n_hyp_close = 0;
 	s->warnings &= ~RT_CORR_WARN_CLOSE;

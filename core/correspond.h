@@ -48,7 +48,11 @@ struct rt_edit {
 
 struct rt_unmatched {
 	enum rt_take take;	/* which take has the impulse the other lacks */
-	double	t_s;		/* its time, that take's time base (pre-edit) */
+	double	t_s;		/* its time, that take's time base; for the
+				 * reference, on the timeline of the first
+				 * n_edits_before edits (rt_corr_ref_time_original) */
+	size_t	n_edits_before;	/* reference edits made before the pass that
+				 * found it */
 	size_t	index;
 	double	cost;		/* C at the bar, or |z| of the impulse left
 				 * out by a hypothesis, std units */
@@ -106,6 +110,14 @@ int rt_correspond(const struct rt_series *ref, const struct rt_series *new_,
 void rt_corr_free(struct rt_corr *c);
 
 const char *rt_edit_kind_name(enum rt_edit_kind k);	/* "crop-after", … */
+
+/* A reference time on the timeline of c's first n edits, back on the
+ * original reference's: each repeat and removal undone, last first (a
+ * time inside a repeated copy maps to the segment it copies; crops keep
+ * times). For the pairs n = c->n_edits; for an unmatched impulse its
+ * n_edits_before. O(n). */
+double rt_corr_ref_time_original(const struct rt_corr *c, double t_s,
+				 size_t n);
 
 /* One correspondence pass without §5 handling, on normalized inputs:
  * the building block of rt_correspond (exposed for tests and benches). */

@@ -406,3 +406,21 @@ int rt_series_edit(struct rt_series *s, const struct rt_edit *e,
 	}
 	return -EINVAL;
 }
+
+double rt_corr_ref_time_original(const struct rt_corr *c, double t_s,
+				 size_t n)
+{
+	for (size_t k = n < c->n_edits ? n : c->n_edits; k-- > 0;) {
+		const struct rt_edit *e = &c->edits[k];
+		double len = e->t1_s - e->t0_s;
+
+		/* Repeat: [t0, t1] plays twice, everything after t1 came len
+		 * later. Removal: (t0, t1] went, everything after t0 came
+		 * len earlier. Crops keep the times of what stays. */
+		if (e->kind == RT_EDIT_REPEAT && t_s > e->t1_s)
+			t_s -= len;
+		else if (e->kind == RT_EDIT_REMOVE && t_s > e->t0_s)
+			t_s += len;
+	}
+	return t_s;
+}

@@ -61,6 +61,73 @@ static void print_warnings(const struct rt_corr *c)
 		printf("  %s\n", w[i]);
 }
 
+/* Reference times are the original reference's; where edits moved one,
+ * the edited timeline's time is its own column. */
+static void print_pairs(const struct rt_corr *c)
+{
+	if (!c->n_pairs)
+		return;
+	printf("   #      ref t      new t  ref fr  new fr        ΔE    area %%%s\n",
+	       c->n_edits ? "   ref t (edited)" : "");
+	for (size_t i = 0; i < c->n_pairs; i++) {
+		const struct rt_match *m = &c->pairs[i];
+		double t = rt_corr_ref_time_original(c, m->ref_t_s, c->n_edits);
+
+		printf("%4zu %10.4f %10.4f %7zu %7zu %9.3f %9.4f", i + 1, t,
+		       m->new_t_s, m->ref_index, m->new_index, m->delta_e,
+		       m->area_pct);
+		if (c->n_edits && fabs(t - m->ref_t_s) > 1e-9)
+			printf(" %17.4f", m->ref_t_s);
+		printf("\n");
+	}
+}
+
+static const char *plain_action(const struct rt_corr *c,
+				const struct rt_unmatched *u)
+{
+	const char *a = rt_unmatched_action(c, u);
+
+	return strcmp(a, "none") ? a :
+	       "left as it is (no matched impulse beside it to edit by)";
+}
+
+/* An impulse found unmatched by two passes is one impulse: printed once. */
+static int seen_before(const struct rt_corr *c, size_t i, double t, double dt)
+{
+	for (size_t j = 0; j < i; j++) {
+		const struct rt_unmatched *v = &c->unmatched[j];
+		double tv = v->take == RT_TAKE_REF ?
+			rt_corr_ref_time_original(c, v->t_s, v->n_edits_before) :
+			v->t_s;
+
+		if (v->take == c->unmatched[i].take && fabs(tv - t) < dt)
+			return 1;
+	}
+	return 0;
+}
+
+static void print_unmatched(const struct rt_corr *c, double rate_hz)
+{
+	if (!c->n_unmatched)
+		return;
+	printf("\nunmatched impulses (times on each take's own timeline):\n"
+	       "  take      t (s)   height   margin  action\n");
+	for (size_t i = 0; i < c->n_unmatched; i++) {
+		const struct rt_unmatched *u = &c->unmatched[i];
+		double t = u->take == RT_TAKE_REF ?
+			rt_corr_ref_time_original(c, u->t_s, u->n_edits_before) :
+			u->t_s;
+		char m[16] = "       -";	/* a bar: no hypothesis */
+
+		if (seen_before(c, i, t, 1.5 / rate_hz))
+			continue;
+		if (!isnan(u->margin))
+			snprintf(m, sizeof(m), "%8.3f", u->margin);
+		printf("  %-4s %10.4f %8.2f %s  %s\n", rt_take_name(u->take), t,
+		       u->cost, m, plain_action(c, u));
+	}
+}
+
 static void print_table(const struct ctl_opts *o, const struct ctl_run *run)
 {
 	const struct rt_corr *c = run->corr;
@@ -73,31 +140,11 @@ static void print_table(const struct ctl_opts *o, const struct ctl_run *run)
 	       run->new_raw.t_s[run->new_raw.n - 1]);
 	printf("resampled at %.4f Hz; DTW cost %.3f; %zu matched impulse%s\n\n",
 	       run->rate_hz, c->dtw_cost, c->n_pairs, c->n_pairs == 1 ? "" : "s");
-	if (c->n_pairs)
-		printf("   #      ref t      new t  ref fr  new fr        ΔE    area %%\n");
-	for (size_t i = 0; i < c->n_pairs; i++) {
-		const struct rt_match *m = &c->pairs[i];
-
-		printf("%4zu %10.4f %10.4f %7zu %7zu %9.3f %9.4f\n", i + 1,
-		       m->ref_t_s, m->new_t_s, m->ref_index, m->new_index,
-		       m->delta_e, m->area_pct);
-	}
-	if (c->n_unmatched) {
-		printf("\nunmatched impulses:\n  take      t (s)      fr   height   margin  action\n");
-		for (size_t i = 0; i < c->n_unmatched; i++) {
-			const struct rt_unmatched *u = &c->unmatched[i];
-
-			char m[16] = "       -";	/* a bar: no hypothesis */
-
-			if (!isnan(u->margin))
-				snprintf(m, sizeof(m), "%8.3f", u->margin);
-			printf("  %-4s %10.4f %7zu %8.2f %s  %s\n",
-			       rt_take_name(u->take), u->t_s, u->index, u->cost,
-			       m, rt_unmatched_action(c, u));
-		}
-	}
+	print_pairs(c);
+	print_unmatched(c, run->rate_hz);
 	if (c->n_edits) {
-		printf("\nedits of the reference (ref times above are on the edited timeline):\n");
+		printf("\nedits of the reference (each on the reference as the edits before it left it;\n"
+		       "the matches above are on the original, the edited times in their own column):\n");
 		for (size_t i = 0; i < c->n_edits; i++)
 			print_edit(&c->edits[i]);
 	}
