@@ -58,7 +58,7 @@ n_rows=$(grep -cE '^ +[0-9]+ +[0-9.]+ +[0-9.]+ +[0-9]+ +[0-9]+ ' "$TMP/out")
 [ "$n_json" -eq "$n_rows" ] || fail "table has $n_rows rows, JSON $n_json pairs"
 s=bouncing_ball_plus1_pretty
 expect 0 "$CTL" correspond "$PAIRS/$s/ref.csv" "$PAIRS/$s/new.csv"
-expect_out "unmatched impulses:"
+expect_out "unmatched impulses ("
 expect_out "segment repeated"
 
 # A file with only frame numbers works with --rate.

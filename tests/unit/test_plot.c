@@ -202,7 +202,9 @@ static struct rt_corr *corr_typical(void)
 	c->edits[0] = (struct rt_edit){ RT_EDIT_REPEAT, 1.30, 2.05 };
 	c->n_edits = 1;
 	c->unmatched[0] = (struct rt_unmatched){
-		RT_TAKE_NEW, NEW_IMP[3], t_index(&c->new_norm, NEW_IMP[3]), 9.1, 0, NAN
+		.take = RT_TAKE_NEW, .t_s = NEW_IMP[3],
+		.index = t_index(&c->new_norm, NEW_IMP[3]), .cost = 9.1,
+		.edit = 0, .margin = NAN,
 	};
 	c->n_unmatched = 1;
 	c->rounds = 2;
