@@ -547,6 +547,16 @@ static void check_header(struct load_ctx *x, const char *s)
  * (binary, not text: fgets would hide them and read on) and read errors
  * (fgets says those as the end of the file). After a failure it says
  * end of file, so inih stops there: a 2 GB file of NULs costs one line. */
+/* The line's bytes without its CR LF / LF. */
+static size_t line_bytes(const char *s, size_t len)
+{
+	if (len && s[len - 1] == '\n')
+		len--;
+	if (len && s[len - 1] == '\r')
+		len--;
+	return len;
+}
+
 static char *read_line(char *str, int num, void *stream)
 {
 	struct load_ctx *x = stream;
@@ -574,10 +584,12 @@ static char *read_line(char *str, int num, void *stream)
 		return NULL;
 	str[len] = '\0';
 	x->line++;
-	/* A full buffer without its newline is a longer line, unless the
-	 * file ends there (as fgets and feof told it before). */
-	if (str[len - 1] != '\n' && len == num - 1 &&
-	    (ch = getc(x->f)) != EOF) {
+	/* One limit for every line, the last one too (a last line without
+	 * its newline used to pass at 199 bytes and print back longer than
+	 * a line in the middle may be: found by fuzz_config): num - 3 bytes
+	 * before the line end, room for CR LF. */
+	if (line_bytes(str, len) > (size_t)num - 3 ||
+	    (str[len - 1] != '\n' && len == num - 1 && getc(x->f) != EOF)) {
 		ctx_fail(x, "line longer than %d bytes", num - 3);
 		return NULL;
 	}

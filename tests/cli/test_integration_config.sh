@@ -40,14 +40,23 @@ tail -n +2 "$TMP/out" >"$TMP/a"
 tail -n +2 "$TMP/out2" >"$TMP/b"
 cmp -s "$TMP/a" "$TMP/b" || fail "a ';' value does not read back"
 
-# A value filling the line limit prints so that it reads back: a 198-byte
+# A value filling the line limit (197 bytes) prints so that it reads back:
 # "device =v..." was printed "device = v..." one byte too long (found by
 # fuzz_config).
-python3 -c "print('[camera]'); print('device =' + 'v' * 190)" >"$TMP/full.conf"
+python3 -c "print('[camera]'); print('device =' + 'v' * 189)" >"$TMP/full.conf"
 "$D" --check-config "$TMP/full.conf" >"$TMP/out" 2>"$TMP/err" ||
 	{ cat "$TMP/err" >&2; fail "full.conf does not check"; }
 "$D" --check-config "$TMP/out" >"$TMP/out2" 2>"$TMP/err" ||
 	{ cat "$TMP/err" >&2; fail "the full line's printout does not check"; }
+# The same limit for a last line without its newline: 199 bytes there
+# passed, and printed in the middle of the printout it no longer read
+# back (found by fuzz_config).
+printf '[camera]\ndevice:=%s' "$(python3 -c "print('v' * 191)")" >"$TMP/last.conf"
+if "$D" --check-config "$TMP/last.conf" >"$TMP/out" 2>"$TMP/err"; then
+	fail "a 199-byte last line was accepted"
+fi
+grep -q "last.conf:2: line longer than 197 bytes" "$TMP/err" ||
+	{ cat "$TMP/err" >&2; fail "the 199-byte last line's error"; }
 
 bad() {	# bad NAME LINE TEXT: the file's LINE is to blame, TEXT in the message
 	if "$D" --check-config "$TMP/$1" >"$TMP/out" 2>"$TMP/err"; then

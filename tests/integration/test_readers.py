@@ -60,8 +60,11 @@ def refused(c, path, text):
 
 
 def answered(c, after):
-    r, dt = timed("correspond after " + after, c.correspond, SIG5, SIG5)
-    h.check("matches" in r or "segments" in r or r, "correspond: %r" % r)
+    """The compute thread is free: a small correspond is answered (five
+    samples hold no impulse: the answer is -32004, promptly)."""
+    e, dt = timed("correspond after " + after, h.expect_error,
+                  h.retimed_client.NoImpulses, c.correspond, SIG5, SIG5)
+    h.check(e.code == -32004, "correspond: %r" % e)
     return dt
 
 
