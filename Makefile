@@ -449,8 +449,9 @@ check-unit: $(UNIT_BINS)
 check-deps:
 	$(Q)sh scripts/check-deps.sh
 
-# The parameter lists of retimectl(1) and docs/formats.md, from the code's
-# table (tests/cli/test_docs.sh fails when they drift).
+# The parameter lists of retimectl(1) and docs/formats.md and retimed.conf(5)'s
+# ALL KEYS, from the code's tables (tests/cli/test_docs.sh fails when they
+# drift).
 docs-gen: $(RETIMECTL)
 	$(Q)python3 scripts/gen-docs.py $(RETIMECTL)
 

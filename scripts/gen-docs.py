@@ -4,14 +4,17 @@ written from the code so they cannot drift:
 
 * retimectl(1) PARAMETERS: every analysis parameter with its default and
   help text, from `retimectl help params` (formats/params_text.c's table);
-* docs/formats.md's parameter table, from the same.
+* docs/formats.md's parameter table, from the same;
+* retimed.conf(5) ALL KEYS: every key with its default, from
+  `retimed --check-config` on an empty file (daemon/config.c's table).
 
-Usage: scripts/gen-docs.py [--check] RETIMECTL
+Usage: scripts/gen-docs.py [--check] RETIMECTL  (retimed: beside it)
   --check: change nothing; exit 1 (printing the first difference) when a
   generated part differs from what the files hold (tests/cli/test_docs.sh).
 Each generated part sits between marker lines that say so."""
 
 import difflib
+import os
 import re
 import subprocess
 import sys
@@ -22,6 +25,9 @@ MAN_BEGIN = '.\\" BEGIN GENERATED PARAMETERS: scripts/gen-docs.py, do not edit'
 MAN_END = '.\\" END GENERATED PARAMETERS'
 MD_BEGIN = "<!-- BEGIN GENERATED PARAMETERS: scripts/gen-docs.py, do not edit -->"
 MD_END = "<!-- END GENERATED PARAMETERS -->"
+CONF = "docs/man/retimed.conf.5"
+CONF_BEGIN = '.\\" BEGIN GENERATED KEYS: scripts/gen-docs.py, do not edit'
+CONF_END = '.\\" END GENERATED KEYS'
 
 ROW = re.compile(r"^  (\w+)\s+(real|count|switch|mode)\s+default (\S+)\s+(.*)$")
 
@@ -62,6 +68,22 @@ def md_part(rows):
     return lines
 
 
+def conf_part(retimed):
+    # The system daemon's defaults: no XDG_* or systemd directories.
+    env = {"PATH": os.environ.get("PATH", "/usr/bin:/bin")}
+    out = subprocess.run([retimed, "--check-config", "--config", os.devnull],
+                         check=True, stdout=subprocess.PIPE, text=True,
+                         env=env).stdout
+    lines = [".EX"]
+    for line in out.splitlines():
+        if line.startswith("[") or re.match(r"^\w+ = ?", line) or \
+                re.match(r"^# \w+: ", line):
+            if line.startswith("[") and len(lines) > 1:
+                lines.append("")
+            lines.append(roff(line.rstrip()))
+    return lines + [".EE"]
+
+
 def splice(path, begin, end, part, check):
     with open(path, encoding="utf-8") as f:
         old = f.read().split("\n")
@@ -92,6 +114,8 @@ def main():
     rows = params(args[0])
     ok = splice(MAN, MAN_BEGIN, MAN_END, man_part(rows), check)
     ok = splice(FORMATS, MD_BEGIN, MD_END, md_part(rows), check) and ok
+    retimed = os.path.join(os.path.dirname(args[0]) or ".", "retimed")
+    ok = splice(CONF, CONF_BEGIN, CONF_END, conf_part(retimed), check) and ok
     sys.exit(0 if ok else 1)
 
 

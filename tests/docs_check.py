@@ -10,9 +10,13 @@
 * retimed.conf keys: `retimed --check-config` (daemon/config.c's table,
   with its defaults) = the keys retimed.conf(5) documents, defaults
   agreeing (64M = 67108864, yes = 1);
+* every param each method accepts (asked of the running daemon: an unknown
+  param's error lists them) is in its docs/protocol.md section (in
+  backquotes or as a key of its examples);
 * retimectl's long options (client/retimectl's tables) are in retimectl(1);
-* the analysis parameters in retimectl(1) and docs/formats.md are what
-  scripts/gen-docs.py makes from `retimectl help params`.
+* the analysis parameters in retimectl(1) and docs/formats.md, and
+  retimed.conf(5)'s ALL KEYS, are what scripts/gen-docs.py makes from
+  `retimectl help params` and `retimed --check-config`.
 Usage (from the repository's root): tests/docs_check.py BUILD_DIR
 Prints one line per check and exits 1 on the first list that differs."""
 
@@ -85,9 +89,12 @@ def norm(v):
 
 
 def config_keys(build):
+    # The system daemon's defaults: no XDG_* or systemd directories.
+    env = {"PATH": os.environ.get("PATH", "/usr/bin:/bin")}
     out = subprocess.run([os.path.join(build, "retimed"), "--check-config",
                           "--config", os.devnull], stdout=subprocess.PIPE,
-                         stderr=subprocess.STDOUT, text=True, timeout=30).stdout
+                         stderr=subprocess.STDOUT, text=True, timeout=30,
+                         env=env).stdout
     code = {}
     for line in out.splitlines():
         m = re.match(r"^(\w+) = ?(.*)$", line)
@@ -126,6 +133,65 @@ def options():
     same("retimectl options", found, documented, "client/retimectl", "retimectl(1)")
 
 
+def method_params(build):
+    """Every param a method accepts (the daemon names them all when one is
+    unknown: -32602, expected "one of: ...") appears in its section of
+    docs/protocol.md, in backquotes or as a key of its examples."""
+    import json
+    import socket
+    import tempfile
+    import time
+    tmp = tempfile.mkdtemp(prefix="rt-docs.")
+    sock = os.path.join(tmp, "s")
+    d = subprocess.Popen([os.path.join(build, "retimed"), "-s", os.path.join(tmp, "st"),
+                          "-S", sock, "--config", os.devnull, "-d", "none"],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        for _ in range(200):
+            try:
+                s = socket.socket(socket.AF_UNIX)
+                s.connect(sock)
+                break
+            except OSError:
+                s.close()
+                time.sleep(0.05)
+        else:
+            raise SystemExit("docs_check: retimed did not start")
+        s.settimeout(30)
+        f = s.makefile("rwb")
+        docs = read("docs/protocol.md")
+        sections = dict(re.findall(r"^### ([^\n]+)\n(.*?)(?=^### |^## |\Z)", docs, re.M | re.S))
+        sig = {"t": [0, 1, 2], "s": [0, 1, 0]}
+        table = re.findall(r'^\s*\{ "([a-z.]+)", rtd_m_', read("daemon/dispatch.c"), re.M)
+        missing = []
+        for i, m in enumerate(table):
+            # The analysis methods check their takes before their keys.
+            p = {"ref": sig, "new": sig} if m in ("correspond", "retime") else {}
+            if m == "retime":
+                p["curves"] = {"fps": 24, "curves": []}
+            p["zz_not_a_param"] = 1
+            f.write((json.dumps({"jsonrpc": "2.0", "id": i, "method": m,
+                                 "params": p}) + "\n").encode())
+            f.flush()
+            e = json.loads(f.readline()).get("error") or {}
+            exp = (e.get("data") or {}).get("expected", "")
+            known = [] if exp == "no params" else exp.replace("one of: ", "").split(", ")
+            text = "".join(v for k, v in sections.items() if m in k.replace("(*long*)", "").split(" / ") or k.split(" ")[0] == m)
+            for k in known:
+                e_k = re.escape(k)
+                if not re.search(r"`%s[?:`\s]|\"%s\":|[{,]\s*%s\??:" % (e_k, e_k, e_k), text):
+                    missing.append("%s.%s" % (m, k))
+        if missing:
+            FAILED.append("method params")
+            print("FAIL method params: accepted but not in docs/protocol.md: %s" % missing)
+        else:
+            print("ok   method params: every param of %d methods is in its section" % len(table))
+    finally:
+        d.terminate()
+        d.wait(10)
+        subprocess.run(["rm", "-rf", tmp])
+
+
 def params(build):
     r = subprocess.run([sys.executable, "scripts/gen-docs.py", "--check",
                         os.path.join(build, "retimectl")], stdout=subprocess.PIPE,
@@ -145,6 +211,7 @@ def main():
     methods()
     config_keys(sys.argv[1])
     options()
+    method_params(sys.argv[1])
     params(sys.argv[1])
     sys.exit(1 if FAILED else 0)
 
