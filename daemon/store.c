@@ -18,6 +18,7 @@
 
 #define RT_LOG_TAG "store"
 #include "base/rt_err.h"
+#include "base/rt_file.h"
 #include "base/rt_log.h"
 #include "capture/rtv.h"
 #include "daemon/store.h"
@@ -638,10 +639,24 @@ static int read_meta(const char *path, struct rtd_take_meta *m, char *err,
 		     size_t err_size)
 {
 	json_error_t je;
-	json_t *j = json_load_file(path, JSON_REJECT_DUPLICATES, &je);
+	/* Never through a symlink, and a regular file only (base/rt_file.h):
+	 * what the daemon reads at start is its own. */
+	int fd = open(path, O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+	struct stat st;
+	json_t *j = NULL;
 	char why[256];
 	int r;
 
+	if (fd < 0 || fstat(fd, &st) < 0 || rt_file_check_mode(st.st_mode) < 0) {
+		snprintf(err, err_size, "%s: %s", path, fd < 0 && errno == ELOOP ?
+			 "a symlink, not our file" : fd < 0 ? strerror(errno) :
+			 "not a regular file");
+		if (fd >= 0)
+			close(fd);
+		return -EINVAL;
+	}
+	j = json_loadfd(fd, JSON_REJECT_DUPLICATES, &je);
+	close(fd);
 	if (!j) {
 		snprintf(err, err_size, "%s:%d: %s", path, je.line, je.text);
 		return -EINVAL;

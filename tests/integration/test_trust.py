@@ -240,8 +240,21 @@ def main(tmp):
     d = h.Daemon(tmp).start()
     c = d.client()
     planted_symlink(c, d, tmp)
+    t = c.take_import("meta link", "reference", csv=CSV)
     c.close()
     d.stop()
+    # A meta.json that became a symlink is not read at start: the take is
+    # skipped, saying why.
+    meta = os.path.join(d.state, "takes", t["id"], "meta.json")
+    os.rename(meta, meta + ".real")
+    os.symlink(meta + ".real", meta)
+    d.start()
+    c = d.client()
+    h.check(t["id"] not in [x["id"] for x in c.take_list()], "a symlinked meta.json was read")
+    c.close()
+    d.stop()
+    h.check("a symlink, not our file" in open(d.log).read(), "no word of the symlinked meta.json")
+    print("  a symlinked meta.json: the take skipped at start, logged")
     ownership(tmp)
 
 
