@@ -37,8 +37,10 @@ static void extend(const double y[4], double u, double *lo, double *hi)
 	}
 }
 
-void rt_bezier_segment_range(const struct rt_key *a, const struct rt_key *b,
-			     double *ret_lo, double *ret_hi)
+/* Range of the bezier segment from key a to key b (a's right handle, b's
+ * left), corrected as Blender evaluates it. */
+static void segment_range(const struct rt_key *a, const struct rt_key *b,
+			  double *ret_lo, double *ret_hi)
 {
 	const double pa[2] = { a->t, a->v }, pb[2] = { b->t, b->v };
 	double h1[2], h2[2], y[4], d0, d1, d2, qa, qb, qc;
@@ -76,25 +78,25 @@ void rt_bezier_segment_range(const struct rt_key *a, const struct rt_key *b,
 		extend(y, qc / q, ret_lo, ret_hi);
 }
 
-static int range_exceeds(const struct rt_key *oa, const struct rt_key *ob,
-			 const struct rt_key *a, const struct rt_key *b)
-{
-	double olo, ohi, lo, hi, tol;
+/* What segment k may cover: the original's range, widened by 1e-6 of it
+ * plus 1e-12 of the keys' magnitude (a flat hold has range 0). */
+struct bound {
+	double	lo;
+	double	hi;
+};
 
-	rt_bezier_segment_range(oa, ob, &olo, &ohi);
-	rt_bezier_segment_range(a, b, &lo, &hi);
-	tol = 1e-6 * (ohi - olo) +
-	      1e-12 * fmax(1.0, fmax(fabs(oa->v), fabs(ob->v)));
-	return lo < olo - tol || hi > ohi + tol;
-}
-
-int rt_segment_overshoots(const struct rt_curve *orig,
-			  const struct rt_curve *c, size_t k)
+static struct bound bound_of(const struct rt_curve *orig, size_t k)
 {
-	if (k + 1 >= c->n_keys || c->keys[k].interp != RT_INTERP_BEZIER)
-		return 0;
-	return range_exceeds(&orig->keys[k], &orig->keys[k + 1], &c->keys[k],
-			     &c->keys[k + 1]);
+	const struct rt_key *a = &orig->keys[k], *b = &orig->keys[k + 1];
+	struct bound r;
+	double tol;
+
+	segment_range(a, b, &r.lo, &r.hi);
+	tol = 1e-6 * (r.hi - r.lo) +
+	      1e-12 * fmax(1.0, fmax(fabs(a->v), fabs(b->v)));
+	r.lo -= tol;
+	r.hi += tol;
+	return r;
 }
 
 /* Key k of c with its handles' value offsets scaled by s. */
@@ -107,13 +109,15 @@ static struct rt_key scaled_key(const struct rt_key *k, double s)
 	return o;
 }
 
-static int over_with(const struct rt_curve *orig, const struct rt_curve *c,
+static int over_with(const struct bound *bd, const struct rt_curve *c,
 		     size_t k, double sa, double sb)
 {
 	struct rt_key a = scaled_key(&c->keys[k], sa);
 	struct rt_key b = scaled_key(&c->keys[k + 1], sb);
+	double lo, hi;
 
-	return range_exceeds(&orig->keys[k], &orig->keys[k + 1], &a, &b);
+	segment_range(&a, &b, &lo, &hi);
+	return lo < bd->lo || hi > bd->hi;
 }
 
 /* Largest m in [0, 1] (to 2^-40) that keeps segment k inside its range
@@ -124,12 +128,13 @@ static double fit_multiplier(const struct rt_curve *orig,
 			     const struct rt_curve *c, size_t k,
 			     const double *sigma)
 {
+	struct bound bd = bound_of(orig, k);
 	double ok = 0, bad = 1;
 
 	for (int i = 0; i < BISECT_STEPS; i++) {
 		double m = 0.5 * (ok + bad);
 
-		if (over_with(orig, c, k, sigma[k] * m, sigma[k + 1] * m))
+		if (over_with(&bd, c, k, sigma[k] * m, sigma[k + 1] * m))
 			bad = m;
 		else
 			ok = m;
@@ -138,31 +143,31 @@ static double fit_multiplier(const struct rt_curve *orig,
 }
 
 /* Only handles of bezier segments take σ: a stepped or linear segment's
- * handles play no part in its curve and keep what the retime gave them. */
-static int apply_sigma(struct rt_curve *c, size_t k, double s)
+ * handles play no part in its curve and keep what the retime gave them.
+ * (σ < 1 only ever reaches the keys of a bezier segment, so each clamped
+ * key has one handle changed at least.) */
+static void apply_sigma(struct rt_curve *c, size_t k, double s)
 {
 	struct rt_key *key = &c->keys[k];
 	struct rt_key scaled = scaled_key(key, s);
-	int any = 0;
 
 	/* The first key's left handle counts as its own segment's, as in
 	 * the retime (retime.c), so an aligned first key stays aligned. */
-	if (c->keys[k > 0 ? k - 1 : 0].interp == RT_INTERP_BEZIER) {
+	if (c->keys[k > 0 ? k - 1 : 0].interp == RT_INTERP_BEZIER)
 		key->hl[1] = scaled.hl[1];
-		any = 1;
-	}
-	if (key->interp == RT_INTERP_BEZIER) {
+	if (key->interp == RT_INTERP_BEZIER)
 		key->hr[1] = scaled.hr[1];
-		any = 1;
-	}
-	return any;
 }
 
 static int segment_over(const struct rt_curve *orig, const struct rt_curve *c,
 			size_t k, const double *sigma)
 {
-	return c->keys[k].interp == RT_INTERP_BEZIER &&
-	       over_with(orig, c, k, sigma[k], sigma[k + 1]);
+	struct bound bd;
+
+	if (c->keys[k].interp != RT_INTERP_BEZIER)
+		return 0;
+	bd = bound_of(orig, k);
+	return over_with(&bd, c, k, sigma[k], sigma[k + 1]);
 }
 
 size_t rt_curve_clamp_overshoot(const struct rt_curve *orig,
@@ -197,8 +202,11 @@ size_t rt_curve_clamp_overshoot(const struct rt_curve *orig,
 			changed = 1;
 		}
 	}
-	for (size_t k = 0; k < n; k++)
-		if (sigma[k] != 1.0)
-			clamped += apply_sigma(c, k, sigma[k]);
+	for (size_t k = 0; k < n; k++) {
+		if (sigma[k] == 1.0)
+			continue;
+		apply_sigma(c, k, sigma[k]);
+		clamped++;
+	}
 	return clamped;
 }

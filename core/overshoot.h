@@ -26,21 +26,12 @@
 
 #include "core/curves.h"
 
-/* Range of the bezier segment from key a to key b (a's right handle, b's
- * left), corrected as Blender evaluates it. */
-void rt_bezier_segment_range(const struct rt_key *a, const struct rt_key *b,
-			     double *ret_lo, double *ret_hi);
-
-/* 1 when segment k (keys k, k+1) of c is bezier and its range leaves the
- * range of the same segment of orig by more than the tolerance: 1e-6 of
- * the original range plus 1e-12 of the keys' magnitude (a flat hold has
- * range 0). orig and c have the same keys in the same order. */
-int rt_segment_overshoots(const struct rt_curve *orig,
-			  const struct rt_curve *c, size_t k);
-
-/* Clamps c's handles (retimed from orig, key for key) so no bezier segment
- * overshoots. sigma: n_keys entries, filled with each key's factor (1 =
- * untouched). Returns the number of keys clamped (σ < 1). */
+/* Clamps c's handles (retimed from orig, key for key: the same keys in
+ * the same order) so no bezier segment leaves the range of the same
+ * segment of orig by more than 1e-6 of that range plus 1e-12 of the keys'
+ * magnitude (a flat hold has range 0). sigma: n_keys entries, filled
+ * with each key's factor (1 = untouched). Returns the number of keys
+ * clamped (σ < 1). */
 size_t rt_curve_clamp_overshoot(const struct rt_curve *orig,
 				struct rt_curve *c, double *sigma);
 

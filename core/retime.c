@@ -429,16 +429,17 @@ static int out_alloc(struct rt_retime_out *o, size_t n)
 	return 0;
 }
 
+/* Lists channel c's n_new clamped keys: those with σ below 1. */
 static int note_clamped(struct rt_retime_out *o, size_t c,
 			const double *sigma, size_t n_keys, size_t n_new)
 {
-	size_t cap = o->n_clamped + n_new;
-	struct rt_clamped *t = realloc(o->clamped, cap * sizeof(*t));
+	struct rt_clamped *t = realloc(o->clamped, (o->n_clamped + n_new) *
+						   sizeof(*t));
 
 	if (!t)
 		return -ENOMEM;
 	o->clamped = t;
-	for (size_t k = 0; k < n_keys && o->n_clamped < cap; k++)
+	for (size_t k = 0; k < n_keys; k++)
 		if (sigma[k] != 1.0)
 			o->clamped[o->n_clamped++] = (struct rt_clamped){
 				.curve = c, .key = k,
