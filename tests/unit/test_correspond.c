@@ -15,26 +15,8 @@
 #include "base/rt_err.h"
 #include "core/correspond.h"
 #include "core/signal.h"
-#include "formats/signal_csv.h"
+#include "rt_test_curves.h"
 #include "rt_test_data.h"
-
-static void load_series(const char *scene, const char *file,
-			struct rt_series *out)
-{
-	struct rt_csv_signal sig = { 0 };
-	struct rt_fmt_err e = { 0 };
-	double rate;
-
-	if (rt_signal_csv_read(rt_test_pair_file(scene, file), NULL, &sig,
-			       &e) != 0)
-		fail_msg("%s", e.msg);
-	assert_int_equal(rt_signal_rate(sig.t_s, sig.n, &rate), 0);
-	assert_int_equal(rt_signal_resample(sig.t_s, sig.v, sig.n, sig.t_s[0],
-					    sig.t_s[sig.n - 1], rate, out),
-			 0);
-	assert_int_equal(out->n, sig.n);
-	rt_csv_signal_clear(&sig);
-}
 
 struct scene_run {
 	struct rt_series ref;
@@ -50,8 +32,8 @@ static void run_scene(const char *scene, const struct rt_params *p,
 	json_error_t je;
 
 	memset(s, 0, sizeof(*s));
-	load_series(scene, "ref.csv", &s->ref);
-	load_series(scene, "new.csv", &s->new_);
+	rt_test_load_series(scene, "ref.csv", &s->ref);
+	rt_test_load_series(scene, "new.csv", &s->new_);
 	s->doc = json_load_file(rt_test_pair_file(scene, "expected.json"), 0,
 				&je);
 	if (!s->doc)
@@ -452,8 +434,8 @@ static void matches_strictly_increasing(void **st)
 	struct rt_corr *c = NULL;
 
 	rt_params_default(&p);
-	load_series("bouncing_ball_retiming", "ref.csv", &a);
-	load_series("bouncing_ball_retiming", "new.csv", &b);
+	rt_test_load_series("bouncing_ball_retiming", "ref.csv", &a);
+	rt_test_load_series("bouncing_ball_retiming", "new.csv", &b);
 	b.n = 131;	/* t < 2.2 s */
 	assert_int_equal(rt_correspond(&a, &b, &p, &c), 0);
 	for (size_t i = 1; i < c->n_pairs; i++) {

@@ -19,6 +19,7 @@
 #include "core/curves.h"
 #include "core/params.h"
 #include "core/retime.h"
+#include "rt_test_curves.h"
 #include "rt_test_data.h"
 
 /* cmocka 1.1 has no assert_double_equal; these print both operands. */
@@ -33,28 +34,6 @@
 	assert_near(a, b, (rel) * fmax(1.0, fabs((double)(b))))
 
 #define N_ARRAY(a) (sizeof(a) / sizeof((a)[0]))
-
-static struct rt_key key(double t, double v, double lx, double ly, double rx,
-			 double ry, enum rt_interp in, enum rt_handle type)
-{
-	return (struct rt_key){
-		.t = t, .v = v,
-		.hl = { t + lx, v + ly }, .hr = { t + rx, v + ry },
-		.interp = in, .hl_type = type, .hr_type = type, .src = -1,
-	};
-}
-
-static void curve_init(struct rt_curve *c, const char *name,
-		       const struct rt_key *k, size_t n, int retime)
-{
-	c->name = strdup(name);
-	c->keys = malloc(n * sizeof(*k));
-	assert_non_null(c->name);
-	assert_non_null(c->keys);
-	memcpy(c->keys, k, n * sizeof(*k));
-	c->n_keys = n;
-	c->retime = retime;
-}
 
 static void set_init(struct rt_curveset *s, size_t n)
 {
@@ -321,14 +300,14 @@ static void snap_set(struct rt_curveset *s)
 	const double ta[] = { 0, 10, 20, 30, 40 }, tb[] = { 0, 15, 20, 40 };
 
 	for (size_t i = 0; i < 5; i++)
-		a[i] = key(ta[i], (double)i, -2, 0.5, 2, 0.5,
+		a[i] = rt_test_key(ta[i], (double)i, -2, 0.5, 2, 0.5,
 			   RT_INTERP_BEZIER, RT_HANDLE_FREE);
 	for (size_t i = 0; i < 4; i++)
-		b[i] = key(tb[i], (double)i, -2, 0, 2, 0,
+		b[i] = rt_test_key(tb[i], (double)i, -2, 0, 2, 0,
 			   RT_INTERP_BEZIER, RT_HANDLE_ALIGNED);
 	set_init(s, 2);
-	curve_init(&s->curves[0], "A", a, 5, 1);
-	curve_init(&s->curves[1], "B", b, 4, 1);
+	rt_test_curve_init(&s->curves[0], "A", a, 5, 1);
+	rt_test_curve_init(&s->curves[1], "B", b, 4, 1);
 }
 
 static void run_snap(const struct rt_curveset *s,
@@ -468,21 +447,21 @@ static const struct rt_frame_pair hpairs[] = {
 static void handle_set(struct rt_curveset *s)
 {
 	const struct rt_key k[] = {
-		key(0, 1, -3, 0.5, 4, -0.7, RT_INTERP_BEZIER, RT_HANDLE_FREE),
-		key(10, 0, -2, 1, 1.5, 1.2, RT_INTERP_BEZIER, RT_HANDLE_VECTOR),
-		key(12, 0.4, -0.5, -0.1, 1, 0.2, RT_INTERP_BEZIER, RT_HANDLE_ALIGNED),
-		key(20, 2, -2.5, 0, 3, 0, RT_INTERP_BEZIER, RT_HANDLE_AUTO_CLAMPED),
-		key(30, 0, -3, 1.1, 2, 0.9, RT_INTERP_BEZIER, RT_HANDLE_FREE),
-		key(40, 1, -3, 0.3, 3, -0.3, RT_INTERP_BEZIER, RT_HANDLE_AUTO),
+		rt_test_key(0, 1, -3, 0.5, 4, -0.7, RT_INTERP_BEZIER, RT_HANDLE_FREE),
+		rt_test_key(10, 0, -2, 1, 1.5, 1.2, RT_INTERP_BEZIER, RT_HANDLE_VECTOR),
+		rt_test_key(12, 0.4, -0.5, -0.1, 1, 0.2, RT_INTERP_BEZIER, RT_HANDLE_ALIGNED),
+		rt_test_key(20, 2, -2.5, 0, 3, 0, RT_INTERP_BEZIER, RT_HANDLE_AUTO_CLAMPED),
+		rt_test_key(30, 0, -3, 1.1, 2, 0.9, RT_INTERP_BEZIER, RT_HANDLE_FREE),
+		rt_test_key(40, 1, -3, 0.3, 3, -0.3, RT_INTERP_BEZIER, RT_HANDLE_AUTO),
 	};
 	const struct rt_key other[] = {
-		key(0, 0, -3, 0, 3, 0, RT_INTERP_BEZIER, RT_HANDLE_AUTO),
-		key(23, 9, -3, 0.2, 3, -0.2, RT_INTERP_BEZIER, RT_HANDLE_AUTO),
+		rt_test_key(0, 0, -3, 0, 3, 0, RT_INTERP_BEZIER, RT_HANDLE_AUTO),
+		rt_test_key(23, 9, -3, 0.2, 3, -0.2, RT_INTERP_BEZIER, RT_HANDLE_AUTO),
 	};
 
 	set_init(s, 2);
-	curve_init(&s->curves[0], "location Z", k, N_ARRAY(k), 1);
-	curve_init(&s->curves[1], "hide", other, N_ARRAY(other), 0);
+	rt_test_curve_init(&s->curves[0], "location Z", k, N_ARRAY(k), 1);
+	rt_test_curve_init(&s->curves[1], "hide", other, N_ARRAY(other), 0);
 }
 
 /* Whether handle hb of retimed key b is ha of input key a scaled by lam:
@@ -610,24 +589,24 @@ static void stepped_channels_only_move(void **state)
 	struct rt_retime_out out;
 	struct rt_params p;
 	const struct rt_key sprite[] = {
-		key(0, 1, -1, 0.3, 1, 0.3, RT_INTERP_CONSTANT, RT_HANDLE_FREE),
-		key(10, 2, -1, 0.3, 1, 0.3, RT_INTERP_CONSTANT, RT_HANDLE_FREE),
-		key(20, 3, -1, 0.3, 1, 0.3, RT_INTERP_CONSTANT, RT_HANDLE_FREE),
-		key(30, 4, -1, 0.3, 1, 0.3, RT_INTERP_CONSTANT, RT_HANDLE_FREE),
+		rt_test_key(0, 1, -1, 0.3, 1, 0.3, RT_INTERP_CONSTANT, RT_HANDLE_FREE),
+		rt_test_key(10, 2, -1, 0.3, 1, 0.3, RT_INTERP_CONSTANT, RT_HANDLE_FREE),
+		rt_test_key(20, 3, -1, 0.3, 1, 0.3, RT_INTERP_CONSTANT, RT_HANDLE_FREE),
+		rt_test_key(30, 4, -1, 0.3, 1, 0.3, RT_INTERP_CONSTANT, RT_HANDLE_FREE),
 	};
 	/* A bezier segment into a constant key, a linear stretch after. */
 	const struct rt_key mixed[] = {
-		key(0, 0, -2, 0, 2, 1, RT_INTERP_BEZIER, RT_HANDLE_FREE),
-		key(15, 1, -2, -1, 2, 1, RT_INTERP_CONSTANT, RT_HANDLE_FREE),
-		key(25, 3, -2, -1, 2, 1, RT_INTERP_LINEAR, RT_HANDLE_VECTOR),
-		key(35, 4, -2, -1, 2, 1, RT_INTERP_LINEAR, RT_HANDLE_VECTOR),
+		rt_test_key(0, 0, -2, 0, 2, 1, RT_INTERP_BEZIER, RT_HANDLE_FREE),
+		rt_test_key(15, 1, -2, -1, 2, 1, RT_INTERP_CONSTANT, RT_HANDLE_FREE),
+		rt_test_key(25, 3, -2, -1, 2, 1, RT_INTERP_LINEAR, RT_HANDLE_VECTOR),
+		rt_test_key(35, 4, -2, -1, 2, 1, RT_INTERP_LINEAR, RT_HANDLE_VECTOR),
 	};
 	const struct rt_key *a, *b;
 
 	(void)state;
 	set_init(&s, 2);
-	curve_init(&s.curves[0], "sprite", sprite, 4, 1);
-	curve_init(&s.curves[1], "mixed", mixed, 4, 1);
+	rt_test_curve_init(&s.curves[0], "sprite", sprite, 4, 1);
+	rt_test_curve_init(&s.curves[1], "mixed", mixed, 4, 1);
 	rt_params_default(&p);
 	p.no_overshoot = 0;	/* the scaling law alone */
 	assert_int_equal(rt_retime(&s, hpairs, 3, &p, &out), 0);
@@ -679,10 +658,10 @@ static void keys_outside_matches_extrapolate(void **state)
 
 	(void)state;
 	for (size_t i = 0; i < 8; i++)
-		k[i] = key(t[i], (double)(i % 2), -1, 0.2, 1, 0.2,
+		k[i] = rt_test_key(t[i], (double)(i % 2), -1, 0.2, 1, 0.2,
 			   RT_INTERP_BEZIER, RT_HANDLE_FREE);
 	set_init(&s, 1);
-	curve_init(&s.curves[0], "z", k, 8, 1);
+	rt_test_curve_init(&s.curves[0], "z", k, 8, 1);
 	rt_params_default(&p);
 	assert_int_equal(rt_retime(&s, hpairs, 3, &p, &out), 0);
 	/* The authors clamped these keys onto the first and last new frames;

@@ -35,7 +35,7 @@
 #include "core/retime.h"
 #include "core/signal.h"
 #include "formats/curves_json.h"
-#include "formats/signal_csv.h"
+#include "rt_test_curves.h"
 #include "rt_test_data.h"
 
 #define N_ARRAY(a) (sizeof(a) / sizeof((a)[0]))
@@ -72,28 +72,10 @@ static void add_file(const char *label, const char *path)
 	n_sets++;
 }
 
-static struct rt_key key(double t, double v, double lx, double ly, double rx,
-			 double ry, enum rt_interp in, enum rt_handle type)
-{
-	return (struct rt_key){
-		.t = t, .v = v,
-		.hl = { t + lx, v + ly }, .hr = { t + rx, v + ry },
-		.interp = in, .hl_type = type, .hr_type = type, .src = -1,
-	};
-}
-
 static void add_curve(struct rt_curveset *s, const char *name,
 		      const struct rt_key *k, size_t n)
 {
-	struct rt_curve *c = &s->curves[s->n++];
-
-	c->name = strdup(name);
-	c->keys = malloc(n * sizeof(*k));
-	assert_non_null(c->name);
-	assert_non_null(c->keys);
-	memcpy(c->keys, k, n * sizeof(*k));
-	c->n_keys = n;
-	c->retime = 1;
+	rt_test_curve_init(&s->curves[s->n++], name, k, n, 1);
 }
 
 /* A bouncing ball (steep vector contacts, auto-clamped tops, one small
@@ -104,45 +86,45 @@ static void add_generated(void)
 	const enum rt_interp B = RT_INTERP_BEZIER, L = RT_INTERP_LINEAR,
 			     C = RT_INTERP_CONSTANT;
 	const struct rt_key ball[] = {
-		key(1, 0, -3, 1.2, 3, 1.2, B, RT_HANDLE_FREE),
-		key(12, 2.0, -4, 0, 4, 0, B, RT_HANDLE_AUTO_CLAMPED),
-		key(24, 0, -1.5, 1.8, 1.5, 1.8, B, RT_HANDLE_FREE),
-		key(32, 0.77, -2.5, 0, 2.5, 0, B, RT_HANDLE_AUTO_CLAMPED),
-		key(40, 0, -1.5, 1.4, 1.5, 1.4, B, RT_HANDLE_FREE),
-		key(47, 0.3, -2, 0, 2, 0, B, RT_HANDLE_AUTO_CLAMPED),
-		key(55, 0, -2, 0, 2, 0, B, RT_HANDLE_VECTOR),
-		key(70, 0, -5, 0, 5, 0, B, RT_HANDLE_AUTO_CLAMPED),
+		rt_test_key(1, 0, -3, 1.2, 3, 1.2, B, RT_HANDLE_FREE),
+		rt_test_key(12, 2.0, -4, 0, 4, 0, B, RT_HANDLE_AUTO_CLAMPED),
+		rt_test_key(24, 0, -1.5, 1.8, 1.5, 1.8, B, RT_HANDLE_FREE),
+		rt_test_key(32, 0.77, -2.5, 0, 2.5, 0, B, RT_HANDLE_AUTO_CLAMPED),
+		rt_test_key(40, 0, -1.5, 1.4, 1.5, 1.4, B, RT_HANDLE_FREE),
+		rt_test_key(47, 0.3, -2, 0, 2, 0, B, RT_HANDLE_AUTO_CLAMPED),
+		rt_test_key(55, 0, -2, 0, 2, 0, B, RT_HANDLE_VECTOR),
+		rt_test_key(70, 0, -5, 0, 5, 0, B, RT_HANDLE_AUTO_CLAMPED),
 	};
 	const struct rt_key aligned[] = {
-		key(0, 0, -2, -1, 2, 1, B, RT_HANDLE_ALIGNED),
-		key(18, 3, -3, -0.5, 3, 0.5, B, RT_HANDLE_ALIGNED),
-		key(33, -1, -4, 2, 4, -2, B, RT_HANDLE_ALIGNED),
-		key(61, 2, -5, 0.3, 5, -0.3, B, RT_HANDLE_ALIGNED),
+		rt_test_key(0, 0, -2, -1, 2, 1, B, RT_HANDLE_ALIGNED),
+		rt_test_key(18, 3, -3, -0.5, 3, 0.5, B, RT_HANDLE_ALIGNED),
+		rt_test_key(33, -1, -4, 2, 4, -2, B, RT_HANDLE_ALIGNED),
+		rt_test_key(61, 2, -5, 0.3, 5, -0.3, B, RT_HANDLE_ALIGNED),
 	};
 	const struct rt_key broken[] = {
-		key(5, 1, -2, 0.5, 2, 2, B, RT_HANDLE_FREE),
-		key(26, -2, -3, 3, 6, 1, B, RT_HANDLE_FREE),
-		key(44, 0.5, -1, -1, 4, 3, B, RT_HANDLE_FREE),
-		key(66, 0, -2, 0.1, 2, -0.1, B, RT_HANDLE_FREE),
+		rt_test_key(5, 1, -2, 0.5, 2, 2, B, RT_HANDLE_FREE),
+		rt_test_key(26, -2, -3, 3, 6, 1, B, RT_HANDLE_FREE),
+		rt_test_key(44, 0.5, -1, -1, 4, 3, B, RT_HANDLE_FREE),
+		rt_test_key(66, 0, -2, 0.1, 2, -0.1, B, RT_HANDLE_FREE),
 	};
 	const struct rt_key autok[] = {
-		key(3, 0, -2, 0, 2, 0, B, RT_HANDLE_AUTO),
-		key(20, 5, -3, -1, 3, 1, B, RT_HANDLE_AUTO),
-		key(41, 1, -3, 0.8, 3, -0.8, B, RT_HANDLE_AUTO),
-		key(58, 4, -2, 0, 2, 0, B, RT_HANDLE_AUTO),
+		rt_test_key(3, 0, -2, 0, 2, 0, B, RT_HANDLE_AUTO),
+		rt_test_key(20, 5, -3, -1, 3, 1, B, RT_HANDLE_AUTO),
+		rt_test_key(41, 1, -3, 0.8, 3, -0.8, B, RT_HANDLE_AUTO),
+		rt_test_key(58, 4, -2, 0, 2, 0, B, RT_HANDLE_AUTO),
 	};
 	const struct rt_key linear[] = {
-		key(2, 0, -1, 0, 1, 0, L, RT_HANDLE_VECTOR),
-		key(30, 10, -1, 0, 1, 0, L, RT_HANDLE_VECTOR),
-		key(50, 4, -1, 0, 1, 0, L, RT_HANDLE_VECTOR),
-		key(64, 6, -1, 0, 1, 0, L, RT_HANDLE_VECTOR),
+		rt_test_key(2, 0, -1, 0, 1, 0, L, RT_HANDLE_VECTOR),
+		rt_test_key(30, 10, -1, 0, 1, 0, L, RT_HANDLE_VECTOR),
+		rt_test_key(50, 4, -1, 0, 1, 0, L, RT_HANDLE_VECTOR),
+		rt_test_key(64, 6, -1, 0, 1, 0, L, RT_HANDLE_VECTOR),
 	};
 	const struct rt_key stepped[] = {
-		key(0, 1, -1, 0.3, 1, 0.3, C, RT_HANDLE_FREE),
-		key(16, 2, -1, 0.3, 1, 0.3, C, RT_HANDLE_FREE),
-		key(29, 3, -1, 0.3, 1, 0.3, C, RT_HANDLE_FREE),
-		key(52, 4, -1, 0.3, 1, 0.3, B, RT_HANDLE_FREE),
-		key(63, 5, -2, 1, 2, 1, C, RT_HANDLE_FREE),
+		rt_test_key(0, 1, -1, 0.3, 1, 0.3, C, RT_HANDLE_FREE),
+		rt_test_key(16, 2, -1, 0.3, 1, 0.3, C, RT_HANDLE_FREE),
+		rt_test_key(29, 3, -1, 0.3, 1, 0.3, C, RT_HANDLE_FREE),
+		rt_test_key(52, 4, -1, 0.3, 1, 0.3, B, RT_HANDLE_FREE),
+		rt_test_key(63, 5, -2, 1, 2, 1, C, RT_HANDLE_FREE),
 	};
 	struct set *st = &sets[n_sets++];
 
@@ -510,10 +492,10 @@ static void stretched_hop_is_clamped(void **state)
 {
 	struct rt_curveset s = { .fps = 24 };
 	const struct rt_key hop[] = {
-		key(0, 0, -1.5, -1.4, 1.5, 1.4, RT_INTERP_BEZIER, RT_HANDLE_ALIGNED),
-		key(8, 0.77, -2.5, 0, 2.5, 0, RT_INTERP_BEZIER, RT_HANDLE_AUTO_CLAMPED),
-		key(16, 0, -1.5, 1.4, 1.5, 1.4, RT_INTERP_BEZIER, RT_HANDLE_FREE),
-		key(30, 0, -3, 0, 3, 0, RT_INTERP_BEZIER, RT_HANDLE_AUTO_CLAMPED),
+		rt_test_key(0, 0, -1.5, -1.4, 1.5, 1.4, RT_INTERP_BEZIER, RT_HANDLE_ALIGNED),
+		rt_test_key(8, 0.77, -2.5, 0, 2.5, 0, RT_INTERP_BEZIER, RT_HANDLE_AUTO_CLAMPED),
+		rt_test_key(16, 0, -1.5, 1.4, 1.5, 1.4, RT_INTERP_BEZIER, RT_HANDLE_FREE),
+		rt_test_key(30, 0, -3, 0, 3, 0, RT_INTERP_BEZIER, RT_HANDLE_AUTO_CLAMPED),
 	};
 	const struct rt_frame_pair w[] = { { 0, 0 }, { 16, 48 }, { 30, 62 } };
 	struct rt_retime_out plain, o;
@@ -563,22 +545,6 @@ static void stretched_hop_is_clamped(void **state)
 
 /* ---- end to end on the real takes ---- */
 
-static void load_series(const char *scene, const char *file,
-			struct rt_series *out)
-{
-	struct rt_csv_signal sig = { 0 };
-	struct rt_fmt_err e = { 0 };
-	double rate;
-
-	if (rt_signal_csv_read(rt_test_pair_file(scene, file), NULL, &sig,
-			       &e) != 0)
-		fail_msg("%s", e.msg);
-	assert_int_equal(rt_signal_rate(sig.t_s, sig.n, &rate), 0);
-	assert_int_equal(rt_signal_resample(sig.t_s, sig.v, sig.n, sig.t_s[0],
-					    sig.t_s[sig.n - 1], rate, out), 0);
-	rt_csv_signal_clear(&sig);
-}
-
 /* s delayed by d samples: d copies of its first value in front, same t0. */
 static void delayed(const struct rt_series *s, size_t d, struct rt_series *out)
 {
@@ -608,7 +574,7 @@ static void take_against_itself(const char *scene, const char *file,
 		    (!st && !strcmp(sets[i].label, "generated")))
 			st = &sets[i];
 	assert_non_null(st);
-	load_series(scene, file, &ref);
+	rt_test_load_series(scene, file, &ref);
 	delayed(&ref, d, &new_);
 	shift = (double)d / ref.rate_hz * st->s.fps;
 	rt_params_default(&p);
