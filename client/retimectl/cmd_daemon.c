@@ -459,8 +459,7 @@ void ctl_help_export(void)
 	ctl_dprint_options(EXPORT_MASK);
 }
 
-/* text to path through a temporary file renamed over it. 0 or -errno. */
-static int write_text(const char *path, const char *text)
+int ctl_write_text(const char *path, const char *text)
 {
 	size_t n = strlen(text), tl = strlen(path) + 16;
 	mode_t mask;
@@ -525,7 +524,7 @@ int ctl_cmd_export(int argc, char **argv)
 	r = ctl_connect(o.socket, o.timeout_s, o.json, &c);
 	if (r == 0 && (r = rt_client_take_export(c, o.pos[0], &csv, &meta, &err)) < 0)
 		r = ctl_fail_call(r, &err, o.json);
-	if (r == 0 && (r = write_text(o.out, csv)) < 0) {
+	if (r == 0 && (r = ctl_write_text(o.out, csv)) < 0) {
 		ctl_err("%s: cannot write: %s", o.out, strerror(-r));
 		r = CTL_EXIT_INPUT;
 	}

@@ -121,7 +121,6 @@ static int fetch_one(rt_client *c, const char *id, struct fetched *f, int k,
 	struct rt_client_error err = { 0 };
 	json_t *meta = NULL;
 	char *csv = NULL;
-	FILE *out;
 	int r = rt_client_take_export(c, id, &csv, &meta, &err);
 
 	if (r < 0) {
@@ -130,10 +129,7 @@ static int fetch_one(rt_client *c, const char *id, struct fetched *f, int k,
 		return r;
 	}
 	snprintf(f->path[k], sizeof(f->path[k]), "%s/%.64s.csv", f->dir, id);
-	out = fopen(f->path[k], "w");
-	r = out && fputs(csv, out) >= 0 ? 0 : -errno;
-	if (out && fclose(out) != 0 && r == 0)
-		r = -errno;
+	r = ctl_write_text(f->path[k], csv);
 	if (r == 0 && !given &&
 	    json_is_number(json_object_get(meta, "frame_at_t0")))
 		*at0 = json_number_value(json_object_get(meta, "frame_at_t0"));

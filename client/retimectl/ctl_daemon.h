@@ -95,6 +95,10 @@ void ctl_err_rename(struct rt_client_error *err, const char *param,
  * fails. */
 int ctl_print_json(const json_t *j);
 
+/* text to path ("-" = standard output) through a temporary file renamed
+ * over it: whole or not at all. 0 or -errno. */
+int ctl_write_text(const char *path, const char *text);
+
 /* Members of a TakeMeta, "" / NAN / 0 when missing. */
 const char *ctl_jstr(const json_t *o, const char *key);
 double ctl_jnum(const json_t *o, const char *key);
