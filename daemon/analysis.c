@@ -168,7 +168,12 @@ static int correspond(const struct rtd_sig_in *ref,
 	if ((r = check_cells(grid, max_cells, err)) < 0)
 		return r;
 	r = rt_correspond(&run->ref, &run->new_, p, &run->corr);
-	if (r < 0)
+	/* No pair at all is refused here, for correspond and retime alike:
+	 * the curves are never warped by the path's end points alone. */
+	if (r == RT_ENOMATCH)
+		rt_rpc_err_msg(err, r, "no impulse of the reference matched one "
+			       "of the new take (nothing was retimed)");
+	else if (r < 0)
 		rt_rpc_err_msg(err, r, "correspondence failed: %s", rt_strerror(r));
 	return r;
 }
@@ -251,11 +256,7 @@ int rtd_analysis_retime(const struct rtd_sig_in *ref,
 		 * document says applied: false, as retimectl's does. */
 		r = rt_apply_corr(run.corr, &run.in, in->ref_frame_at_t0,
 				  in->new_frame_at_t0, p, &run.applied);
-		if (r == RT_ENOMATCH)
-			rt_rpc_err_msg(err, r, "no impulse of the reference "
-				       "matched one of the new take: the "
-				       "curves were not retimed");
-		else if (r < 0)
+		if (r < 0)
 			rt_rpc_err_msg(err, r, "retiming failed: %s", rt_strerror(r));
 	}
 	if (r == 0)

@@ -39,14 +39,14 @@ static void print_uptime(double s)
 	printf("up %ld:%02ld:%02ld", t / 3600, t / 60 % 60, t % 60);
 }
 
-/* A camera that is configured but absent (or not open yet) has a device
- * and nothing else: only what the daemon knows is printed, never "nan". */
 /* A counter the daemon leaves out counts nothing. */
 static double zero_nan(double v)
 {
 	return isfinite(v) ? v : 0;
 }
 
+/* A camera that is configured but absent (or not open yet) has a device
+ * and nothing else: only what the daemon knows is printed, never "nan". */
 static void print_camera(const json_t *cam)
 {
 	const json_t *drops = json_object_get(cam, "drops");

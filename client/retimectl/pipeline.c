@@ -81,8 +81,9 @@ int ctl_run_correspond(const struct ctl_opts *o, struct ctl_run *run)
 		return CTL_EXIT_INPUT;
 	r = rt_correspond(&run->ref, &run->new_, &o->params, &run->corr);
 	if (r == RT_ENOMATCH) {
-		ctl_err("%s and %s: no impulse of one take matches one of the other (%s); nothing to retime by",
-			o->ref, o->new_, rt_strerror(r));
+		ctl_err("%s and %s: no impulse of one take matches one of the other "
+			"(try another --column, or check the takes); nothing retimed",
+			o->ref, o->new_);
 		return CTL_EXIT_INPUT;
 	}
 	if (r < 0) {
@@ -152,12 +153,6 @@ int ctl_run_retime(const struct ctl_opts *o, struct ctl_run *run)
 			      o->new_frame_at_t0, &o->params, &run->applied);
 
 	warn_edits(run);
-	if (r == RT_ENOMATCH) {
-		ctl_err("%s: not retimed: no impulse of %s matched one of %s "
-			"(try another --column, or check the takes); nothing "
-			"written", o->curves, o->ref, o->new_);
-		return CTL_EXIT_INPUT;
-	}
 	if (r < 0) {
 		ctl_err("%s: retiming failed: %s", o->curves, rt_strerror(r));
 		return CTL_EXIT_INPUT;
