@@ -10,6 +10,7 @@
 #include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <libgen.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -164,21 +165,13 @@ static int check_ours(const char *path)
  * (/tmp: only an entry's owner may rename it). */
 static int check_parent(const char *state_dir)
 {
-	char parent[RTD_PATH_BUF];
+	char buf[RTD_PATH_BUF];
+	const char *parent;
 	struct stat st;
-	char *slash;
 
-	if ((size_t)snprintf(parent, sizeof(parent), "%s", state_dir) >=
-	    sizeof(parent))
+	if ((size_t)snprintf(buf, sizeof(buf), "%s", state_dir) >= sizeof(buf))
 		return -ENAMETOOLONG;
-	while ((slash = strrchr(parent, '/')) && slash[1] == '\0' &&
-	       slash != parent)
-		*slash = '\0';
-	slash = strrchr(parent, '/');
-	if (!slash)
-		snprintf(parent, sizeof(parent), ".");
-	else
-		slash[slash == parent] = '\0';
+	parent = dirname(buf);	/* trailing slashes, "/" and "x" as POSIX says */
 	if (stat(parent, &st) < 0)
 		return -errno;
 	if ((st.st_mode & (S_IWGRP | S_IWOTH)) && !(st.st_mode & S_ISVTX)) {
