@@ -59,7 +59,7 @@ int rtd_analysis_params(const json_t *obj, struct rt_params *p,
 
 		snprintf(field, sizeof(field), "params.%s", name);
 		if (!rt_params_known(name)) {
-			char list[800], expected[820];
+			char list[RT_PARAMS_NAMES_MAX], expected[RT_PARAMS_NAMES_MAX + 16];
 
 			rt_params_names(list, sizeof(list));
 			snprintf(expected, sizeof(expected), "one of: %s", list);

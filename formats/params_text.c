@@ -87,7 +87,7 @@ static const struct row rows[] = {
 	       "clamp handles so no retimed segment leaves its value range (1)"),
 	SWITCH(authors_compat,
 	       "retime as the authors did: keys onto the impulses, end points in the warp, no clamp (0)"),
-	/* issue 12; last, so the unknown-name list keeps the common ones */
+	/* the correspondence's instants, local ΔE and hypotheses (issue 12) */
 	REAL(local_weight, 0, FINITE,
 	     "share of the local ΔE (detours within local_window_s of the path) added to the global ΔE (0)"),
 	REAL(local_window_s, 0, FINITE,
@@ -175,7 +175,7 @@ int rt_params_known(const char *name)
 
 static int unknown_name(const char *name, struct rt_fmt_err *e)
 {
-	char list[800];
+	char list[RT_PARAMS_NAMES_MAX];
 
 	rt_params_names(list, sizeof(list));
 	rt_fmt_err_set(e, "", 0, 0,

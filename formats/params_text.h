@@ -27,7 +27,9 @@ const struct rt_param_info *rt_param_info_at(size_t i);
 /* 1 when name is a parameter. */
 int rt_params_known(const char *name);
 /* "delta_e_min, area_max_pct, ...": every name, in table order. 0, or
- * -ENAMETOOLONG when size is too small (buf then holds a prefix). */
+ * -ENAMETOOLONG when size is too small (buf then holds a prefix).
+ * RT_PARAMS_NAMES_MAX always holds them (tests/unit/test_formats.c). */
+#define RT_PARAMS_NAMES_MAX 1024
 int rt_params_names(char *buf, size_t size);
 
 /* Sets one field from text. RT_EINPUT with e saying "NAME: …" (unknown

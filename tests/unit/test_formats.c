@@ -682,6 +682,13 @@ static void params_text(void **state)
 	while (rt_param_info_at(n))
 		n++;
 	assert_int_equal(n, 54);	/* every field of struct rt_params */
+	/* The unknown-name messages list them all, never a cut list. */
+	{
+		char names[RT_PARAMS_NAMES_MAX];
+
+		assert_int_equal(rt_params_names(names, sizeof(names)), 0);
+		assert_non_null(strstr(names, "hyp_trust_de"));
+	}
 	j = rt_params_json(&p);
 	assert_int_equal(json_object_size(j), n);
 	assert_string_equal(json_string_value(json_object_get(j, "snap_max_frames")),
