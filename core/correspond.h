@@ -118,6 +118,9 @@ const char *rt_edit_kind_name(enum rt_edit_kind k);	/* "crop-after", … */
  * n_edits_before. O(n). */
 double rt_corr_ref_time_original(const struct rt_corr *c, double t_s,
 				 size_t n);
+/* An unmatched impulse's time on its own take's timeline (a reference one
+ * carried back through the edits made before it was found). */
+double rt_unmatched_time(const struct rt_corr *c, const struct rt_unmatched *u);
 
 /* One correspondence pass without §5 handling, on normalized inputs:
  * the building block of rt_correspond (exposed for tests and benches). */

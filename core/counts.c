@@ -424,3 +424,9 @@ double rt_corr_ref_time_original(const struct rt_corr *c, double t_s,
 	}
 	return t_s;
 }
+
+double rt_unmatched_time(const struct rt_corr *c, const struct rt_unmatched *u)
+{
+	return u->take == RT_TAKE_REF ?
+		rt_corr_ref_time_original(c, u->t_s, u->n_edits_before) : u->t_s;
+}

@@ -62,19 +62,11 @@ static json_t *margin_json(double m)
 	return isinf(m) && m > 0 ? json_string("inf") : rt_json_number(m);
 }
 
-/* An unmatched impulse's time on its take's own timeline: a reference
- * impulse found after edits is carried back through them. */
-static double unmatched_t(const struct rt_corr *c, const struct rt_unmatched *u)
-{
-	return u->take == RT_TAKE_REF ?
-		rt_corr_ref_time_original(c, u->t_s, u->n_edits_before) : u->t_s;
-}
-
 static json_t *unmatched_json(const struct rt_corr *c,
 			      const struct rt_unmatched *u)
 {
 	return json_pack("{s:s,s:o,s:s,s:o,s:o}", "take", rt_take_name(u->take),
-			 "t", rt_json_number(unmatched_t(c, u)),
+			 "t", rt_json_number(rt_unmatched_time(c, u)),
 			 "action", rt_unmatched_action(c, u),
 			 "height", rt_json_number(u->cost),
 			 "margin", margin_json(u->margin));
@@ -205,7 +197,7 @@ static json_t *unmatched_frames_json(const struct rt_retime_report *r,
 {
 	double at0 = u->take == RT_TAKE_REF ? r->ref_frame_at_t0 :
 		r->new_frame_at_t0;
-	double t = unmatched_t(r->corr, u);
+	double t = rt_unmatched_time(r->corr, u);
 
 	return json_pack("{s:s,s:o,s:o,s:s,s:o,s:o}", "take", rt_take_name(u->take),
 			 "t", rt_json_number(t),

@@ -96,11 +96,9 @@ static int seen_before(const struct rt_corr *c, size_t i, double t, double dt)
 {
 	for (size_t j = 0; j < i; j++) {
 		const struct rt_unmatched *v = &c->unmatched[j];
-		double tv = v->take == RT_TAKE_REF ?
-			rt_corr_ref_time_original(c, v->t_s, v->n_edits_before) :
-			v->t_s;
 
-		if (v->take == c->unmatched[i].take && fabs(tv - t) < dt)
+		if (v->take == c->unmatched[i].take &&
+		    fabs(rt_unmatched_time(c, v) - t) < dt)
 			return 1;
 	}
 	return 0;
@@ -114,9 +112,7 @@ static void print_unmatched(const struct rt_corr *c, double rate_hz)
 	       "  take      t (s)   height   margin  action\n");
 	for (size_t i = 0; i < c->n_unmatched; i++) {
 		const struct rt_unmatched *u = &c->unmatched[i];
-		double t = u->take == RT_TAKE_REF ?
-			rt_corr_ref_time_original(c, u->t_s, u->n_edits_before) :
-			u->t_s;
+		double t = rt_unmatched_time(c, u);
 		char m[16] = "       -";	/* a bar: no hypothesis */
 
 		if (seen_before(c, i, t, 1.5 / rate_hz))
