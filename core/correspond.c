@@ -10,21 +10,29 @@
  * Each accepted peak then moves along the path to where both takes peak
  * (refine_instants), at sub-sample precision where the fit supports it.
  * Optionally (local_weight) ΔE gains a local term: detours within a band
- * around the path.
+ * around the path. Noise-relative evidence: a match needs both takes
+ * peak_gate_sigmas noise levels high; below the ΔE threshold a rescue
+ * tier keeps cells both takes show rescue_sigmas high (low SNR only,
+ * where no match is near, flagged rescued).
  *
  * Around the passes (rt_correspond): after a first pass, which impulses
  * one take lacks is decided as a hypothesis on the takes' impulse
  * candidates (hypotheses.h); the reference is edited to match (segment
  * repeated, removed, or cropped) and matched once more. When the first
  * pass's clear pairs outvote the hypothesis (or the candidates are too
- * many), the method's §5 bars decide instead: high-cost cells far from
+ * many; never a hypothesis that leaves no clear candidate out), the
+ * method's §5 bars decide instead: high-cost cells far from
  * any accepted peak, the Sobel gradient of the cost map there saying
  * which take holds the extra, edit and rematch at most params.max_rounds
- * times. No pair at all is RT_ENOMATCH, never an empty result.
+ * times. When the hypothesis stands and edits nothing but the path
+ * misses one of its clear pairs, the takes are matched again in a band
+ * of guide_radius_s around its pairs (guided_round). No pair at all is
+ * RT_ENOMATCH, never an empty result.
  *
  * Costs: a pass is O(band cells) time and memory (see dtw.h) plus
  * O(candidates * (na + nb)) for detours; the hypothesis O(candidates *
- * band) (hypotheses.h); one more pass when it edits. */
+ * band) (hypotheses.h); one more pass when it edits or guides (the
+ * guided one on a band of 2 guide_radius_s + 1 cells a column). */
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
@@ -49,6 +57,15 @@ const char *rt_edit_kind_name(enum rt_edit_kind k)
 		return "remove";
 	}
 	return "unknown";
+}
+
+size_t rt_corr_n_rescued(const struct rt_corr *c)
+{
+	size_t n = 0;
+
+	for (size_t i = 0; i < c->n_pairs; i++)
+		n += c->pairs[i].rescued != 0;
+	return n;
 }
 
 void rt_corr_free(struct rt_corr *c)
@@ -192,6 +209,13 @@ struct pass {
 	size_t			scale;	/* dtw.h scale: 0 cell, 1 3x3 square */
 	double			*area;	/* detour area %, NAN = not computed */
 	double			rect;	/* (na-1)(nb-1) */
+	const double		*z[2];	/* the takes the DTW saw */
+	size_t			nz[2];
+	double			noise[2];	/* their noise levels */
+	double			height[2];	/* their impulses' H */
+	int			rescue;	/* the rescue tier's test (passes) */
+	const struct rt_match	*have;	/* ... and the matches it adds to */
+	size_t			n_have;
 };
 
 static int is_local_max(const struct pass *ps, size_t k,
@@ -314,11 +338,64 @@ static struct rt_match match_at(const struct pass *ps, size_t k,
 	};
 }
 
+static double peak_abs(const double *v, size_t n, size_t at, size_t w)
+{
+	double m = 0;
+
+	for (size_t i = at > w ? at - w : 0; i <= at + w && i < n; i++)
+		m = fmax(m, fabs(v[i]));
+	return m;
+}
+
+static double ratio(double x, double unit)
+{
+	return unit > 0 ? x / unit : INFINITY;
+}
+
+/* The lower take's height at path cell k (within ±2 samples), in its
+ * noise levels. */
+static double peak_sigmas(const struct pass *ps, size_t k)
+{
+	double ha = peak_abs(ps->z[0], ps->nz[0], ps->path[k].x, 2);
+	double hb = peak_abs(ps->z[1], ps->nz[1], ps->path[k].y, 2);
+
+	return fmin(ratio(ha, ps->noise[0]), ratio(hb, ps->noise[1]));
+}
+
+/* ΔE says the path is locked at a cell; at low SNR noise locks it too,
+ * and a faint impulse may not. Both takes' heights over their noise
+ * decide with it: below peak_gate_sigmas no match; at rescue_sigmas and
+ * above, in the rescue tier, a ΔE under the threshold but above
+ * rescue_delta_e will do. */
+static int passes(const struct pass *ps, size_t k, const struct rt_params *p)
+{
+	double s = p->peak_gate_sigmas > 0 || p->rescue_sigmas > 0 ?
+		   peak_sigmas(ps, k) : INFINITY;
+
+	if (p->peak_gate_sigmas > 0 && !(s >= p->peak_gate_sigmas))
+		return 0;
+	if (!ps->rescue)
+		return ps->de[k] > p->delta_e_min;
+	return s >= p->rescue_sigmas && ps->de[k] > p->rescue_delta_e &&
+	       !(ps->de[k] > p->delta_e_min);
+}
+
+/* A tier that only adds where no match is near (merge_scales) need not
+ * pay for the detours of cells that would be dropped. */
+static int near_have(const struct pass *ps, size_t k, size_t w)
+{
+	for (size_t j = 0; j < ps->n_have; j++)
+		if (dist(ps->path[k].x, ps->have[j].ref_index) <= w ||
+		    dist(ps->path[k].y, ps->have[j].new_index) <= w)
+			return 1;
+	return 0;
+}
+
 static int find_peaks(struct pass *ps, double rate_hz,
 		      const struct rt_params *p, struct rt_match **ret,
 		      size_t *ret_n)
 {
-	size_t n = 0, cap = 16;
+	size_t n = 0, cap = 16, w = (size_t)lround(p->suppress_s * rate_hz);
 	struct rt_match *m = malloc(cap * sizeof(*m));
 
 	if (!m)
@@ -326,8 +403,8 @@ static int find_peaks(struct pass *ps, double rate_hz,
 	for (size_t k = 1; k + 1 < ps->n_path; k++) {
 		double a;
 
-		if (!(ps->de[k] > p->delta_e_min) || !is_local_max(ps, k, p) ||
-		    on_border(ps, k))
+		if (!passes(ps, k, p) || !is_local_max(ps, k, p) ||
+		    on_border(ps, k) || near_have(ps, k, w))
 			continue;
 		a = candidate_area(ps, k, p);
 		if (!(a < p->area_max_pct))
@@ -343,20 +420,12 @@ static int find_peaks(struct pass *ps, double rate_hz,
 			cap *= 2;
 		}
 		m[n] = match_at(ps, k, rate_hz);
+		m[n].rescued = ps->rescue;
 		m[n++].area_pct = a;
 	}
-	*ret_n = suppress(m, n, (size_t)lround(p->suppress_s * rate_hz));
+	*ret_n = suppress(m, n, w);
 	*ret = m;
 	return 0;
-}
-
-static double peak_abs(const double *v, size_t n, size_t at, size_t w)
-{
-	double m = 0;
-
-	for (size_t i = at > w ? at - w : 0; i <= at + w && i < n; i++)
-		m = fmax(m, fabs(v[i]));
-	return m;
 }
 
 /* A broad impulse (a few samples wide) leaves a wide passage where
@@ -402,13 +471,29 @@ static size_t merge_scales(struct rt_match *m, size_t n,
 	return total;
 }
 
+/* The n_more peaks of another scale or tier join the n in *m where none
+ * of those is near (merge_scales). */
+static int add_peaks(struct rt_match **m, size_t *n,
+		     const struct rt_match *more, size_t n_more, double rate_hz,
+		     const struct rt_params *p)
+{
+	struct rt_match *t = realloc(*m, (*n + n_more + 1) * sizeof(**m));
+
+	if (!t)
+		return -ENOMEM;
+	*m = t;
+	*n = merge_scales(*m, *n, more, n_more,
+			  (size_t)lround(p->suppress_s * rate_hz));
+	return 0;
+}
+
 static int square_peaks(struct pass *cell, const double *a, size_t na,
 			const double *b, size_t nb, double rate_hz,
 			const struct rt_params *p, struct rt_match **m,
 			size_t *n)
 {
 	struct pass sq = *cell;
-	struct rt_match *msq = NULL, *t;
+	struct rt_match *msq = NULL;
 	size_t nsq = 0;
 	int r = -ENOMEM;
 
@@ -422,20 +507,38 @@ static int square_peaks(struct pass *cell, const double *a, size_t na,
 	r = square_scores(&sq, a, na, b, nb, p);
 	if (r == 0)
 		r = find_peaks(&sq, rate_hz, p, &msq, &nsq);
-	if (r < 0)
-		goto out;
-	t = realloc(*m, (*n + nsq + 1) * sizeof(**m));
-	if (!t) {
-		r = -ENOMEM;
-		goto out;
-	}
-	*m = t;
-	*n = merge_scales(*m, *n, msq, nsq,
-			  (size_t)lround(p->suppress_s * rate_hz));
+	if (r == 0)
+		r = add_peaks(m, n, msq, nsq, rate_hz, p);
 out:
 	free(msq);
 	free(sq.de);
 	free(sq.area);
+	return r;
+}
+
+/* The rescue tier: impulses both takes show clearly, at a ΔE below the
+ * threshold, added where no peak of either scale is near, so every
+ * regular match keeps its place. */
+static int rescue_peaks(struct pass *cell, double rate_hz,
+			const struct rt_params *p, struct rt_match **m,
+			size_t *n)
+{
+	struct pass rs = *cell;
+	struct rt_match *mr = NULL;
+	size_t nr = 0;
+	int r;
+
+	if (!(p->rescue_sigmas > 0) ||
+	    !(fmin(ratio(rs.height[0], rs.noise[0]),
+		   ratio(rs.height[1], rs.noise[1])) < p->rescue_snr_max))
+		return 0;
+	rs.rescue = 1;
+	rs.have = *m;
+	rs.n_have = *n;
+	r = find_peaks(&rs, rate_hz, p, &mr, &nr);
+	if (r == 0)
+		r = add_peaks(m, n, mr, nr, rate_hz, p);
+	free(mr);
 	return r;
 }
 
@@ -615,6 +718,29 @@ static void refine_instants(const struct pass *ps, const double *a,
 	}
 }
 
+/* Each take's noise level and typical impulse height (hypotheses.h). */
+static int pass_noise(struct pass *ps, const double *a, size_t na,
+		      const double *b, size_t nb, double rate_hz,
+		      const struct rt_params *p)
+{
+	size_t w = (size_t)lround(p->suppress_s * rate_hz), n;
+	struct rt_imp *m;
+
+	ps->z[0] = a;
+	ps->z[1] = b;
+	ps->nz[0] = na;
+	ps->nz[1] = nb;
+	for (int t = 0; t < 2; t++) {
+		int r = rt_hyp_candidates(ps->z[t], ps->nz[t], w, p, &m, &n,
+					  &ps->height[t], &ps->noise[t]);
+
+		if (r < 0)
+			return r;
+		free(m);
+	}
+	return 0;
+}
+
 static int pass_fill(struct rt_corr *c, struct pass *ps, const double *a,
 		     size_t na, const double *b, size_t nb, double rate_hz,
 		     const struct rt_params *p)
@@ -639,6 +765,8 @@ static int pass_fill(struct rt_corr *c, struct pass *ps, const double *a,
 	if (r == 0 && p->square_weight > 0)
 		r = square_peaks(ps, a, na, b, nb, rate_hz, p, &c->pairs,
 				 &c->n_pairs);
+	if (r == 0)
+		r = rescue_peaks(ps, rate_hz, p, &c->pairs, &c->n_pairs);
 	if (r < 0)
 		return r;
 	refine_instants(ps, a, na, b, nb, rate_hz, p, c->pairs, c->n_pairs);
@@ -652,34 +780,28 @@ static int pass_fill(struct rt_corr *c, struct pass *ps, const double *a,
 	return 0;
 }
 
-int rt_correspond_pass(const double *a, size_t na, const double *b,
-		       size_t nb, double rate_hz, const struct rt_params *p,
-		       struct rt_corr **ret)
+/* One pass on the band [lo, hi] (NULL: the full grid); lo and hi are
+ * the caller's. */
+static int pass_on_band(const double *a, size_t na, const double *b,
+			size_t nb, double rate_hz, const struct rt_params *p,
+			const uint32_t *lo, const uint32_t *hi,
+			struct rt_corr **ret)
 {
-	RT_CLEANUP(rt_freep) uint32_t *lo = NULL;
-	RT_CLEANUP(rt_freep) uint32_t *hi = NULL;
 	struct pass ps = { 0 };
-	struct rt_corr *c;
+	struct rt_corr *c = calloc(1, sizeof(*c));
 	int r;
 
-	if (na < 2 || nb < 2)
-		return RT_ESHORT;
-	if (!(rate_hz > 0))
-		return -EINVAL;
-	c = calloc(1, sizeof(*c));
 	if (!c)
 		return -ENOMEM;
-	if (!fits(na, nb, p)) {
-		r = make_band(a, na, b, nb, p, &lo, &hi);
-		if (r < 0)
-			goto fail;
-		c->banded = 1;
-	}
+	c->banded = lo != NULL;
 	r = rt_dtw_new(a, na, b, nb, lo, hi, &ps.dtw);
 	if (r < 0)
 		goto fail;
 	ps.n_path = rt_dtw_path(ps.dtw, &ps.path);
 	ps.rect = (double)(na - 1) * (double)(nb - 1);
+	r = pass_noise(&ps, a, na, b, nb, rate_hz, p);
+	if (r < 0)
+		goto fail;
 	r = pass_fill(c, &ps, a, na, b, nb, rate_hz, p);
 	if (r < 0)
 		goto fail;
@@ -693,6 +815,26 @@ fail:
 	rt_dtw_free(ps.dtw);
 	rt_corr_free(c);
 	return r;
+}
+
+int rt_correspond_pass(const double *a, size_t na, const double *b,
+		       size_t nb, double rate_hz, const struct rt_params *p,
+		       struct rt_corr **ret)
+{
+	RT_CLEANUP(rt_freep) uint32_t *lo = NULL;
+	RT_CLEANUP(rt_freep) uint32_t *hi = NULL;
+	int r;
+
+	if (na < 2 || nb < 2)
+		return RT_ESHORT;
+	if (!(rate_hz > 0))
+		return -EINVAL;
+	if (!fits(na, nb, p)) {
+		r = make_band(a, na, b, nb, p, &lo, &hi);
+		if (r < 0)
+			return r;
+	}
+	return pass_on_band(a, na, b, nb, rate_hz, p, lo, hi, ret);
 }
 
 /* ---- the whole correspondence, with impulse-count handling ---- */
@@ -741,8 +883,11 @@ static void shift_times(struct rt_match *m, double ref_t0, double new_t0)
 	m->new_t_s += new_t0;
 }
 
-static int run_pass(struct session *s, const struct rt_params *p,
-		    struct rt_corr **ret)
+/* A pass on the session's takes; lo, hi a band to keep to (NULL: the
+ * full grid, or the coarse-to-fine band past full_max_cells). */
+static int run_pass_on(struct session *s, const struct rt_params *p,
+		       const uint32_t *lo, const uint32_t *hi,
+		       struct rt_corr **ret)
 {
 	struct rt_corr *c;
 	int r = zscored(&s->ref, &s->refz);
@@ -753,8 +898,10 @@ static int run_pass(struct session *s, const struct rt_params *p,
 	 * whatever its round edits afterwards. */
 	s->pass_edits = s->n_edits;
 	s->pass_ref_t0 = s->ref.t0_s;
-	r = rt_correspond_pass(s->refz, s->ref.n, s->newz.v, s->newz.n,
-			       s->ref.rate_hz, p, &c);
+	r = lo ? pass_on_band(s->refz, s->ref.n, s->newz.v, s->newz.n,
+			      s->ref.rate_hz, p, lo, hi, &c)
+	       : rt_correspond_pass(s->refz, s->ref.n, s->newz.v, s->newz.n,
+				    s->ref.rate_hz, p, &c);
 	if (r < 0)
 		return r;
 	for (size_t i = 0; i < c->n_pairs; i++)
@@ -763,6 +910,12 @@ static int run_pass(struct session *s, const struct rt_params *p,
 	shift_times(&c->anchors[1], s->ref.t0_s, s->newz.t0_s);
 	*ret = c;
 	return 0;
+}
+
+static int run_pass(struct session *s, const struct rt_params *p,
+		    struct rt_corr **ret)
+{
+	return run_pass_on(s, p, NULL, NULL, ret);
 }
 
 static int note_unmatched(struct session *s, const struct rt_bar *bar,
@@ -952,15 +1105,45 @@ static int verdict(const struct rt_hyp *h, const struct rt_match *m,
  * supervisor's tempo change is likelier than a shifted alignment (the
  * authors' bouncing_ball_retiming: four pairs of ΔE 2.2-6.1 against a
  * shift that smooths the tempo). */
+/* Candidates of hyp_sure_sigmas noise levels or more the hypothesis
+ * leaves out. */
+static size_t clear_left_out(const struct rt_hyp *h, const struct rt_params *p)
+{
+	size_t n = 0;
+
+	for (int t = 0; t < 2; t++)
+		for (size_t i = 0, k = 0; i < h->n_cand[t]; i++) {
+			const struct rt_imp *m = &h->cand[t][i];
+
+			while (k < h->n_pair && h->pair[k][t] < i)
+				k++;
+			if (k < h->n_pair && h->pair[k][t] == i)
+				continue;
+			n += m->h >= p->hyp_sure_sigmas * h->noise[t];
+		}
+	return n;
+}
+
 static int outvoted(const struct rt_hyp *h, const struct rt_corr *c,
 		    const struct rt_params *p, size_t tol)
 {
 	double against = 0, with = 0;
 
+	/* A hypothesis that pairs every clear impulse of both takes is not
+	 * outvoted: when the counts agree, a path one impulse over leaves
+	 * an impulse of each take out, which only noise can make cheaper
+	 * (at SNR 8, ΔE 3-6 on such shifted pairs). */
+	if (p->hyp_sure_sigmas > 0 && clear_left_out(h, p) == 0)
+		return 0;
+
 	for (size_t i = 0; i < c->n_pairs; i++) {
 		double de = fmin(c->pairs[i].delta_e, 1e6);
+		int v;
 
-		int v = verdict(h, &c->pairs[i], tol);
+		/* A rescued pair (ΔE under the threshold) has no vote. */
+		if (!(de > p->delta_e_min))
+			continue;
+		v = verdict(h, &c->pairs[i], tol);
 
 		if (v < 0)
 			against += de;
@@ -970,6 +1153,14 @@ static int outvoted(const struct rt_hyp *h, const struct rt_corr *c,
 	return against >= p->hyp_trust_de && against > with;
 }
 
+/* How near a pass pair must be to a hypothesis' pair to be it. */
+static size_t hyp_tol(const struct session *s, const struct rt_params *p)
+{
+	size_t tol = (size_t)lround(p->suppress_s * s->ref.rate_hz / 3);
+
+	return tol < 3 ? 3 : tol;
+}
+
 /* Decides the unmatched impulses on the takes' candidates (hypotheses.h)
  * and edits the reference to match. Declined when the alignment is too
  * big (-E2BIG) or outvoted by the pairs of the first pass c: the
@@ -977,7 +1168,6 @@ static int outvoted(const struct rt_hyp *h, const struct rt_corr *c,
 static int hyp_balance(struct session *s, const struct rt_params *p,
 		       const struct rt_corr *c)
 {
-	size_t tol = (size_t)lround(p->suppress_s * s->ref.rate_hz / 3);
 	struct rt_hyp h;
 	int r = rt_hyp_choose(s->refz, s->ref.n, s->newz.v, s->newz.n,
 			      s->ref.rate_hz, c->path, c->n_path, p, &h);
@@ -986,7 +1176,7 @@ static int hyp_balance(struct session *s, const struct rt_params *p,
 		return HYP_DECLINED;
 	if (r < 0)
 		return r;
-	if (outvoted(&h, c, p, tol < 3 ? 3 : tol)) {
+	if (outvoted(&h, c, p, hyp_tol(s, p))) {
 		s->warnings |= h.n_extra ? RT_CORR_WARN_VETOED : 0;
 		rt_hyp_clear(&h);
 		return HYP_DECLINED;
@@ -1065,6 +1255,126 @@ static int hyp_round(struct session *s, const struct rt_params *p,
 	return r;
 }
 
+/* ---- a pass guided by the hypothesis' pairs ---- */
+
+static int near_path(const struct rt_corr *c, size_t x, size_t y, size_t tol)
+{
+	for (size_t k = 0; k < c->n_path; k++)
+		if (dist(c->path[k].x, x) <= tol && dist(c->path[k].y, y) <= tol)
+			return 1;
+	return 0;
+}
+
+/* The polyline from (0, 0) through the hypothesis' clear pairs (both
+ * candidates at least rescue_sigmas noise levels) to the grid's far
+ * corner, as cells; *ret_missed counts clear pairs the path c misses. */
+static int guide_cells(const struct rt_hyp *h, const struct rt_corr *c,
+		       const struct rt_params *p, size_t na, size_t nb,
+		       size_t far, struct rt_cell **ret, size_t *ret_n,
+		       size_t *ret_missed)
+{
+	struct rt_cell *cl = malloc((na + nb + 1) * sizeof(*cl));
+	size_t n = 0, missed = 0, px = 0, py = 0;
+
+	if (!cl)
+		return -ENOMEM;
+	for (size_t k = 0; k <= h->n_pair; k++) {
+		size_t x = na - 1, y = nb - 1, steps;
+
+		if (k < h->n_pair) {
+			const struct rt_imp *ia = &h->cand[0][h->pair[k][0]];
+			const struct rt_imp *ib = &h->cand[1][h->pair[k][1]];
+
+			if (ia->h < p->rescue_sigmas * h->noise[0] ||
+			    ib->h < p->rescue_sigmas * h->noise[1] ||
+			    ia->at < px || ib->at < py)
+				continue;
+			x = ia->at;
+			y = ib->at;
+			missed += !near_path(c, x, y, far);
+		}
+		steps = dist(x, px) > dist(y, py) ? dist(x, px) : dist(y, py);
+		for (size_t i = 1; i <= steps; i++)
+			cl[n++] = (struct rt_cell){
+				.x = (uint32_t)(px + (x - px) * i / steps),
+				.y = (uint32_t)(py + (y - py) * i / steps),
+			};
+		px = x;
+		py = y;
+	}
+	cl[n == 0 ? n++ : 0] = (struct rt_cell){ 0, 0 };
+	*ret = cl;
+	*ret_n = n;
+	*ret_missed = missed;
+	return 0;
+}
+
+/* The first pass's DTW path skips a clear impulse pair the hypothesis
+ * makes (at low SNR, noise can make the path cheaper one impulse over):
+ * match again in a band of guide_radius_s around the hypothesis' pairs,
+ * where the method's tests decide as always. */
+/* Pairs of c above the ΔE threshold (not rescued) the hypothesis makes
+ * too. */
+static size_t agreeing(const struct rt_hyp *h, const struct rt_corr *c,
+		       const struct rt_params *p, size_t tol)
+{
+	size_t n = 0;
+
+	for (size_t i = 0; i < c->n_pairs; i++)
+		n += c->pairs[i].delta_e > p->delta_e_min &&
+		     verdict(h, &c->pairs[i], tol) > 0;
+	return n;
+}
+
+static int guided_round(struct session *s, const struct rt_params *p,
+			struct rt_corr **c)
+{
+	size_t na = s->ref.n, nb = s->newz.n, n, missed;
+	struct rt_cell *cl = NULL;
+	struct rt_corr *c2 = NULL;
+	uint32_t *lo = NULL, *hi = NULL;
+	struct rt_hyp h;
+	int r;
+
+	if (!(p->guide_radius_s > 0))
+		return 0;
+	r = rt_hyp_choose(s->refz, na, s->newz.v, nb, s->ref.rate_hz,
+			  (*c)->path, (*c)->n_path, p, &h);
+	if (r == -E2BIG)
+		return 0;
+	if (r < 0)
+		return r;
+	r = guide_cells(&h, *c, p, na, nb,
+			(size_t)2, &cl, &n,
+			&missed);
+	if (r < 0 || missed == 0)
+		goto out;
+	lo = malloc(na * sizeof(*lo));
+	hi = malloc(na * sizeof(*hi));
+	r = -ENOMEM;
+	if (!lo || !hi)
+		goto out;
+	band_from_path(cl, n, 1,
+		       (size_t)lround(p->guide_radius_s * s->ref.rate_hz), na,
+		       nb, lo, hi);
+	r = run_pass_on(s, p, lo, hi, &c2);
+	/* Kept when it makes more of the hypothesis' pairs than the free
+	 * path did: the band is there to find the pairs that path skipped. */
+	if (r == 0 && agreeing(&h, c2, p, hyp_tol(s, p)) >
+			      agreeing(&h, *c, p, hyp_tol(s, p))) {
+		rt_corr_free(*c);
+		*c = c2;
+		c2 = NULL;
+	}
+out:
+	rt_hyp_clear(&h);
+	rt_corr_free(c2);
+	free(cl);
+	free(lo);
+	free(hi);
+	return r;
+}
+
 static int session_init(struct session *s, const struct rt_series *ref,
 			const struct rt_series *new_)
 {
@@ -1096,7 +1406,8 @@ static int finish(struct session *s, struct rt_corr *c, size_t rounds,
 	c->hyp_cost = s->hyp_cost;
 	c->n_hyp_close = s->n_hyp_close;
 	c->warnings = s->warnings | (c->n_pairs < 2 ? RT_CORR_WARN_FEW_PAIRS : 0) |
-		      (c->n_unmatched ? RT_CORR_WARN_COUNTS : 0);
+		      (c->n_unmatched ? RT_CORR_WARN_COUNTS : 0) |
+		      (rt_corr_n_rescued(c) ? RT_CORR_WARN_RESCUED : 0);
 	c->ref_scale = rt_signal_std(s->ref.v, s->ref.n);
 	c->new_scale = s->new_scale;
 	c->ref_norm = s->ref;
@@ -1129,6 +1440,8 @@ int rt_correspond(const struct rt_series *ref, const struct rt_series *new_,
 	}
 	if (r >= 0 && p->fix_counts && p->hypotheses) {
 		r = hyp_round(&s, p, &c);
+		if (r == HYP_DONE)
+			r = guided_round(&s, p, &c) < 0 ? -ENOMEM : HYP_DONE;
 		if (r != HYP_DECLINED) {
 			round = r == HYP_EDITED ? 2 : 1;
 			goto done;

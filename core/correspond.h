@@ -27,6 +27,8 @@ struct rt_match {
 	double	area_pct;	/* detour area, % of the (na-1)(nb-1) rectangle */
 	size_t	path_index;	/* position on the final path */
 	double	de_margin;	/* confidence: ΔE above delta_e_min, std units */
+	int	rescued;	/* ΔE under delta_e_min, kept because both
+				 * takes peak clearly (rescue_sigmas) */
 };
 
 enum rt_take { RT_TAKE_REF = 0, RT_TAKE_NEW = 1 };
@@ -70,6 +72,7 @@ enum rt_corr_warning {
 	RT_CORR_WARN_CLOSE	= 1u << 2,	/* another hypothesis within 10 % */
 	RT_CORR_WARN_VETOED	= 1u << 3,	/* the first pass outvoted the
 						 * hypothesis: bars decided */
+	RT_CORR_WARN_RESCUED	= 1u << 4,	/* a pair is rescued */
 };
 
 struct rt_corr {
@@ -107,6 +110,8 @@ struct rt_corr {
  * pair found: never an empty result). *ret owned by caller. */
 int rt_correspond(const struct rt_series *ref, const struct rt_series *new_,
 		  const struct rt_params *p, struct rt_corr **ret);
+/* Pairs kept by the rescue tier (rt_match.rescued). */
+size_t rt_corr_n_rescued(const struct rt_corr *c);
 void rt_corr_free(struct rt_corr *c);
 
 const char *rt_edit_kind_name(enum rt_edit_kind k);	/* "crop-after", … */

@@ -43,23 +43,6 @@ static int cmp_at(const void *pa, const void *pb)
 	return (a->at > b->at) - (a->at < b->at);
 }
 
-static int cmp_dbl(const void *pa, const void *pb)
-{
-	double x = *(const double *)pa, y = *(const double *)pb;
-
-	return (x > y) - (x < y);
-}
-
-/* Robust noise level of a z-scored take: impulses are sparse, so the
- * median absolute value is the noise's (1.4826 MAD for a Gaussian). */
-static double noise_level(const double *z, size_t n, double *tmp)
-{
-	for (size_t i = 0; i < n; i++)
-		tmp[i] = fabs(z[i]);
-	qsort(tmp, n, sizeof(*tmp), cmp_dbl);
-	return 1.4826 * tmp[n / 2];
-}
-
 /* Local maxima of |z|, strongest first, one per window w. */
 static size_t local_maxima(const double *z, size_t n, size_t w,
 			   struct rt_imp *m)
@@ -116,7 +99,7 @@ int rt_hyp_candidates(const double *z, size_t n, size_t w,
 	h = take_height(m, k);
 	/* SNR-adaptive: never below hyp_noise_sigmas noise levels, so at
 	 * low SNR the noise's own maxima stay out. */
-	*ret_noise = noise_level(z, n, tmp);
+	*ret_noise = rt_signal_noise_level(z, n, tmp);
 	floor = fmax(p->hyp_cand_rel * h, p->hyp_noise_sigmas * *ret_noise);
 	for (size_t i = 0; i < k; i++)
 		if (m[i].h >= floor)

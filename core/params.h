@@ -35,6 +35,17 @@ struct rt_params {
 					 * share of the peak's, 1 = any */
 	double	square_gate;		/* ... counted where both takes exceed
 					 * this |z| within ±2 samples, 2 */
+	double	peak_gate_sigmas;	/* a match needs both takes this many
+					 * noise levels high within ±2, 0 = off */
+	double	rescue_sigmas;		/* ... at this many, rescue_delta_e will
+					 * do, 0 = off */
+	double	guide_radius_s;	/* a path that misses a clear pair of
+					 * the hypothesis is matched again in
+					 * a band this wide around its pairs,
+					 * 0 = off */
+	double	rescue_snr_max;	/* ... only where the lower take's SNR
+					 * (H over noise) is below this */
+	double	rescue_delta_e;		/* ... that lower ΔE */
 
 	/* §5 different impulse counts */
 	int	fix_counts;		/* detect and handle extras; 1 */
@@ -70,6 +81,9 @@ struct rt_params {
 					 * contradicts veto it when their ΔE
 					 * sums to this and more than the
 					 * kept ones', 8 */
+	double	hyp_sure_sigmas;	/* ... never when it leaves out no
+					 * candidate this many noise levels
+					 * high, 0 = off; 4 */
 	size_t	blend_samples;		/* cross-fade at a signal splice, 4 */
 
 	/* Memory: full tables up to this many cells, else a band around a

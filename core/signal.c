@@ -187,6 +187,23 @@ double rt_signal_std(const double *v, size_t n)
 	return sqrt(var / (double)n);
 }
 
+static int cmp_dbl(const void *pa, const void *pb)
+{
+	double x = *(const double *)pa, y = *(const double *)pb;
+
+	return (x > y) - (x < y);
+}
+
+double rt_signal_noise_level(const double *z, size_t n, double *tmp)
+{
+	if (n == 0)
+		return 0;
+	for (size_t i = 0; i < n; i++)
+		tmp[i] = fabs(z[i]);
+	qsort(tmp, n, sizeof(*tmp), cmp_dbl);
+	return 1.4826 * tmp[n / 2];
+}
+
 void rt_signal_zscore(double *v, size_t n)
 {
 	double mean, sd;

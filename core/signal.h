@@ -77,6 +77,11 @@ int rt_signal_derivative(const double *t_s, const double *v, size_t n,
  * zeros (std 0 is not an error: it simply carries no impulse). */
 void rt_signal_zscore(double *v, size_t n);
 
+/* Robust noise level of a z-scored take: impulses are sparse, so the
+ * median absolute value is the noise's (1.4826 MAD for a Gaussian).
+ * tmp holds n doubles of scratch. O(n log n). */
+double rt_signal_noise_level(const double *z, size_t n, double *tmp);
+
 /* Population standard deviation (0 for n < 1). */
 double rt_signal_std(const double *v, size_t n);
 

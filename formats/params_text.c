@@ -92,6 +92,16 @@ static const struct row rows[] = {
 	     "share of the local ΔE (detours within local_window_s of the path) added to the global ΔE (0)"),
 	REAL(local_window_s, 0, FINITE,
 	     "... the band's half-width around the path, seconds (0.25)"),
+	REAL(peak_gate_sigmas, 0, FINITE,
+	     "a match needs both takes this many noise levels high within 2 samples, 0 = off (0)"),
+	REAL(rescue_sigmas, 0, FINITE,
+	     "... where both are this many noise levels high, rescue_delta_e will do, 0 = off (0)"),
+	REAL(guide_radius_s, 0, FINITE,
+	     "a DTW path that misses a clear pair of the hypothesis is matched again within this of its pairs, seconds, 0 = off (0.25)"),
+	REAL(rescue_snr_max, 0, INFINITY,
+	     "... only in takes whose SNR (typical impulse height over noise level) is below this (20)"),
+	REAL(rescue_delta_e, 0, FINITE,
+	     "... that lower ΔE threshold (1)"),
 	REAL(local_snr_off, 0, FINITE,
 	     "... none of it at this SNR (impulse height over noise level) or below (6)"),
 	REAL(local_snr_full, 0, FINITE,
@@ -131,6 +141,8 @@ static const struct row rows[] = {
 	     "height ratios between takes clipped at this (8)"),
 	REAL(hyp_trust_de, 0, INFINITY,
 	     "first-pass pairs a hypothesis contradicts veto it when their ΔE sums to this and more than the kept ones' (8)"),
+	REAL(hyp_sure_sigmas, 0, FINITE,
+	     "... never when it leaves out no candidate of either take this many noise levels high, 0 = off (4)"),
 };
 
 static const char *const mode_names[] = {

@@ -45,14 +45,15 @@ static int append(json_t *a, json_t *v)
 
 static json_t *pair_json(const struct rt_match *m)
 {
-	return json_pack("{s:o,s:o,s:I,s:I,s:o,s:o,s:o}",
+	return json_pack("{s:o,s:o,s:I,s:I,s:o,s:o,s:o,s:b}",
 			 "ref_t", rt_json_number(m->ref_t_s),
 			 "new_t", rt_json_number(m->new_t_s),
 			 "ref_index", (json_int_t)m->ref_index,
 			 "new_index", (json_int_t)m->new_index,
 			 "delta_e", rt_json_number(m->delta_e),
 			 "area_pct", rt_json_number(m->area_pct),
-			 "de_margin", rt_json_number(m->de_margin));
+			 "de_margin", rt_json_number(m->de_margin),
+			 "rescued", m->rescued != 0);
 }
 
 /* margin: +inf (no alternative pairs it) is written as the string
@@ -102,6 +103,12 @@ size_t rt_corr_warnings(const struct rt_corr *c, char (*out)[RT_WARN_LEN],
 	if ((c->warnings & RT_CORR_WARN_VETOED) && n < max)
 		snprintf(out[n++], RT_WARN_LEN,
 			 "the impulse-count hypothesis contradicted clear matches and was not used");
+	if ((c->warnings & RT_CORR_WARN_RESCUED) && n < max)
+		snprintf(out[n++], RT_WARN_LEN,
+			 "under the ΔE threshold: %zu matched impulse%s kept because both takes show %s clearly (rescued, de_margin < 0); check %s",
+			 rt_corr_n_rescued(c), rt_corr_n_rescued(c) == 1 ? "" : "s",
+			 rt_corr_n_rescued(c) == 1 ? "it" : "them",
+			 rt_corr_n_rescued(c) == 1 ? "it" : "them");
 	return n;
 }
 

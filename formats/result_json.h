@@ -2,7 +2,7 @@
  *
  * Correspondence ("retimectl correspond --json"), exactly:
  *   {"pairs":[{"ref_t":s,"new_t":s,"ref_index":i,"new_index":j,
- *              "delta_e":x,"area_pct":x,"de_margin":x}, ...],
+ *              "delta_e":x,"area_pct":x,"de_margin":x,"rescued":b}, ...],
  *    "unmatched":[{"take":"ref"|"new","t":s,"action":"...",
  *                  "height":x,"margin":x|"inf"|null}, ...],
  *    "dtw_cost":x,"n_ref":n,"n_new":m,"warnings":["...", ...]}
@@ -11,7 +11,8 @@
  * pairs are the impulses only, not the path's end points; action is what
  * the unmatched impulse caused: "segment repeated", "segment removed",
  * "cropped" or "none". Confidence: de_margin is a pair's ΔE above
- * delta_e_min (std units); an unmatched impulse's margin is how much worse
+ * delta_e_min (std units), negative for a rescued pair (kept under the
+ * threshold because both takes peak clearly); an unmatched impulse's margin is how much worse
  * the best alignment pairing it would be (core/hypotheses.h cost units;
  * "inf": none can, null: found by a bar, no hypothesis), height its |z|.
  *

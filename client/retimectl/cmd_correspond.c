@@ -73,9 +73,9 @@ static void print_pairs(const struct rt_corr *c)
 		const struct rt_match *m = &c->pairs[i];
 		double t = rt_corr_ref_time_original(c, m->ref_t_s, c->n_edits);
 
-		printf("%4zu %10.4f %10.4f %7zu %7zu %9.3f %9.4f", i + 1, t,
+		printf("%4zu %10.4f %10.4f %7zu %7zu %9.3f%s%8.4f", i + 1, t,
 		       m->new_t_s, m->ref_index, m->new_index, m->delta_e,
-		       m->area_pct);
+		       m->rescued ? "*" : " ", m->area_pct);
 		if (c->n_edits && fabs(t - m->ref_t_s) > 1e-9)
 			printf(" %17.4f", m->ref_t_s);
 		printf("\n");

@@ -133,15 +133,21 @@ static void print_corr(const json_t *res)
 	if (json_array_size(pairs))
 		printf("   #      ref t      new t  ref fr  new fr        ΔE    area %%\n");
 	json_array_foreach(pairs, i, p)
-		printf("%4zu %10.4f %10.4f %7.0f %7.0f %9.3f %9.4f\n", i + 1,
+		printf("%4zu %10.4f %10.4f %7.0f %7.0f %9.3f%s%8.4f\n", i + 1,
 		       ctl_jnum(p, "ref_t"), ctl_jnum(p, "new_t"),
 		       ctl_jnum(p, "ref_index"), ctl_jnum(p, "new_index"),
-		       ctl_jnum(p, "delta_e"), ctl_jnum(p, "area_pct"));
+		       ctl_jnum(p, "delta_e"),
+		       json_is_true(json_object_get(p, "rescued")) ? "*" : " ",
+		       ctl_jnum(p, "area_pct"));
 	if (json_array_size(um))
 		printf("\nunmatched impulses:\n  take      t (s)  action\n");
 	json_array_foreach(um, i, p)
 		printf("  %-4s %10.4f  %s\n", ctl_jstr(p, "take"),
 		       ctl_jnum(p, "t"), ctl_jstr(p, "action"));
+	if (json_array_size(json_object_get(res, "warnings")))
+		printf("\nwarnings:\n");
+	json_array_foreach(json_object_get(res, "warnings"), i, p)
+		printf("  %s\n", json_is_string(p) ? json_string_value(p) : "?");
 }
 
 int ctl_daemon_correspond(const struct ctl_opts *o)

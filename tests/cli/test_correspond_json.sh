@@ -29,10 +29,13 @@ assert len(doc["pairs"]) >= 2, "too few impulses matched"
 prev = None
 for p in doc["pairs"]:
     assert set(p) == {"ref_t", "new_t", "ref_index", "new_index",
-                      "delta_e", "area_pct", "de_margin"}, set(p)
+                      "delta_e", "area_pct", "de_margin", "rescued"}, set(p)
     assert abs(p["de_margin"] - (p["delta_e"] - 2)) < 1e-9, p
     assert isinstance(p["ref_index"], int) and isinstance(p["new_index"], int)
-    assert p["delta_e"] > 2 and 0 <= p["area_pct"] < 0.1, p
+    assert isinstance(p["rescued"], bool), p
+    # A rescued pair passes under the threshold, never above it.
+    assert (p["delta_e"] > 2) != p["rescued"] and 0 <= p["area_pct"] < 0.1, p
+    assert not p["rescued"] or any("rescued" in w for w in doc["warnings"])
     if prev:
         assert p["ref_t"] > prev["ref_t"] and p["new_t"] > prev["new_t"]
     prev = p

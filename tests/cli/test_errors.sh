@@ -150,7 +150,9 @@ for kv in delta_e_min=2 area_max_pct=0.1 area_use_neighbours=1 suppress_s=0.25 \
 	hyp_noise_sigmas=3 hyp_report_rel=0.3 hyp_report_sigmas=5 hyp_partner_rel=0.3 \
 	hyp_partner_sigmas=2.5 hyp_skip=1 \
 	hyp_end_factor=0.85 hyp_tempo_w=3 hyp_tempo_clip=2 hyp_sign=0 \
-	hyp_amp_w=0.5 hyp_amp_clip=8 hyp_trust_de=8; do
+	hyp_amp_w=0.5 hyp_amp_clip=8 hyp_trust_de=8 hyp_sure_sigmas=4 \
+	peak_gate_sigmas=2.5 rescue_sigmas=3 rescue_delta_e=0.35 \
+	rescue_snr_max=20 guide_radius_s=0.05; do
 	grep -q "^  ${kv%%=*} " "$TMP/params.txt" || fail "help params lacks ${kv%%=*}"
 	expect 0 "$CTL" correspond "$REF" "$NEW" --json --param "$kv"
 	n=$((n + 1))

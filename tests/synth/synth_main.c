@@ -257,19 +257,28 @@ static void report_families(FILE *f)
 		"lobes 1-2 samples wide.\n\n");
 }
 
+/* Issue 12's acceptance: precision and recall >= 0.93 in every family,
+ * mixed >= 0.9, snr4 only no worse (shown in the tables). */
+static double family_bar(int k)
+{
+	const char *name = synth_family_name(k);
+
+	return !strcmp(name, "snr4") ? 0 : !strcmp(name, "mixed") ? 0.9 : 0.93;
+}
+
 static void report_weak(FILE *f, const struct synth_score *fam,
 			const struct opts *o)
 {
 	int any = 0;
 
-	fprintf(f, "\nFamilies below 0.93 recall or precision (issue 12's "
-		"acceptance, snr4 aside):");
+	fprintf(f, "\nFamilies below issue 12's acceptance (precision and "
+		"recall 0.93, mixed 0.9, snr4 aside):");
 	for (int k = 0; k < SYNTH_N_FAMILIES; k++) {
 		if (o->family >= 0 && o->family != k)
 			continue;
-		if (synth_recall(&fam[k]) < 0.93 ||
-		    synth_precision(&fam[k]) < 0.93) {
-			fprintf(f, "%s %s (P %.2f, R %.2f)", any ? "," : "",
+		if (synth_recall(&fam[k]) < family_bar(k) ||
+		    synth_precision(&fam[k]) < family_bar(k)) {
+			fprintf(f, "%s %s (P %.3f, R %.3f)", any ? "," : "",
 				synth_family_name(k),
 				synth_precision(&fam[k]), synth_recall(&fam[k]));
 			any = 1;
@@ -343,12 +352,13 @@ static void report_before_after(FILE *f, const struct synth_score *fam,
 	struct synth_score a = { 0 }, b = { 0 };
 
 	fprintf(f, "\n## Before and after issue 12\n\n*Before*: the previous "
-		"defaults, `hypotheses=0 instant_radius_s=0 local_weight=0` (unmatched impulses "
+		"defaults, `hypotheses=0 instant_radius_s=0 local_weight=0` and "
+		"the noise-relative evidence below off (unmatched impulses "
 		"by bars on the path, matches on the path cell of largest ΔE): "
 		"the figures this report had, family for family. *After*: the "
 		"defaults above (unmatched impulses decided as hypotheses on "
 		"impulse candidates, core/hypotheses.h; impulse instants where "
-		"both takes peak). Same seeds. Spurious: entries (cases).\n\n"
+		"both takes peak; noise-relative evidence). Same seeds. Spurious: entries (cases).\n\n"
 		"| family | precision before | recall before | precision | "
 		"recall | extras right before / after | spurious before / "
 		"after | perfect before / after |\n"
@@ -370,9 +380,69 @@ static void report_before_after(FILE *f, const struct synth_score *fam,
 		a.cases ? 100.0 * (double)a.cases_spurious / (double)a.cases : 0);
 }
 
+static void pr_row(FILE *f, const char *name, const struct synth_score *s[4])
+{
+	fprintf(f, "| %s |", name);
+	for (int i = 0; i < 4; i++)
+		fprintf(f, " %.3f | %.3f |", synth_precision(s[i]),
+			synth_recall(s[i]));
+	fprintf(f, "\n");
+}
+
+/* The noise-relative evidence (core/correspond.c: the peak gate, the
+ * rescue tier, the guided pass, sure hypotheses) off and on, on the
+ * report's seeds and on as many held-out ones. */
+static void report_evidence(FILE *f, const struct synth_score *fam,
+			    const struct synth_score *prev,
+			    const struct synth_score *held,
+			    const struct synth_score *held_prev,
+			    const struct opts *o)
+{
+	struct synth_score t[4] = { { 0 } };
+	const struct synth_score *all[4] = { &t[0], &t[1], &t[2], &t[3] };
+
+	fprintf(f, "\n## Noise-relative evidence\n\nΔE is in std units of "
+		"the z-scored takes; at low SNR noise alone passes the threshold "
+		"and a faint impulse may not. Each take's noise level (1.4826 "
+		"median |z|) and typical impulse height H now count with it: a "
+		"match needs both takes `peak_gate_sigmas` (%.3g) noise levels "
+		"high within 2 samples; a cell both takes show `rescue_sigmas` "
+		"(%.3g) high passes at ΔE above `rescue_delta_e` (%.3g) when "
+		"the lower take's SNR is under `rescue_snr_max` (%.3g), added "
+		"where no regular match is near and with no vote against a "
+		"hypothesis; a path that misses a clear pair of the hypothesis "
+		"is matched again within `guide_radius_s` (%.3g s) of its pairs; "
+		"and a hypothesis that leaves out no candidate `hyp_sure_sigmas` "
+		"(%.3g) noise levels high is not outvoted. *Off*: those four "
+		"at 0 (the defaults before them). Held-out: seeds %llu-%llu, "
+		"never used to choose the values.\n\n"
+		"| family | P off | R off | P | R | P off, held-out | "
+		"R off, held-out | P, held-out | R, held-out |\n"
+		"|---|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+		o->p.peak_gate_sigmas, o->p.rescue_sigmas, o->p.rescue_delta_e,
+		o->p.rescue_snr_max, o->p.guide_radius_s, o->p.hyp_sure_sigmas,
+		(unsigned long long)(o->seed0 + o->seeds),
+		(unsigned long long)(o->seed0 + 2 * o->seeds - 1));
+	for (int k = 0; k < SYNTH_N_FAMILIES; k++) {
+		const struct synth_score *row[4] = { &prev[k], &fam[k],
+						     &held_prev[k], &held[k] };
+
+		if (o->family >= 0 && o->family != k)
+			continue;
+		pr_row(f, synth_family_name(k), row);
+		for (int i = 0; i < 4; i++)
+			synth_score_add(&t[i], row[i]);
+	}
+	pr_row(f, "**overall**", all);
+}
+
 static int write_report(const char *path, const struct synth_score *fam,
 			const struct synth_score *cell,
-			const struct synth_score *old, const struct opts *o)
+			const struct synth_score *old,
+			const struct synth_score *prev,
+			const struct synth_score *held,
+			const struct synth_score *held_prev,
+			const struct opts *o)
 {
 	struct synth_machine m;
 	FILE *f = fopen(path, "w");
@@ -389,6 +459,7 @@ static int write_report(const char *path, const struct synth_score *fam,
 	report_weak(f, fam, o);
 	if (old)
 		report_before_after(f, fam, old, o);
+	report_evidence(f, fam, prev, held, held_prev, o);
 	if (cell)
 		report_scales(f, fam, cell, o);
 	fprintf(f, "\n## Reproduce\n\n```\nmake accuracy    # = build/tests/synth "
@@ -574,48 +645,70 @@ static int one_case(const struct opts *o)
 
 /* ---- all families ---- */
 
-static int run_all(const struct opts *o)
+/* Every family (or the one asked for) with params p, seeds seed0 on. */
+static int eval_all(const struct opts *o, const struct rt_params *p,
+		    unsigned long long seed0, struct synth_score *out)
 {
-	struct synth_score fam[SYNTH_N_FAMILIES] = { 0 };
-
 	for (int k = 0; k < SYNTH_N_FAMILIES; k++) {
 		int rc;
 
 		if (o->family >= 0 && o->family != k)
 			continue;
-		rc = synth_eval_family((enum synth_family)k, o->seed0, o->seeds,
-				       &o->p, &fam[k]);
+		rc = synth_eval_family((enum synth_family)k, seed0, o->seeds, p,
+				       &out[k]);
 		if (rc < 0) {
 			fprintf(stderr, "synth: %s: %s\n", synth_family_name(k),
 				rt_strerror(rc));
-			return 1;
+			return -1;
 		}
 	}
+	return 0;
+}
+
+/* The noise-relative evidence of this round off: the defaults before it. */
+static void evidence_off(struct rt_params *p)
+{
+	p->peak_gate_sigmas = 0;
+	p->rescue_sigmas = 0;
+	p->guide_radius_s = 0;
+	p->hyp_sure_sigmas = 0;
+}
+
+static int write_all(const struct opts *o, const struct synth_score *fam)
+{
+	static struct synth_score cell[SYNTH_N_FAMILIES], old[SYNTH_N_FAMILIES];
+	static struct synth_score prev[SYNTH_N_FAMILIES];
+	static struct synth_score held[SYNTH_N_FAMILIES];
+	static struct synth_score held_prev[SYNTH_N_FAMILIES];
+	struct rt_params pc = o->p, po = o->p, pp = o->p;
+	unsigned long long seed_h = o->seed0 + o->seeds;
+	int with_cell = pc.square_weight > 0;
+
+	pc.square_weight = 0;
+	po.hypotheses = 0;
+	po.instant_radius_s = 0;
+	po.local_weight = 0;
+	evidence_off(&po);
+	evidence_off(&pp);
+	if ((with_cell && eval_all(o, &pc, o->seed0, cell) < 0) ||
+	    eval_all(o, &po, o->seed0, old) < 0 ||
+	    eval_all(o, &pp, o->seed0, prev) < 0 ||
+	    eval_all(o, &o->p, seed_h, held) < 0 ||
+	    eval_all(o, &pp, seed_h, held_prev) < 0)
+		return -1;
+	return write_report(o->report, fam, with_cell ? cell : NULL, old,
+			    prev, held, held_prev, o);
+}
+
+static int run_all(const struct opts *o)
+{
+	struct synth_score fam[SYNTH_N_FAMILIES] = { 0 };
+
+	if (eval_all(o, &o->p, o->seed0, fam) < 0)
+		return 1;
 	print_tables(stdout, fam, o);
 	if (o->report) {
-		static struct synth_score cell[SYNTH_N_FAMILIES];
-		struct rt_params pc = o->p;
-		int with_cell = pc.square_weight > 0;
-
-		pc.square_weight = 0;
-		for (int k = 0; with_cell && k < SYNTH_N_FAMILIES; k++)
-			if ((o->family < 0 || o->family == k) &&
-			    synth_eval_family((enum synth_family)k, o->seed0,
-					      o->seeds, &pc, &cell[k]) < 0)
-				return 1;
-		static struct synth_score old[SYNTH_N_FAMILIES];
-		struct rt_params po = o->p;
-
-		po.hypotheses = 0;
-		po.instant_radius_s = 0;
-		po.local_weight = 0;
-		for (int k = 0; k < SYNTH_N_FAMILIES; k++)
-			if ((o->family < 0 || o->family == k) &&
-			    synth_eval_family((enum synth_family)k, o->seed0,
-					      o->seeds, &po, &old[k]) < 0)
-				return 1;
-		if (write_report(o->report, fam, with_cell ? cell : NULL, old,
-				 o) < 0)
+		if (write_all(o, fam) < 0)
 			return 1;
 		printf("\nsynth: wrote %s\n", o->report);
 	}

@@ -79,6 +79,13 @@ static const struct extra known_extras[] = {
 	  "area (0.27 %) instead of the cell's neighbourhood minimum. The "
 	  "path cell is (1.0344, 1.0344) (frame 65); both takes peak on one "
 	  "lobe two samples later (frame 67, issue 12's impulse instants)" },
+	{ "semantic_ball", 4.2209, 5.9226,
+	  "the sixth gesture: curves.json keys location X at frames 48, 66, "
+	  "139, 167, 228 and 246, and the authors' five interior matches sit "
+	  "3-6 frames from the first five; this one (frame 253, both takes "
+	  "7-18 noise levels high: 11.5, 7.3 and 13.3, 16.9 within two "
+	  "samples) is the sixth, its ΔE 1.70 under the threshold at SNR 16 "
+	  "(issue 12's rescue tier)" },
 };
 
 static int is_known_extra(const char *scene, const struct rt_match *m,

@@ -681,7 +681,7 @@ static void params_text(void **state)
 	assert_string_equal(buf, "time_only");
 	while (rt_param_info_at(n))
 		n++;
-	assert_int_equal(n, 54);	/* every field of struct rt_params */
+	assert_int_equal(n, 60);	/* every field of struct rt_params */
 	/* The unknown-name messages list them all, never a cut list. */
 	{
 		char names[RT_PARAMS_NAMES_MAX];
@@ -730,7 +730,7 @@ static void result_corr_shape(void **state)
 					   "n_ref", "n_new", "warnings" };
 	static const char *const pk[] = { "ref_t", "new_t", "ref_index",
 					  "new_index", "delta_e", "area_pct",
-					  "de_margin" };
+					  "de_margin", "rescued" };
 	static const char *const uk[] = { "take", "t", "action", "height",
 					  "margin" };
 	json_t *j, *u, *w;
@@ -738,7 +738,7 @@ static void result_corr_shape(void **state)
 	(void)state;
 	assert_int_equal(rt_result_corr_json(&c, &j), 0);
 	keys_are(j, top, 6);
-	keys_are(json_array_get(json_object_get(j, "pairs"), 1), pk, 7);
+	keys_are(json_array_get(json_object_get(j, "pairs"), 1), pk, 8);
 	assert_int_equal(json_integer_value(json_object_get(json_array_get(
 		json_object_get(j, "pairs"), 1), "new_index")), 50);
 	u = json_object_get(j, "unmatched");

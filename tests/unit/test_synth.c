@@ -15,6 +15,8 @@
 #include <sys/resource.h>
 #include <cmocka.h>
 
+#include "base/rt_cleanup.h"
+#include "core/correspond.h"
 #include "core/params.h"
 #include "synth/synth_eval.h"
 #include "synth/synth_gen.h"
@@ -30,35 +32,35 @@ struct floor {
 
 /* Measured on seeds 1..12 with the default parameters (issue 12:
  * hypotheses on impulse candidates decide the unmatched impulses, matches
- * at the instant both takes peak), then lowered by 0.05 and rounded down
- * to 0.05: about one impulse of slack per family. Measured (recall /
- * precision / extras right): base .985/.985, tempo_local .987/.987, snr8
- * .833/.909, snr4 .328/.538, amplitude .952/1, broad 1/1, close .940/1,
- * extra_new_end .984/1/18 of 18, extra_ref_end .900/.885/14 of 17,
- * extra_new_mid .982/1/12 of 12, extra_ref_mid .970/.956/10 of 12, mixed
- * .790/.875/2 of 5, same_new_end .969/.954/12 of 12, same_ref_end
- * 1/.985/12 of 12, same_new_mid 1/.969/10 of 12, same_ref_mid
- * .949/.949/11 of 12, two_extras .931/.944/22 of 24, miss_plus_extra
- * .944/.985/24 of 24. */
+ * at the instant both takes peak, noise-relative evidence), then lowered
+ * by 0.05 and rounded down to 0.05: about one impulse of slack per
+ * family. Measured (recall / precision / extras right): base .985/.985,
+ * tempo_local 1/1, snr8 .889/.970, snr4 .422/.692, amplitude .984/1,
+ * broad 1/1, close 1/1, extra_new_end 1/1/18 of 18, extra_ref_end
+ * .917/.917/14 of 17, extra_new_mid .982/1/12 of 12, extra_ref_mid
+ * .970/.956/10 of 12, mixed .855/.930/2 of 5, same_new_end 1/1/12 of 12,
+ * same_ref_end 1/.985/12 of 12, same_new_mid 1/.984/10 of 12,
+ * same_ref_mid .949/.966/11 of 12, two_extras .944/.932/22 of 24,
+ * miss_plus_extra .972/.986/24 of 24. */
 static const struct floor floors[] = {
 	{ SYNTH_BASE,          0.90, 0.90, 0 },
-	{ SYNTH_TEMPO_LOCAL,   0.90, 0.90, 0 },
-	{ SYNTH_SNR8,          0.75, 0.85, 0 },
-	{ SYNTH_SNR4,          0.25, 0.45, 0 },
+	{ SYNTH_TEMPO_LOCAL,   0.95, 0.95, 0 },
+	{ SYNTH_SNR8,          0.80, 0.90, 0 },
+	{ SYNTH_SNR4,          0.35, 0.60, 0 },
 	{ SYNTH_AMPLITUDE,     0.90, 0.95, 0 },
 	{ SYNTH_BROAD,         0.95, 0.95, 0 },
-	{ SYNTH_CLOSE,         0.85, 0.95, 0 },
-	{ SYNTH_EXTRA_NEW_END, 0.90, 0.95, 0.95 },
-	{ SYNTH_EXTRA_REF_END, 0.85, 0.80, 0.75 },
+	{ SYNTH_CLOSE,         0.95, 0.95, 0 },
+	{ SYNTH_EXTRA_NEW_END, 0.95, 0.95, 0.95 },
+	{ SYNTH_EXTRA_REF_END, 0.85, 0.85, 0.75 },
 	{ SYNTH_EXTRA_NEW_MID, 0.90, 0.95, 0.95 },
 	{ SYNTH_EXTRA_REF_MID, 0.90, 0.90, 0.75 },
-	{ SYNTH_MIXED,         0.70, 0.80, 0.35 },
-	{ SYNTH_SAME_NEW_END,  0.90, 0.90, 0.95 },
+	{ SYNTH_MIXED,         0.80, 0.85, 0.35 },
+	{ SYNTH_SAME_NEW_END,  0.95, 0.95, 0.95 },
 	{ SYNTH_SAME_REF_END,  0.95, 0.90, 0.95 },
 	{ SYNTH_SAME_NEW_MID,  0.95, 0.90, 0.75 },
-	{ SYNTH_SAME_REF_MID,  0.85, 0.85, 0.85 },
+	{ SYNTH_SAME_REF_MID,  0.85, 0.90, 0.85 },
 	{ SYNTH_TWO_EXTRAS,    0.85, 0.85, 0.85 },
-	{ SYNTH_MISS_PLUS_EXTRA, 0.85, 0.90, 0.95 },
+	{ SYNTH_MISS_PLUS_EXTRA, 0.90, 0.90, 0.95 },
 };
 
 static void check_family(void **state)
@@ -148,6 +150,65 @@ static void extras_where_asked(void **state)
 	}
 }
 
+/* snr8 seed 26: noise makes the free DTW path cheaper one impulse over
+ * (it pairs 1 of 6 true pairs); the hypothesis pairs every clear
+ * impulse, so it stands, and the pass guided by its pairs finds all 6.
+ * With those two mechanisms off the shifted path is what comes out. */
+static void low_snr_shifted_path_is_guided(void **state)
+{
+	struct synth_case c;
+	struct synth_score on = { 0 }, off = { 0 };
+	struct rt_params p;
+
+	(void)state;
+	assert_int_equal(synth_generate_family(SYNTH_SNR8, 26, &c), 0);
+	rt_params_default(&p);
+	assert_int_equal(synth_eval_case(&c, &p, &on), 0);
+	p.guide_radius_s = 0;
+	p.hyp_sure_sigmas = 0;
+	assert_int_equal(synth_eval_case(&c, &p, &off), 0);
+	assert_int_equal(on.n_correct, c.n_truth);
+	assert_int_equal(on.n_pred, c.n_truth);
+	assert_true(off.n_correct <= 2);
+	synth_case_clear(&c);
+}
+
+/* Every pair under the ΔE threshold is a rescued one, says so, and the
+ * result warns; on these low-SNR seeds the rescue tier is used. */
+static void rescued_pairs_are_flagged(void **state)
+{
+	struct rt_params p;
+	size_t rescued = 0;
+
+	(void)state;
+	rt_params_default(&p);
+	for (uint64_t seed = 1; seed <= SEEDS; seed++) {
+		struct synth_case c;
+		struct rt_series a, b;
+		struct rt_corr *r;
+
+		assert_int_equal(synth_generate_family(SYNTH_SNR8, seed, &c), 0);
+		a = (struct rt_series){ .rate_hz = c.rate_hz, .v = c.ref,
+					.n = c.n_ref };
+		b = (struct rt_series){ .rate_hz = c.rate_hz, .v = c.new_,
+					.n = c.n_new };
+		assert_int_equal(rt_correspond(&a, &b, &p, &r), 0);
+		for (size_t i = 0; i < r->n_pairs; i++) {
+			const struct rt_match *m = &r->pairs[i];
+
+			assert_int_equal(m->rescued, !(m->delta_e > p.delta_e_min));
+			assert_true(!m->rescued || (m->de_margin < 0 &&
+				    m->delta_e > p.rescue_delta_e));
+		}
+		assert_int_equal(!!(r->warnings & RT_CORR_WARN_RESCUED),
+				 rt_corr_n_rescued(r) > 0);
+		rescued += rt_corr_n_rescued(r);
+		rt_corr_free(r);
+		synth_case_clear(&c);
+	}
+	assert_true(rescued > 0);
+}
+
 /* A 10-minute pair (36,000 samples each at 60 Hz): the full tables would
  * need ~10 GB; the coarse-to-fine band must keep the memory bounded and
  * find nearly what the full grid finds (the full grid, measured at 7,200
@@ -181,13 +242,17 @@ static void ten_minute_takes(void **state)
 
 int main(void)
 {
-	struct CMUnitTest tests[3 + sizeof(floors) / sizeof(floors[0])];
+	struct CMUnitTest tests[5 + RT_ARRAY_SIZE(floors)];
 	size_t n = 0;
 
 	tests[n++] = (struct CMUnitTest)cmocka_unit_test(
 		generator_is_deterministic);
 	tests[n++] = (struct CMUnitTest)cmocka_unit_test(extras_where_asked);
 	tests[n++] = (struct CMUnitTest)cmocka_unit_test(ten_minute_takes);
+	tests[n++] = (struct CMUnitTest)cmocka_unit_test(
+		low_snr_shifted_path_is_guided);
+	tests[n++] = (struct CMUnitTest)cmocka_unit_test(
+		rescued_pairs_are_flagged);
 	for (size_t i = 0; i < sizeof(floors) / sizeof(floors[0]); i++) {
 		struct CMUnitTest t = cmocka_unit_test_prestate(check_family,
 								(void *)&floors[i]);
