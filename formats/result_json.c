@@ -105,9 +105,8 @@ size_t rt_corr_warnings(const struct rt_corr *c, char (*out)[RT_WARN_LEN],
 			 "the impulse-count hypothesis contradicted clear matches and was not used");
 	if ((c->warnings & RT_CORR_WARN_RESCUED) && n < max)
 		snprintf(out[n++], RT_WARN_LEN,
-			 "under the ΔE threshold: %zu matched impulse%s kept because both takes show %s clearly (rescued, de_margin < 0); check %s",
+			 "rescued: %zu matched impulse%s under the ΔE threshold, both takes peaking clearly; check %s",
 			 rt_corr_n_rescued(c), rt_corr_n_rescued(c) == 1 ? "" : "s",
-			 rt_corr_n_rescued(c) == 1 ? "it" : "them",
 			 rt_corr_n_rescued(c) == 1 ? "it" : "them");
 	return n;
 }

@@ -44,6 +44,7 @@
 #include <unistd.h>
 
 #include "client/retimectl/plot.h"
+#include "formats/result_json.h"
 
 /* ---- colours: one meaning each, the same in every panel ---- */
 struct rgb {
@@ -1575,7 +1576,7 @@ static double table_pair_row(struct fig *f, double x, double y, size_t k)
 	snprintf(s[3], 32, "%.3f", m->new_t_s);
 	snprintf(s[4], 32, "%.1f", nf);
 	snprintf(s[5], 32, "%+.1f", nf - rf);
-	snprintf(s[6], 32, "%.2f", m->delta_e);
+	snprintf(s[6], 32, "%.2f%s", m->delta_e, m->rescued ? "*" : "");
 	if (f->fps > 0) {
 		for (int i = 0; i < 7; i++)
 			cells[i] = s[i];
@@ -1663,10 +1664,32 @@ static double table_unmatched(struct fig *f, double x, double y,
 		if (y > bottom)
 			break;
 		action_label(c, u, act, sizeof(act));
-		snprintf(line, sizeof(line), "%s impulse at %.3f s: %s",
-			 take_name(u->take), u->t_s, act);
+		if (isfinite(u->margin))
+			snprintf(line, sizeof(line),
+				 "%s impulse at %.3f s: %s (margin %.2f)",
+				 take_name(u->take), u->t_s, act, u->margin);
+		else
+			snprintf(line, sizeof(line), "%s impulse at %.3f s: %s",
+				 take_name(u->take), u->t_s, act);
 		y = table_line(f, x, y, line, &COL_UNM);
 	}
+	return y;
+}
+
+/* The result's warnings (formats/result_json.h), as retimectl prints
+ * them. */
+static double table_warnings(struct fig *f, double x, double y,
+			     double bottom)
+{
+	char w[8][RT_WARN_LEN];
+	size_t n = rt_corr_warnings(f->c, w, 8);
+
+	if (!n)
+		return y;
+	y = table_heading(f, x, y, "Warnings");
+	font(f, FONT_SANS, 10.5, 0);
+	for (size_t i = 0; i < n && y <= bottom; i++)
+		y = table_line(f, x, y, w[i], &COL_UNM);
 	return y;
 }
 
@@ -1696,6 +1719,7 @@ static void panel_table(struct fig *f, struct box outer)
 	y = table_heading(f, x, y, c->n_unmatched ? "Unmatched impulses"
 						  : "No unmatched impulse");
 	y = table_unmatched(f, x, y, warp ? b.y + b.h * 0.6 : bottom);
+	y = table_warnings(f, x, y, warp ? b.y + b.h * 0.65 : bottom);
 	if (warp) {
 		y = table_heading(f, x, y, "Warp and tangent scales");
 		table_warp(f, x, y, bottom);
