@@ -815,7 +815,7 @@ static int balance(struct session *s, const struct rt_corr *c,
 	size_t nb = 0;
 	int r, applied = 0;
 
-	r = rt_find_bars(c, s->refz, s->ref.n, s->newz.v, s->newz.n, p, &bars,
+	r = rt_counts_find_bars(c, s->refz, s->ref.n, s->newz.v, s->newz.n, p, &bars,
 			 &nb);
 	if (r < 0)
 		return r;
@@ -824,8 +824,8 @@ static int balance(struct session *s, const struct rt_corr *c,
 		struct rt_edit e;
 		size_t idx = SIZE_MAX;
 
-		if (may_edit && rt_plan_edit(c, &bars[i], &s->ref, &e) == 0 &&
-		    rt_series_edit(&s->ref, &e, p->blend_samples) == 0) {
+		if (may_edit && rt_counts_plan_edit(c, &bars[i], &s->ref, &e) == 0 &&
+		    rt_counts_series_edit(&s->ref, &e, p->blend_samples) == 0) {
 			r = add_edit(s, &e);
 			idx = s->n_edits - 1;
 			applied++;
@@ -907,7 +907,7 @@ static int apply_hyp(struct session *s, const struct rt_hyp *h,
 			continue;
 		}
 		if (pl[k].e.t1_s > limit + 1e-9 ||
-		    rt_series_edit(&s->ref, &pl[k].e, p->blend_samples) < 0)
+		    rt_counts_series_edit(&s->ref, &pl[k].e, p->blend_samples) < 0)
 			continue;
 		limit = changed_from(&pl[k].e);
 		r = add_edit(s, &pl[k].e);

@@ -110,7 +110,7 @@ static double bar_threshold(const struct rt_corr *c, const double *a,
 	return thr;
 }
 
-int rt_find_bars(const struct rt_corr *c, const double *a, size_t na,
+int rt_counts_find_bars(const struct rt_corr *c, const double *a, size_t na,
 		 const double *b, size_t nb, const struct rt_params *p,
 		 struct rt_bar **ret, size_t *ret_n)
 {
@@ -212,7 +212,7 @@ static int plan_remove(const struct rt_corr *c, size_t x,
 	return 0;
 }
 
-int rt_plan_edit(const struct rt_corr *c, const struct rt_bar *bar,
+int rt_counts_plan_edit(const struct rt_corr *c, const struct rt_bar *bar,
 		 const struct rt_series *ref, struct rt_edit *ret)
 {
 	if (bar->take == RT_TAKE_NEW)
@@ -227,7 +227,7 @@ static size_t cand_at(const struct rt_hyp *h, int t, size_t i)
 	return h->cand[t][i].at;
 }
 
-/* The hypothesis' pairs as sample indices, the shape rt_plan_edit's
+/* The hypothesis' pairs as sample indices, the shape rt_counts_plan_edit's
  * planners read. m has room for h->n_pair. */
 static void hyp_pairs(const struct rt_hyp *h, struct rt_match *m,
 		      struct rt_corr *c)
@@ -383,7 +383,7 @@ static int series_crop(struct rt_series *s, size_t first, size_t last)
 	return 0;
 }
 
-int rt_series_edit(struct rt_series *s, const struct rt_edit *e,
+int rt_counts_series_edit(struct rt_series *s, const struct rt_edit *e,
 		   size_t blend)
 {
 	size_t i0 = index_at(s, e->t0_s), i1 = index_at(s, e->t1_s);

@@ -10,7 +10,7 @@
 #include "formats/params_text.h"
 #include "formats/result_json.h"
 
-const char *rt_take_name(enum rt_take t)
+const char *rt_result_take_name(enum rt_take t)
 {
 	return t == RT_TAKE_REF ? "ref" : "new";
 }
@@ -65,7 +65,7 @@ static json_t *margin_json(double m)
 static json_t *unmatched_json(const struct rt_corr *c,
 			      const struct rt_unmatched *u)
 {
-	return json_pack("{s:s,s:o,s:s,s:o,s:o}", "take", rt_take_name(u->take),
+	return json_pack("{s:s,s:o,s:s,s:o,s:o}", "take", rt_result_take_name(u->take),
 			 "t", rt_json_number(rt_unmatched_time(c, u)),
 			 "action", rt_unmatched_action(c, u),
 			 "height", rt_json_number(u->cost),
@@ -199,7 +199,7 @@ static json_t *unmatched_frames_json(const struct rt_retime_report *r,
 		r->new_frame_at_t0;
 	double t = rt_unmatched_time(r->corr, u);
 
-	return json_pack("{s:s,s:o,s:o,s:s,s:o,s:o}", "take", rt_take_name(u->take),
+	return json_pack("{s:s,s:o,s:o,s:s,s:o,s:o}", "take", rt_result_take_name(u->take),
 			 "t", rt_json_number(t),
 			 "frame", rt_json_number(at0 + t * fps),
 			 "action", rt_unmatched_action(r->corr, u),

@@ -45,7 +45,7 @@ const char *rt_unmatched_action(const struct rt_corr *c,
 				const struct rt_unmatched *u);
 
 /* "ref" or "new". */
-const char *rt_take_name(enum rt_take t);
+const char *rt_result_take_name(enum rt_take t);
 
 #define RT_WARN_LEN 160
 

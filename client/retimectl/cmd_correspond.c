@@ -119,7 +119,7 @@ static void print_unmatched(const struct rt_corr *c, double rate_hz)
 			continue;
 		if (!isnan(u->margin))
 			snprintf(m, sizeof(m), "%8.3f", u->margin);
-		printf("  %-4s %10.4f %8.2f %s  %s\n", rt_take_name(u->take), t,
+		printf("  %-4s %10.4f %8.2f %s  %s\n", rt_result_take_name(u->take), t,
 		       u->cost, m, plain_action(c, u));
 	}
 }

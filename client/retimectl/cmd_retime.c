@@ -62,7 +62,7 @@ static void print_edits(FILE *f, const struct ctl_run *run)
 	}
 	for (size_t i = 0; i < c->n_unmatched; i++)
 		fprintf(f, "unmatched: %s impulse at %.3f s: %s\n",
-			rt_take_name(c->unmatched[i].take), c->unmatched[i].t_s,
+			rt_result_take_name(c->unmatched[i].take), c->unmatched[i].t_s,
 			rt_unmatched_action(c, &c->unmatched[i]));
 }
 
