@@ -260,33 +260,6 @@ void rtd_record_catch_up(struct rtd *d, int64_t stop_us);
 void rtd_record_end(struct rtd *d, int interrupted);
 void rtd_record_tick(struct rtd *d, int64_t now_us);
 
-/* ---- takes (methods_take.c) ---- */
-struct rtd_take *rtd_take_find(struct rtd *d, const char *id);
-/* The take named by the request's "id" param, as rtd_take_lookup. */
-int rtd_take_param(struct rtd *d, const struct rt_rpc_request *req,
-		   struct rtd_take **ret, struct rt_rpc_err *err);
-/* {"take": TakeMeta}, a method's result. NULL on ENOMEM. */
-json_t *rtd_take_result(const struct rtd_take_meta *m);
-/* The saved (or being written) take id: 0; -EBUSY with data.recording
- * when it is the take recording now; -ENOENT with data.id otherwise. */
-int rtd_take_lookup(struct rtd *d, const char *id, struct rtd_take **ret,
-		    struct rt_rpc_err *err);
-void rtd_take_add(struct rtd *d, const struct rtd_take_meta *m,
-		  struct rtd_signals *s);
-/* Queues the save of a finished take the daemon stopped itself (exit,
- * interruption, max_take_s): no client, no reply. Takes s's reference
- * and keep (its frames, or NULL). 0, -EAGAIN, -ENOMEM. */
-int rtd_take_save(struct rtd *d, const struct rtd_take_meta *m,
-		  struct rtd_signals *s, rt_keep *keep);
-/* Queues a save of every unsaved take (a save that failed) whose retry
- * is due at now_us (INT64_MAX: all of them, at exit). */
-void rtd_take_retry(struct rtd *d, int64_t now_us);
-/* The frames of a take that will not be saved are removed, on the
- * storage thread (joining the writer may wait for the disk). */
-void rtd_take_discard_frames(struct rtd *d, const char *id, rt_keep *keep);
-/* 1 when id names a take, listed or recording. */
-int rtd_take_id_taken(struct rtd *d, const char *id);
-
 /* ---- notify.c ---- */
 void rtd_notify_ready(struct rtd *d);
 void rtd_notify_status(struct rtd *d);

@@ -22,6 +22,7 @@
 #include "daemon/call.h"
 #include "daemon/peer.h"
 #include "daemon/store.h"
+#include "daemon/takes.h"
 #include "formats/fmt_common.h"
 #include "formats/signal_csv.h"
 
@@ -96,7 +97,7 @@ static int import_prepare(struct rtd *d, struct rtd_call *call,
 	call->data = id;
 	rtd_take_meta_init(&id->meta);
 	/* Not the recording's either: its frames stage under its id. */
-	while (rtd_take_id_taken(d, id->meta.id))
+	while (rtd_takes_id_taken(d, id->meta.id))
 		rtd_take_make_id(id->meta.id);
 	if ((r = rt_rpc_check_keys(&f, known)) < 0 ||
 	    (r = rt_rpc_get_string(&f, "name", RT_RPC_REQUIRED, &name)) < 0 ||
@@ -429,7 +430,7 @@ static void import_finish(struct rtd *d, struct rtd_call *call)
 		return;
 	rt_log(LOG_INFO, "take %s '%s' imported: %zu samples", id->meta.id,
 	       id->meta.name, id->meta.n_samples);
-	rtd_take_add(d, &id->meta, rtd_signals_ref(id->sig));
+	rtd_takes_add(d, &id->meta, rtd_signals_ref(id->sig));
 	rtd_event_take(d, "imported", &id->meta);
 }
 

@@ -20,6 +20,7 @@
 #include "base/rt_err.h"
 #include "base/rt_log.h"
 #include "daemon/call.h"
+#include "daemon/takes.h"
 
 #define MAX_EVENTS	64
 #define CAM_RETRY_US	(2 * 1000000LL)
@@ -171,7 +172,7 @@ static void on_timer(struct rtd *d)
 	    now >= d->cam_retry_us && rtd_open_camera(d) == 0)
 		rtd_event_health(d, "replugged");
 	rtd_record_tick(d, now);
-	rtd_take_retry(d, now);
+	rtd_takes_retry(d, now);
 	rtd_client_tick(d, now);
 	rtd_notify_status(d);
 }

@@ -21,6 +21,7 @@
 #include "base/rt_log.h"
 #include "daemon/call.h"
 #include "daemon/store.h"
+#include "daemon/takes.h"
 
 #define EXIT_USAGE 2
 
@@ -161,59 +162,6 @@ static int build_config(const struct args *a, struct rtd_config *c,
 	return r;
 }
 
-/* ---- takes at start ---- */
-
-static void found_take(void *user, const struct rtd_take_meta *m,
-		       struct rtd_signals *s)
-{
-	rtd_take_add(user, m, s);
-}
-
-static int older(const struct rtd_take *a, const struct rtd_take *b)
-{
-	int c = strcmp(a->meta.created_utc, b->meta.created_utc);
-
-	return c ? c < 0 : strcmp(a->meta.id, b->meta.id) < 0;
-}
-
-/* Directory order is arbitrary: the list is oldest first (insertion sort,
- * done once at start). */
-static void sort_takes(struct rtd *d)
-{
-	struct rtd_take *sorted = NULL, *t, *next, **p;
-
-	for (t = d->takes; t; t = next) {
-		next = t->next;
-		for (p = &sorted; *p && !older(t, *p); p = &(*p)->next)
-			;
-		t->next = *p;
-		*p = t;
-	}
-	d->takes = sorted;
-}
-
-static int load_takes(struct rtd *d)
-{
-	size_t skipped = 0;
-	int r = rtd_store_init(d->cfg.state_dir);
-
-	if (r < 0) {
-		rt_log(LOG_ERR, "state directory %s: %s", d->cfg.state_dir,
-		       rt_strerror(r));
-		return r;
-	}
-	r = rtd_store_scan(d->cfg.state_dir, found_take, d, &skipped);
-	if (r < 0) {
-		rt_log(LOG_ERR, "%s/takes: %s", d->cfg.state_dir, rt_strerror(r));
-		return r;
-	}
-	sort_takes(d);
-	rt_log(LOG_INFO, "%zu take%s in %s%s", d->n_takes,
-	       d->n_takes == 1 ? "" : "s", d->cfg.state_dir,
-	       skipped ? " (broken ones skipped, see above)" : "");
-	return 0;
-}
-
 /* ---- reload ---- */
 
 static struct args g_args;
@@ -267,7 +215,7 @@ static int start(struct rtd *d)
 	d->history = calloc(RTD_HISTORY, sizeof(*d->history));
 	if (!d->history)
 		return -ENOMEM;
-	if ((r = rtd_loop_signals(d)) < 0 || (r = load_takes(d)) < 0 ||
+	if ((r = rtd_loop_signals(d)) < 0 || (r = rtd_takes_load(d)) < 0 ||
 	    (r = rtd_cache_new(&d->cache)) < 0 ||
 	    (r = rtd_worker_new(RTD_JOBS_MAX, RTD_WORKER_FAIR, "rt-compute",
 				&d->compute)) < 0 ||
@@ -299,7 +247,7 @@ static void stop(struct rtd *d)
 	/* A take still recording is saved, unsaved ones get a last try, then
 	 * every queued job runs. */
 	rtd_record_end(d, 0);
-	rtd_take_retry(d, INT64_MAX);
+	rtd_takes_retry(d, INT64_MAX);
 	/* Parsed lines may still start calls on the other two. */
 	rtd_worker_free(d->parse, d);
 	d->parse = NULL;
@@ -310,16 +258,7 @@ static void stop(struct rtd *d)
 	if (d->cam.queue)
 		rtd_camera_fini(&d->cam);
 	close_clients(d);
-	while (d->takes) {
-		struct rtd_take *t = d->takes;
-
-		d->takes = t->next;
-		if (t->meta.state == RTD_TAKE_UNSAVED)
-			rt_log(LOG_ERR, "take %s '%s' was never saved (%s): lost with the daemon's exit",
-			       t->meta.id, t->meta.name, rt_strerror(t->save_err));
-		rtd_signals_unref(t->sig);
-		free(t);
-	}
+	rtd_takes_free(d);
 	rtd_cache_free(d->cache);
 	free(d->history);
 	rtd_loop_fini(d);

@@ -17,6 +17,7 @@
 #include "base/rt_err.h"
 #include "daemon/analysis.h"
 #include "daemon/call.h"
+#include "daemon/takes.h"
 #include "formats/fmt_common.h"
 #include "formats/params_text.h"
 #include "formats/signal_csv.h"
@@ -68,7 +69,7 @@ static int resolve(struct rtd *d, const json_t *params, const char *field,
 		return 0;
 	if (!json_is_string(v))
 		return rt_rpc_err_param(err, field, "a take id or an inline signal {t: [...], COLUMN: [...]} (required)");
-	r = rtd_take_lookup(d, json_string_value(v), &t, err);
+	r = rtd_takes_lookup(d, json_string_value(v), &t, err);
 	if (r < 0)
 		return r;
 	if (t->meta.state != RTD_TAKE_SAVED) {

@@ -15,6 +15,7 @@
 #include "base/rt_err.h"
 #include "daemon/call.h"
 #include "daemon/store.h"
+#include "daemon/takes.h"
 #include "formats/fmt_common.h"
 
 int rtd_m_take_list(void *ctx, const struct rt_rpc_request *req,
@@ -83,7 +84,7 @@ static int read_prepare(struct rtd *d, struct rtd_call *call,
 	int r;
 
 	if ((r = rt_rpc_check_keys(&f, known)) < 0 ||
-	    (r = rtd_take_param(d, &call->req, &t, err)) < 0)
+	    (r = rtd_takes_param(d, &call->req, &t, err)) < 0)
 		return r;
 	rd = calloc(1, sizeof(*rd));
 	if (!rd)
@@ -142,7 +143,7 @@ int rtd_m_take_get(void *ctx, const struct rt_rpc_request *req,
 
 	(void)req;
 	(void)err;
-	*ret = rtd_take_result(&rd->meta);
+	*ret = rtd_takes_result(&rd->meta);
 	if (*ret && rd->sig)
 		json_object_set_new(*ret, "signals", signals_json(rd->sig));
 	add_frames(rd, *ret);

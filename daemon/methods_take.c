@@ -1,18 +1,10 @@
-/* methods_take.c: take.start, take.stop, take.save, take.rename,
- * take.delete, and the take list they share with methods_read.c (oldest
- * first, a singly linked list: tens to hundreds of takes, O(n) lookups).
- * start is quick; stop/save/rename/delete write to disk on the storage
- * thread (call.h): prepare() checks and
- * snapshots on the loop, the handler writes, finish() updates the list
- * and sends the event. A save of a take with frames first finishes its
- * frames file (the rest of its queue, the count, fsync) on the storage
- * thread, then stages the signals and meta.json beside it and renames the
- * whole directory. A save that fails (a full disk) loses nothing: the take
- * stays listed, "unsaved", its signals in memory (its frames are not
- * kept), and is saved again every save_retry_s, on take.save, and at
- * exit. */
+/* methods_take.c: take.start, take.stop, take.save, take.rename and
+ * take.delete, the RPC side of the take list (takes.c owns the list and
+ * its saves). start is quick; stop/save/rename/delete write to disk on
+ * the storage thread (call.h): prepare() checks the params and snapshots
+ * on the loop, the handler writes (stop and save: a save, takes.h) and
+ * builds the answer, finish() settles the list and sends the event. */
 #include <errno.h>
-#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -23,87 +15,7 @@
 #include "daemon/call.h"
 #include "daemon/peer.h"
 #include "daemon/store.h"
-
-/* ---- the list ---- */
-
-struct rtd_take *rtd_take_find(struct rtd *d, const char *id)
-{
-	for (struct rtd_take *t = d->takes; t; t = t->next)
-		if (!strcmp(t->meta.id, id))
-			return t;
-	return NULL;
-}
-
-int rtd_take_lookup(struct rtd *d, const char *id, struct rtd_take **ret,
-		    struct rt_rpc_err *err)
-{
-	const struct rtd_take_meta *rec = rtd_record_meta(d);
-
-	*ret = rtd_take_find(d, id);
-	if (*ret)
-		return 0;
-	/* take.list shows the take recording now: name it, not "no such". */
-	if (rec && !strcmp(rec->id, id)) {
-		rt_rpc_err_msg(err, -EBUSY, "busy: take '%s' is recording (take.stop ends it)",
-			       id);
-		rt_rpc_err_data(err, "recording", rtd_take_meta_json(rec));
-		return -EBUSY;
-	}
-	rt_rpc_err_msg(err, -ENOENT, "no such take '%.64s'", id);
-	rt_rpc_err_data(err, "id", json_string(id));
-	return -ENOENT;
-}
-
-void rtd_take_add(struct rtd *d, const struct rtd_take_meta *m,
-		  struct rtd_signals *s)
-{
-	struct rtd_take *t = calloc(1, sizeof(*t)), **p;
-
-	if (!t) {
-		rtd_signals_unref(s);
-		rt_log(LOG_ERR, "take %s: out of memory, not listed", m->id);
-		return;
-	}
-	t->meta = *m;
-	t->sig = s;
-	/* Oldest first: ids start with the creation time, but a take saved
-	 * late (a long one) still goes after those saved before it. */
-	for (p = &d->takes; *p; p = &(*p)->next)
-		;
-	*p = t;
-	d->n_takes++;
-}
-
-int rtd_take_id_taken(struct rtd *d, const char *id)
-{
-	const struct rtd_take_meta *rec = rtd_record_meta(d);
-
-	return rtd_take_find(d, id) || (rec && !strcmp(rec->id, id));
-}
-
-static void take_remove(struct rtd *d, struct rtd_take *t)
-{
-	for (struct rtd_take **p = &d->takes; *p; p = &(*p)->next)
-		if (*p == t) {
-			*p = t->next;
-			d->n_takes--;
-			rtd_signals_unref(t->sig);
-			free(t);
-			return;
-		}
-}
-
-int rtd_take_param(struct rtd *d, const struct rt_rpc_request *req,
-		   struct rtd_take **ret, struct rt_rpc_err *err)
-{
-	struct rt_rpc_field f = { req->params, NULL, err };
-	const char *id;
-	int r = rt_rpc_get_string(&f, "id", RT_RPC_REQUIRED, &id);
-
-	if (r < 0)
-		return r;
-	return rtd_take_lookup(d, id, ret, err);
-}
+#include "daemon/takes.h"
 
 /* A take being saved, renamed or deleted waits for that first. */
 static int check_idle(struct rtd_take *t, struct rt_rpc_err *err)
@@ -124,14 +36,9 @@ static int idle_take_param(struct rtd *d, const struct rt_rpc_request *req,
 	int r;
 
 	if ((r = rt_rpc_check_keys(&f, known)) < 0 ||
-	    (r = rtd_take_param(d, req, ret, err)) < 0)
+	    (r = rtd_takes_param(d, req, ret, err)) < 0)
 		return r;
 	return check_idle(*ret, err);
-}
-
-json_t *rtd_take_result(const struct rtd_take_meta *m)
-{
-	return json_pack("{s:o}", "take", rtd_take_meta_json(m));
 }
 
 /* 1..128 bytes of UTF-8 (jansson checked it), no control characters. */
@@ -296,7 +203,7 @@ int rtd_m_take_start(void *ctx, const struct rt_rpc_request *req,
 	int keep = d->cfg.keep_frames, r;
 
 	rtd_take_meta_init(&m);
-	while (rtd_take_find(d, m.id))
+	while (rtd_takes_find(d, m.id))
 		rtd_take_make_id(m.id);
 	r = start_params(d, req, &m, set, &n_set, &t0, &keep, err);
 	m.owner_uid = c->uid;	/* peer.h: who may stop, rename, delete it */
@@ -305,128 +212,15 @@ int rtd_m_take_start(void *ctx, const struct rt_rpc_request *req,
 	if (r < 0)
 		return r;
 	rtd_event_take(d, "started", &out);
-	*ret = rtd_take_result(&out);
+	*ret = rtd_takes_result(&out);
 	return *ret ? 0 : -ENOMEM;
 }
 
-/* ---- take.stop and saves ---- */
-
-struct save_data {
-	struct rtd_take_meta meta;
-	struct rtd_signals *sig;
-	rt_keep		*keep;		/* its frames, until the save takes them */
-	char		state_dir[RTD_PATH_MAX];
-	double		retry_s;	/* save_retry_s, for the error message */
-	int		again;		/* take.save of a listed take */
-};
-
-/* A save failed with err: in memory only from now on, without frames
- * (the failed save removed its staging directory, frames included). */
-static void mark_unsaved(struct rtd_take_meta *m, int err)
-{
-	m->state = RTD_TAKE_UNSAVED;
-	if (m->has_frames)
-		rtd_take_meta_frames_failed(m, err);
-}
+/* ---- take.stop and take.save: a save (takes.h) in a storage call ---- */
 
 static void save_free(void *p)
 {
-	struct save_data *s = p;
-
-	if (s->keep) {
-		/* Never saved (a full job queue, or a failed prepare). */
-		rt_keep_abort(s->keep);
-		rtd_store_unstage(s->state_dir, s->meta.id);
-	}
-	rtd_signals_unref(s->sig);
-	free(s);
-}
-
-struct discard_job {
-	struct rtd_job	job;
-	rt_keep		*keep;
-	char		id[RTD_ID_MAX];
-	char		state_dir[RTD_PATH_MAX];
-};
-
-static void discard_run(struct rtd_job *j)
-{
-	struct discard_job *dj = (struct discard_job *)j;
-
-	rt_keep_abort(dj->keep);
-	rtd_store_unstage(dj->state_dir, dj->id);
-}
-
-static void discard_done(struct rtd_job *j, void *ctx)
-{
-	(void)ctx;
-	free(j);
-}
-
-void rtd_take_discard_frames(struct rtd *d, const char *id, rt_keep *keep)
-{
-	struct discard_job *dj;
-
-	if (!keep)
-		return;
-	dj = calloc(1, sizeof(*dj));
-	if (dj) {
-		dj->job.run = discard_run;
-		dj->job.done = discard_done;
-		dj->keep = keep;
-		snprintf(dj->id, sizeof(dj->id), "%s", id);
-		snprintf(dj->state_dir, sizeof(dj->state_dir), "%s", d->cfg.state_dir);
-		if (rtd_worker_submit(d->store, &dj->job) == 0)
-			return;
-		free(dj);
-	}
-	/* No room on the storage thread: here, then. */
-	rt_keep_abort(keep);
-	rtd_store_unstage(d->cfg.state_dir, id);
-}
-
-int rtd_take_save(struct rtd *d, const struct rtd_take_meta *m,
-		  struct rtd_signals *s, rt_keep *keep)
-{
-	struct rtd_call *call = calloc(1, sizeof(*call));
-	struct save_data *sd = calloc(1, sizeof(*sd));
-	int r;
-
-	if (!call || !sd) {
-		free(call);
-		free(sd);
-		rtd_signals_unref(s);
-		rtd_take_discard_frames(d, m->id, keep);
-		return -ENOMEM;
-	}
-	sd->meta = *m;
-	sd->meta.state = RTD_TAKE_SAVED;
-	sd->sig = s;
-	sd->keep = keep;
-	sd->retry_s = d->cfg.save_retry_s;
-	snprintf(sd->state_dir, sizeof(sd->state_dir), "%s", d->cfg.state_dir);
-	call->kind = RTD_STORE;
-	call->ext = &rtd_ext_take_stop;
-	call->data = sd;
-	/* A save the daemon decided (exit, interruption, max_take_s): a
-	 * take.stop without id or client, so nothing is answered. */
-	call->req.def = rt_rpc_lookup(&d->table, "take.stop");
-	/* Listed at once (state "stopped") so nobody sees it vanish. */
-	rtd_take_add(d, m, rtd_signals_ref(s));
-	r = rtd_call_submit(d, call);
-	if (r < 0) {
-		struct rtd_take *t = rtd_take_find(d, m->id);
-
-		/* The storage queue is full: the retries will save it. */
-		if (t) {
-			mark_unsaved(&t->meta, r);
-			t->save_err = r;
-			t->retry_us = rtd_now_us();
-		}
-		save_free(sd);
-		free(call);
-	}
-	return r;
+	rtd_takes_save_free(p);
 }
 
 static int storage_error(int r, const char *state_dir, const char *id,
@@ -460,12 +254,13 @@ static int frames_lost(const struct rtd_take_meta *m, const char *state_dir,
 
 /* take.stop after the daemon ended the take itself: the camera went away
  * (-32009), or its frames could not be written (-32005). */
-static int interrupted_error(struct rtd *d, struct rt_rpc_err *err)
+static int interrupted_error(struct rtd *d, const struct rtd_take_meta *m,
+			     struct rt_rpc_err *err)
 {
-	if (d->interrupted.frames_errno)
-		return frames_lost(&d->interrupted, d->cfg.state_dir, err);
+	if (m->frames_errno)
+		return frames_lost(m, d->cfg.state_dir, err);
 	rt_rpc_err_msg(err, -ENOLINK, "interrupted: the camera went away during the take");
-	rt_rpc_err_data(err, "take", rtd_take_meta_json(&d->interrupted));
+	rt_rpc_err_data(err, "take", rtd_take_meta_json(m));
 	return -ENOLINK;
 }
 
@@ -474,7 +269,9 @@ static int stop_prepare(struct rtd *d, struct rtd_call *call,
 {
 	static const char *const known[] = { NULL };
 	struct rt_rpc_field f = { call->req.params, NULL, err };
-	struct save_data *sd;
+	struct rtd_take_meta m;
+	struct rtd_signals *sig = NULL;
+	rt_keep *keep = NULL;
 	int r = rt_rpc_check_keys(&f, known);
 
 	if (r < 0)
@@ -483,177 +280,68 @@ static int stop_prepare(struct rtd *d, struct rtd_call *call,
 	    (r = rtd_peer_may_change(d, call->client_id, rtd_record_meta(d),
 				     "stop", err)) < 0)
 		return r;
-	sd = calloc(1, sizeof(*sd));
-	if (!sd)
-		return -ENOMEM;
 	rtd_record_catch_up(d, rtd_now_us());
-	r = rtd_record_stop(d, &sd->meta, &sd->sig, &sd->keep);
-	if (r == -ESRCH && d->have_interrupted) {
-		d->have_interrupted = 0;
-		r = interrupted_error(d, err);
-	} else if (r == -ESRCH) {
-		rt_rpc_err_msg(err, -ESRCH, "not recording");
-	} else if (r == RT_ESHORT) {
+	r = rtd_record_stop(d, &m, &sig, &keep);
+	if (r == -ESRCH) {
+		struct rtd_take_meta im;
+
+		if (rtd_takes_pop_interrupted(d, &im))
+			return interrupted_error(d, &im, err);
+		return rt_rpc_err_msg(err, -ESRCH, "not recording");
+	}
+	if (r == RT_ESHORT) {
 		rt_rpc_err_msg(err, r, "too short: the take has fewer than 2 samples and was dropped");
-		rt_rpc_err_data(err, "take", rtd_take_meta_json(&sd->meta));
-		rtd_take_discard_frames(d, sd->meta.id, sd->keep);
-		rtd_event_take(d, "stopped", &sd->meta);
+		rt_rpc_err_data(err, "take", rtd_take_meta_json(&m));
+		rtd_takes_discard_frames(d, m.id, keep);
+		rtd_event_take(d, "stopped", &m);
 	}
-	if (r < 0) {
-		free(sd);
+	if (r < 0)
 		return r;
-	}
-	rtd_event_take(d, "stopped", &sd->meta);
-	snprintf(sd->state_dir, sizeof(sd->state_dir), "%s", d->cfg.state_dir);
-	sd->retry_s = d->cfg.save_retry_s;
-	rtd_take_add(d, &sd->meta, rtd_signals_ref(sd->sig));
-	sd->meta.state = RTD_TAKE_SAVED;
-	call->data = sd;
-	return 0;
-}
-
-/* The frames file, finished in the staging directory (path), or dropped
- * when it failed: then the take is saved without it. */
-static void save_frames(struct save_data *sd, char *path, size_t size)
-{
-	struct rt_keep_stats ks;
-	rt_keep *k = sd->keep;
-	int r;
-
-	path[0] = '\0';
-	if (!k)
-		return;
-	sd->keep = NULL;
-	if (sd->meta.frames_errno) {
-		rt_keep_abort(k);
-		return;
-	}
-	r = rt_keep_finish(k, &ks);
-	if (r == 0)
-		r = rtd_store_staged_frames(sd->state_dir, sd->meta.id, path, size);
-	if (r < 0) {
-		rtd_take_meta_frames_failed(&sd->meta, r);
-		path[0] = '\0';
-		rt_log(LOG_ERR, "take %s: its frames could not be written (%s): saving it without them",
-		       sd->meta.id, rt_strerror(r));
-		return;
-	}
-	sd->meta.has_frames = 1;
-	sd->meta.n_frames = ks.written;
-	sd->meta.frame_drops = ks.dropped;
-	rt_log(LOG_INFO, "take %s: %llu frames kept (%.1f MB), %llu not kept (queue full), copy %.3f ms a frame (max %.3f), queue peak %.1f of %.1f MB",
-	       sd->meta.id, (unsigned long long)ks.written, (double)ks.bytes / 1e6,
-	       (unsigned long long)ks.dropped,
-	       ks.pushed ? (double)ks.push_ns_total / (double)ks.pushed / 1e6 : 0,
-	       (double)ks.push_ns_max / 1e6, (double)ks.queue_peak / 1e6,
-	       (double)ks.queue_bytes / 1e6);
+	rtd_event_take(d, "stopped", &m);
+	call->data = rtd_takes_save_new(d, &m, sig, keep);
+	return call->data ? 0 : -ENOMEM;
 }
 
 /* -32005 for a save that failed: the take as it is kept, unsaved. */
-static int unsaved_error(const struct save_data *sd, int r,
+static int unsaved_error(const struct rtd_save *s, int r,
 			 struct rt_rpc_err *err)
 {
-	int code = storage_error(r, sd->state_dir, sd->meta.id, err);
+	int code = storage_error(r, s->state_dir, s->meta.id, err);
 
 	rt_rpc_err_msg(err, code, "storage error: %s: the take is kept in memory, unsaved (without frames), and saved again every %g s or on take.save",
-		       rt_strerror(r), sd->retry_s);
-	rt_rpc_err_data(err, "take", rtd_take_meta_json(&sd->meta));
+		       rt_strerror(r), s->retry_s);
+	rt_rpc_err_data(err, "take", rtd_take_meta_json(&s->meta));
 	return code;
 }
 
-/* The storage thread: the take to disk, its frames first. */
+/* The storage thread: the save, and its answer. */
 int rtd_m_take_stop(void *ctx, const struct rt_rpc_request *req,
 		    json_t **ret, struct rt_rpc_err *err)
 {
 	struct rtd_call *call = ctx;
-	struct save_data *sd = call->data;
-	char frames[RTD_PATH_BUF];
-	int r;
+	struct rtd_save *s = call->data;
+	int r = rtd_takes_save_write(s);
 
 	(void)req;
-	save_frames(sd, frames, sizeof(frames));
-	r = rtd_store_save(sd->state_dir, &sd->meta, sd->sig,
-			   frames[0] ? frames : NULL);
 	call->status = r;
-	if (r < 0) {
-		mark_unsaved(&sd->meta, r);
-		return unsaved_error(sd, r, err);
-	}
+	if (r < 0)
+		return unsaved_error(s, r, err);
 	/* take.save: the frames were lost with the first save, already said. */
-	if (sd->meta.frames_errno && !sd->meta.interrupted && !sd->again)
-		return frames_lost(&sd->meta, sd->state_dir, err);
-	*ret = rtd_take_result(&sd->meta);
+	if (s->meta.frames_errno && !s->meta.interrupted && !s->again)
+		return frames_lost(&s->meta, s->state_dir, err);
+	*ret = rtd_takes_result(&s->meta);
 	return *ret ? 0 : -ENOMEM;
 }
 
-/* The take stays listed, in memory, and is saved again later. */
-static void keep_unsaved(struct rtd *d, struct rtd_take *t,
-			 const struct save_data *sd, int r)
+static void save_finish(struct rtd *d, struct rtd_call *call)
 {
-	int first = t->meta.state != RTD_TAKE_UNSAVED;
-
-	t->meta = sd->meta;
-	t->save_err = r;
-	t->retry_us = rtd_now_us() + (int64_t)(d->cfg.save_retry_s * 1e6);
-	if (d->have_interrupted && !strcmp(d->interrupted.id, t->meta.id))
-		d->interrupted = t->meta;
-	if (!first) {
-		rt_log(LOG_WARNING, "take %s '%s' still cannot be saved: %s (next try in %g s)",
-		       t->meta.id, t->meta.name, rt_strerror(r), d->cfg.save_retry_s);
-		return;
-	}
-	rt_log(LOG_ERR, "take %s '%s' could not be saved: %s: kept in memory, unsaved, without frames; saved again every %g s, on take.save and at exit",
-	       t->meta.id, t->meta.name, rt_strerror(r), d->cfg.save_retry_s);
-	rtd_event_take(d, "unsaved", &t->meta);
-}
-
-static void stop_finish(struct rtd *d, struct rtd_call *call)
-{
-	struct save_data *sd = call->data;
-	struct rtd_take *t = rtd_take_find(d, sd->meta.id);
-
-	if (t)
-		t->busy = 0;
-	if (call->status < 0) {
-		if (t)
-			keep_unsaved(d, t, sd, call->status);
-		return;
-	}
-	/* The save settled the frames (kept, how many, or why not). */
-	if (t)
-		t->meta = sd->meta;
-	rt_log(LOG_INFO, "take %s '%s' saved: %zu samples, %.3f s%s%s", sd->meta.id,
-	       sd->meta.name, sd->meta.n_samples, sd->meta.duration_s,
-	       sd->meta.has_frames ? ", with its frames" : "",
-	       sd->meta.interrupted ? " (interrupted)" : "");
-	if (sd->meta.interrupted && d->have_interrupted &&
-	    !strcmp(d->interrupted.id, sd->meta.id))
-		d->interrupted = sd->meta;
-	rtd_event_take(d, sd->meta.interrupted ? "interrupted" : "saved", &sd->meta);
+	rtd_takes_save_done(d, call->data, call->status);
 }
 
 const struct rtd_method_ext rtd_ext_take_stop = {
-	.kind = RTD_STORE, .prepare = stop_prepare, .finish = stop_finish,
+	.kind = RTD_STORE, .prepare = stop_prepare, .finish = save_finish,
 	.free_data = save_free,
 };
-
-/* ---- take.save and the retries ---- */
-
-/* A save of the listed take t (busy until it is back): NULL on ENOMEM. */
-static struct save_data *save_again(struct rtd *d, struct rtd_take *t)
-{
-	struct save_data *sd = calloc(1, sizeof(*sd));
-
-	if (!sd)
-		return NULL;
-	sd->meta = t->meta;
-	sd->sig = rtd_signals_ref(t->sig);
-	sd->retry_s = d->cfg.save_retry_s;
-	sd->again = 1;
-	snprintf(sd->state_dir, sizeof(sd->state_dir), "%s", d->cfg.state_dir);
-	t->busy = 1;
-	return sd;
-}
 
 static int save_prepare(struct rtd *d, struct rtd_call *call,
 			struct rt_rpc_err *err)
@@ -663,7 +351,7 @@ static int save_prepare(struct rtd *d, struct rtd_call *call,
 
 	if (r < 0)
 		return r;
-	call->data = save_again(d, t);
+	call->data = rtd_takes_save_again(d, t);
 	return call->data ? 0 : -ENOMEM;
 }
 
@@ -673,54 +361,19 @@ int rtd_m_take_save(void *ctx, const struct rt_rpc_request *req,
 		    json_t **ret, struct rt_rpc_err *err)
 {
 	struct rtd_call *call = ctx;
-	struct save_data *sd = call->data;
+	struct rtd_save *s = call->data;
 
-	if (sd->meta.state == RTD_TAKE_UNSAVED) {
-		sd->meta.state = RTD_TAKE_SAVED;
+	if (s->meta.state == RTD_TAKE_UNSAVED)
 		return rtd_m_take_stop(ctx, req, ret, err);
-	}
 	call->status = 0;
-	*ret = rtd_take_result(&sd->meta);
+	*ret = rtd_takes_result(&s->meta);
 	return *ret ? 0 : -ENOMEM;
 }
 
 const struct rtd_method_ext rtd_ext_take_save = {
-	.kind = RTD_STORE, .prepare = save_prepare, .finish = stop_finish,
+	.kind = RTD_STORE, .prepare = save_prepare, .finish = save_finish,
 	.free_data = save_free,
 };
-
-/* Queues the save of the unsaved take t, no client: 0 or -errno. */
-static int retry_save(struct rtd *d, struct rtd_take *t)
-{
-	struct rtd_call *call = calloc(1, sizeof(*call));
-	struct save_data *sd = call ? save_again(d, t) : NULL;
-	int r = -ENOMEM;
-
-	if (sd) {
-		call->kind = RTD_STORE;
-		call->ext = &rtd_ext_take_save;
-		call->data = sd;
-		call->req.def = rt_rpc_lookup(&d->table, "take.save");
-		r = rtd_call_submit(d, call);
-		if (r == 0)
-			return 0;
-		t->busy = 0;
-		save_free(sd);
-	}
-	free(call);
-	return r;
-}
-
-void rtd_take_retry(struct rtd *d, int64_t now_us)
-{
-	for (struct rtd_take *t = d->takes; t; t = t->next) {
-		if (t->meta.state != RTD_TAKE_UNSAVED || t->busy ||
-		    now_us < t->retry_us)
-			continue;
-		if (retry_save(d, t) < 0)
-			t->retry_us = now_us + (int64_t)(d->cfg.save_retry_s * 1e6);
-	}
-}
 
 /* ---- rename, delete ---- */
 
@@ -752,7 +405,7 @@ static struct rtd_take *take_back(struct rtd *d, struct rtd_call *call,
 				  const char *what)
 {
 	struct meta_data *md = call->data;
-	struct rtd_take *t = rtd_take_find(d, md->meta.id);
+	struct rtd_take *t = rtd_takes_find(d, md->meta.id);
 
 	if (!t)
 		return NULL;
@@ -778,7 +431,7 @@ static int rename_prepare(struct rtd *d, struct rtd_call *call,
 	if ((r = rt_rpc_check_keys(&f, known)) < 0 ||
 	    (r = rt_rpc_get_string(&f, "name", RT_RPC_REQUIRED, &name)) < 0 ||
 	    (r = check_name(name, err)) < 0 ||
-	    (r = rtd_take_param(d, &call->req, &t, err)) < 0 ||
+	    (r = rtd_takes_param(d, &call->req, &t, err)) < 0 ||
 	    (r = check_idle(t, err)) < 0 ||
 	    (r = rtd_peer_may_change(d, call->client_id, &t->meta, "rename",
 				     err)) < 0 ||
@@ -801,7 +454,7 @@ int rtd_m_take_rename(void *ctx, const struct rt_rpc_request *req,
 	call->status = r;
 	if (r < 0)
 		return storage_error(r, md->state_dir, md->meta.id, err);
-	*ret = rtd_take_result(&md->meta);
+	*ret = rtd_takes_result(&md->meta);
 	return *ret ? 0 : -ENOMEM;
 }
 
@@ -860,7 +513,7 @@ static void delete_finish(struct rtd *d, struct rtd_call *call)
 	if (!t)
 		return;
 	rtd_cache_forget(d->cache, md->meta.id);
-	take_remove(d, t);
+	rtd_takes_remove(d, t);
 	rt_log(LOG_INFO, "take %s deleted", md->meta.id);
 	rtd_event_take(d, "deleted", &md->meta);
 }

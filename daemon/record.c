@@ -31,6 +31,7 @@
 #include "base/rt_log.h"
 #include "daemon/call.h"
 #include "daemon/store.h"
+#include "daemon/takes.h"
 
 #define DRAIN_BATCH 256
 
@@ -417,7 +418,7 @@ int rtd_record_start(struct rtd *d, const struct rtd_take_meta *m,
 	}
 	replay_history(d, rec);
 	d->rec = rec;
-	d->have_interrupted = 0;
+	rtd_takes_set_interrupted(d, NULL);
 	*ret = rec->meta;
 	rt_log(LOG_INFO, "take %s '%s' (%s) recording%s, t = 0 at %+.3f s from now",
 	       rec->meta.id, rec->meta.name, rtd_role_name(rec->meta.role),
@@ -545,16 +546,15 @@ void rtd_record_end(struct rtd *d, int interrupted)
 	m.interrupted = interrupted;
 	if (interrupted) {
 		/* take.stop answers -32009 with it, once. */
-		d->have_interrupted = 1;
-		d->interrupted = m;
+		rtd_takes_set_interrupted(d, &m);
 	}
 	if (r < 0) {
-		rtd_take_discard_frames(d, m.id, keep);
+		rtd_takes_discard_frames(d, m.id, keep);
 		rtd_event_take(d, interrupted ? "interrupted" : "stopped", &m);
 		return;
 	}
 	rtd_event_take(d, "stopped", &m);
-	if (rtd_take_save(d, &m, s, keep) < 0)
+	if (rtd_takes_save(d, &m, s, keep) < 0)
 		rt_log(LOG_ERR, "take %s could not be queued for saving: kept unsaved, retried",
 		       m.id);
 }

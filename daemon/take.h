@@ -48,7 +48,7 @@ enum rtd_take_state {
 	RTD_TAKE_RECORDING,
 	RTD_TAKE_STOPPED,			/* recording ended, being saved */
 	RTD_TAKE_UNSAVED,			/* its save failed: in memory only,
-						 * retried (methods_take.c) */
+						 * retried (takes.c) */
 };
 
 struct rtd_take_meta {

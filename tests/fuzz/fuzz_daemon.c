@@ -43,6 +43,7 @@
 #include "base/rt_log.h"
 #include "daemon/daemon.h"
 #include "daemon/store.h"
+#include "daemon/takes.h"
 #include "formats/signal_csv.h"
 #include "fuzz/fuzz.h"
 
@@ -430,7 +431,7 @@ static void rebuild_list(void)
 {
 	free_list();
 	for (size_t i = 0; i < N_BASE; i++)
-		rtd_take_add(&d, &base[i].meta, rtd_signals_ref(base[i].sig));
+		rtd_takes_add(&d, &base[i].meta, rtd_signals_ref(base[i].sig));
 }
 
 /* Disk first (what the input added, renamed or deleted), then the list. */
