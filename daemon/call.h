@@ -1,12 +1,13 @@
 /* call.h: a request that runs off the main loop, and the per-method hooks
  * around it.
  *
- * Kinds (dispatch.c's table):
- *   quick  the handler runs on the loop with ctx = the client;
+ * Every handler's ctx is the call (struct rtd_call). Kinds (dispatch.c's
+ * table):
+ *   quick  the handler runs on the loop, call->client its client;
  *   long   correspond, retime, take.import: prepare() on the loop gathers
  *          what the handler needs (signal references, the take's frame at
  *          t = 0) into call->data, the handler runs on the compute thread
- *          with ctx = the call and touches nothing else, finish() on the
+ *          and touches nothing else (call->client is NULL), finish() on the
  *          loop applies what it produced (a new take), then the reply is
  *          sent. At most client_inflight per connection.
  *   store  take.stop, take.save, take.rename, take.delete, and take.get
@@ -23,7 +24,8 @@ enum rtd_kind { RTD_QUICK, RTD_LONG, RTD_STORE };
 
 struct rtd_call {
 	struct rtd_job	job;		/* first: the worker's handle */
-	struct rtd	*d;		/* for prepare/finish only */
+	struct rtd	*d;		/* quick handlers, prepare, finish */
+	struct rtd_client *client;	/* quick calls only (on the loop) */
 	uint64_t	client_id;
 	enum rtd_kind	kind;
 	struct rt_rpc_request req;
@@ -45,10 +47,6 @@ struct rtd_method_ext {
 	void		(*finish)(struct rtd *d, struct rtd_call *call);
 	void		(*free_data)(void *data);
 };
-
-/* Queues a call built by the loop itself (a save at exit or after an
- * interruption: no client). 0 or -EAGAIN. */
-int rtd_call_submit(struct rtd *d, struct rtd_call *call);
 
 /* A parsed request from c (taken: *req is left cleared): run on the loop
  * or started as a call. big: from rt-parse, so freed there. 0 or
@@ -74,8 +72,7 @@ extern const struct rtd_method_ext rtd_ext_take_import;
 extern const struct rtd_method_ext rtd_ext_correspond;
 extern const struct rtd_method_ext rtd_ext_retime;
 
-/* Handlers (rt_rpc_handler). Quick ones get the client as ctx, the others
- * the call. */
+/* Handlers (rt_rpc_handler); ctx is the struct rtd_call. */
 int rtd_m_hello(void *ctx, const struct rt_rpc_request *req, json_t **ret,
 		struct rt_rpc_err *err);
 int rtd_m_status(void *ctx, const struct rt_rpc_request *req, json_t **ret,

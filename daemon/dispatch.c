@@ -10,47 +10,44 @@
 #include <string.h>
 
 #define RT_LOG_TAG "dispatch"
+#include "base/rt_cleanup.h"
 #include "base/rt_err.h"
 #include "base/rt_log.h"
 #include "daemon/call.h"
 
 static const struct rtd_method_ext quick = { .kind = RTD_QUICK };
 
-/* Two parallel tables: protocol/'s (name, handler, flags) and ours. */
-const struct rt_rpc_method rtd_methods[] = {
-	{ "hello", rtd_m_hello, 0 },
-	{ "status", rtd_m_status, 0 },
-	{ "camera.get", rtd_m_camera_get, 0 },
-	{ "camera.set", rtd_m_camera_set, 0 },
-	{ "subscribe", rtd_m_subscribe, 0 },
-	{ "unsubscribe", rtd_m_unsubscribe, 0 },
-	{ "take.start", rtd_m_take_start, 0 },
-	{ "take.stop", rtd_m_take_stop, 0 },
-	{ "take.list", rtd_m_take_list, 0 },
-	{ "take.get", rtd_m_take_get, 0 },
-	{ "take.save", rtd_m_take_save, 0 },
-	{ "take.rename", rtd_m_take_rename, 0 },
-	{ "take.delete", rtd_m_take_delete, 0 },
-	{ "take.export", rtd_m_take_export, 0 },
-	{ "take.import", rtd_m_take_import, RT_RPC_F_LONG },
-	{ "correspond", rtd_m_correspond, RT_RPC_F_LONG },
-	{ "retime", rtd_m_retime, RT_RPC_F_LONG },
-};
+/* The method table, written once: each row is a method's name, its
+ * handler and how it runs (call.h). protocol/ looks names up in
+ * rtd_methods[]; the row's hooks are found by the same index. */
+#define RTD_METHOD_TABLE(M) \
+	M("hello", rtd_m_hello, &quick) \
+	M("status", rtd_m_status, &quick) \
+	M("camera.get", rtd_m_camera_get, &quick) \
+	M("camera.set", rtd_m_camera_set, &quick) \
+	M("subscribe", rtd_m_subscribe, &quick) \
+	M("unsubscribe", rtd_m_unsubscribe, &quick) \
+	M("take.start", rtd_m_take_start, &quick) \
+	M("take.stop", rtd_m_take_stop, &rtd_ext_take_stop) \
+	M("take.list", rtd_m_take_list, &quick) \
+	M("take.get", rtd_m_take_get, &rtd_ext_take_get) \
+	M("take.save", rtd_m_take_save, &rtd_ext_take_save) \
+	M("take.rename", rtd_m_take_rename, &rtd_ext_take_rename) \
+	M("take.delete", rtd_m_take_delete, &rtd_ext_take_delete) \
+	M("take.export", rtd_m_take_export, &rtd_ext_take_export) \
+	M("take.import", rtd_m_take_import, &rtd_ext_take_import) \
+	M("correspond", rtd_m_correspond, &rtd_ext_correspond) \
+	M("retime", rtd_m_retime, &rtd_ext_retime)
 
-const size_t rtd_n_methods = sizeof(rtd_methods) / sizeof(rtd_methods[0]);
+/* protocol/'s flags stay 0: the kind alone says where a method runs. */
+#define RPC_ROW(name, handler, ext)	{ name, handler, 0 },
+#define EXT_ROW(name, handler, ext)	ext,
 
+const struct rt_rpc_method rtd_methods[] = { RTD_METHOD_TABLE(RPC_ROW) };
+const size_t rtd_n_methods = RT_ARRAY_SIZE(rtd_methods);
 static const struct rtd_method_ext *const exts[] = {
-	&quick, &quick, &quick, &quick, &quick, &quick, &quick,
-	/* take.stop, .list, .get, .save, .rename, .delete, .export, .import */
-	&rtd_ext_take_stop, &quick, &rtd_ext_take_get, &rtd_ext_take_save,
-	&rtd_ext_take_rename, &rtd_ext_take_delete, &rtd_ext_take_export,
-	&rtd_ext_take_import,
-	&rtd_ext_correspond, &rtd_ext_retime,
+	RTD_METHOD_TABLE(EXT_ROW)
 };
-
-_Static_assert(sizeof(exts) / sizeof(exts[0]) ==
-	       sizeof(rtd_methods) / sizeof(rtd_methods[0]),
-	       "one ext per method");
 
 static const struct rtd_method_ext *ext_of(const struct rt_rpc_method *m)
 {
@@ -133,7 +130,7 @@ void rtd_dispatch_cancel(struct rtd *d, uint64_t client_id)
 		       (unsigned long long)client_id, n, n == 1 ? "" : "s");
 }
 
-int rtd_call_submit(struct rtd *d, struct rtd_call *call)
+static int call_submit(struct rtd *d, struct rtd_call *call)
 {
 	call->job.run = call_run;
 	call->job.done = call_done;
@@ -190,7 +187,7 @@ static int start_call(struct rtd_client *c, struct rt_rpc_request *req,
 	memset(req, 0, sizeof(*req));
 	r = ext->prepare ? ext->prepare(d, call, &err) : 0;
 	if (r == 0) {
-		r = rtd_call_submit(d, call);
+		r = call_submit(d, call);
 		if (r < 0)
 			rt_rpc_err_msg(&err, -EBUSY, "busy: the server's work queue is full");
 		r = r < 0 ? -EBUSY : 0;
@@ -212,6 +209,7 @@ int rtd_dispatch_request(struct rtd_client *c, struct rt_rpc_request *req,
 {
 	const struct rtd_method_ext *ext = ext_of(req->def);
 	struct rt_rpc_request keep = { 0 };
+	struct rtd_call call;
 	char *reply = NULL;
 	size_t rlen = 0;
 	int r;
@@ -222,7 +220,11 @@ int rtd_dispatch_request(struct rtd_client *c, struct rt_rpc_request *req,
 	 * huge tree that is a decrement, and the free goes to rt-parse. */
 	if (big)
 		keep.root = json_incref(req->root);
-	r = rt_rpc_run(req, c, &reply, &rlen);
+	call = (struct rtd_call){
+		.d = c->d, .client = c, .client_id = c->id, .kind = RTD_QUICK,
+		.ext = ext,
+	};
+	r = rt_rpc_run(req, &call, &reply, &rlen);
 	rtd_parse_dispose(c->d, &keep);
 	if (r < 0) {
 		rtd_client_close(c, "out of memory for its reply");

@@ -23,7 +23,7 @@ int rtd_m_take_list(void *ctx, const struct rt_rpc_request *req,
 {
 	static const char *const known[] = { NULL };
 	struct rt_rpc_field f = { req->params, NULL, err };
-	struct rtd *d = ((struct rtd_client *)ctx)->d;
+	struct rtd *d = ((struct rtd_call *)ctx)->d;
 	const struct rtd_take_meta *rec = rtd_record_meta(d);
 	json_t *a;
 	int r = rt_rpc_check_keys(&f, known);

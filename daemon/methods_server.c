@@ -13,7 +13,7 @@
 
 static struct rtd_client *client_of(void *ctx)
 {
-	return ctx;
+	return ((struct rtd_call *)ctx)->client;
 }
 
 /* -ENODEV with {device, errno} for camera failures; never -ENOENT (that

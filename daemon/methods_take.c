@@ -194,7 +194,7 @@ static int start_params(struct rtd *d, const struct rt_rpc_request *req,
 int rtd_m_take_start(void *ctx, const struct rt_rpc_request *req,
 		     json_t **ret, struct rt_rpc_err *err)
 {
-	struct rtd_client *c = ctx;
+	struct rtd_client *c = ((struct rtd_call *)ctx)->client;
 	struct rtd *d = c->d;
 	struct rtd_take_meta m, out;
 	struct rt_roi set[RT_FLOW_MAX_ROIS];
