@@ -314,6 +314,19 @@ int rtd_camera_set_rois(struct rtd_camera *c, const struct rt_roi *rois,
 	return r;
 }
 
+int rtd_camera_open_default(struct rtd_camera *c)
+{
+	struct rt_roi rois[RT_FLOW_MAX_ROIS], def[3];
+	size_t n = rt_flow_default_rois(def);
+
+	memcpy(rois, def, sizeof(def));
+	if (c->cfg->n_rois) {
+		memcpy(&rois[1], c->cfg->rois, c->cfg->n_rois * sizeof(*rois));
+		n = 1 + c->cfg->n_rois;
+	}
+	return rtd_camera_open(c, rois, n);
+}
+
 int rtd_camera_set_controls(struct rtd_camera *c,
 			    const struct rt_capture_controls *ctl)
 {

@@ -88,6 +88,9 @@ void rtd_camera_fini(struct rtd_camera *c);
  * (n >= 1, whole frame first). 0 (streaming), -ENOENT/-ENODEV (absent),
  * other codes (error); the state says which, and the failure is logged
  * once per kind until an open succeeds. */
+/* rtd_camera_open with the default set: the whole frame, then the
+ * [analysis] ROIs of the config, or the left and right halves. */
+int rtd_camera_open_default(struct rtd_camera *c);
 int rtd_camera_open(struct rtd_camera *c, const struct rt_roi *rois,
 		    size_t n_rois);
 void rtd_camera_close(struct rtd_camera *c);

@@ -41,7 +41,6 @@
 #define RTD_SERVER_NAME		"retimed " RT_VERSION
 
 #define RTD_JOBS_MAX		256	/* queued jobs per worker */
-#define RTD_HISTORY		4096	/* raw samples kept for a past t = 0 */
 #define RTD_FUTURE_MAX_US	(10 * 1000000LL)	/* t = 0 at most this ahead */
 /* Lines longer than this are parsed on rt-parse (~4 ms of jansson). */
 #define RTD_PARSE_OFF_LOOP	((size_t)256 << 10)
@@ -103,16 +102,8 @@ struct rtd_client {
 	struct rtd_client *next;
 };
 
-/* A raw sample as the loop keeps it, with its interval's midpoint. */
-struct rtd_raw {
-	int64_t		mid_us;		/* CLOCK_MONOTONIC */
-	int64_t		first_us;	/* the pair's frames' stamps */
-	int64_t		ts_us;
-	int		gap;
-	struct rt_flow_means means[RT_FLOW_MAX_ROIS];
-};
-
 struct rtd_rec;
+struct rtd_recorder;
 
 struct rtd {
 	struct rtd_config cfg;
@@ -132,6 +123,7 @@ struct rtd {
 	int64_t		tick_us;
 	int64_t		start_us;
 	int		stopping;
+	int		reloading;		/* SIGHUP seen: rtd_loop_run returns */
 	int		exit_code;
 
 	struct rtd_camera cam;
@@ -150,13 +142,8 @@ struct rtd {
 	int		have_interrupted;	/* for take.stop's -32009 */
 	struct rtd_take_meta interrupted;
 
-	/* The live signal, for subscribers, and recent raw samples. */
-	struct rt_stream live;
-	int		live_ok;
-	int64_t		prev_ts_us;		/* last raw sample, -1 none */
-	struct rtd_raw	*history;		/* RTD_HISTORY, circular */
-	size_t		hist_head;
-	size_t		hist_n;
+	/* The live signal and recent raw samples: record.c's alone. */
+	struct rtd_recorder *recorder;
 
 	struct rtd_client *clients;
 	size_t		n_clients;		/* live ones */
@@ -174,18 +161,14 @@ struct rtd {
  * starts. 0 or -errno. */
 int rtd_loop_signals(struct rtd *d);
 int rtd_loop_init(struct rtd *d);
+/* Serves events until SIGTERM/SIGINT (0) or SIGHUP (RTD_LOOP_RELOAD: the
+ * caller reloads the config and runs the loop again), or -errno. */
+#define RTD_LOOP_RELOAD	1
 int rtd_loop_run(struct rtd *d);
 void rtd_loop_fini(struct rtd *d);
 /* (Re)registers fd for events, data.ptr = src. 0 or -errno. */
 int rtd_loop_watch(struct rtd *d, int fd, struct rtd_src *src,
 		   uint32_t events, int modify);
-
-/* Opens the configured camera with the default ROI set. 0 or its code. */
-int rtd_open_camera(struct rtd *d);
-
-/* ---- main.c ---- */
-/* SIGHUP: reads the config again and applies what can change live. */
-void rtd_reload(struct rtd *d);
 
 /* ---- listen.c ---- */
 /* The listening socket: from systemd (LISTEN_FDS) or made here at
@@ -233,6 +216,15 @@ void rtd_event_health(struct rtd *d, const char *reason);
 void rtd_event_signal(struct rtd *d, const struct rt_stream_sample *s);
 
 /* ---- record.c ---- */
+/* The recorder's state (history, live signal): 0 or -ENOMEM. */
+int rtd_record_init(struct rtd *d);
+void rtd_record_fini(struct rtd *d);
+/* Opens the configured camera with the default ROI set, the recorder's
+ * state started afresh. 0 or its code. */
+int rtd_record_open_camera(struct rtd *d);
+/* The timer: a camera that failed to open (not one the capture thread
+ * waits for after an unplug) is tried again every few seconds. */
+void rtd_record_camera_tick(struct rtd *d, int64_t now_us);
 /* Camera items: samples to history, the live signal and the recording;
  * health events to the camera state, subscribers and the recording. */
 void rtd_record_items(struct rtd *d);

@@ -1,5 +1,6 @@
 /* loop.c: the main loop: one epoll set over the listening socket, the
- * clients, a signalfd (SIGTERM, SIGINT: stop; SIGHUP: reload the config),
+ * clients, a signalfd (SIGTERM, SIGINT: stop; SIGHUP: back to main.c,
+ * which reloads the config and runs the loop again),
  * a timerfd (the watchdog, camera retries, status, client timeouts), the
  * camera's eventfd and the three workers' eventfds. Level-triggered, one thread; nothing in
  * it blocks: sockets are non-blocking, computations and storage run on
@@ -23,7 +24,6 @@
 #include "daemon/takes.h"
 
 #define MAX_EVENTS	64
-#define CAM_RETRY_US	(2 * 1000000LL)
 
 int rtd_loop_watch(struct rtd *d, int fd, struct rtd_src *src,
 		   uint32_t events, int modify)
@@ -121,40 +121,12 @@ static void on_signal(struct rtd *d)
 
 	while (read(d->sig_fd, &si, sizeof(si)) == sizeof(si)) {
 		if (si.ssi_signo == SIGHUP) {
-			rtd_reload(d);
+			d->reloading = 1;	/* main.c reloads, outside the loop */
 			continue;
 		}
 		rt_log(LOG_INFO, "%s: stopping", strsignal((int)si.ssi_signo));
 		d->stopping = 1;
 	}
-}
-
-static void default_rois(const struct rtd *d, struct rt_roi *rois, size_t *n)
-{
-	struct rt_roi def[3];
-
-	*n = rt_flow_default_rois(def);
-	memcpy(rois, def, sizeof(def));
-	if (d->cfg.n_rois) {
-		memcpy(&rois[1], d->cfg.rois, d->cfg.n_rois * sizeof(*rois));
-		*n = 1 + d->cfg.n_rois;
-	}
-}
-
-int rtd_open_camera(struct rtd *d)
-{
-	struct rt_roi rois[RT_FLOW_MAX_ROIS];
-	size_t n;
-	int r;
-
-	default_rois(d, rois, &n);
-	r = rtd_camera_open(&d->cam, rois, n);
-	d->prev_ts_us = -1;
-	d->hist_n = 0;
-	d->live_ok = r == 0 && rt_stream_init(&d->live, 3 * d->cam.n_rois,
-		d->cam.info.fps > 0 ? 1.0 / d->cam.info.fps : 0) == 0;
-	d->cam_retry_us = rtd_now_us() + CAM_RETRY_US;
-	return r;
 }
 
 static void on_timer(struct rtd *d)
@@ -165,12 +137,7 @@ static void on_timer(struct rtd *d)
 	if (read(d->timer_fd, &n, sizeof(n)) < 0)
 		return;
 	rtd_notify_watchdog(d, now);
-	/* A camera that failed to open (not one the capture thread is
-	 * waiting for after an unplug) is tried again now and then. */
-	if (!d->cam.live && (d->cam.state == RTD_CAM_ABSENT ||
-			     d->cam.state == RTD_CAM_ERROR) &&
-	    now >= d->cam_retry_us && rtd_open_camera(d) == 0)
-		rtd_event_health(d, "replugged");
+	rtd_record_camera_tick(d, now);
 	rtd_record_tick(d, now);
 	rtd_takes_retry(d, now);
 	rtd_client_tick(d, now);
@@ -223,6 +190,10 @@ int rtd_loop_run(struct rtd *d)
 		for (int i = 0; i < n; i++)
 			on_event(d, ev[i].data.ptr, ev[i].events);
 		rtd_client_reap(d);
+		if (d->reloading && !d->stopping) {
+			d->reloading = 0;
+			return RTD_LOOP_RELOAD;
+		}
 	}
 	return 0;
 }

@@ -166,7 +166,8 @@ static int build_config(const struct args *a, struct rtd_config *c,
 
 static struct args g_args;
 
-void rtd_reload(struct rtd *d)
+/* SIGHUP: reads the config again and applies what can change live. */
+static void reload(struct rtd *d)
 {
 	struct rtd_config c;
 	char err[1024];
@@ -189,7 +190,7 @@ void rtd_reload(struct rtd *d)
 	d->cam.controls = c.controls;
 	/* A new camera setting takes effect now, unless a take records. */
 	if (!d->rec && d->cam.state != RTD_CAM_NONE)
-		rtd_open_camera(d);
+		rtd_record_open_camera(d);
 	rt_log(LOG_INFO, "configuration reloaded from %s",
 	       c.source[0] ? c.source : "defaults");
 	rtd_notify_ready(d);
@@ -202,7 +203,6 @@ static int start(struct rtd *d)
 	int r;
 
 	d->start_us = rtd_now_us();
-	d->prev_ts_us = -1;
 	d->listen_fd = d->sig_fd = d->timer_fd = d->epfd = -1;
 	d->table = (struct rt_rpc_table){ rtd_methods, rtd_n_methods };
 	if (rt_rpc_table_check(&d->table) < 0)
@@ -212,10 +212,7 @@ static int start(struct rtd *d)
 	d->limits.max_clients = d->cfg.max_clients;
 	d->limits.client_out_bytes = d->cfg.client_out_bytes;
 	d->limits.client_stall_s = d->cfg.client_stall_s;
-	d->history = calloc(RTD_HISTORY, sizeof(*d->history));
-	if (!d->history)
-		return -ENOMEM;
-	if ((r = rtd_loop_signals(d)) < 0 || (r = rtd_takes_load(d)) < 0 ||
+	if ((r = rtd_record_init(d)) < 0 || (r = rtd_loop_signals(d)) < 0 || (r = rtd_takes_load(d)) < 0 ||
 	    (r = rtd_cache_new(&d->cache)) < 0 ||
 	    (r = rtd_worker_new(RTD_JOBS_MAX, RTD_WORKER_FAIR, "rt-compute",
 				&d->compute)) < 0 ||
@@ -226,7 +223,7 @@ static int start(struct rtd *d)
 	    (r = rtd_camera_init(&d->cam, &d->cfg)) < 0)
 		return r;
 	if (d->cam.state != RTD_CAM_NONE)
-		rtd_open_camera(d);	/* absent is fine: retried */
+		rtd_record_open_camera(d);	/* absent is fine: retried */
 	if ((r = rtd_listen_open(d)) < 0)
 		return r;
 	d->watchdog_usec = rtd_notify_watchdog_usec();
@@ -260,7 +257,7 @@ static void stop(struct rtd *d)
 	close_clients(d);
 	rtd_takes_free(d);
 	rtd_cache_free(d->cache);
-	free(d->history);
+	rtd_record_fini(d);
 	rtd_loop_fini(d);
 }
 
@@ -304,7 +301,8 @@ int main(int argc, char **argv)
 		rt_log(LOG_INFO, "%s ready (camera %s)", RTD_SERVER_NAME,
 		       rtd_camera_state_name(d.cam.state));
 		rtd_notify_ready(&d);
-		r = rtd_loop_run(&d);
+		while ((r = rtd_loop_run(&d)) == RTD_LOOP_RELOAD)
+			reload(&d);
 	} else {
 		rt_log(LOG_ERR, "start-up failed: %s", rt_strerror(r));
 	}

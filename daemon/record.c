@@ -34,6 +34,28 @@
 #include "daemon/takes.h"
 
 #define DRAIN_BATCH 256
+#define RTD_HISTORY	4096	/* raw samples kept for a past t = 0 */
+#define CAM_RETRY_US	(2 * 1000000LL)
+
+/* A raw sample as the loop keeps it, with its interval's midpoint. */
+struct rtd_raw {
+	int64_t		mid_us;		/* CLOCK_MONOTONIC */
+	int64_t		first_us;	/* the pair's frames' stamps */
+	int64_t		ts_us;
+	int		gap;
+	struct rt_flow_means means[RT_FLOW_MAX_ROIS];
+};
+
+/* The recorder's own state: what the samples of the camera's current
+ * ROI set built up, started afresh (reset()) whenever that set changes. */
+struct rtd_recorder {
+	struct rt_stream live;			/* for subscribers */
+	int		live_ok;
+	int64_t		prev_ts_us;		/* last raw sample, -1 none */
+	struct rtd_raw	history[RTD_HISTORY];	/* circular */
+	size_t		hist_head;
+	size_t		hist_n;
+};
 
 struct rtd_rec {
 	struct rtd_take_meta meta;
@@ -69,6 +91,52 @@ static void column_names(const struct rt_roi *rois, size_t n_rois,
 				 "%s%s%.15s", what[c], i ? "_" : "",
 				 i ? rois[i].name : "");
 	*ret_n = 1 + 3 * n_rois;
+}
+
+/* ---- the recorder's state ---- */
+
+/* Samples of another ROI set (or camera) are no use to the new one: the
+ * history and the live signal start again; live: a pipeline runs. */
+static void reset(struct rtd *d, int live)
+{
+	struct rtd_recorder *rs = d->recorder;
+
+	rs->hist_head = rs->hist_n = 0;
+	rs->prev_ts_us = -1;
+	rs->live_ok = live && rt_stream_init(&rs->live, 3 * d->cam.n_rois,
+		d->cam.info.fps > 0 ? 1.0 / d->cam.info.fps : 0) == 0;
+}
+
+int rtd_record_init(struct rtd *d)
+{
+	d->recorder = calloc(1, sizeof(*d->recorder));
+	if (!d->recorder)
+		return -ENOMEM;
+	d->recorder->prev_ts_us = -1;
+	return 0;
+}
+
+void rtd_record_fini(struct rtd *d)
+{
+	free(d->recorder);
+	d->recorder = NULL;
+}
+
+int rtd_record_open_camera(struct rtd *d)
+{
+	int r = rtd_camera_open_default(&d->cam);
+
+	reset(d, r == 0);
+	d->cam_retry_us = rtd_now_us() + CAM_RETRY_US;
+	return r;
+}
+
+void rtd_record_camera_tick(struct rtd *d, int64_t now_us)
+{
+	if (!d->cam.live && (d->cam.state == RTD_CAM_ABSENT ||
+			     d->cam.state == RTD_CAM_ERROR) &&
+	    now_us >= d->cam_retry_us && rtd_record_open_camera(d) == 0)
+		rtd_event_health(d, "replugged");
 }
 
 /* ---- feeding ---- */
@@ -114,14 +182,15 @@ static void feed_live(struct rtd *d, const struct rtd_raw *raw)
 	struct rt_stream_sample out;
 	size_t n = d->cam.n_rois;
 
-	if (!d->live_ok)
+	if (!d->recorder->live_ok)
 		return;
 	for (size_t i = 0; i < n; i++) {
 		v[3 * i] = raw->means[i].m;
 		v[3 * i + 1] = raw->means[i].vy;
 		v[3 * i + 2] = raw->means[i].vx;
 	}
-	if (rt_stream_push(&d->live, (double)raw->mid_us * 1e-6, v, &out) == 1)
+	if (rt_stream_push(&d->recorder->live, (double)raw->mid_us * 1e-6, v,
+			   &out) == 1)
 		rtd_event_signal(d, &out);
 }
 
@@ -129,21 +198,23 @@ static void feed_live(struct rtd *d, const struct rtd_raw *raw)
  * when they are close; after a pause or a restart, half a nominal frame. */
 static int64_t midpoint(struct rtd *d, const struct rt_live_sample *s)
 {
+	struct rtd_recorder *rs = d->recorder;
 	double fps = d->cam.info.fps > 0 ? d->cam.info.fps : 30;
 	int64_t half = (int64_t)(0.5e6 / fps), mid;
 
-	if (d->prev_ts_us >= 0 && s->ts_us > d->prev_ts_us &&
-	    s->ts_us - d->prev_ts_us < 250000)
-		mid = d->prev_ts_us + (s->ts_us - d->prev_ts_us) / 2;
+	if (rs->prev_ts_us >= 0 && s->ts_us > rs->prev_ts_us &&
+	    s->ts_us - rs->prev_ts_us < 250000)
+		mid = rs->prev_ts_us + (s->ts_us - rs->prev_ts_us) / 2;
 	else
 		mid = s->ts_us - half;
-	d->prev_ts_us = s->ts_us;
+	rs->prev_ts_us = s->ts_us;
 	return mid;
 }
 
 static void on_sample(struct rtd *d, const struct rt_live_sample *s)
 {
-	struct rtd_raw *raw = &d->history[(d->hist_head + d->hist_n) % RTD_HISTORY];
+	struct rtd_recorder *rs = d->recorder;
+	struct rtd_raw *raw = &rs->history[(rs->hist_head + rs->hist_n) % RTD_HISTORY];
 
 	/* The first pair's first frame came one nominal interval earlier. */
 	if (d->cam.stream_start_us < 0 && d->cam.info.fps > 0)
@@ -154,10 +225,10 @@ static void on_sample(struct rtd *d, const struct rt_live_sample *s)
 	raw->ts_us = s->ts_us;
 	raw->gap = s->gap;
 	memcpy(raw->means, s->means, sizeof(raw->means));
-	if (d->hist_n < RTD_HISTORY)
-		d->hist_n++;
+	if (rs->hist_n < RTD_HISTORY)
+		rs->hist_n++;
 	else
-		d->hist_head = (d->hist_head + 1) % RTD_HISTORY;
+		rs->hist_head = (rs->hist_head + 1) % RTD_HISTORY;
 	feed_live(d, raw);
 	if (d->rec)
 		feed_rec(d->rec, raw);
@@ -187,7 +258,7 @@ static void on_health(struct rtd *d, const struct rt_live_event *e)
 	rtd_camera_on_event(&d->cam, e);
 	if (e->kind == RT_LIVE_UNPLUG || e->kind == RT_LIVE_REPLUG) {
 		rt_log(LOG_WARNING, "camera %s", reasons[e->kind]);
-		d->prev_ts_us = -1;
+		d->recorder->prev_ts_us = -1;
 		d->cam.stream_start_us = -1;
 	}
 	if (e->kind == RT_LIVE_ERROR)
@@ -232,6 +303,16 @@ static int live_index(const struct rtd_camera *cam, const struct rt_roi *roi)
 	return -1;
 }
 
+/* 1 when the pipeline analyses every one of rois. */
+static int all_live(const struct rtd_camera *cam, const struct rt_roi *rois,
+		    size_t n)
+{
+	for (size_t i = 0; i < n; i++)
+		if (live_index(cam, &rois[i]) < 0)
+			return 0;
+	return 1;
+}
+
 /* The pipeline must analyse every ROI of the take: when one is missing,
  * it restarts with the take's set (the others kept while room remains). */
 static int ensure_rois(struct rtd *d, const struct rt_roi *rois, size_t n)
@@ -240,11 +321,8 @@ static int ensure_rois(struct rtd *d, const struct rt_roi *rois, size_t n)
 	size_t k = n;
 	int r;
 
-	for (size_t i = 0; i < n; i++)
-		if (live_index(&d->cam, &rois[i]) < 0)
-			goto rebuild;
-	return 0;
-rebuild:
+	if (all_live(&d->cam, rois, n))
+		return 0;
 	memcpy(want, rois, n * sizeof(*rois));
 	for (size_t i = 0; i < d->cam.n_rois && k < RT_FLOW_MAX_ROIS; i++) {
 		int have = 0;
@@ -255,18 +333,16 @@ rebuild:
 			want[k++] = d->cam.rois[i];
 	}
 	r = rtd_camera_set_rois(&d->cam, want, k);
-	/* Samples of the old set are no use to the new one. */
-	d->hist_n = 0;
-	d->prev_ts_us = -1;
-	d->live_ok = rt_stream_init(&d->live, 3 * d->cam.n_rois,
-				    d->cam.info.fps > 0 ? 1.0 / d->cam.info.fps : 0) == 0;
+	reset(d, 1);
 	return r;
 }
 
 static void replay_history(struct rtd *d, struct rtd_rec *rec)
 {
-	for (size_t i = 0; i < d->hist_n; i++) {
-		const struct rtd_raw *raw = &d->history[(d->hist_head + i) % RTD_HISTORY];
+	const struct rtd_recorder *rs = d->recorder;
+
+	for (size_t i = 0; i < rs->hist_n; i++) {
+		const struct rtd_raw *raw = &rs->history[(rs->hist_head + i) % RTD_HISTORY];
 
 		if (raw->mid_us >= rec->t0_us)
 			feed_rec(rec, raw);

@@ -193,7 +193,6 @@ static void start(void)
 	int r;
 
 	d.start_us = rtd_now_us();
-	d.prev_ts_us = -1;
 	d.listen_fd = d.sig_fd = d.timer_fd = -1;
 	d.table = (struct rt_rpc_table){ rtd_methods, rtd_n_methods };
 	if (rt_rpc_table_check(&d.table) < 0)
@@ -202,9 +201,8 @@ static void start(void)
 	d.limits.max_line_bytes = d.cfg.max_line_bytes;
 	d.limits.max_clients = d.cfg.max_clients;
 	d.limits.client_out_bytes = d.cfg.client_out_bytes;
-	d.history = calloc(RTD_HISTORY, sizeof(*d.history));
 	d.epfd = epoll_create1(EPOLL_CLOEXEC);
-	if (!d.history || d.epfd < 0)
+	if (rtd_record_init(&d) < 0 || d.epfd < 0)
 		die("start", -ENOMEM);
 	if ((r = rtd_cache_new(&d.cache)) < 0 ||
 	    (r = rtd_worker_new(RTD_JOBS_MAX, RTD_WORKER_FAIR, "rt-compute",
