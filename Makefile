@@ -445,9 +445,10 @@ endif
 check-unit: $(UNIT_BINS)
 	$(Q)RT_SHARED=$(SHARED) RT_BUILD=$(BUILD) sh tests/run.sh --unit-only $(UNIT_BINS)
 
-# Includes only point down the layers; see DEVELOPERS.md.
-check-deps:
-	$(Q)sh scripts/check-deps.sh
+# Includes only point down the layers, and daemon/'s files call only as
+# its file layering allows (read from their objects); see DEVELOPERS.md.
+check-deps: $(call obj,$(DAEMON_SRC))
+	$(Q)sh scripts/check-deps.sh $^
 
 # The parameter lists of retimectl(1) and docs/formats.md and retimed.conf(5)'s
 # ALL KEYS, from the code's tables (tests/cli/test_docs.sh fails when they

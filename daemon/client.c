@@ -165,7 +165,7 @@ static int add_client(struct rtd *d, int fd, const struct ucred *cr)
 	c->uid = cr->uid;
 	c->gid = cr->gid;
 	c->connected_us = rtd_now_us();
-	if (rtd_loop_watch(d, fd, &c->src, c->events, 0) < 0) {
+	if (rtd_watch(d, fd, &c->src, c->events, 0) < 0) {
 		rt_framer_clear(&c->in);
 		free(c);
 		return -errno;
@@ -267,7 +267,7 @@ static int set_events(struct rtd_client *c, uint32_t ev)
 	if (ev == c->events)
 		return 0;
 	c->events = ev;
-	return rtd_loop_watch(c->d, c->fd, &c->src, ev, 1);
+	return rtd_watch(c->d, c->fd, &c->src, ev, 1);
 }
 
 static uint32_t wanted_events(const struct rtd_client *c)

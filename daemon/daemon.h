@@ -166,9 +166,11 @@ int rtd_loop_init(struct rtd *d);
 #define RTD_LOOP_RELOAD	1
 int rtd_loop_run(struct rtd *d);
 void rtd_loop_fini(struct rtd *d);
+
+/* ---- watch.c ---- */
 /* (Re)registers fd for events, data.ptr = src. 0 or -errno. */
-int rtd_loop_watch(struct rtd *d, int fd, struct rtd_src *src,
-		   uint32_t events, int modify);
+int rtd_watch(struct rtd *d, int fd, struct rtd_src *src, uint32_t events,
+	      int modify);
 
 /* ---- listen.c ---- */
 /* The listening socket: from systemd (LISTEN_FDS) or made here at

@@ -25,16 +25,6 @@
 
 #define MAX_EVENTS	64
 
-int rtd_loop_watch(struct rtd *d, int fd, struct rtd_src *src,
-		   uint32_t events, int modify)
-{
-	struct epoll_event ev = { .events = events, .data.ptr = src };
-
-	if (epoll_ctl(d->epfd, modify ? EPOLL_CTL_MOD : EPOLL_CTL_ADD, fd, &ev) < 0)
-		return -errno;
-	return 0;
-}
-
 static int make_signalfd(struct rtd *d)
 {
 	sigset_t set;
@@ -85,13 +75,13 @@ int rtd_loop_init(struct rtd *d)
 	if (d->epfd < 0)
 		return -errno;
 	if ((r = make_timer(d)) < 0 ||
-	    (r = rtd_loop_watch(d, d->sig_fd, &d->src_signal, EPOLLIN, 0)) < 0 ||
-	    (r = rtd_loop_watch(d, d->timer_fd, &d->src_timer, EPOLLIN, 0)) < 0 ||
-	    (r = rtd_loop_watch(d, d->cam.efd, &d->src_camera, EPOLLIN, 0)) < 0 ||
-	    (r = rtd_loop_watch(d, rtd_worker_fd(d->compute), &d->src_compute, EPOLLIN, 0)) < 0 ||
-	    (r = rtd_loop_watch(d, rtd_worker_fd(d->store), &d->src_store, EPOLLIN, 0)) < 0 ||
-	    (r = rtd_loop_watch(d, rtd_worker_fd(d->parse), &d->src_parse, EPOLLIN, 0)) < 0 ||
-	    (r = rtd_loop_watch(d, d->listen_fd, &d->src_listen, EPOLLIN, 0)) < 0)
+	    (r = rtd_watch(d, d->sig_fd, &d->src_signal, EPOLLIN, 0)) < 0 ||
+	    (r = rtd_watch(d, d->timer_fd, &d->src_timer, EPOLLIN, 0)) < 0 ||
+	    (r = rtd_watch(d, d->cam.efd, &d->src_camera, EPOLLIN, 0)) < 0 ||
+	    (r = rtd_watch(d, rtd_worker_fd(d->compute), &d->src_compute, EPOLLIN, 0)) < 0 ||
+	    (r = rtd_watch(d, rtd_worker_fd(d->store), &d->src_store, EPOLLIN, 0)) < 0 ||
+	    (r = rtd_watch(d, rtd_worker_fd(d->parse), &d->src_parse, EPOLLIN, 0)) < 0 ||
+	    (r = rtd_watch(d, d->listen_fd, &d->src_listen, EPOLLIN, 0)) < 0)
 		return r;
 	return 0;
 }

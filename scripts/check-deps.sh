@@ -1,6 +1,12 @@
 #!/bin/sh
 # check-deps.sh: includes only point down the layers (DEVELOPERS.md).
 # Each folder lists the project folders it may include from.
+#   sh scripts/check-deps.sh [DAEMON_OBJECT...]
+# With the daemon's objects (build/obj/daemon/*.o), the calls inside
+# daemon/ are checked too (the "Daemon files" table of DEVELOPERS.md), read
+# from the objects' symbols (nm), so that comments and macros cannot hide
+# or fake a call: only main.c uses loop.c, nothing uses main.c, and only
+# dispatch.c reaches the method files (methods_*.c, import.c).
 set -u
 allowed() {
 	case "$1" in
@@ -43,4 +49,40 @@ else
 	echo "check-deps: layering ok"
 fi
 rm -f "${TMPDIR:-/tmp}/rt-check-deps.$$"
+
+# tier FILE: who may use FILE's symbols ("*": any daemon file).
+tier() {
+	case "$1" in
+	main) echo "" ;;
+	loop) echo "main" ;;
+	methods_*|import) echo "dispatch" ;;
+	*) echo "*" ;;
+	esac
+}
+if [ $# -ge 1 ]; then
+	tmp=${TMPDIR:-/tmp}/rt-check-calls.$$
+	for o in "$@"; do
+		[ -e "$o" ] || { echo "check-deps: $o: no such object" >&2; exit 1; }
+		f=$(basename "$o" .o)
+		nm --defined-only -g "$o" | awk -v f="$f" 'NF == 3 { print "D", $3, f }'
+		nm -u "$o" | awk -v f="$f" '{ print "U", $NF, f }'
+	done >"$tmp"
+	# Each use of another daemon file's symbol: "user owner symbol".
+	awk 'NR == FNR { if ($1 == "D") owner[$2] = $3; next }
+	     $1 == "U" && ($2 in owner) && owner[$2] != $3 { print $3, owner[$2], $2 }' \
+		"$tmp" "$tmp" | sort -u | while read -r user owner sym; do
+		ok=$(tier "$owner")
+		case " $ok " in
+		*" * "*|*" $user "*) ;;
+		*) echo "check-deps: daemon/$user.c uses $sym of daemon/$owner.c (allowed: ${ok:-none})" ;;
+		esac
+	done >"$tmp.bad"
+	if [ -s "$tmp.bad" ]; then
+		cat "$tmp.bad" >&2
+		bad=1
+	else
+		echo "check-deps: daemon calls ok"
+	fi
+	rm -f "$tmp" "$tmp.bad"
+fi
 exit $bad

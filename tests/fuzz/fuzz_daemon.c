@@ -183,7 +183,7 @@ static void watch_worker(rtd_worker *w, struct rtd_src *src,
 	int r;
 
 	src->kind = kind;
-	if ((r = rtd_loop_watch(&d, rtd_worker_fd(w), src, EPOLLIN, 0)) < 0)
+	if ((r = rtd_watch(&d, rtd_worker_fd(w), src, EPOLLIN, 0)) < 0)
 		die("epoll", r);
 }
 
