@@ -207,8 +207,8 @@ int rtd_dispatch_line(struct rtd_client *c, const char *line, size_t len);
 void rtd_dispatch_cancel(struct rtd *d, uint64_t client_id);
 /* Sends a reply line to the client with that id, if still there. */
 void rtd_reply(struct rtd *d, uint64_t client_id, char *line, size_t len);
-extern const struct rt_rpc_method rtd_methods[];
-extern const size_t rtd_n_methods;
+/* The method table, for protocol/'s lookups. */
+void rtd_dispatch_table(struct rt_rpc_table *ret);
 
 /* ---- events.c ---- */
 void rtd_event_take(struct rtd *d, const char *state,

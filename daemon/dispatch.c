@@ -17,41 +17,49 @@
 
 static const struct rtd_method_ext quick = { .kind = RTD_QUICK };
 
-/* The method table, written once: each row is a method's name, its
- * handler and how it runs (call.h). protocol/ looks names up in
- * rtd_methods[]; the row's hooks are found by the same index. */
-#define RTD_METHOD_TABLE(M) \
-	M("hello", rtd_m_hello, &quick) \
-	M("status", rtd_m_status, &quick) \
-	M("camera.get", rtd_m_camera_get, &quick) \
-	M("camera.set", rtd_m_camera_set, &quick) \
-	M("subscribe", rtd_m_subscribe, &quick) \
-	M("unsubscribe", rtd_m_unsubscribe, &quick) \
-	M("take.start", rtd_m_take_start, &quick) \
-	M("take.stop", rtd_m_take_stop, &rtd_ext_take_stop) \
-	M("take.list", rtd_m_take_list, &quick) \
-	M("take.get", rtd_m_take_get, &rtd_ext_take_get) \
-	M("take.save", rtd_m_take_save, &rtd_ext_take_save) \
-	M("take.rename", rtd_m_take_rename, &rtd_ext_take_rename) \
-	M("take.delete", rtd_m_take_delete, &rtd_ext_take_delete) \
-	M("take.export", rtd_m_take_export, &rtd_ext_take_export) \
-	M("take.import", rtd_m_take_import, &rtd_ext_take_import) \
-	M("correspond", rtd_m_correspond, &rtd_ext_correspond) \
-	M("retime", rtd_m_retime, &rtd_ext_retime)
-
-/* protocol/'s flags stay 0: the kind alone says where a method runs. */
-#define RPC_ROW(name, handler, ext)	{ name, handler, 0 },
-#define EXT_ROW(name, handler, ext)	ext,
-
-const struct rt_rpc_method rtd_methods[] = { RTD_METHOD_TABLE(RPC_ROW) };
-const size_t rtd_n_methods = RT_ARRAY_SIZE(rtd_methods);
-static const struct rtd_method_ext *const exts[] = {
-	RTD_METHOD_TABLE(EXT_ROW)
+/* The method table: each method's name, handler and how it runs
+ * (call.h), in one row. */
+static const struct {
+	const char	*name;
+	rt_rpc_handler	handler;
+	const struct rtd_method_ext *ext;
+} table[] = {
+	{ "hello", rtd_m_hello, &quick },
+	{ "status", rtd_m_status, &quick },
+	{ "camera.get", rtd_m_camera_get, &quick },
+	{ "camera.set", rtd_m_camera_set, &quick },
+	{ "subscribe", rtd_m_subscribe, &quick },
+	{ "unsubscribe", rtd_m_unsubscribe, &quick },
+	{ "take.start", rtd_m_take_start, &quick },
+	{ "take.stop", rtd_m_take_stop, &rtd_ext_take_stop },
+	{ "take.list", rtd_m_take_list, &quick },
+	{ "take.get", rtd_m_take_get, &rtd_ext_take_get },
+	{ "take.save", rtd_m_take_save, &rtd_ext_take_save },
+	{ "take.rename", rtd_m_take_rename, &rtd_ext_take_rename },
+	{ "take.delete", rtd_m_take_delete, &rtd_ext_take_delete },
+	{ "take.export", rtd_m_take_export, &rtd_ext_take_export },
+	{ "take.import", rtd_m_take_import, &rtd_ext_take_import },
+	{ "correspond", rtd_m_correspond, &rtd_ext_correspond },
+	{ "retime", rtd_m_retime, &rtd_ext_retime },
 };
+
+/* protocol/'s view of the table (names and handlers, by the same index),
+ * filled from it by rtd_dispatch_table. Its flags stay 0: the kind alone
+ * says where a method runs. */
+static struct rt_rpc_method rpc_methods[RT_ARRAY_SIZE(table)];
+
+void rtd_dispatch_table(struct rt_rpc_table *ret)
+{
+	for (size_t i = 0; i < RT_ARRAY_SIZE(table); i++)
+		rpc_methods[i] = (struct rt_rpc_method){
+			.name = table[i].name, .handler = table[i].handler,
+		};
+	*ret = (struct rt_rpc_table){ rpc_methods, RT_ARRAY_SIZE(table) };
+}
 
 static const struct rtd_method_ext *ext_of(const struct rt_rpc_method *m)
 {
-	return exts[m - rtd_methods];
+	return table[m - rpc_methods].ext;
 }
 
 void rtd_reply(struct rtd *d, uint64_t client_id, char *line, size_t len)

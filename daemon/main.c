@@ -204,7 +204,7 @@ static int start(struct rtd *d)
 
 	d->start_us = rtd_now_us();
 	d->listen_fd = d->sig_fd = d->timer_fd = d->epfd = -1;
-	d->table = (struct rt_rpc_table){ rtd_methods, rtd_n_methods };
+	rtd_dispatch_table(&d->table);
 	if (rt_rpc_table_check(&d->table) < 0)
 		abort();
 	rt_rpc_limits_default(&d->limits);

@@ -194,7 +194,7 @@ static void start(void)
 
 	d.start_us = rtd_now_us();
 	d.listen_fd = d.sig_fd = d.timer_fd = -1;
-	d.table = (struct rt_rpc_table){ rtd_methods, rtd_n_methods };
+	rtd_dispatch_table(&d.table);
 	if (rt_rpc_table_check(&d.table) < 0)
 		die("method table", -EINVAL);
 	rt_rpc_limits_default(&d.limits);
