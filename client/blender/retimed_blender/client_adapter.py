@@ -47,23 +47,37 @@ def available():
     return (_load() is not None, _import_error or "")
 
 
+def _errors():
+    """retimed_client's exception classes (its errors module)."""
+    mod = _load()
+    return getattr(mod, "errors", None) if mod else None
+
+
+def _code(name):
+    """The protocol code of the client's exception class called name: the
+    client's errors.py is the add-on's table too (tests/error_tables.py
+    holds it to protocol/rpc.h). None without the client, when no request
+    can be made anyway."""
+    return getattr(getattr(_errors(), name, None), "code", None)
+
+
 # JSON-RPC and retimed error codes (docs/protocol.md, "Errors").
-PARSE_ERROR = -32700
-INVALID_REQUEST = -32600
-METHOD_NOT_FOUND = -32601
-INVALID_PARAMS = -32602
-INTERNAL = -32603
-BUSY = -32000
-NO_SUCH_TAKE = -32001
-CAMERA_UNAVAILABLE = -32002
-TOO_SHORT = -32003
-NO_IMPULSES = -32004
-STORAGE = -32005
-INVALID_DATA = -32006
-LIMIT = -32007
-NOT_RECORDING = -32008
-INTERRUPTED = -32009
-UNSUPPORTED_PROTOCOL = -32010
+PARSE_ERROR = _code("ParseError")
+INVALID_REQUEST = _code("InvalidRequest")
+METHOD_NOT_FOUND = _code("MethodNotFound")
+INVALID_PARAMS = _code("InvalidParams")
+INTERNAL = _code("InternalError")
+BUSY = _code("Busy")
+NO_SUCH_TAKE = _code("NoSuchTake")
+CAMERA_UNAVAILABLE = _code("CameraUnavailable")
+TOO_SHORT = _code("TooShort")
+NO_IMPULSES = _code("NoImpulses")
+STORAGE = _code("StorageError")
+INVALID_DATA = _code("InvalidData")
+LIMIT = _code("LimitExceeded")
+NOT_RECORDING = _code("NotRecording")
+INTERRUPTED = _code("Interrupted")
+UNSUPPORTED_PROTOCOL = _code("UnsupportedProtocol")
 # Ours, never on the wire: the daemon could not be reached at all.
 NO_DAEMON = -1
 CLIENT_MISSING = -2
@@ -151,12 +165,6 @@ def _place(where):
     if m:
         return "line %s of the file" % m.group(1)
     return where or "what was sent"
-
-
-def _errors():
-    """retimed_client's exception classes (its errors module)."""
-    mod = _load()
-    return getattr(mod, "errors", None) if mod else None
 
 
 def _translate(exc, path):
