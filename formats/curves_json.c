@@ -77,7 +77,7 @@ static int fail(struct reader *rd, int code, const char *fmt, ...)
 	va_start(ap, fmt);
 	vsnprintf(text, sizeof(text), fmt, ap);
 	va_end(ap);
-	rt_fmt_err_set(rd->e, rd->name, 0, 0, "%s: %s", rd->path, text);
+	rt_fmt_err_set_path(rd->e, rd->name, rd->path, "%s", text);
 	return code;
 }
 

@@ -22,32 +22,55 @@
 #include "base/rt_file.h"
 #include "formats/fmt_common.h"
 
+static void err_vset(struct rt_fmt_err *e, const char *name, size_t line,
+		     size_t column, const char *path, const char *fmt,
+		     va_list ap)
+{
+	int n;
+
+	if (line && column)
+		snprintf(e->where, sizeof(e->where), "%s:%zu:%zu", name, line,
+			 column);
+	else if (line)
+		snprintf(e->where, sizeof(e->where), "%s:%zu", name, line);
+	else
+		snprintf(e->where, sizeof(e->where), "%s", name);
+	snprintf(e->path, sizeof(e->path), "%s", path);
+	/* No place at all: the caller names it (a field, an option). */
+	n = snprintf(e->msg, sizeof(e->msg), "%s%s%s%s", e->where,
+		     e->where[0] ? ": " : "", path, path[0] ? ": " : "");
+	if (n < 0)
+		n = 0;
+	if ((size_t)n >= sizeof(e->msg))
+		n = (int)sizeof(e->msg) - 1;
+	vsnprintf(e->msg + n, sizeof(e->msg) - (size_t)n, fmt, ap);
+	e->text = (size_t)n;
+	e->line = line;
+	e->column = column;
+}
+
 void rt_fmt_err_set(struct rt_fmt_err *e, const char *name, size_t line,
 		    size_t column, const char *fmt, ...)
 {
 	va_list ap;
-	int n;
 
 	if (!e)
 		return;
-	if (line && column)
-		n = snprintf(e->msg, sizeof(e->msg), "%s:%zu:%zu: ", name,
-			     line, column);
-	else if (line)
-		n = snprintf(e->msg, sizeof(e->msg), "%s:%zu: ", name, line);
-	else if (name[0])
-		n = snprintf(e->msg, sizeof(e->msg), "%s: ", name);
-	else
-		n = 0;	/* no place: the caller names it (a field, an option) */
-	if (n < 0)
-		n = 0;
-	if ((size_t)n < sizeof(e->msg)) {
-		va_start(ap, fmt);
-		vsnprintf(e->msg + n, sizeof(e->msg) - (size_t)n, fmt, ap);
-		va_end(ap);
-	}
-	e->line = line;
-	e->column = column;
+	va_start(ap, fmt);
+	err_vset(e, name, line, column, "", fmt, ap);
+	va_end(ap);
+}
+
+void rt_fmt_err_set_path(struct rt_fmt_err *e, const char *name,
+			 const char *path, const char *fmt, ...)
+{
+	va_list ap;
+
+	if (!e)
+		return;
+	va_start(ap, fmt);
+	err_vset(e, name, 0, 0, path, fmt, ap);
+	va_end(ap);
 }
 
 /* Size of a regular file, or -1 when it cannot be known up front (a pipe). */

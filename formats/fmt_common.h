@@ -14,10 +14,18 @@
 
 #include <jansson.h>
 
+/* The place is also kept apart from the sentence, as data, for callers
+ * that report it in fields of their own (protocol/'s data.where and
+ * data.message). */
 struct rt_fmt_err {
 	char	msg[1024];	/* "FILE:LINE: what, expected what"; "" = none */
 	size_t	line;		/* 1-based line of the problem, 0 if none */
 	size_t	column;		/* 1-based column, 0 if unknown */
+	char	where[256];	/* msg's place: "FILE:LINE[:COL]", "FILE";
+				 * "" = none (the caller names it) */
+	char	path[256];	/* a JSON path inside FILE ("$.curves[2].t"),
+				 * or "" */
+	size_t	text;		/* offset in msg of what follows the place */
 };
 
 /* Fills e (may be NULL) with "name:line: " / "name:line:col: " / "name: "
@@ -27,6 +35,11 @@ struct rt_fmt_err {
 void rt_fmt_err_set(struct rt_fmt_err *e, const char *name, size_t line,
 		    size_t column, const char *fmt, ...)
 	__attribute__((format(printf, 5, 6)));
+
+/* The same for a place inside a JSON document: "name: path: text". */
+void rt_fmt_err_set_path(struct rt_fmt_err *e, const char *name,
+			 const char *path, const char *fmt, ...)
+	__attribute__((format(printf, 4, 5)));
 
 /* Reads all of f into a fresh NUL-terminated buffer (*ret_len excludes the
  * NUL). Files past max_bytes are refused before being read when their size

@@ -228,16 +228,16 @@ static json_t *join_path(const char *loc, size_t loc_len, const char *path,
 	return rt_rpc_text_json(buf, strlen(buf));
 }
 
-int rt_rpc_err_fmt(struct rt_rpc_err *e, int r, const struct rt_fmt_err *fe)
+/* A report written without rt_fmt_err_set (msg alone): its place is read
+ * back from the text, "WHERE: [$.path: ]what". */
+static void where_from_text(struct rt_rpc_err *e, const char *msg)
 {
-	const char *msg = fe && fe->msg[0] ? fe->msg : rt_strerror(r);
 	const char *sep = strstr(msg, ": ");
 	const char *rest, *psep;
 
-	rt_rpc_err_msg(e, r, "%s", msg);
 	if (!sep) {
 		rt_rpc_err_data(e, "message", rt_rpc_text_json(msg, strlen(msg)));
-		return r;
+		return;
 	}
 	rest = sep + 2;
 	psep = rest[0] == '$' ? strstr(rest, ": ") : NULL;
@@ -250,6 +250,29 @@ int rt_rpc_err_fmt(struct rt_rpc_err *e, int r, const struct rt_fmt_err *fe)
 				rt_rpc_text_json(msg, (size_t)(sep - msg)));
 	}
 	rt_rpc_err_data(e, "message", rt_rpc_text_json(rest, strlen(rest)));
+}
+
+int rt_rpc_err_fmt(struct rt_rpc_err *e, int r, const struct rt_fmt_err *fe)
+{
+	const char *msg = fe && fe->msg[0] ? fe->msg : rt_strerror(r);
+	const char *text;
+
+	rt_rpc_err_msg(e, r, "%s", msg);
+	if (!fe || !fe->msg[0] || (!fe->where[0] && !fe->path[0])) {
+		where_from_text(e, msg);
+		return r;
+	}
+	if (fe->path[0] && fe->where[0])
+		rt_rpc_err_data(e, "where", join_path(fe->where, strlen(fe->where),
+						      fe->path, strlen(fe->path)));
+	else if (fe->path[0])
+		rt_rpc_err_data(e, "where", rt_rpc_text_json(fe->path,
+							     strlen(fe->path)));
+	else
+		rt_rpc_err_data(e, "where", rt_rpc_text_json(fe->where,
+							     strlen(fe->where)));
+	text = fe->text < sizeof(fe->msg) ? fe->msg + fe->text : "";
+	rt_rpc_err_data(e, "message", rt_rpc_text_json(text, strlen(text)));
 	return r;
 }
 
