@@ -1,6 +1,7 @@
 #!/bin/sh
-# run.sh: runs the unit binaries (cmocka) and the command-line tests, each in
-# its own process with a timeout, and ends with the plain summary line
+# run.sh: runs the unit binaries (cmocka), the command-line tests
+# (tests/cli/test_*.sh) and the integration tests (tests/integration/
+# test_*.py), each in its own process with a timeout, and ends with the plain summary line
 # "N passed, N failed". Exit status 1 when anything failed.
 # Env: RT_SHARED (../shared), RT_BUILD (build dir), RT_TEST_TIMEOUT (s, 600).
 set -u
@@ -31,10 +32,17 @@ for bin in "$@"; do
 done
 
 if [ "$unit_only" -eq 0 ]; then
-	for t in tests/cli/test_*.sh; do
+	# The shell tests, then each integration script through the one
+	# wrapper (tests/integration/run.sh).
+	for t in tests/cli/test_*.sh tests/integration/test_*.py; do
 		[ -e "$t" ] || continue
-		name=$(basename "$t" .sh)
-		if timeout "$timeout_s" sh "$t" >"$log" 2>&1; then
+		case "$t" in
+		*.py)	name=integration/$(basename "$t" .py)
+			set -- sh tests/integration/run.sh "$t" ;;
+		*)	name=$(basename "$t" .sh)
+			set -- sh "$t" ;;
+		esac
+		if timeout "$timeout_s" "$@" >"$log" 2>&1; then
 			echo "[       OK ] $name"
 			pass=$((pass + 1))
 		else
