@@ -1,5 +1,5 @@
 # retimed: one Makefile; every output goes under $(BUILD)/.
-#   make            build the libraries and retimectl
+#   make            build the libraries, retimectl, retimed, the add-on
 #   make check      install missing packages, build with -Werror, run every test
 #   make check-systemd  the units under a real systemd, in a container
 #   make demo       install, build, run the embedded default
@@ -7,6 +7,13 @@
 #   make install    PREFIX/DESTDIR aware
 #   SANITIZE=1      ASan + UBSan build (in build-san/)
 #   V=1             show the commands
+#
+# Sections: configuration; the names of every layer's sources and outputs
+# (prerequisites are read as the file is, so all names come first); one
+# section per layer, bottom to top (base/ and core/, formats/, vision/,
+# capture/, protocol/ and the client library, daemon/, retimectl, the
+# Blender add-on); the tests; fuzzing; and last the goals (all, install,
+# check, ...), each written once.
 
 PREFIX   ?= /usr/local
 DESTDIR  ?=
@@ -46,16 +53,34 @@ pc_sys    = $(patsubst -I%,-isystem %,$(call pc_cflags,$(1)))
 # libcamera is optional: built when pkg-config finds it (WITH_LIBCAMERA=0
 # turns it off).
 WITH_LIBCAMERA ?= $(shell pkg-config --exists libcamera 2>/dev/null && echo 1 || echo 0)
+# Install places (PREFIX/DESTDIR aware).
+LIBDIR       ?= $(PREFIX)/lib
+INCLUDEDIR   ?= $(PREFIX)/include
+SBINDIR      ?= $(PREFIX)/sbin
+UNITDIR      ?= $(PREFIX)/lib/systemd/system
+USERUNITDIR  ?= $(PREFIX)/lib/systemd/user
+SYSUSERSDIR  ?= $(PREFIX)/lib/sysusers.d
+TMPFILESDIR  ?= $(PREFIX)/lib/tmpfiles.d
+SYSCONFDIR   ?= /etc
+CLIENT_VERSION ?= 0.1.0
 
-# ---- sources, by layer (see DEVELOPERS.md for who may include whom) ----
+.DEFAULT_GOAL := all
+
+# ---- names: sources and outputs, by layer (DEVELOPERS.md: who may
+# include whom) ----
 BASE_SRC    := $(wildcard base/*.c)
 CORE_SRC    := $(wildcard core/*.c)
 FORMATS_SRC := $(wildcard formats/*.c)
 VISION_SRC  := $(wildcard vision/*.c) $(wildcard vision/*.cpp)
 CAPTURE_SRC := $(wildcard capture/*.c) \
 	       $(if $(filter 1,$(WITH_LIBCAMERA)),$(wildcard capture/*.cpp))
-VV4L2_SRC   := $(wildcard tests/vv4l2/*.c)
+PROTOCOL_SRC := $(wildcard protocol/*.c)
+CLIENT_SRC   := $(wildcard client/lib/*.c)
+CLIENT_SO_SRC := $(CLIENT_SRC) $(PROTOCOL_SRC) formats/fmt_common.c base/rt_err.c \
+		 base/rt_file.c
+DAEMON_SRC   := $(wildcard daemon/*.c)
 CTL_SRC     := $(wildcard client/retimectl/*.c)
+VV4L2_SRC   := $(wildcard tests/vv4l2/*.c)
 UNIT_SRC    := $(wildcard tests/unit/test_*.c)
 UNIT_LIB    := $(filter-out tests/unit/test_%.c,$(wildcard tests/unit/*.c))
 BENCH_SRC   := $(wildcard tests/bench/*.c)
@@ -73,10 +98,16 @@ LIB_CORE    := $(BUILD)/libretime-core.a
 LIB_FORMATS := $(BUILD)/libretime-formats.a
 LIB_VISION  := $(BUILD)/libretime-vision.a
 LIB_CAPTURE := $(BUILD)/libretime-capture.a
+LIB_PROTOCOL := $(BUILD)/libretime-protocol.a
+LIB_CLIENT   := $(BUILD)/libretime-client.a
+CLIENT_SO    := $(BUILD)/libretime-client.so
+CLIENT_PC    := $(BUILD)/libretime-client.pc
+RETIMED      := $(BUILD)/retimed
+RETIMECTL   := $(BUILD)/retimectl
 VV4L2_SO    := $(BUILD)/libvv4l2.so
 # Everything a program of ours may link, highest layer first.
-LIBS_ALL     = $(LIB_CAPTURE) $(LIB_VISION) $(LIB_FORMATS) $(LIB_CORE)
-RETIMECTL   := $(BUILD)/retimectl
+LIBS_ALL     = $(LIB_CLIENT) $(LIB_PROTOCOL) $(LIB_CAPTURE) $(LIB_VISION) \
+	       $(LIB_FORMATS) $(LIB_CORE)
 UNIT_BINS   := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(UNIT_SRC))
 BENCH_BIN   := $(BUILD)/tests/bench
 SYNTH_BIN   := $(BUILD)/tests/synth
@@ -86,15 +117,67 @@ BENCHVIS_BIN := $(BUILD)/tests/bench_vision
 FORMATS_PKGS := jansson
 VISION_PKGS  := opencv4 libturbojpeg
 CAPTURE_PKGS := libusb-1.0 $(if $(filter 1,$(WITH_LIBCAMERA)),libcamera)
+DAEMON_PKGS  := jansson inih libsystemd
 CTL_PKGS     := jansson cairo
 TEST_PKGS    := cmocka jansson
 LINK_PKGS    := jansson cairo $(VISION_PKGS) $(CAPTURE_PKGS)
 LINK_LIBS     = $(call pc_libs,$(LINK_PKGS)) -lpthread -lm
 
-.PHONY: all deps check check-unit check-cli check-deps demo bench bench-capture docs-gen \
-	install \
-	clean accuracy accuracy-signal bench-vision
-all: $(RETIMECTL) $(if $(VV4L2_SRC),$(VV4L2_SO))
+.PHONY: all deps install check check-unit check-cli check-deps check-symbols \
+	check-systemd demo bench bench-capture docs-gen install-client \
+	install-daemon install-retimectl blender-addon clean accuracy \
+	accuracy-signal bench-vision
+
+# ---- base/ and core/: libretime-core.a ----
+$(BUILD)/obj/%.o: %.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC      $<")
+	$(Q)$(CC) $(RT_CFLAGS) -c $< -o $@
+
+$(LIB_CORE): $(call obj,$(BASE_SRC) $(CORE_SRC))
+	@mkdir -p $(dir $@)
+	$(Q)rm -f $@ && ar rcs $@ $^
+
+# ---- formats/: libretime-formats.a ----
+$(BUILD)/obj/formats/%.o: formats/%.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC      $<")
+	$(Q)$(CC) $(RT_CFLAGS) $(call pc_cflags,$(FORMATS_PKGS)) -c $< -o $@
+
+$(LIB_FORMATS): $(call obj,$(FORMATS_SRC))
+	@mkdir -p $(dir $@)
+	$(Q)rm -f $@ && ar rcs $@ $^
+
+# ---- vision/: libretime-vision.a (C, and a C++ shim over OpenCV) ----
+$(BUILD)/obj/vision/%.o: vision/%.cpp
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CXX     $<")
+	$(Q)$(CXX) $(RT_CXXFLAGS) $(call pc_sys,opencv4) -c $< -o $@
+
+$(BUILD)/obj/vision/%.o: vision/%.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC      $<")
+	$(Q)$(CC) $(RT_CFLAGS) $(call pc_sys,libturbojpeg) -c $< -o $@
+
+$(LIB_VISION): $(call obj,$(VISION_SRC))
+	@mkdir -p $(dir $@)
+	$(Q)rm -f $@ && ar rcs $@ $^
+
+# ---- capture/: libretime-capture.a ----
+$(BUILD)/obj/capture/%.o: capture/%.cpp
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CXX     $<")
+	$(Q)$(CXX) $(RT_CXXFLAGS) $(call pc_sys,libcamera) -c $< -o $@
+
+$(BUILD)/obj/capture/%.o: capture/%.c
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC      $<")
+	$(Q)$(CC) $(RT_CFLAGS) -DRT_WITH_LIBCAMERA=$(WITH_LIBCAMERA) \
+		$(call pc_sys,libusb-1.0) -c $< -o $@
+
+$(LIB_CAPTURE): $(call obj,$(CAPTURE_SRC))
+	@mkdir -p $(dir $@)
+	$(Q)rm -f $@ && ar rcs $@ $^
 
 # ---- protocol/ and the client library (docs/protocol.md) ----
 # libretime-protocol.a: framing, envelope, error map (daemon and clients).
@@ -103,20 +186,6 @@ all: $(RETIMECTL) $(if $(VV4L2_SRC),$(VV4L2_SO))
 # position-independent, -fvisibility=hidden objects (under obj-lib/) with
 # protocol/, formats/fmt_common.c, base/rt_err.c and base/rt_file.c inside it; only what
 # retime.h marks RT_CLIENT_API is exported (make check-symbols).
-PROTOCOL_SRC := $(wildcard protocol/*.c)
-CLIENT_SRC   := $(wildcard client/lib/*.c)
-CLIENT_SO_SRC := $(CLIENT_SRC) $(PROTOCOL_SRC) formats/fmt_common.c base/rt_err.c \
-		 base/rt_file.c
-LIB_PROTOCOL := $(BUILD)/libretime-protocol.a
-LIB_CLIENT   := $(BUILD)/libretime-client.a
-CLIENT_SO    := $(BUILD)/libretime-client.so
-CLIENT_PC    := $(BUILD)/libretime-client.pc
-CLIENT_VERSION ?= 0.1.0
-LIBDIR       ?= $(PREFIX)/lib
-INCLUDEDIR   ?= $(PREFIX)/include
-LIBS_ALL     := $(LIB_CLIENT) $(LIB_PROTOCOL) $(LIBS_ALL)
-.PHONY: check-symbols install-client
-all: $(CLIENT_SO) $(CLIENT_PC)
 
 $(BUILD)/obj/protocol/%.o: protocol/%.c
 	@mkdir -p $(dir $@)
@@ -151,33 +220,19 @@ $(CLIENT_PC): client/lib/libretime-client.pc.in Makefile
 # The shared library exports rt_client_* (its API) and nothing else.
 check-symbols: $(CLIENT_SO)
 	$(Q)sh client/lib/check-symbols.sh $(CLIENT_SO)
-check: check-symbols
 
 install-client: $(CLIENT_SO) $(CLIENT_PC)
 	install -Dm755 $(CLIENT_SO) $(DESTDIR)$(LIBDIR)/libretime-client.so.1
 	ln -sf libretime-client.so.1 $(DESTDIR)$(LIBDIR)/libretime-client.so
 	install -Dm644 client/lib/retime.h $(DESTDIR)$(INCLUDEDIR)/retime.h
 	install -Dm644 $(CLIENT_PC) $(DESTDIR)$(LIBDIR)/pkgconfig/libretime-client.pc
-install: install-client
 -include $(shell find $(BUILD)/obj-lib -name '*.d' 2>/dev/null)
-# ---- end protocol/ and client library ----
 
 # ---- daemon/ (retimed), systemd/, install of both ----
 # retimed links protocol/, capture/, vision/, formats/, core/ (never the
 # client library), inih (retimed.conf) and libsystemd (sd_notify,
 # sd_listen_fds). Units, sysusers.d/tmpfiles.d entries and man pages are
 # installed under PREFIX; ExecStart follows SBINDIR.
-DAEMON_SRC   := $(wildcard daemon/*.c)
-RETIMED      := $(BUILD)/retimed
-DAEMON_PKGS  := jansson inih libsystemd
-SBINDIR      ?= $(PREFIX)/sbin
-UNITDIR      ?= $(PREFIX)/lib/systemd/system
-USERUNITDIR  ?= $(PREFIX)/lib/systemd/user
-SYSUSERSDIR  ?= $(PREFIX)/lib/sysusers.d
-TMPFILESDIR  ?= $(PREFIX)/lib/tmpfiles.d
-SYSCONFDIR   ?= /etc
-.PHONY: install-daemon check-systemd
-all: $(RETIMED)
 
 $(BUILD)/obj/daemon/%.o: daemon/%.c
 	@mkdir -p $(dir $@)
@@ -205,76 +260,63 @@ install-daemon: $(RETIMED)
 	install -Dm644 docs/man/retimed.conf.5 $(DESTDIR)$(PREFIX)/share/man/man5/retimed.conf.5
 	test -e $(DESTDIR)$(SYSCONFDIR)/retimed/retimed.conf || \
 		install -Dm644 systemd/retimed.conf $(DESTDIR)$(SYSCONFDIR)/retimed/retimed.conf
-install: install-daemon
-# ---- end daemon/ ----
 
-deps:
-	$(Q)sh scripts/install-deps.sh
-
-# ---- compile ----
-$(BUILD)/obj/formats/%.o: formats/%.c
+# ---- retimectl (client/retimectl/): analyses videos offline too, so it
+# links every library; with the C++ driver, as vision/ and capture/ hold
+# C++ shims ----
+$(BUILD)/obj/client/%.o: client/%.c
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  CC      $<")
-	$(Q)$(CC) $(RT_CFLAGS) $(call pc_cflags,$(FORMATS_PKGS)) -c $< -o $@
+	$(Q)$(CC) $(RT_CFLAGS) $(call pc_cflags,$(CTL_PKGS)) -c $< -o $@
 
-$(BUILD)/obj/vision/%.o: vision/%.cpp
-	@mkdir -p $(dir $@)
-	@$(if $(Q),echo "  CXX     $<")
-	$(Q)$(CXX) $(RT_CXXFLAGS) $(call pc_sys,opencv4) -c $< -o $@
+$(RETIMECTL): $(call obj,$(CTL_SRC)) $(LIBS_ALL)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CXX) $(RT_LDFLAGS) -o $@ $^ $(LINK_LIBS)
 
-$(BUILD)/obj/vision/%.o: vision/%.c
+install-retimectl: $(RETIMECTL)
+	install -Dm755 $(RETIMECTL) $(DESTDIR)$(PREFIX)/bin/retimectl
+	install -Dm644 docs/man/retimectl.1 $(DESTDIR)$(PREFIX)/share/man/man1/retimectl.1
+
+# ---- Blender add-on (client/blender/), two packagings of one package with
+# a copy of the Python client in retimed_blender/vendor/ (imported
+# relatively, so Blender's Python finds it without pip or sys.path edits):
+# $(BUILD)/retimed_blender.zip, the legacy add-on (Blender 3.4 to 4.1:
+# Edit > Preferences > Add-ons > Install; still installable on 4.2+ as a
+# legacy add-on), and $(BUILD)/retimed_blender-ext.zip, the 4.2+ extension
+# (blender_manifest.toml at the root; Get Extensions > Install from Disk).
+BLENDER_ADDON_ZIP := $(BUILD)/retimed_blender.zip
+BLENDER_EXT_ZIP   := $(BUILD)/retimed_blender-ext.zip
+BLENDER_ADDON_SRC := $(wildcard client/blender/retimed_blender/*.py) \
+		     $(wildcard client/python/retimed_client/*.py)
+BLENDER_ADDON_DIR := $(BUILD)/blender-addon/retimed_blender
+blender-addon: $(BLENDER_ADDON_ZIP) $(BLENDER_EXT_ZIP)
+$(BLENDER_ADDON_ZIP): $(BLENDER_ADDON_SRC)
+	@$(if $(Q),echo "  ZIP     $@")
+	$(Q)rm -rf $(BUILD)/blender-addon && mkdir -p $(BLENDER_ADDON_DIR)/vendor/retimed_client
+	$(Q)cp client/blender/retimed_blender/*.py $(BLENDER_ADDON_DIR)/
+	$(Q)printf '"""Copies of the packages the add-on needs (make blender-addon)."""\n' \
+		>$(BLENDER_ADDON_DIR)/vendor/__init__.py
+	$(Q)cp client/python/retimed_client/*.py $(BLENDER_ADDON_DIR)/vendor/retimed_client/
+	$(Q)rm -f $@ && cd $(BUILD)/blender-addon && python3 -m zipfile -c $(abspath $@) retimed_blender
+$(BLENDER_EXT_ZIP): $(BLENDER_ADDON_ZIP) client/blender/blender_manifest.toml
+	@$(if $(Q),echo "  ZIP     $@")
+	$(Q)rm -rf $(BUILD)/blender-ext && mkdir -p $(BUILD)/blender-ext
+	$(Q)cp -r $(BLENDER_ADDON_DIR)/. $(BUILD)/blender-ext/
+	$(Q)cp client/blender/blender_manifest.toml $(BUILD)/blender-ext/
+	$(Q)rm -f $@ && cd $(BUILD)/blender-ext && python3 -m zipfile -c $(abspath $@) $$(ls)
+
+# ---- tests: unit binaries (cmocka), the virtual V4L2 device, synth,
+# bench, generated videos ----
+$(BUILD)/obj/tests/%.o: tests/%.c
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  CC      $<")
-	$(Q)$(CC) $(RT_CFLAGS) $(call pc_sys,libturbojpeg) -c $< -o $@
-
-$(BUILD)/obj/capture/%.o: capture/%.cpp
-	@mkdir -p $(dir $@)
-	@$(if $(Q),echo "  CXX     $<")
-	$(Q)$(CXX) $(RT_CXXFLAGS) $(call pc_sys,libcamera) -c $< -o $@
-
-$(BUILD)/obj/capture/%.o: capture/%.c
-	@mkdir -p $(dir $@)
-	@$(if $(Q),echo "  CC      $<")
-	$(Q)$(CC) $(RT_CFLAGS) -DRT_WITH_LIBCAMERA=$(WITH_LIBCAMERA) \
-		$(call pc_sys,libusb-1.0) -c $< -o $@
+	$(Q)$(CC) $(RT_CFLAGS) -Itests $(call pc_cflags,$(TEST_PKGS)) -c $< -o $@
 
 # The virtual V4L2 device is LD_PRELOADed: position-independent objects.
 $(BUILD)/obj-pic/%.o: %.c
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  CC      $< (pic)")
 	$(Q)$(CC) $(RT_CFLAGS) -fPIC -c $< -o $@
-
-$(BUILD)/obj/client/%.o: client/%.c
-	@mkdir -p $(dir $@)
-	@$(if $(Q),echo "  CC      $<")
-	$(Q)$(CC) $(RT_CFLAGS) $(call pc_cflags,$(CTL_PKGS)) -c $< -o $@
-
-$(BUILD)/obj/tests/%.o: tests/%.c
-	@mkdir -p $(dir $@)
-	@$(if $(Q),echo "  CC      $<")
-	$(Q)$(CC) $(RT_CFLAGS) -Itests $(call pc_cflags,$(TEST_PKGS)) -c $< -o $@
-
-$(BUILD)/obj/%.o: %.c
-	@mkdir -p $(dir $@)
-	@$(if $(Q),echo "  CC      $<")
-	$(Q)$(CC) $(RT_CFLAGS) -c $< -o $@
-
-# ---- link ----
-$(LIB_CORE): $(call obj,$(BASE_SRC) $(CORE_SRC))
-	@mkdir -p $(dir $@)
-	$(Q)rm -f $@ && ar rcs $@ $^
-
-$(LIB_FORMATS): $(call obj,$(FORMATS_SRC))
-	@mkdir -p $(dir $@)
-	$(Q)rm -f $@ && ar rcs $@ $^
-
-$(LIB_VISION): $(call obj,$(VISION_SRC))
-	@mkdir -p $(dir $@)
-	$(Q)rm -f $@ && ar rcs $@ $^
-
-$(LIB_CAPTURE): $(call obj,$(CAPTURE_SRC))
-	@mkdir -p $(dir $@)
-	$(Q)rm -f $@ && ar rcs $@ $^
 
 # The virtual V4L2 device links nothing of ours but base/ and capture/rtv.c
 # (it replays recorded takes), compiled position-independent.
@@ -283,11 +325,6 @@ $(VV4L2_SO): $(patsubst %.c,$(BUILD)/obj-pic/%.o,$(VV4L2_SRC) capture/rtv.c \
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $(RT_LDFLAGS) -shared -o $@ $^ -ldl -lpthread
-
-# Programs link with the C++ driver: vision/ and capture/ hold C++ shims.
-$(RETIMECTL): $(call obj,$(CTL_SRC)) $(LIBS_ALL)
-	@$(if $(Q),echo "  LD      $@")
-	$(Q)$(CXX) $(RT_LDFLAGS) -o $@ $^ $(LINK_LIBS)
 
 $(BUILD)/tests/test_%: $(BUILD)/obj/tests/unit/test_%.o \
 		$(call obj,$(UNIT_LIB)) $(LIBS_ALL)
@@ -377,116 +414,6 @@ $(BENCH_CAPTURE): $(call obj,tests/bench_capture/latency.c) $(LIBS_ALL) \
 
 bench-capture: $(BENCH_CAPTURE)
 	$(Q)$(BENCH_CAPTURE) --vv4l2 $(VV4L2_SO) $(BENCH_CAPTURE_ARGS)
-
-# ---- Blender add-on (client/blender/), two packagings of one package with
-# a copy of the Python client in retimed_blender/vendor/ (imported
-# relatively, so Blender's Python finds it without pip or sys.path edits):
-# $(BUILD)/retimed_blender.zip, the legacy add-on (Blender 3.4 to 4.1:
-# Edit > Preferences > Add-ons > Install; still installable on 4.2+ as a
-# legacy add-on), and $(BUILD)/retimed_blender-ext.zip, the 4.2+ extension
-# (blender_manifest.toml at the root; Get Extensions > Install from Disk).
-BLENDER_ADDON_ZIP := $(BUILD)/retimed_blender.zip
-BLENDER_EXT_ZIP   := $(BUILD)/retimed_blender-ext.zip
-BLENDER_ADDON_SRC := $(wildcard client/blender/retimed_blender/*.py) \
-		     $(wildcard client/python/retimed_client/*.py)
-BLENDER_ADDON_DIR := $(BUILD)/blender-addon/retimed_blender
-.PHONY: blender-addon
-blender-addon: $(BLENDER_ADDON_ZIP) $(BLENDER_EXT_ZIP)
-all: $(BLENDER_ADDON_ZIP) $(BLENDER_EXT_ZIP)
-$(BLENDER_ADDON_ZIP): $(BLENDER_ADDON_SRC)
-	@$(if $(Q),echo "  ZIP     $@")
-	$(Q)rm -rf $(BUILD)/blender-addon && mkdir -p $(BLENDER_ADDON_DIR)/vendor/retimed_client
-	$(Q)cp client/blender/retimed_blender/*.py $(BLENDER_ADDON_DIR)/
-	$(Q)printf '"""Copies of the packages the add-on needs (make blender-addon)."""\n' \
-		>$(BLENDER_ADDON_DIR)/vendor/__init__.py
-	$(Q)cp client/python/retimed_client/*.py $(BLENDER_ADDON_DIR)/vendor/retimed_client/
-	$(Q)rm -f $@ && cd $(BUILD)/blender-addon && python3 -m zipfile -c $(abspath $@) retimed_blender
-$(BLENDER_EXT_ZIP): $(BLENDER_ADDON_ZIP) client/blender/blender_manifest.toml
-	@$(if $(Q),echo "  ZIP     $@")
-	$(Q)rm -rf $(BUILD)/blender-ext && mkdir -p $(BUILD)/blender-ext
-	$(Q)cp -r $(BLENDER_ADDON_DIR)/. $(BUILD)/blender-ext/
-	$(Q)cp client/blender/blender_manifest.toml $(BUILD)/blender-ext/
-	$(Q)rm -f $@ && cd $(BUILD)/blender-ext && python3 -m zipfile -c $(abspath $@) $$(ls)
-
-# ---- checks ----
-# Under SANITIZE=1 the daemons the tests start preload the virtual camera
-# (tests/vv4l2), which then loads before ASan's runtime: ASan allows that
-# once told (its interceptors still serve our code).
-# The fuzz targets (always ASan + UBSan, their own build) run briefly in
-# the plain check, counted with the other tests; not again in SANITIZE=1.
-ifeq ($(SANITIZE),1)
-CHECK_ENV = ASAN_OPTIONS=verify_asan_link_order=0$${ASAN_OPTIONS:+:$$ASAN_OPTIONS}
-else
-CHECK_FUZZ = $(FUZZ_CHECKS)
-endif
-
-check: deps
-	$(Q)$(MAKE) --no-print-directory check-deps
-	$(Q)$(MAKE) --no-print-directory all $(UNIT_BINS) $(SYNTH_BIN)
-	$(if $(CHECK_FUZZ),$(Q)$(MAKE) --no-print-directory fuzz-build)
-	$(Q)rc=0; $(CHECK_ENV) FUZZ_CHECK_SECONDS=$(FUZZ_CHECK_SECONDS) RT_SHARED=$(SHARED) \
-		RT_BUILD=$(BUILD) sh tests/run.sh $(UNIT_BINS) $(CHECK_FUZZ) || rc=1; \
-	$(MAKE) --no-print-directory check-systemd || rc=1; \
-	exit $$rc
-
-# The units under a real systemd as PID 1, in a throw-away container
-# (tests/systemd/boot_test.py): about 30 s, run by check even when
-# tests/run.sh failed, so that one failure does not hide the other. Skips
-# loudly where no container can start. The ASan build is not what the
-# units run.
-ifeq ($(SANITIZE),1)
-check-systemd:
-	@echo "SKIP: check-systemd: SANITIZE=1 (the units run the plain build: run it without SANITIZE=1)"
-else
-check-systemd: all
-	$(Q)RT_BUILD=$(BUILD) sh tests/systemd/check-systemd.sh
-endif
-
-check-unit: $(UNIT_BINS)
-	$(Q)RT_SHARED=$(SHARED) RT_BUILD=$(BUILD) sh tests/run.sh --unit-only $(UNIT_BINS)
-
-# Includes only point down the layers, and daemon/'s files call only as
-# its file layering allows (read from their objects); see DEVELOPERS.md.
-check-deps: $(call obj,$(DAEMON_SRC))
-	$(Q)sh scripts/check-deps.sh $^
-
-# The parameter lists of retimectl(1) and docs/formats.md and retimed.conf(5)'s
-# ALL KEYS, from the code's tables (tests/cli/test_docs.sh fails when they
-# drift).
-docs-gen: $(RETIMECTL)
-	$(Q)python3 scripts/gen-docs.py $(RETIMECTL)
-
-accuracy: $(SYNTH_BIN)
-	$(Q)$(SYNTH_BIN) --report docs/accuracy.md
-
-accuracy-signal: $(ACCSIG_BIN)
-	$(Q)RT_SHARED=$(SHARED) $(ACCSIG_BIN) --report docs/accuracy-signal.md
-
-bench-vision: $(BENCHVIS_BIN)
-	$(Q)RT_SHARED=$(SHARED) $(BENCHVIS_BIN) --out docs/benchmarks-vision.md
-
-# One run: the core (docs/benchmarks.md), the daemon's latency and
-# requests (appended to it), the vision costs (docs/benchmarks-vision.md).
-bench: deps
-	$(Q)$(MAKE) --no-print-directory all $(BENCH_BIN) $(BENCH_CAPTURE) \
-		$(BENCHVIS_BIN)
-	$(Q)RT_SHARED=$(SHARED) $(BENCH_BIN) --out docs/benchmarks.md
-	$(Q)RT_SHARED=$(SHARED) RT_BUILD=$(BUILD) python3 tests/bench/bench_daemon.py \
-		--out docs/benchmarks.md
-	$(Q)RT_SHARED=$(SHARED) $(BENCHVIS_BIN) --out docs/benchmarks-vision.md
-
-demo: deps
-	$(Q)$(MAKE) --no-print-directory all
-	$(Q)RT_SHARED=$(SHARED) RT_BUILD=$(BUILD) sh scripts/demo.sh
-
-install: all
-	install -Dm755 $(RETIMECTL) $(DESTDIR)$(PREFIX)/bin/retimectl
-	install -Dm644 docs/man/retimectl.1 $(DESTDIR)$(PREFIX)/share/man/man1/retimectl.1
-
-clean:
-	rm -rf build build-san
-
--include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)
 
 # ---- fuzzing (tests/fuzz/, docs/reliability.md "Fuzzing") ----
 # libFuzzer targets, built by clang with ASan and UBSan under $(FUZZ_BUILD)
@@ -583,3 +510,87 @@ $(FUZZ_BIN_DIR)/fuzz_daemon $(FUZZ_BIN_DIR)/fuzz_config:
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(FUZZ_LINK) -o $@ $^ $(call pc_libs,$(DAEMON_PKGS)) $(LINK_LIBS)
 # ---- end fuzzing ----
+
+# ---- goals: each written once ----
+all: $(RETIMECTL) $(if $(VV4L2_SRC),$(VV4L2_SO)) $(CLIENT_SO) $(CLIENT_PC) \
+	$(RETIMED) $(BLENDER_ADDON_ZIP) $(BLENDER_EXT_ZIP)
+
+deps:
+	$(Q)sh scripts/install-deps.sh
+
+# Under SANITIZE=1 the daemons the tests start preload the virtual camera
+# (tests/vv4l2), which then loads before ASan's runtime: ASan allows that
+# once told (its interceptors still serve our code).
+# The fuzz targets (always ASan + UBSan, their own build) run briefly in
+# the plain check, counted with the other tests; not again in SANITIZE=1.
+ifeq ($(SANITIZE),1)
+CHECK_ENV = ASAN_OPTIONS=verify_asan_link_order=0$${ASAN_OPTIONS:+:$$ASAN_OPTIONS}
+else
+CHECK_FUZZ = $(FUZZ_CHECKS)
+endif
+
+check: deps check-symbols
+	$(Q)$(MAKE) --no-print-directory check-deps
+	$(Q)$(MAKE) --no-print-directory all $(UNIT_BINS) $(SYNTH_BIN)
+	$(if $(CHECK_FUZZ),$(Q)$(MAKE) --no-print-directory fuzz-build)
+	$(Q)rc=0; $(CHECK_ENV) FUZZ_CHECK_SECONDS=$(FUZZ_CHECK_SECONDS) RT_SHARED=$(SHARED) \
+		RT_BUILD=$(BUILD) sh tests/run.sh $(UNIT_BINS) $(CHECK_FUZZ) || rc=1; \
+	$(MAKE) --no-print-directory check-systemd || rc=1; \
+	exit $$rc
+
+# The units under a real systemd as PID 1, in a throw-away container
+# (tests/systemd/boot_test.py): about 30 s, run by check even when
+# tests/run.sh failed, so that one failure does not hide the other. Skips
+# loudly where no container can start. The ASan build is not what the
+# units run.
+ifeq ($(SANITIZE),1)
+check-systemd:
+	@echo "SKIP: check-systemd: SANITIZE=1 (the units run the plain build: run it without SANITIZE=1)"
+else
+check-systemd: all
+	$(Q)RT_BUILD=$(BUILD) sh tests/systemd/check-systemd.sh
+endif
+
+check-unit: $(UNIT_BINS)
+	$(Q)RT_SHARED=$(SHARED) RT_BUILD=$(BUILD) sh tests/run.sh --unit-only $(UNIT_BINS)
+
+# Includes only point down the layers, and daemon/'s files call only as
+# its file layering allows (read from their objects); see DEVELOPERS.md.
+check-deps: $(call obj,$(DAEMON_SRC))
+	$(Q)sh scripts/check-deps.sh $^
+
+# The parameter lists of retimectl(1) and docs/formats.md and retimed.conf(5)'s
+# ALL KEYS, from the code's tables (tests/cli/test_docs.sh fails when they
+# drift).
+docs-gen: $(RETIMECTL)
+	$(Q)python3 scripts/gen-docs.py $(RETIMECTL)
+
+accuracy: $(SYNTH_BIN)
+	$(Q)$(SYNTH_BIN) --report docs/accuracy.md
+
+accuracy-signal: $(ACCSIG_BIN)
+	$(Q)RT_SHARED=$(SHARED) $(ACCSIG_BIN) --report docs/accuracy-signal.md
+
+bench-vision: $(BENCHVIS_BIN)
+	$(Q)RT_SHARED=$(SHARED) $(BENCHVIS_BIN) --out docs/benchmarks-vision.md
+
+# One run: the core (docs/benchmarks.md), the daemon's latency and
+# requests (appended to it), the vision costs (docs/benchmarks-vision.md).
+bench: deps
+	$(Q)$(MAKE) --no-print-directory all $(BENCH_BIN) $(BENCH_CAPTURE) \
+		$(BENCHVIS_BIN)
+	$(Q)RT_SHARED=$(SHARED) $(BENCH_BIN) --out docs/benchmarks.md
+	$(Q)RT_SHARED=$(SHARED) RT_BUILD=$(BUILD) python3 tests/bench/bench_daemon.py \
+		--out docs/benchmarks.md
+	$(Q)RT_SHARED=$(SHARED) $(BENCHVIS_BIN) --out docs/benchmarks-vision.md
+
+demo: deps
+	$(Q)$(MAKE) --no-print-directory all
+	$(Q)RT_SHARED=$(SHARED) RT_BUILD=$(BUILD) sh scripts/demo.sh
+
+install: all install-retimectl install-client install-daemon
+
+clean:
+	rm -rf build build-san
+
+-include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)
