@@ -1,7 +1,7 @@
 /* rt_err.c: names of the RT_E* codes; errno codes go to strerror(). */
 #include <string.h>
 
-#include "rt_err.h"
+#include "base/rt_err.h"
 
 static const char *const names[] = {
 	[RT_EINPUT - RT_EBASE] = "malformed input",

@@ -5,8 +5,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "rt_err.h"
-#include "rt_file.h"
+#include "base/rt_err.h"
+#include "base/rt_file.h"
 
 int rt_file_check_mode(mode_t mode)
 {

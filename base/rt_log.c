@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/rt_cleanup.h"
 #include "base/rt_log.h"
 
 static atomic_int level = -1;
@@ -21,7 +22,7 @@ static int level_from_env(void)
 	};
 	const char *e = getenv("RT_LOG_LEVEL");
 
-	for (size_t i = 0; e && i < sizeof(names) / sizeof(names[0]); i++)
+	for (size_t i = 0; e && i < RT_ARRAY_SIZE(names); i++)
 		if (!strcmp(e, names[i].name))
 			return names[i].prio;
 	return LOG_INFO;

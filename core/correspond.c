@@ -34,7 +34,7 @@
 #include "base/rt_err.h"
 #include "core/correspond.h"
 #include "core/hypotheses.h"
-#include "correspond_int.h"
+#include "core/correspond_int.h"
 
 const char *rt_edit_kind_name(enum rt_edit_kind k)
 {

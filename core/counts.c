@@ -15,7 +15,7 @@
 #include <string.h>
 
 #include "base/rt_err.h"
-#include "correspond_int.h"
+#include "core/correspond_int.h"
 
 static double cmap(const double *a, size_t na, const double *b, size_t nb,
 		   long x, long y)

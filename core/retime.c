@@ -18,6 +18,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/rt_cleanup.h"
 #include "base/rt_err.h"
 #include "core/overshoot.h"
 #include "core/retime.h"
@@ -98,7 +99,7 @@ static int params_valid(const struct rt_params *p)
 	const double v[] = { p->regularization, p->w_aligned, p->w_broken,
 			     p->w_neighbour };
 
-	for (size_t i = 0; i < sizeof(v) / sizeof(v[0]); i++)
+	for (size_t i = 0; i < RT_ARRAY_SIZE(v); i++)
 		if (!isfinite(v[i]) || v[i] < 0)
 			return 0;
 	return 1;

@@ -20,6 +20,7 @@
 #include <sys/sysmacros.h>
 #include <unistd.h>
 
+#include "base/rt_cleanup.h"
 #include "base/rt_err.h"
 #include "base/rt_file.h"
 #include "capture/extract.h"
@@ -89,7 +90,7 @@ static const struct key keys[] = {
 	{ "storage", "save_retry_s", K_DOUBLE, F(save_retry_s), 1, 3600 },
 };
 
-#define N_KEYS (sizeof(keys) / sizeof(keys[0]))
+#define N_KEYS RT_ARRAY_SIZE(keys)
 
 static void set_err(char *err, size_t n, const char *fmt, ...)
 	__attribute__((format(printf, 3, 4)));

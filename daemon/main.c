@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #define RT_LOG_TAG "retimed"
+#include "base/rt_cleanup.h"
 #include "base/rt_err.h"
 #include "base/rt_log.h"
 #include "daemon/call.h"
@@ -53,7 +54,7 @@ static void usage(FILE *f)
 
 static int add_set(struct args *a, const char *s)
 {
-	if (a->n_sets == sizeof(a->sets) / sizeof(a->sets[0]))
+	if (a->n_sets == RT_ARRAY_SIZE(a->sets))
 		return -E2BIG;
 	a->sets[a->n_sets++] = s;
 	return 0;

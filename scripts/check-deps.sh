@@ -1,6 +1,7 @@
 #!/bin/sh
 # check-deps.sh: includes only point down the layers (DEVELOPERS.md).
-# Each folder lists the project folders it may include from.
+# Each folder lists the project folders it may include from; every project
+# header is named by its folder ("core/dtw.h"), its own folder's too.
 #   sh scripts/check-deps.sh [DAEMON_OBJECT...]
 # With the daemon's objects (build/obj/daemon/*.o), the calls inside
 # daemon/ are checked too (the "Daemon files" table of DEVELOPERS.md), read
@@ -34,7 +35,10 @@ for dir in base core formats vision capture protocol daemon client; do
 		grep -n '^#include "' "$f" | while IFS= read -r line; do
 			inc=$(printf '%s' "$line" | sed 's/.*#include "\([^"]*\)".*/\1/')
 			top=${inc%%/*}
-			[ "$top" = "$inc" ] && continue	# same-folder include
+			if [ "$top" = "$inc" ]; then
+				echo "check-deps: $f:${line%%:*}: include '$inc' by its folder"
+				continue
+			fi
 			case " $ok " in
 			*" $top "*) ;;
 			*) echo "check-deps: $f:${line%%:*}: '$dir' may not include '$inc'" ;;

@@ -13,6 +13,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "base/rt_cleanup.h"
 #include "client/retimectl/cli.h"
 #include "client/retimectl/ctl_daemon.h"
 #include "formats/fmt_common.h"
@@ -275,7 +276,7 @@ int ctl_cmd_takes(int argc, char **argv)
 	rt_client *c = NULL;
 	int r;
 
-	for (size_t i = 0; argc > 0 && i < sizeof(verbs) / sizeof(verbs[0]); i++)
+	for (size_t i = 0; argc > 0 && i < RT_ARRAY_SIZE(verbs); i++)
 		if (!strcmp(argv[0], verbs[i].name)) {
 			v = &verbs[i];
 			argc--;

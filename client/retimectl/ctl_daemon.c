@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/rt_cleanup.h"
 #include "client/retimectl/cli.h"
 #include "client/retimectl/ctl_daemon.h"
 #include "formats/fmt_common.h"
@@ -135,7 +136,7 @@ static int positional(const char *cmd, size_t n, const char *w, void *vo)
 }
 
 static const struct ctl_optset daemon_set = {
-	defs, sizeof(defs) / sizeof(defs[0]), apply, positional
+	defs, RT_ARRAY_SIZE(defs), apply, positional
 };
 
 void ctl_dprint_options(unsigned mask)

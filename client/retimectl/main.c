@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "base/rt_cleanup.h"
 #include "client/retimectl/cli.h"
 
 #ifndef RT_VERSION
@@ -43,7 +44,7 @@ static const struct subcommand subs[] = {
 	  "live meter of the signal and the camera's health (daemon)" },
 };
 
-#define N_SUBS (sizeof(subs) / sizeof(subs[0]))
+#define N_SUBS RT_ARRAY_SIZE(subs)
 
 static void print_help(void)
 {

@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/rt_cleanup.h"
 #include "client/retimectl/cli.h"
 #include "formats/params_text.h"
 
@@ -410,7 +411,7 @@ static int add_positional(const char *cmd, size_t n, const char *w, void *vo)
 }
 
 static const struct ctl_optset offline_set = {
-	defs, sizeof(defs) / sizeof(defs[0]), apply, add_positional
+	defs, RT_ARRAY_SIZE(defs), apply, add_positional
 };
 
 int ctl_parse(const char *cmd, unsigned mask, size_t max_pos, int argc,

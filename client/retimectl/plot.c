@@ -43,6 +43,7 @@
 #include <strings.h>
 #include <unistd.h>
 
+#include "base/rt_cleanup.h"
 #include "client/retimectl/plot.h"
 
 /* ---- colours: one meaning each, the same in every panel ---- */
@@ -81,8 +82,8 @@ static const struct rgb VIRIDIS[] = {
 	{ 170 / 255., 220 / 255., 50 / 255. },
 	{ 253 / 255., 231 / 255., 37 / 255. },
 };
-#define N_VIRIDIS (sizeof(VIRIDIS) / sizeof(VIRIDIS[0]))
-#define N_CURVE_COLS (sizeof(CURVE_COLS) / sizeof(CURVE_COLS[0]))
+#define N_VIRIDIS RT_ARRAY_SIZE(VIRIDIS)
+#define N_CURVE_COLS RT_ARRAY_SIZE(CURVE_COLS)
 
 #define FONT_SANS "DejaVu Sans"
 #define FONT_MONO "DejaVu Sans Mono"
