@@ -3,10 +3,10 @@
  * Threads and who owns what:
  *   main ("retimed")  the epoll loop (loop.c): the listening socket, every
  *                     client connection and its queues (client.c), the take
- *                     list and the recording (record.c), subscriptions and
- *                     events (events.c), signals (signalfd), the watchdog
- *                     timer (timerfd) and sd_notify (notify.c). Only this
- *                     thread touches struct rtd.
+ *                     list (takes.c) and the recording (record.c),
+ *                     subscriptions and events (events.c), signals
+ *                     (signalfd), the watchdog timer (timerfd) and sd_notify
+ *                     (notify.c). Only this thread touches struct rtd.
  *   rt-capture, rt-analysis   the live pipeline (capture/live.h); they hand
  *                     samples to the loop through camera.c's queue.
  *   rt-compute        correspond, retime, import (worker.c), on data the
