@@ -269,8 +269,9 @@ static int stop_prepare(struct rtd *d, struct rtd_call *call,
 {
 	static const char *const known[] = { NULL };
 	struct rt_rpc_field f = { call->req.params, NULL, err };
-	struct rtd_take_meta m;
+	struct rtd_take_meta m, im;
 	struct rtd_signals *sig = NULL;
+	struct rtd_save *s;
 	rt_keep *keep = NULL;
 	int r = rt_rpc_check_keys(&f, known);
 
@@ -280,26 +281,29 @@ static int stop_prepare(struct rtd *d, struct rtd_call *call,
 	    (r = rtd_peer_may_change(d, call->client_id, rtd_record_meta(d),
 				     "stop", err)) < 0)
 		return r;
+	s = rtd_takes_save_alloc(d);
+	if (!s)
+		return -ENOMEM;
 	rtd_record_catch_up(d, rtd_now_us());
 	r = rtd_record_stop(d, &m, &sig, &keep);
-	if (r == -ESRCH) {
-		struct rtd_take_meta im;
-
-		if (rtd_takes_pop_interrupted(d, &im))
-			return interrupted_error(d, &im, err);
-		return rt_rpc_err_msg(err, -ESRCH, "not recording");
-	}
-	if (r == RT_ESHORT) {
+	if (r == -ESRCH && rtd_takes_pop_interrupted(d, &im)) {
+		r = interrupted_error(d, &im, err);
+	} else if (r == -ESRCH) {
+		rt_rpc_err_msg(err, -ESRCH, "not recording");
+	} else if (r == RT_ESHORT) {
 		rt_rpc_err_msg(err, r, "too short: the take has fewer than 2 samples and was dropped");
 		rt_rpc_err_data(err, "take", rtd_take_meta_json(&m));
 		rtd_takes_discard_frames(d, m.id, keep);
 		rtd_event_take(d, "stopped", &m);
 	}
-	if (r < 0)
+	if (r < 0) {
+		rtd_takes_save_free(s);
 		return r;
+	}
 	rtd_event_take(d, "stopped", &m);
-	call->data = rtd_takes_save_new(d, &m, sig, keep);
-	return call->data ? 0 : -ENOMEM;
+	rtd_takes_save_begin(d, s, &m, sig, keep);
+	call->data = s;
+	return 0;
 }
 
 /* -32005 for a save that failed: the take as it is kept, unsaved. */

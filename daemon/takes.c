@@ -207,7 +207,7 @@ static void mark_unsaved(struct rtd_take_meta *m, int err)
 		rtd_take_meta_frames_failed(m, err);
 }
 
-static struct rtd_save *save_alloc(struct rtd *d)
+struct rtd_save *rtd_takes_save_alloc(struct rtd *d)
 {
 	struct rtd_save *s = calloc(1, sizeof(*s));
 
@@ -218,28 +218,20 @@ static struct rtd_save *save_alloc(struct rtd *d)
 	return s;
 }
 
-struct rtd_save *rtd_takes_save_new(struct rtd *d,
-				    const struct rtd_take_meta *m,
-				    struct rtd_signals *s, rt_keep *keep)
+void rtd_takes_save_begin(struct rtd *d, struct rtd_save *s,
+			  const struct rtd_take_meta *m,
+			  struct rtd_signals *sig, rt_keep *keep)
 {
-	struct rtd_save *sv = save_alloc(d);
-
-	if (!sv) {
-		rtd_signals_unref(s);
-		rtd_takes_discard_frames(d, m->id, keep);
-		return NULL;
-	}
-	sv->meta = *m;
-	sv->meta.state = RTD_TAKE_SAVED;
-	sv->sig = s;
-	sv->keep = keep;
-	rtd_takes_add(d, m, rtd_signals_ref(s));
-	return sv;
+	s->meta = *m;
+	s->meta.state = RTD_TAKE_SAVED;
+	s->sig = sig;
+	s->keep = keep;
+	rtd_takes_add(d, m, rtd_signals_ref(sig));
 }
 
 struct rtd_save *rtd_takes_save_again(struct rtd *d, struct rtd_take *t)
 {
-	struct rtd_save *s = save_alloc(d);
+	struct rtd_save *s = rtd_takes_save_alloc(d);
 
 	if (!s)
 		return NULL;
@@ -404,9 +396,15 @@ int rtd_takes_save_queue(struct rtd *d, struct rtd_save *s)
 int rtd_takes_save(struct rtd *d, const struct rtd_take_meta *m,
 		   struct rtd_signals *s, rt_keep *keep)
 {
-	struct rtd_save *sv = rtd_takes_save_new(d, m, s, keep);
+	struct rtd_save *sv = rtd_takes_save_alloc(d);
 
-	return sv ? rtd_takes_save_queue(d, sv) : -ENOMEM;
+	if (!sv) {
+		rtd_signals_unref(s);
+		rtd_takes_discard_frames(d, m->id, keep);
+		return -ENOMEM;
+	}
+	rtd_takes_save_begin(d, sv, m, s, keep);
+	return rtd_takes_save_queue(d, sv);
 }
 
 void rtd_takes_retry(struct rtd *d, int64_t now_us)

@@ -1,10 +1,10 @@
 /* takes.h: the take list and its saves (takes.c).
  *
  * The list (oldest first) belongs to the main loop. A save is a storage
- * job's payload: built on the loop (rtd_takes_save_new, _again), written
- * on the storage thread (rtd_takes_save_write), settled back on the loop
- * (rtd_takes_save_done: the list updated, the event sent, or the take
- * kept unsaved and retried). take.stop and take.save wrap one in their
+ * job's payload: built on the loop (rtd_takes_save_alloc and _begin, or
+ * _again), written on the storage thread (rtd_takes_save_write), settled
+ * back on the loop (rtd_takes_save_done: the list updated, the event
+ * sent, or the take kept unsaved and retried). take.stop and take.save wrap one in their
  * storage call; saves the daemon starts itself (exit, interruption,
  * max_take_s, retries) are queued as plain storage jobs
  * (rtd_takes_save_queue), with no client to answer. */
@@ -58,12 +58,15 @@ void rtd_takes_set_interrupted(struct rtd *d, const struct rtd_take_meta *m);
 int rtd_takes_pop_interrupted(struct rtd *d, struct rtd_take_meta *ret);
 
 /* ---- saves ---- */
-/* A finished recording to save: listed at once (state "stopped", so
- * nobody sees it vanish); takes s's reference and keep. NULL on ENOMEM
- * (then s is released, the frames discarded, nothing listed). */
-struct rtd_save *rtd_takes_save_new(struct rtd *d,
-				    const struct rtd_take_meta *m,
-				    struct rtd_signals *s, rt_keep *keep);
+/* An empty save, allocated before the recording is stopped so that no
+ * allocation can fail after it: NULL on ENOMEM. rtd_takes_save_free
+ * releases one never begun. */
+struct rtd_save *rtd_takes_save_alloc(struct rtd *d);
+/* The save of a finished recording: listed at once (state "stopped", so
+ * nobody sees it vanish); takes sig's reference and keep. */
+void rtd_takes_save_begin(struct rtd *d, struct rtd_save *s,
+			  const struct rtd_take_meta *m,
+			  struct rtd_signals *sig, rt_keep *keep);
 /* A save of the listed take t (busy until the save is done). NULL on
  * ENOMEM. */
 struct rtd_save *rtd_takes_save_again(struct rtd *d, struct rtd_take *t);
@@ -79,7 +82,7 @@ void rtd_takes_save_free(struct rtd_save *s);
 /* Queues s as a storage job of its own, no client (it is freed in every
  * case). 0, or -EAGAIN: then it is settled as a failed save at once. */
 int rtd_takes_save_queue(struct rtd *d, struct rtd_save *s);
-/* Saves a recording the daemon stopped itself: _new then _queue. 0,
+/* Saves a recording the daemon stopped itself: _alloc, _begin, _queue. 0,
  * -EAGAIN (kept unsaved, retried), -ENOMEM. */
 int rtd_takes_save(struct rtd *d, const struct rtd_take_meta *m,
 		   struct rtd_signals *s, rt_keep *keep);
