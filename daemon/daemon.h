@@ -3,10 +3,10 @@
  * Threads and who owns what:
  *   main ("retimed")  the epoll loop (loop.c): the listening socket, every
  *                     client connection and its queues (client.c), the take
- *                     list and the recording (record.c), subscriptions and
- *                     events (events.c), signals (signalfd), the watchdog
- *                     timer (timerfd) and sd_notify (notify.c). Only this
- *                     thread touches struct rtd.
+ *                     list (takes.c) and the recording (record.c),
+ *                     subscriptions and events (events.c), signals
+ *                     (signalfd), the watchdog timer (timerfd) and sd_notify
+ *                     (notify.c). Only this thread touches struct rtd.
  *   rt-capture, rt-analysis   the live pipeline (capture/live.h); they hand
  *                     samples to the loop through camera.c's queue.
  *   rt-compute        correspond, retime, import (worker.c), on data the
@@ -41,7 +41,6 @@
 #define RTD_SERVER_NAME		"retimed " RT_VERSION
 
 #define RTD_JOBS_MAX		256	/* queued jobs per worker */
-#define RTD_HISTORY		4096	/* raw samples kept for a past t = 0 */
 #define RTD_FUTURE_MAX_US	(10 * 1000000LL)	/* t = 0 at most this ahead */
 /* Lines longer than this are parsed on rt-parse (~4 ms of jansson). */
 #define RTD_PARSE_OFF_LOOP	((size_t)256 << 10)
@@ -103,16 +102,8 @@ struct rtd_client {
 	struct rtd_client *next;
 };
 
-/* A raw sample as the loop keeps it, with its interval's midpoint. */
-struct rtd_raw {
-	int64_t		mid_us;		/* CLOCK_MONOTONIC */
-	int64_t		first_us;	/* the pair's frames' stamps */
-	int64_t		ts_us;
-	int		gap;
-	struct rt_flow_means means[RT_FLOW_MAX_ROIS];
-};
-
 struct rtd_rec;
+struct rtd_recorder;
 
 struct rtd {
 	struct rtd_config cfg;
@@ -132,6 +123,7 @@ struct rtd {
 	int64_t		tick_us;
 	int64_t		start_us;
 	int		stopping;
+	int		reloading;		/* SIGHUP seen: rtd_loop_run returns */
 	int		exit_code;
 
 	struct rtd_camera cam;
@@ -150,13 +142,8 @@ struct rtd {
 	int		have_interrupted;	/* for take.stop's -32009 */
 	struct rtd_take_meta interrupted;
 
-	/* The live signal, for subscribers, and recent raw samples. */
-	struct rt_stream live;
-	int		live_ok;
-	int64_t		prev_ts_us;		/* last raw sample, -1 none */
-	struct rtd_raw	*history;		/* RTD_HISTORY, circular */
-	size_t		hist_head;
-	size_t		hist_n;
+	/* The live signal and recent raw samples: record.c's alone. */
+	struct rtd_recorder *recorder;
 
 	struct rtd_client *clients;
 	size_t		n_clients;		/* live ones */
@@ -174,18 +161,16 @@ struct rtd {
  * starts. 0 or -errno. */
 int rtd_loop_signals(struct rtd *d);
 int rtd_loop_init(struct rtd *d);
+/* Serves events until SIGTERM/SIGINT (0) or SIGHUP (RTD_LOOP_RELOAD: the
+ * caller reloads the config and runs the loop again), or -errno. */
+#define RTD_LOOP_RELOAD	1
 int rtd_loop_run(struct rtd *d);
 void rtd_loop_fini(struct rtd *d);
+
+/* ---- watch.c ---- */
 /* (Re)registers fd for events, data.ptr = src. 0 or -errno. */
-int rtd_loop_watch(struct rtd *d, int fd, struct rtd_src *src,
-		   uint32_t events, int modify);
-
-/* Opens the configured camera with the default ROI set. 0 or its code. */
-int rtd_open_camera(struct rtd *d);
-
-/* ---- main.c ---- */
-/* SIGHUP: reads the config again and applies what can change live. */
-void rtd_reload(struct rtd *d);
+int rtd_watch(struct rtd *d, int fd, struct rtd_src *src, uint32_t events,
+	      int modify);
 
 /* ---- listen.c ---- */
 /* The listening socket: from systemd (LISTEN_FDS) or made here at
@@ -222,8 +207,8 @@ int rtd_dispatch_line(struct rtd_client *c, const char *line, size_t len);
 void rtd_dispatch_cancel(struct rtd *d, uint64_t client_id);
 /* Sends a reply line to the client with that id, if still there. */
 void rtd_reply(struct rtd *d, uint64_t client_id, char *line, size_t len);
-extern const struct rt_rpc_method rtd_methods[];
-extern const size_t rtd_n_methods;
+/* The method table, for protocol/'s lookups. */
+void rtd_dispatch_table(struct rt_rpc_table *ret);
 
 /* ---- events.c ---- */
 void rtd_event_take(struct rtd *d, const char *state,
@@ -233,6 +218,15 @@ void rtd_event_health(struct rtd *d, const char *reason);
 void rtd_event_signal(struct rtd *d, const struct rt_stream_sample *s);
 
 /* ---- record.c ---- */
+/* The recorder's state (history, live signal): 0 or -ENOMEM. */
+int rtd_record_init(struct rtd *d);
+void rtd_record_fini(struct rtd *d);
+/* Opens the configured camera with the default ROI set, the recorder's
+ * state started afresh. 0 or its code. */
+int rtd_record_open_camera(struct rtd *d);
+/* The timer: a camera that failed to open (not one the capture thread
+ * waits for after an unplug) is tried again every few seconds. */
+void rtd_record_camera_tick(struct rtd *d, int64_t now_us);
 /* Camera items: samples to history, the live signal and the recording;
  * health events to the camera state, subscribers and the recording. */
 void rtd_record_items(struct rtd *d);
@@ -259,33 +253,6 @@ void rtd_record_catch_up(struct rtd *d, int64_t stop_us);
 /* Stops and saves a recording at exit or when the camera went away. */
 void rtd_record_end(struct rtd *d, int interrupted);
 void rtd_record_tick(struct rtd *d, int64_t now_us);
-
-/* ---- takes (methods_take.c) ---- */
-struct rtd_take *rtd_take_find(struct rtd *d, const char *id);
-/* The take named by the request's "id" param, as rtd_take_lookup. */
-int rtd_take_param(struct rtd *d, const struct rt_rpc_request *req,
-		   struct rtd_take **ret, struct rt_rpc_err *err);
-/* {"take": TakeMeta}, a method's result. NULL on ENOMEM. */
-json_t *rtd_take_result(const struct rtd_take_meta *m);
-/* The saved (or being written) take id: 0; -EBUSY with data.recording
- * when it is the take recording now; -ENOENT with data.id otherwise. */
-int rtd_take_lookup(struct rtd *d, const char *id, struct rtd_take **ret,
-		    struct rt_rpc_err *err);
-void rtd_take_add(struct rtd *d, const struct rtd_take_meta *m,
-		  struct rtd_signals *s);
-/* Queues the save of a finished take the daemon stopped itself (exit,
- * interruption, max_take_s): no client, no reply. Takes s's reference
- * and keep (its frames, or NULL). 0, -EAGAIN, -ENOMEM. */
-int rtd_take_save(struct rtd *d, const struct rtd_take_meta *m,
-		  struct rtd_signals *s, rt_keep *keep);
-/* Queues a save of every unsaved take (a save that failed) whose retry
- * is due at now_us (INT64_MAX: all of them, at exit). */
-void rtd_take_retry(struct rtd *d, int64_t now_us);
-/* The frames of a take that will not be saved are removed, on the
- * storage thread (joining the writer may wait for the disk). */
-void rtd_take_discard_frames(struct rtd *d, const char *id, rt_keep *keep);
-/* 1 when id names a take, listed or recording. */
-int rtd_take_id_taken(struct rtd *d, const char *id);
 
 /* ---- notify.c ---- */
 void rtd_notify_ready(struct rtd *d);

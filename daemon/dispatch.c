@@ -10,51 +10,56 @@
 #include <string.h>
 
 #define RT_LOG_TAG "dispatch"
+#include "base/rt_cleanup.h"
 #include "base/rt_err.h"
 #include "base/rt_log.h"
 #include "daemon/call.h"
 
 static const struct rtd_method_ext quick = { .kind = RTD_QUICK };
 
-/* Two parallel tables: protocol/'s (name, handler, flags) and ours. */
-const struct rt_rpc_method rtd_methods[] = {
-	{ "hello", rtd_m_hello, 0 },
-	{ "status", rtd_m_status, 0 },
-	{ "camera.get", rtd_m_camera_get, 0 },
-	{ "camera.set", rtd_m_camera_set, 0 },
-	{ "subscribe", rtd_m_subscribe, 0 },
-	{ "unsubscribe", rtd_m_unsubscribe, 0 },
-	{ "take.start", rtd_m_take_start, 0 },
-	{ "take.stop", rtd_m_take_stop, 0 },
-	{ "take.list", rtd_m_take_list, 0 },
-	{ "take.get", rtd_m_take_get, 0 },
-	{ "take.save", rtd_m_take_save, 0 },
-	{ "take.rename", rtd_m_take_rename, 0 },
-	{ "take.delete", rtd_m_take_delete, 0 },
-	{ "take.export", rtd_m_take_export, 0 },
-	{ "take.import", rtd_m_take_import, RT_RPC_F_LONG },
-	{ "correspond", rtd_m_correspond, RT_RPC_F_LONG },
-	{ "retime", rtd_m_retime, RT_RPC_F_LONG },
+/* The method table: each method's name, handler and how it runs
+ * (call.h), in one row. */
+static const struct {
+	const char	*name;
+	rt_rpc_handler	handler;
+	const struct rtd_method_ext *ext;
+} table[] = {
+	{ "hello", rtd_m_hello, &quick },
+	{ "status", rtd_m_status, &quick },
+	{ "camera.get", rtd_m_camera_get, &quick },
+	{ "camera.set", rtd_m_camera_set, &quick },
+	{ "subscribe", rtd_m_subscribe, &quick },
+	{ "unsubscribe", rtd_m_unsubscribe, &quick },
+	{ "take.start", rtd_m_take_start, &quick },
+	{ "take.stop", rtd_m_take_stop, &rtd_ext_take_stop },
+	{ "take.list", rtd_m_take_list, &quick },
+	{ "take.get", rtd_m_take_get, &rtd_ext_take_get },
+	{ "take.save", rtd_m_take_save, &rtd_ext_take_save },
+	{ "take.rename", rtd_m_take_rename, &rtd_ext_take_rename },
+	{ "take.delete", rtd_m_take_delete, &rtd_ext_take_delete },
+	{ "take.export", rtd_m_take_export, &rtd_ext_take_export },
+	{ "take.import", rtd_m_take_import, &rtd_ext_take_import },
+	{ "correspond", rtd_m_correspond, &rtd_ext_correspond },
+	{ "retime", rtd_m_retime, &rtd_ext_retime },
 };
 
-const size_t rtd_n_methods = sizeof(rtd_methods) / sizeof(rtd_methods[0]);
+/* protocol/'s view of the table (names and handlers, by the same index),
+ * filled from it by rtd_dispatch_table. Its flags stay 0: the kind alone
+ * says where a method runs. */
+static struct rt_rpc_method rpc_methods[RT_ARRAY_SIZE(table)];
 
-static const struct rtd_method_ext *const exts[] = {
-	&quick, &quick, &quick, &quick, &quick, &quick, &quick,
-	/* take.stop, .list, .get, .save, .rename, .delete, .export, .import */
-	&rtd_ext_take_stop, &quick, &rtd_ext_take_get, &rtd_ext_take_save,
-	&rtd_ext_take_rename, &rtd_ext_take_delete, &rtd_ext_take_export,
-	&rtd_ext_take_import,
-	&rtd_ext_correspond, &rtd_ext_retime,
-};
-
-_Static_assert(sizeof(exts) / sizeof(exts[0]) ==
-	       sizeof(rtd_methods) / sizeof(rtd_methods[0]),
-	       "one ext per method");
+void rtd_dispatch_table(struct rt_rpc_table *ret)
+{
+	for (size_t i = 0; i < RT_ARRAY_SIZE(table); i++)
+		rpc_methods[i] = (struct rt_rpc_method){
+			.name = table[i].name, .handler = table[i].handler,
+		};
+	*ret = (struct rt_rpc_table){ rpc_methods, RT_ARRAY_SIZE(table) };
+}
 
 static const struct rtd_method_ext *ext_of(const struct rt_rpc_method *m)
 {
-	return exts[m - rtd_methods];
+	return table[m - rpc_methods].ext;
 }
 
 void rtd_reply(struct rtd *d, uint64_t client_id, char *line, size_t len)
@@ -133,7 +138,7 @@ void rtd_dispatch_cancel(struct rtd *d, uint64_t client_id)
 		       (unsigned long long)client_id, n, n == 1 ? "" : "s");
 }
 
-int rtd_call_submit(struct rtd *d, struct rtd_call *call)
+static int call_submit(struct rtd *d, struct rtd_call *call)
 {
 	call->job.run = call_run;
 	call->job.done = call_done;
@@ -190,7 +195,7 @@ static int start_call(struct rtd_client *c, struct rt_rpc_request *req,
 	memset(req, 0, sizeof(*req));
 	r = ext->prepare ? ext->prepare(d, call, &err) : 0;
 	if (r == 0) {
-		r = rtd_call_submit(d, call);
+		r = call_submit(d, call);
 		if (r < 0)
 			rt_rpc_err_msg(&err, -EBUSY, "busy: the server's work queue is full");
 		r = r < 0 ? -EBUSY : 0;
@@ -212,6 +217,7 @@ int rtd_dispatch_request(struct rtd_client *c, struct rt_rpc_request *req,
 {
 	const struct rtd_method_ext *ext = ext_of(req->def);
 	struct rt_rpc_request keep = { 0 };
+	struct rtd_call call;
 	char *reply = NULL;
 	size_t rlen = 0;
 	int r;
@@ -222,7 +228,11 @@ int rtd_dispatch_request(struct rtd_client *c, struct rt_rpc_request *req,
 	 * huge tree that is a decrement, and the free goes to rt-parse. */
 	if (big)
 		keep.root = json_incref(req->root);
-	r = rt_rpc_run(req, c, &reply, &rlen);
+	call = (struct rtd_call){
+		.d = c->d, .client = c, .client_id = c->id, .kind = RTD_QUICK,
+		.ext = ext,
+	};
+	r = rt_rpc_run(req, &call, &reply, &rlen);
 	rtd_parse_dispose(c->d, &keep);
 	if (r < 0) {
 		rtd_client_close(c, "out of memory for its reply");

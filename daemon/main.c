@@ -17,10 +17,12 @@
 #include <unistd.h>
 
 #define RT_LOG_TAG "retimed"
+#include "base/rt_cleanup.h"
 #include "base/rt_err.h"
 #include "base/rt_log.h"
 #include "daemon/call.h"
 #include "daemon/store.h"
+#include "daemon/takes.h"
 
 #define EXIT_USAGE 2
 
@@ -52,7 +54,7 @@ static void usage(FILE *f)
 
 static int add_set(struct args *a, const char *s)
 {
-	if (a->n_sets == sizeof(a->sets) / sizeof(a->sets[0]))
+	if (a->n_sets == RT_ARRAY_SIZE(a->sets))
 		return -E2BIG;
 	a->sets[a->n_sets++] = s;
 	return 0;
@@ -161,64 +163,12 @@ static int build_config(const struct args *a, struct rtd_config *c,
 	return r;
 }
 
-/* ---- takes at start ---- */
-
-static void found_take(void *user, const struct rtd_take_meta *m,
-		       struct rtd_signals *s)
-{
-	rtd_take_add(user, m, s);
-}
-
-static int older(const struct rtd_take *a, const struct rtd_take *b)
-{
-	int c = strcmp(a->meta.created_utc, b->meta.created_utc);
-
-	return c ? c < 0 : strcmp(a->meta.id, b->meta.id) < 0;
-}
-
-/* Directory order is arbitrary: the list is oldest first (insertion sort,
- * done once at start). */
-static void sort_takes(struct rtd *d)
-{
-	struct rtd_take *sorted = NULL, *t, *next, **p;
-
-	for (t = d->takes; t; t = next) {
-		next = t->next;
-		for (p = &sorted; *p && !older(t, *p); p = &(*p)->next)
-			;
-		t->next = *p;
-		*p = t;
-	}
-	d->takes = sorted;
-}
-
-static int load_takes(struct rtd *d)
-{
-	size_t skipped = 0;
-	int r = rtd_store_init(d->cfg.state_dir);
-
-	if (r < 0) {
-		rt_log(LOG_ERR, "state directory %s: %s", d->cfg.state_dir,
-		       rt_strerror(r));
-		return r;
-	}
-	r = rtd_store_scan(d->cfg.state_dir, found_take, d, &skipped);
-	if (r < 0) {
-		rt_log(LOG_ERR, "%s/takes: %s", d->cfg.state_dir, rt_strerror(r));
-		return r;
-	}
-	sort_takes(d);
-	rt_log(LOG_INFO, "%zu take%s in %s%s", d->n_takes,
-	       d->n_takes == 1 ? "" : "s", d->cfg.state_dir,
-	       skipped ? " (broken ones skipped, see above)" : "");
-	return 0;
-}
-
 /* ---- reload ---- */
 
 static struct args g_args;
 
-void rtd_reload(struct rtd *d)
+/* SIGHUP: reads the config again and applies what can change live. */
+static void reload(struct rtd *d)
 {
 	struct rtd_config c;
 	char err[1024];
@@ -241,7 +191,7 @@ void rtd_reload(struct rtd *d)
 	d->cam.controls = c.controls;
 	/* A new camera setting takes effect now, unless a take records. */
 	if (!d->rec && d->cam.state != RTD_CAM_NONE)
-		rtd_open_camera(d);
+		rtd_record_open_camera(d);
 	rt_log(LOG_INFO, "configuration reloaded from %s",
 	       c.source[0] ? c.source : "defaults");
 	rtd_notify_ready(d);
@@ -254,9 +204,8 @@ static int start(struct rtd *d)
 	int r;
 
 	d->start_us = rtd_now_us();
-	d->prev_ts_us = -1;
 	d->listen_fd = d->sig_fd = d->timer_fd = d->epfd = -1;
-	d->table = (struct rt_rpc_table){ rtd_methods, rtd_n_methods };
+	rtd_dispatch_table(&d->table);
 	if (rt_rpc_table_check(&d->table) < 0)
 		abort();
 	rt_rpc_limits_default(&d->limits);
@@ -264,10 +213,7 @@ static int start(struct rtd *d)
 	d->limits.max_clients = d->cfg.max_clients;
 	d->limits.client_out_bytes = d->cfg.client_out_bytes;
 	d->limits.client_stall_s = d->cfg.client_stall_s;
-	d->history = calloc(RTD_HISTORY, sizeof(*d->history));
-	if (!d->history)
-		return -ENOMEM;
-	if ((r = rtd_loop_signals(d)) < 0 || (r = load_takes(d)) < 0 ||
+	if ((r = rtd_record_init(d)) < 0 || (r = rtd_loop_signals(d)) < 0 || (r = rtd_takes_load(d)) < 0 ||
 	    (r = rtd_cache_new(&d->cache)) < 0 ||
 	    (r = rtd_worker_new(RTD_JOBS_MAX, RTD_WORKER_FAIR, "rt-compute",
 				&d->compute)) < 0 ||
@@ -278,7 +224,7 @@ static int start(struct rtd *d)
 	    (r = rtd_camera_init(&d->cam, &d->cfg)) < 0)
 		return r;
 	if (d->cam.state != RTD_CAM_NONE)
-		rtd_open_camera(d);	/* absent is fine: retried */
+		rtd_record_open_camera(d);	/* absent is fine: retried */
 	if ((r = rtd_listen_open(d)) < 0)
 		return r;
 	d->watchdog_usec = rtd_notify_watchdog_usec();
@@ -299,7 +245,7 @@ static void stop(struct rtd *d)
 	/* A take still recording is saved, unsaved ones get a last try, then
 	 * every queued job runs. */
 	rtd_record_end(d, 0);
-	rtd_take_retry(d, INT64_MAX);
+	rtd_takes_retry(d, INT64_MAX);
 	/* Parsed lines may still start calls on the other two. */
 	rtd_worker_free(d->parse, d);
 	d->parse = NULL;
@@ -310,18 +256,9 @@ static void stop(struct rtd *d)
 	if (d->cam.queue)
 		rtd_camera_fini(&d->cam);
 	close_clients(d);
-	while (d->takes) {
-		struct rtd_take *t = d->takes;
-
-		d->takes = t->next;
-		if (t->meta.state == RTD_TAKE_UNSAVED)
-			rt_log(LOG_ERR, "take %s '%s' was never saved (%s): lost with the daemon's exit",
-			       t->meta.id, t->meta.name, rt_strerror(t->save_err));
-		rtd_signals_unref(t->sig);
-		free(t);
-	}
+	rtd_takes_free(d);
 	rtd_cache_free(d->cache);
-	free(d->history);
+	rtd_record_fini(d);
 	rtd_loop_fini(d);
 }
 
@@ -365,7 +302,8 @@ int main(int argc, char **argv)
 		rt_log(LOG_INFO, "%s ready (camera %s)", RTD_SERVER_NAME,
 		       rtd_camera_state_name(d.cam.state));
 		rtd_notify_ready(&d);
-		r = rtd_loop_run(&d);
+		while ((r = rtd_loop_run(&d)) == RTD_LOOP_RELOAD)
+			reload(&d);
 	} else {
 		rt_log(LOG_ERR, "start-up failed: %s", rt_strerror(r));
 	}

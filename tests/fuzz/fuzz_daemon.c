@@ -43,6 +43,7 @@
 #include "base/rt_log.h"
 #include "daemon/daemon.h"
 #include "daemon/store.h"
+#include "daemon/takes.h"
 #include "formats/signal_csv.h"
 #include "fuzz/fuzz.h"
 
@@ -182,7 +183,7 @@ static void watch_worker(rtd_worker *w, struct rtd_src *src,
 	int r;
 
 	src->kind = kind;
-	if ((r = rtd_loop_watch(&d, rtd_worker_fd(w), src, EPOLLIN, 0)) < 0)
+	if ((r = rtd_watch(&d, rtd_worker_fd(w), src, EPOLLIN, 0)) < 0)
 		die("epoll", r);
 }
 
@@ -192,18 +193,16 @@ static void start(void)
 	int r;
 
 	d.start_us = rtd_now_us();
-	d.prev_ts_us = -1;
 	d.listen_fd = d.sig_fd = d.timer_fd = -1;
-	d.table = (struct rt_rpc_table){ rtd_methods, rtd_n_methods };
+	rtd_dispatch_table(&d.table);
 	if (rt_rpc_table_check(&d.table) < 0)
 		die("method table", -EINVAL);
 	rt_rpc_limits_default(&d.limits);
 	d.limits.max_line_bytes = d.cfg.max_line_bytes;
 	d.limits.max_clients = d.cfg.max_clients;
 	d.limits.client_out_bytes = d.cfg.client_out_bytes;
-	d.history = calloc(RTD_HISTORY, sizeof(*d.history));
 	d.epfd = epoll_create1(EPOLL_CLOEXEC);
-	if (!d.history || d.epfd < 0)
+	if (rtd_record_init(&d) < 0 || d.epfd < 0)
 		die("start", -ENOMEM);
 	if ((r = rtd_cache_new(&d.cache)) < 0 ||
 	    (r = rtd_worker_new(RTD_JOBS_MAX, RTD_WORKER_FAIR, "rt-compute",
@@ -430,7 +429,7 @@ static void rebuild_list(void)
 {
 	free_list();
 	for (size_t i = 0; i < N_BASE; i++)
-		rtd_take_add(&d, &base[i].meta, rtd_signals_ref(base[i].sig));
+		rtd_takes_add(&d, &base[i].meta, rtd_signals_ref(base[i].sig));
 }
 
 /* Disk first (what the input added, renamed or deleted), then the list. */
