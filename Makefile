@@ -62,6 +62,7 @@ BENCH_SRC   := $(wildcard tests/bench/*.c)
 SYNTH_SRC   := $(wildcard tests/synth/*.c)
 # The generator, scorer and machine probe, shared with test_synth and bench.
 SYNTH_LIB   := tests/synth/synth_gen.c tests/synth/synth_eval.c \
+	       tests/synth/synth_pairs.c tests/synth/synth_preview.c \
 	       tests/synth/synth_machine.c
 # The live signal's accuracy report and per-frame vision benchmark.
 ACCSIG_SRC  := $(wildcard tests/accuracy_signal/*.c)

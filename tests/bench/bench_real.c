@@ -6,7 +6,6 @@
  * reference's rate (core/signal.h), then timed: median of reps runs, with
  * one plain DTW pass over the same table for scale. Cost per scene: reps
  * correspondences of a few hundred samples squared; milliseconds. */
-#include <dirent.h>
 #include <errno.h>
 #include <jansson.h>
 #include <math.h>
@@ -18,68 +17,7 @@
 #include "core/correspond.h"
 #include "core/dtw.h"
 #include "core/signal.h"
-#include "formats/signal_csv.h"
-
-static int cmp_str(const void *a, const void *b)
-{
-	return strcmp(*(char *const *)a, *(char *const *)b);
-}
-
-/* Sorted scene names (directories) under dir; *ret_n of them. */
-static int list_scenes(const char *dir, char ***ret, size_t *ret_n)
-{
-	DIR *d = opendir(dir);
-	struct dirent *e;
-	char **names = NULL;
-	size_t n = 0;
-
-	if (!d)
-		return -1;
-	while ((e = readdir(d))) {
-		char **t;
-
-		if (e->d_name[0] == '.')
-			continue;
-		t = realloc(names, (n + 1) * sizeof(*t));
-		if (!t)
-			break;
-		names = t;
-		names[n] = strdup(e->d_name);
-		if (names[n])
-			n++;
-	}
-	closedir(d);
-	qsort(names, n, sizeof(*names), cmp_str);
-	*ret = names;
-	*ret_n = n;
-	return 0;
-}
-
-static int load_take(const char *path, double rate_hz, struct rt_series *out,
-		     double *ret_rate)
-{
-	struct rt_csv_signal s;
-	struct rt_fmt_err e;
-	double rate = rate_hz;
-	int rc;
-
-	memset(&e, 0, sizeof(e));
-	rc = rt_signal_csv_read(path, NULL, &s, &e);
-
-	if (rc < 0) {
-		fprintf(stderr, "bench: %s\n", e.msg[0] ? e.msg : path);
-		return rc;
-	}
-	if (!(rate > 0))
-		rc = rt_signal_rate(s.t_s, s.n, &rate);
-	if (rc == 0)
-		rc = rt_signal_resample(s.t_s, s.v, s.n, s.t_s[0], s.t_s[s.n - 1],
-					rate, out);
-	rt_csv_signal_clear(&s);
-	if (ret_rate)
-		*ret_rate = rate;
-	return rc;
-}
+#include "synth/synth_pairs.h"
 
 /* runs[k] of expected.json: the authors' seconds and interior peaks. */
 static void load_expected(const char *path, size_t k, struct bench_real_res *r)
@@ -161,9 +99,9 @@ static int bench_one(const char *dir, const char *scene, const char *suffix,
 	snprintf(r->scene, sizeof(r->scene), "%s", scene);
 	snprintf(r->file, sizeof(r->file), "ref%s.csv", suffix);
 	load_expected(exp, run, r);
-	rc = load_take(ref, 0, &a, &rate);
+	rc = synth_pairs_load(ref, 0, &a, &rate);
 	if (rc == 0)
-		rc = load_take(new_, rate, &b, NULL);
+		rc = synth_pairs_load(new_, rate, &b, NULL);
 	if (rc == 0) {
 		r->n_ref = a.n;
 		r->n_new = b.n;
@@ -215,7 +153,7 @@ int bench_real_pairs(const char *shared_dir, size_t reps,
 	struct bench_real_res *rows;
 
 	snprintf(dir, sizeof(dir), "%s/data/pairs", shared_dir);
-	if (list_scenes(dir, &scenes, &ns) < 0)
+	if (synth_pairs_scenes(dir, &scenes, &ns) < 0)
 		return -1;
 	cap = 10 * ns + 1;
 	rows = calloc(cap, sizeof(*rows));

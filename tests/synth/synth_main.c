@@ -22,6 +22,8 @@
 #include "synth/synth_eval.h"
 #include "synth/synth_gen.h"
 #include "synth/synth_machine.h"
+#include "synth/synth_pairs.h"
+#include "synth/synth_preview.h"
 
 struct opts {
 	size_t	seeds;
@@ -32,6 +34,7 @@ struct opts {
 	uint64_t case_seed;
 	const char *dump_dir;
 	int	overridden;	/* parameters differ from the defaults */
+	int	preview_only;	/* --preview: the live preview section alone */
 	struct rt_params p;
 };
 
@@ -39,7 +42,7 @@ static void usage(FILE *f)
 {
 	fprintf(f,
 		"usage: synth [--seeds N] [--seed0 S] [--family NAME] "
-		"[--report FILE]\n"
+		"[--report FILE] [--preview]\n"
 		"             [--delta-e-min X] [--area-max-pct X] "
 		"[--bar-cost X] [--param NAME=VALUE]\n"
 		"       synth --case FAMILY SEED\n"
@@ -97,6 +100,8 @@ static int parse_args(int argc, char **argv, struct opts *o)
 			o->family = parse_family(argv[++i]);
 			if (o->family < 0)
 				return -1;
+		} else if (strcmp(a, "--preview") == 0) {
+			o->preview_only = 1;
 		} else if (strcmp(a, "--report") == 0 && need(argc, i, 1)) {
 			o->report = argv[++i];
 		} else if (strcmp(a, "--case") == 0 && need(argc, i, 2)) {
@@ -370,6 +375,8 @@ static void report_before_after(FILE *f, const struct synth_score *fam,
 		a.cases ? 100.0 * (double)a.cases_spurious / (double)a.cases : 0);
 }
 
+static int report_preview(FILE *f, const struct opts *o);
+
 static int write_report(const char *path, const struct synth_score *fam,
 			const struct synth_score *cell,
 			const struct synth_score *old, const struct opts *o)
@@ -391,6 +398,10 @@ static int write_report(const char *path, const struct synth_score *fam,
 		report_before_after(f, fam, old, o);
 	if (cell)
 		report_scales(f, fam, cell, o);
+	if (report_preview(f, o) < 0) {
+		fclose(f);
+		return -1;
+	}
 	fprintf(f, "\n## Reproduce\n\n```\nmake accuracy    # = build/tests/synth "
 		"--report docs/accuracy.md\nbuild/tests/synth --seeds %zu "
 		"--seed0 %llu --report docs/accuracy.md\n"
@@ -403,6 +414,125 @@ static int write_report(const char *path, const struct synth_score *fam,
 		fprintf(stderr, "synth: %s: %s\n", path, strerror(errno));
 		return -1;
 	}
+	return 0;
+}
+
+/* ---- the live preview (issue 19, core/preview.h) ---- */
+
+static void preview_row(FILE *f, const char *name,
+			const struct synth_preview_score *s)
+{
+	fprintf(f, "| %s | %zu | %zu | %zu (**%.1f %%**) | %zu | %zu | %zu "
+		"(**%.1f %%**) | %zu | %zu (%zu) of %zu | %.3f / %.3f s | "
+		"%.1f | %zu / %zu |\n", name, s->cases, s->n_final, s->n_found,
+		100 * synth_preview_found(s), s->n_preview, s->n_agree,
+		s->n_contra, 100 * synth_preview_contra(s), s->n_other,
+		s->n_unmatched, s->n_unmatched_right, s->n_final_unmatched,
+		synth_preview_latency(s, 0.5), synth_preview_latency(s, 0.9),
+		s->samples ? 1e6 * s->push_s / (double)s->samples : 0.0,
+		s->failed, s->refused);
+}
+
+static void preview_header(FILE *f)
+{
+	fprintf(f, "| pairs | cases | final pairs | found within %d frames | "
+		"preview matches | agree | contradict | other | unmatched "
+		"events (right) of final new-take unmatched | latency median "
+		"/ p90 | µs CPU per sample | failed / final refused |\n"
+		"|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+		SYNTH_TOL);
+}
+
+/* Real pairs of $RT_SHARED, one row per scene; into *all. */
+static int preview_real(FILE *f, const struct rt_params *p,
+			struct synth_preview_score *all)
+{
+	const char *env = getenv("RT_SHARED");
+	char dir[1024];
+	char **scenes = NULL;
+	size_t ns = 0, rows = 0;
+
+	snprintf(dir, sizeof(dir), "%s/data/pairs", env && *env ? env : "../shared");
+	if (synth_pairs_scenes(dir, &scenes, &ns) < 0) {
+		fprintf(f, "| real pairs: **skipped**, no %s (set RT_SHARED) "
+			"| | | | | | | | | | | |\n", dir);
+		return 0;
+	}
+	for (size_t i = 0; i < ns; i++) {
+		struct synth_preview_score s = { 0 };
+		char name[300];
+
+		if (synth_preview_scene(dir, scenes[i], p, NULL, &s) != -ENOENT) {
+			snprintf(name, sizeof(name), "real: %s", scenes[i]);
+			preview_row(f, name, &s);
+			synth_preview_add(all, &s);
+			rows++;
+		}
+		synth_preview_clear(&s);
+		free(scenes[i]);
+	}
+	free(scenes);
+	return (int)rows;
+}
+
+static int report_preview(FILE *f, const struct opts *o)
+{
+	struct synth_preview_score syn = { 0 }, real = { 0 }, all = { 0 };
+	struct rt_preview_params pp;
+
+	rt_preview_params_default(&pp);
+	fprintf(f, "\n## Live match preview (issue 19)\n\n"
+		"Each pair replayed sample by sample through the live preview "
+		"(core/preview.h: open-end DTW updated per sample, a new-take "
+		"impulse matched once the %.2f s suppression window after it has "
+		"passed, ΔE and detour area restricted to the rows fed so far), "
+		"then compared with the final correspondence: `rt_correspond()` "
+		"with default parameters on the whole takes "
+		"(tests/synth/synth_preview.c). *found*: final pairs with a "
+		"preview match within %d frames on both axes (target >= 90 %%). "
+		"A preview match *agrees* within %d frames of a final pair on "
+		"both axes, *contradicts* one when within %d frames on one axis "
+		"only (target <= 5 %% of preview matches), else is *other* "
+		"(impulses the final correspondence leaves unpaired). *Latency*: "
+		"new-take time at which a found pair's match was emitted, minus "
+		"the final pair's new-take time (target median <= 0.35 s). "
+		"Preview parameters: `rt_preview_params_default()` (band %.0f s, "
+		"candidates |z| >= %.2g), analysis parameters as above.\n\n",
+		o->p.suppress_s, SYNTH_TOL, SYNTH_TOL, SYNTH_TOL, pp.band_s,
+		pp.cand_z);
+	preview_header(f);
+	for (int k = 0; k < SYNTH_N_FAMILIES; k++) {
+		struct synth_preview_score s = { 0 };
+		int r;
+
+		if (o->family >= 0 && o->family != k)
+			continue;
+		r = synth_preview_family((enum synth_family)k, o->seed0,
+					 o->seeds, &o->p, NULL, &s);
+		if (r < 0) {
+			fprintf(stderr, "synth: preview %s: %s\n",
+				synth_family_name(k), rt_strerror(r));
+			synth_preview_clear(&s);
+			return -1;
+		}
+		preview_row(f, synth_family_name(k), &s);
+		synth_preview_add(&syn, &s);
+		synth_preview_clear(&s);
+	}
+	preview_row(f, "**synthetic, overall**", &syn);
+	if (preview_real(f, &o->p, &real) > 0)
+		preview_row(f, "**real, overall**", &real);
+	synth_preview_add(&all, &syn);
+	synth_preview_add(&all, &real);
+	preview_row(f, "**all**", &all);
+	fprintf(f, "\nOverall: %.1f %% of the final pairs found within %d "
+		"frames, %.1f %% of preview matches contradict a final pair, "
+		"latency median %.3f s.\n", 100 * synth_preview_found(&all),
+		SYNTH_TOL, 100 * synth_preview_contra(&all),
+		synth_preview_latency(&all, 0.5));
+	synth_preview_clear(&syn);
+	synth_preview_clear(&real);
+	synth_preview_clear(&all);
 	return 0;
 }
 
@@ -631,5 +761,7 @@ int main(int argc, char **argv)
 	rc = parse_args(argc, argv, &o);
 	if (rc != 0)
 		return rc < 0 ? 2 : 0;
+	if (o.preview_only)
+		return report_preview(stdout, &o) < 0 ? 1 : 0;
 	return o.case_family ? one_case(&o) : run_all(&o);
 }

@@ -1,0 +1,771 @@
+/* preview.c: live match preview (preview.h): open-end DTW fed one new-take
+ * sample at a time, impulses matched as they settle.
+ *
+ * Layout: a ring of L = 3w + 8 rows (new-take samples), each holding F
+ * over its band [lo, hi] (W doubles, W = the widest band), the row's band
+ * and its new-take z; a scratch of w + 8 rows for B, computed back from
+ * the last row when a candidate settles (B of the open-end problem: the
+ * last row costs C alone, the path may end anywhere in it); per-row
+ * extents of the path and of a detour (L each); the path itself (L + W
+ * cells). Rows are indexed by new-take sample y, slot y % L; x is the
+ * reference index, as in dtw.h.
+ *
+ * Costs: a row is O(W) (cost, F, argmin); a settled candidate adds one
+ * backtrack O(L + W), B over at most w + 8 rows O((w + 8) W), ΔE O(W) at
+ * each of <= 7 path cells and <= 3 detours O(L + W). Memory as preview.h
+ * says, all from rt_preview_new. */
+#include <errno.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "base/rt_err.h"
+#include "core/dtw.h"
+#include "core/preview.h"
+
+#define RR		2	/* path cells within ±RR rows of a candidate */
+#define ABS_MAX		1e100	/* no flow derivative comes near: garbage */
+
+struct rt_preview {
+	struct rt_params	p;
+	struct rt_preview_params pp;
+	double		*a;		/* z-scored reference, n */
+	size_t		n;
+	double		rate;
+	double		ref_t0;
+	size_t		w;		/* suppression window, samples */
+	size_t		ri;		/* instant radius, samples */
+	size_t		R;		/* band half-width, samples */
+	size_t		W;		/* row width */
+	size_t		L;		/* ring rows */
+	size_t		nbr;		/* B scratch rows */
+	double		*F;		/* L * W */
+	uint32_t	*lo, *hi;	/* L */
+	double		*z;		/* L */
+	double		*B;		/* nbr * W, row j = last row - j */
+	size_t		yb;		/* first row of B */
+	uint32_t	*pmin, *pmax;	/* L: path extent per row - ys */
+	uint32_t	*dmin, *dmax;	/* L: detour extent */
+	struct rt_cell	*path;		/* in order, rows ys .. last */
+	size_t		n_path;
+	size_t		ys;		/* first row of the path segment */
+	size_t		rows;
+	size_t		end;		/* argmin of the last row */
+	double		n_st, mean, m2;	/* running statistics */
+	double		t_first, t_last, v_last;
+	size_t		next_judge;	/* first candidate row not judged */
+	size_t		last_ref;	/* of the last match, SIZE_MAX none */
+	int		finished;
+	size_t		max_ev;
+	size_t		mem;
+};
+
+void rt_preview_params_default(struct rt_preview_params *pp)
+{
+	*pp = (struct rt_preview_params){
+		.column = 0,
+		.band_s = 20,
+		.cand_z = 1.5,
+		.unmatched_z = 4,
+		.unmatched_rel = 0.35,
+		.norm_prior_s = 1,
+		.max_gap_s = 1,
+		.max_sigmas = 1e4,
+	};
+}
+
+void rt_preview_free(rt_preview *pv)
+{
+	if (!pv)
+		return;
+	free(pv->a);
+	free(pv->F);
+	free(pv->lo);
+	free(pv->hi);
+	free(pv->z);
+	free(pv->B);
+	free(pv->pmin);
+	free(pv->pmax);
+	free(pv->dmin);
+	free(pv->dmax);
+	free(pv->path);
+	free(pv);
+}
+
+static void *track(rt_preview *pv, size_t n, size_t size)
+{
+	pv->mem += n * size;
+	return malloc(n * size);
+}
+
+static int check_params(const struct rt_series *ref, const struct rt_params *p,
+			const struct rt_preview_params *pp)
+{
+	if (ref->n < 2)
+		return RT_ESHORT;
+	if (!(ref->rate_hz > 0) || !isfinite(ref->rate_hz) ||
+	    !(p->suppress_s > 0) || !(pp->max_gap_s > 0) ||
+	    !(pp->band_s >= 0) || !(pp->norm_prior_s >= 0) ||
+	    !(pp->max_sigmas > 0) || p->suppress_s * ref->rate_hz > 1e5 ||
+	    pp->max_gap_s * ref->rate_hz > 1e6 || ref->n > UINT32_MAX)
+		return -EINVAL;
+	for (size_t i = 0; i < ref->n; i++)
+		if (!isfinite(ref->v[i]) || fabs(ref->v[i]) > ABS_MAX)
+			return RT_ENONFINITE;
+	return 0;
+}
+
+static size_t rows_per_push(const rt_preview *pv)
+{
+	return (size_t)ceil(pv->pp.max_gap_s * pv->rate) + 1;
+}
+
+int rt_preview_new(const struct rt_series *ref, const struct rt_params *p,
+		   const struct rt_preview_params *pp, rt_preview **ret)
+{
+	struct rt_preview_params dflt;
+	rt_preview *pv;
+	double var;
+	int r;
+
+	if (!pp) {
+		rt_preview_params_default(&dflt);
+		pp = &dflt;
+	}
+	r = check_params(ref, p, pp);
+	if (r < 0)
+		return r;
+	pv = calloc(1, sizeof(*pv));
+	if (!pv)
+		return -ENOMEM;
+	pv->mem = sizeof(*pv);
+	pv->p = *p;
+	pv->pp = *pp;
+	pv->n = ref->n;
+	pv->rate = ref->rate_hz;
+	pv->ref_t0 = ref->t0_s;
+	pv->w = (size_t)lround(p->suppress_s * ref->rate_hz);
+	pv->w = pv->w ? pv->w : 1;
+	pv->ri = (size_t)lround(fmax(0, p->instant_radius_s) * ref->rate_hz);
+	pv->R = pp->band_s > 0 ? (size_t)ceil(pp->band_s * ref->rate_hz) : ref->n;
+	pv->R = pv->R < ref->n ? pv->R : ref->n;
+	pv->W = 2 * pv->R + 1 < ref->n ? 2 * pv->R + 1 : ref->n;
+	pv->L = 3 * pv->w + 8;
+	pv->nbr = pv->w + 2 * RR + 4;
+	pv->last_ref = SIZE_MAX;
+	pv->max_ev = rows_per_push(pv);
+	pv->max_ev = pv->max_ev > pv->w + 1 ? pv->max_ev : pv->w + 1;
+
+	pv->a = track(pv, pv->n, sizeof(double));
+	pv->F = track(pv, pv->L * pv->W, sizeof(double));
+	pv->lo = track(pv, pv->L, sizeof(uint32_t));
+	pv->hi = track(pv, pv->L, sizeof(uint32_t));
+	pv->z = track(pv, pv->L, sizeof(double));
+	pv->B = track(pv, pv->nbr * pv->W, sizeof(double));
+	pv->pmin = track(pv, pv->L, sizeof(uint32_t));
+	pv->pmax = track(pv, pv->L, sizeof(uint32_t));
+	pv->dmin = track(pv, pv->L, sizeof(uint32_t));
+	pv->dmax = track(pv, pv->L, sizeof(uint32_t));
+	pv->path = track(pv, pv->L + pv->W + 1, sizeof(struct rt_cell));
+	if (!pv->a || !pv->F || !pv->lo || !pv->hi || !pv->z || !pv->B ||
+	    !pv->pmin || !pv->pmax || !pv->dmin || !pv->dmax || !pv->path) {
+		rt_preview_free(pv);
+		return -ENOMEM;
+	}
+	memcpy(pv->a, ref->v, pv->n * sizeof(double));
+	/* The new take's running statistics start from the reference's: the
+	 * same gestures by the same supervisor, so the first second is
+	 * costed on a sensible scale rather than on a handful of samples. */
+	pv->mean = 0;
+	for (size_t i = 0; i < pv->n; i++)
+		pv->mean += pv->a[i];
+	pv->mean /= (double)pv->n;
+	var = rt_signal_std(pv->a, pv->n);
+	var *= var;
+	pv->n_st = pp->norm_prior_s * pv->rate;
+	pv->m2 = var * pv->n_st;
+	rt_signal_zscore(pv->a, pv->n);
+	*ret = pv;
+	return 0;
+}
+
+size_t rt_preview_max_events(const rt_preview *pv)
+{
+	return pv->max_ev;
+}
+
+size_t rt_preview_rows(const rt_preview *pv)
+{
+	return pv->rows;
+}
+
+size_t rt_preview_memory(const rt_preview *pv)
+{
+	return pv->mem;
+}
+
+/* ---- the ring ---- */
+
+static size_t slot(const rt_preview *pv, size_t y)
+{
+	return y % pv->L;
+}
+
+static double F_at(const rt_preview *pv, size_t x, size_t y)
+{
+	size_t s = slot(pv, y);
+
+	if (x < pv->lo[s] || x > pv->hi[s])
+		return INFINITY;
+	return pv->F[s * pv->W + (x - pv->lo[s])];
+}
+
+static double z_at(const rt_preview *pv, size_t y)
+{
+	return pv->z[slot(pv, y)];
+}
+
+static double B_at(const rt_preview *pv, size_t x, size_t y)
+{
+	size_t last = pv->rows - 1, s = slot(pv, y);
+
+	if (y < pv->yb || y > last || x < pv->lo[s] || x > pv->hi[s])
+		return INFINITY;
+	return pv->B[(last - y) * pv->W + (x - pv->lo[s])];
+}
+
+static double running_std(const rt_preview *pv)
+{
+	return pv->n_st > 0 ? sqrt(pv->m2 / pv->n_st) : 0;
+}
+
+/* One grid sample of the new take: its row of F over the band. */
+static void add_row(rt_preview *pv, double v)
+{
+	size_t y = pv->rows, s = slot(pv, y), lo, hi, best;
+	double sd, zv, *row = pv->F + s * pv->W;
+	double d;
+
+	pv->n_st += 1;
+	d = v - pv->mean;
+	pv->mean += d / pv->n_st;
+	pv->m2 += d * (v - pv->mean);
+	sd = running_std(pv);
+	zv = sd > 0 ? (v - pv->mean) / sd : 0;
+	if (y == 0) {
+		lo = 0;
+		hi = pv->W - 1;
+	} else {
+		size_t lp = pv->lo[slot(pv, y - 1)];
+
+		lo = pv->end > pv->R ? pv->end - pv->R : 0;
+		lo = lo > lp ? lo : lp;
+		hi = pv->end + pv->R < pv->n - 1 ? pv->end + pv->R : pv->n - 1;
+		hi = hi - lo + 1 > pv->W ? lo + pv->W - 1 : hi;
+	}
+	pv->lo[s] = (uint32_t)lo;
+	pv->hi[s] = (uint32_t)hi;
+	pv->z[s] = zv;
+	for (size_t x = lo; x <= hi; x++) {
+		double m;
+
+		if (y == 0) {
+			m = x == 0 ? 0 : row[x - 1 - lo];
+		} else {
+			m = fmin(x > 0 ? F_at(pv, x - 1, y - 1) : INFINITY,
+				 F_at(pv, x, y - 1));
+			if (x > lo)
+				m = fmin(m, row[x - 1 - lo]);
+		}
+		row[x - lo] = fabs(pv->a[x] - zv) + m;
+	}
+	/* The open end by cost per (x + y + 2): unnormalized, every cell a
+	 * path crosses adds cost, and the end would lag behind wherever the
+	 * reference runs quiet (a faster new take lost its way). */
+	best = lo;
+	for (size_t x = lo + 1; x <= hi; x++)
+		if (row[x - lo] * (double)(best + y + 2) <
+		    row[best - lo] * (double)(x + y + 2))
+			best = x;
+	pv->end = best;
+	pv->rows++;
+}
+
+/* ---- path, B, ΔE, detours (on the rows held, last = rows - 1) ---- */
+
+static size_t ring_start(const rt_preview *pv)
+{
+	size_t last = pv->rows - 1;
+
+	return last + 1 > pv->L ? last + 1 - pv->L : 0;
+}
+
+/* The predecessor of (x, y) on the best path into it, ties diagonal first,
+ * then y - 1, then x - 1 (method.md §3); 0 when the path cannot be
+ * followed further back within the ring. */
+static int step_back(const rt_preview *pv, size_t *x, size_t *y, size_t ys)
+{
+	double best = INFINITY;
+	int move = 0;
+
+	if (*y == 0) {
+		if (*x == 0)
+			return 0;
+		(*x)--;
+		return 1;
+	}
+	if (*y == ys)
+		return 0;
+	if (*x > 0 && F_at(pv, *x - 1, *y - 1) < best) {
+		best = F_at(pv, *x - 1, *y - 1);
+		move = 1;
+	}
+	if (F_at(pv, *x, *y - 1) < best) {
+		best = F_at(pv, *x, *y - 1);
+		move = 2;
+	}
+	if (*x > 0 && F_at(pv, *x - 1, *y) < best)
+		move = 3;
+	if (move == 1 || move == 3)
+		(*x)--;
+	if (move == 1 || move == 2)
+		(*y)--;
+	return move != 0;
+}
+
+/* The current path from the last row's argmin back to the ring's start,
+ * and its extent per row. */
+static void backtrack(rt_preview *pv)
+{
+	size_t x = pv->end, y = pv->rows - 1, n = 0;
+
+	pv->ys = ring_start(pv);
+	for (size_t r = 0; r < pv->L; r++) {
+		pv->pmin[r] = UINT32_MAX;
+		pv->pmax[r] = 0;
+	}
+	do {
+		pv->path[n++] = (struct rt_cell){ (uint32_t)x, (uint32_t)y };
+	} while (n < pv->L + pv->W + 1 && step_back(pv, &x, &y, pv->ys));
+	pv->ys = y;
+	for (size_t i = 0; i < n / 2; i++) {
+		struct rt_cell t = pv->path[i];
+
+		pv->path[i] = pv->path[n - 1 - i];
+		pv->path[n - 1 - i] = t;
+	}
+	pv->n_path = n;
+	for (size_t i = 0; i < n; i++) {
+		size_t r = pv->path[i].y - pv->ys;
+
+		if (pv->path[i].x < pv->pmin[r])
+			pv->pmin[r] = pv->path[i].x;
+		if (pv->path[i].x > pv->pmax[r])
+			pv->pmax[r] = pv->path[i].x;
+	}
+}
+
+/* B on rows [yb, last]: the cheapest path from a cell to the path's end
+ * (end, last), both included. The end is chosen (add_row); the
+ * alternatives must reach it too, else a shorter prefix, cheaper for
+ * having fewer cells, would pass for an alternative. */
+static void fill_B(rt_preview *pv, size_t yb)
+{
+	size_t last = pv->rows - 1;
+
+	pv->yb = yb;
+	for (size_t y = last + 1; y-- > yb;) {
+		size_t s = slot(pv, y), lo = pv->lo[s], hi = pv->hi[s];
+		double *row = pv->B + (last - y) * pv->W, zv = pv->z[s];
+
+		for (size_t x = hi + 1; x-- > lo;) {
+			double m = x < hi ? row[x + 1 - lo] : INFINITY;
+
+			if (y < last)
+				m = fmin(m, fmin(B_at(pv, x + 1, y + 1),
+						 B_at(pv, x, y + 1)));
+			else if (x >= pv->end)
+				m = x == pv->end ? 0 : INFINITY;
+			row[x - lo] = fabs(pv->a[x] - zv) + m;
+		}
+	}
+}
+
+/* Where the best path avoiding (x0, y0) crosses row y0: entirely left of
+ * x0 (side 0, leaving the row at xc) or right (side 1, entering at xc). */
+struct alt {
+	double	cost;
+	int	side;
+	size_t	xc;
+};
+
+static struct alt alternative(const rt_preview *pv, size_t x0, size_t y0)
+{
+	size_t s = slot(pv, y0), lo = pv->lo[s], hi = pv->hi[s];
+	struct alt best = { INFINITY, 0, 0 };
+
+	for (size_t x = lo; x < x0 && x <= hi; x++) {
+		double c = F_at(pv, x, y0) +
+			   fmin(B_at(pv, x, y0 + 1), B_at(pv, x + 1, y0 + 1));
+
+		if (c < best.cost)
+			best = (struct alt){ c, 0, x };
+	}
+	for (size_t x = x0 + 1 > lo ? x0 + 1 : lo; x <= hi; x++) {
+		double c = fmin(F_at(pv, x, y0 - 1),
+				x > 0 ? F_at(pv, x - 1, y0 - 1) : INFINITY) +
+			   B_at(pv, x, y0);
+
+		if (c < best.cost)
+			best = (struct alt){ c, 1, x };
+	}
+	return best;
+}
+
+static double path_cost(const rt_preview *pv)
+{
+	return F_at(pv, pv->end, pv->rows - 1);
+}
+
+static double delta_e(const rt_preview *pv, size_t x0, size_t y0)
+{
+	double d = alternative(pv, x0, y0).cost - path_cost(pv);
+
+	return d > 0 ? d : 0;
+}
+
+static int on_path(const rt_preview *pv, size_t x, size_t y)
+{
+	size_t r = y - pv->ys;
+
+	return y >= pv->ys && x >= pv->pmin[r] && x <= pv->pmax[r];
+}
+
+static void detour_mark(rt_preview *pv, size_t x, size_t y)
+{
+	size_t r = y - pv->ys;
+
+	if (x < pv->dmin[r])
+		pv->dmin[r] = (uint32_t)x;
+	if (x > pv->dmax[r])
+		pv->dmax[r] = (uint32_t)x;
+}
+
+/* Follows B forward from (x, y) until the path is met or the last row. */
+static void detour_forward(rt_preview *pv, size_t x, size_t y)
+{
+	size_t last = pv->rows - 1;
+
+	detour_mark(pv, x, y);
+	while (y < last && !on_path(pv, x, y)) {
+		double d = B_at(pv, x + 1, y + 1), u = B_at(pv, x, y + 1);
+		double r = B_at(pv, x + 1, y);
+
+		if (d <= u && d <= r) {
+			x++;
+			y++;
+		} else if (u <= r) {
+			y++;
+		} else {
+			x++;
+		}
+		detour_mark(pv, x, y);
+	}
+}
+
+/* Follows F back from (x, y) until the path is met; 0 when the ring's
+ * start comes first (the detour is not local). */
+static int detour_back(rt_preview *pv, size_t x, size_t y)
+{
+	detour_mark(pv, x, y);
+	while (!on_path(pv, x, y)) {
+		if (!step_back(pv, &x, &y, pv->ys))
+			return 0;
+		detour_mark(pv, x, y);
+	}
+	return 1;
+}
+
+/* The rectangle the area is a share of: (N_ref - 1) times the new take's
+ * length projected at the tempo so far (clamped to 1/4..4). */
+static double rect(const rt_preview *pv)
+{
+	double y = (double)(pv->rows - 1), x = (double)(pv->end ? pv->end : 1);
+	double ratio = fmin(4, fmax(0.25, y / x));
+
+	return (double)(pv->n - 1) * fmax(y, ratio * (double)(pv->n - 1));
+}
+
+/* Detour area of path cell (x0, y0), % of rect(): between the rows' mid
+ * points of the path and of the detour (within half a cell per row of
+ * the polylines' area, dtw.h's rt_path_area). */
+static double area_pct(rt_preview *pv, size_t x0, size_t y0)
+{
+	struct alt al = alternative(pv, x0, y0);
+	double area = 0;
+	int ok;
+
+	if (!isfinite(al.cost))
+		return INFINITY;
+	for (size_t r = 0; r < pv->L; r++) {
+		pv->dmin[r] = UINT32_MAX;
+		pv->dmax[r] = 0;
+	}
+	if (al.side == 0) {
+		size_t xn = B_at(pv, al.xc + 1, y0 + 1) < B_at(pv, al.xc, y0 + 1)
+			    ? al.xc + 1 : al.xc;
+
+		ok = detour_back(pv, al.xc, y0);
+		detour_forward(pv, xn, y0 + 1);
+	} else {
+		size_t xp = al.xc > 0 && F_at(pv, al.xc - 1, y0 - 1) <
+					 F_at(pv, al.xc, y0 - 1)
+			    ? al.xc - 1 : al.xc;
+
+		ok = detour_back(pv, xp, y0 - 1);
+		detour_forward(pv, al.xc, y0);
+	}
+	if (!ok)
+		return INFINITY;
+	for (size_t r = 0; r + pv->ys < pv->rows; r++) {
+		if (pv->dmin[r] == UINT32_MAX || pv->pmin[r] == UINT32_MAX)
+			continue;
+		area += fabs(((double)pv->dmin[r] + pv->dmax[r]) -
+			     ((double)pv->pmin[r] + pv->pmax[r])) / 2;
+	}
+	return 100.0 * area / rect(pv);
+}
+
+/* ---- candidates ---- */
+
+static int is_candidate(const rt_preview *pv, size_t yc)
+{
+	size_t last = pv->rows - 1, w = pv->w;
+	double h = fabs(z_at(pv, yc));
+
+	if (!(h >= pv->pp.cand_z))
+		return 0;
+	for (size_t y = yc > w ? yc - w : 0; y < yc; y++)
+		if (fabs(z_at(pv, y)) >= h)
+			return 0;
+	for (size_t y = yc + 1; y <= last && y <= yc + w; y++)
+		if (fabs(z_at(pv, y)) > h)
+			return 0;
+	return 1;
+}
+
+static size_t ref_peak(const rt_preview *pv, size_t x, double *ret_h)
+{
+	size_t lo = x > pv->ri ? x - pv->ri : 0, best = x;
+	size_t hi = x + pv->ri < pv->n - 1 ? x + pv->ri : pv->n - 1;
+
+	for (size_t i = lo; i <= hi; i++)
+		if (fabs(pv->a[i]) > fabs(pv->a[best]))
+			best = i;
+	*ret_h = fabs(pv->a[best]);
+	return best;
+}
+
+static struct rt_preview_event event(const rt_preview *pv,
+				     enum rt_preview_kind kind, size_t x,
+				     size_t y)
+{
+	double rt = (double)x / pv->rate, nt = (double)y / pv->rate;
+
+	return (struct rt_preview_event){
+		.kind = kind,
+		.ref_index = x,
+		.new_index = y,
+		.ref_t_s = pv->ref_t0 + rt,
+		.new_t_s = pv->t_first + nt,
+		.delta_e = NAN,
+		.area_pct = NAN,
+		.ahead_s = rt - nt,
+		.emitted_at = pv->rows - 1,
+		.emitted_t_s = pv->t_first + (double)(pv->rows - 1) / pv->rate,
+	};
+}
+
+/* The best-ΔE path cell within ±RR rows of yc; SIZE_MAX when none can be
+ * judged (B and the ring must hold the rows around it). */
+static size_t best_cell(const rt_preview *pv, size_t yc, double *ret_de)
+{
+	size_t best = SIZE_MAX, last = pv->rows - 1;
+	double bde = -1;
+
+	for (size_t k = 0; k < pv->n_path; k++) {
+		size_t y = pv->path[k].y;
+		double de;
+
+		if (y + RR < yc || y > yc + RR || y == 0 || y >= last ||
+		    y < pv->yb || y <= pv->ys)
+			continue;
+		de = delta_e(pv, pv->path[k].x, y);
+		if (de > bde) {
+			bde = de;
+			best = k;
+		}
+	}
+	*ret_de = bde;
+	return best;
+}
+
+static double min_area(rt_preview *pv, size_t k)
+{
+	size_t last = pv->rows - 1;
+	double a = INFINITY;
+
+	for (size_t j = k > 0 ? k - 1 : 0; j <= k + 1 && j < pv->n_path; j++) {
+		size_t y = pv->path[j].y;
+
+		if ((j != k && !pv->p.area_use_neighbours) || y == 0 ||
+		    y >= last || y < pv->yb || y <= pv->ys)
+			continue;
+		a = fmin(a, area_pct(pv, pv->path[j].x, y));
+	}
+	return a;
+}
+
+/* Judges candidate row yc on the rows held: 1 and *ev when it settles
+ * into an event, else 0. */
+static int judge(rt_preview *pv, size_t yc, struct rt_preview_event *ev)
+{
+	size_t last = pv->rows - 1, k, x, xr;
+	double de, area = INFINITY, h = fabs(z_at(pv, yc)), hr;
+
+	if (yc == 0 || yc >= last || !is_candidate(pv, yc))
+		return 0;
+	backtrack(pv);
+	fill_B(pv, yc > RR + 1 + pv->ys ? yc - RR - 1 : pv->ys);
+	k = best_cell(pv, yc, &de);
+	if (k == SIZE_MAX)
+		return 0;
+	x = pv->path[k].x;
+	xr = ref_peak(pv, x, &hr);
+	if (de > pv->p.delta_e_min && x > 0 && x < pv->n - 1 &&
+	    (pv->last_ref == SIZE_MAX || xr > pv->last_ref))
+		area = min_area(pv, k);
+	if (area < pv->p.area_max_pct) {
+		*ev = event(pv, RT_PREVIEW_MATCH, xr, yc);
+		ev->delta_e = de;
+		ev->area_pct = area;
+		ev->confidence = 1 - exp(-(de - pv->p.delta_e_min) /
+					 fmax(pv->p.delta_e_min, 1e-9));
+		pv->last_ref = xr;
+		return 1;
+	}
+	for (size_t j = 0; j < pv->n_path; j++)
+		if (pv->path[j].y == yc) {
+			x = pv->path[j].x;
+			break;
+		}
+	ref_peak(pv, x, &hr);
+	if (h >= pv->pp.unmatched_z && hr < pv->pp.unmatched_rel * h) {
+		*ev = event(pv, RT_PREVIEW_UNMATCHED, x, yc);
+		ev->delta_e = de;
+		ev->confidence = 1 - hr / h;
+		return 1;
+	}
+	return 0;
+}
+
+/* ---- feeding ---- */
+
+static int check_sample(const rt_preview *pv, double t, double v)
+{
+	double sd = running_std(pv);
+
+	if (!isfinite(t) || !isfinite(v))
+		return RT_ENONFINITE;
+	if (pv->rows && !(t > pv->t_last))
+		return RT_EORDER;
+	if (pv->rows && t - pv->t_last > pv->pp.max_gap_s)
+		return -ERANGE;
+	if (fabs(v) > ABS_MAX ||
+	    (sd > 0 && fabs(v - pv->mean) > pv->pp.max_sigmas * sd))
+		return -ERANGE;
+	return 0;
+}
+
+static size_t row_and_judge(rt_preview *pv, double v,
+			    struct rt_preview_event *ev)
+{
+	add_row(pv, v);
+	if (pv->rows - 1 < pv->w)
+		return 0;
+	pv->next_judge = pv->rows - pv->w;
+	return (size_t)judge(pv, pv->rows - 1 - pv->w, ev);
+}
+
+int rt_preview_push(rt_preview *pv, double t_s, const double *v,
+		    size_t n_v, struct rt_preview_event *ev, size_t cap)
+{
+	double val, tol = 1e-6 / pv->rate;
+	size_t n_ev = 0;
+	int r;
+
+	if (pv->finished || cap < pv->max_ev || n_v <= pv->pp.column)
+		return -EINVAL;
+	val = v[pv->pp.column];
+	r = check_sample(pv, t_s, val);
+	if (r < 0)
+		return r;
+	if (pv->rows == 0) {
+		pv->t_first = t_s;
+		n_ev += row_and_judge(pv, val, ev + n_ev);
+	} else {
+		double g;
+
+		while ((g = pv->t_first + (double)pv->rows / pv->rate) <=
+		       t_s + tol) {
+			double f = (g - pv->t_last) / (t_s - pv->t_last);
+
+			n_ev += row_and_judge(pv, pv->v_last + f * (val - pv->v_last),
+					      ev + n_ev);
+		}
+	}
+	pv->t_last = t_s;
+	pv->v_last = val;
+	return (int)n_ev;
+}
+
+int rt_preview_finish(rt_preview *pv, struct rt_preview_event *ev,
+		      size_t cap)
+{
+	size_t n_ev = 0;
+
+	if (pv->finished || cap < pv->max_ev)
+		return -EINVAL;
+	pv->finished = 1;
+	for (size_t yc = pv->next_judge; yc + 1 < pv->rows; yc++)
+		n_ev += (size_t)judge(pv, yc, ev + n_ev);
+	pv->next_judge = pv->rows;
+	return (int)n_ev;
+}
+
+int rt_preview_position(const rt_preview *pv, size_t *ret_ref_index,
+			double *ret_ahead_s)
+{
+	if (!pv->rows)
+		return -EAGAIN;
+	*ret_ref_index = pv->end;
+	*ret_ahead_s = ((double)pv->end - (double)(pv->rows - 1)) / pv->rate;
+	return 0;
+}
+
+int rt_preview_delta_e(rt_preview *pv, size_t x, size_t y, double *ret)
+{
+	size_t last;
+
+	if (pv->rows < 2)
+		return -EINVAL;
+	last = pv->rows - 1;
+	backtrack(pv);
+	if (y == 0 || y >= last || y <= pv->ys || y + pv->nbr < last + 2 ||
+	    !on_path(pv, x, y))
+		return -EINVAL;
+	fill_B(pv, y - 1 > pv->ys ? y - 1 : pv->ys);
+	*ret = delta_e(pv, x, y);
+	return 0;
+}

@@ -1,0 +1,131 @@
+/* preview.h: live match preview (issue 19): the new take aligned online,
+ * sample by sample, against a chosen reference take, and its impulses
+ * matched to the reference's as they settle.
+ *
+ * Alignment: open-end DTW, the new take's prefix [0, y] against a
+ * reference prefix of free length, with the offline local cost
+ * C(x, y) = |a[x] - b[y]| and step pattern (method.md §3). One row of F
+ * (new-take sample y, every reference x of the band) per sample; the path
+ * ends at argmin_x F(x, y). Past 2 band_s of reference the row is the band
+ * of ± band_s around the previous row's end (lo never moves back).
+ *
+ * Impulses: a new-take sample is a candidate when |z| >= cand_z and it is
+ * the largest |z| within the suppression window w = suppress_s * rate on
+ * both sides; it settles when the window after it has been fed (w samples:
+ * the latency). It is then matched with the method's tests restricted to
+ * the settled part, rows [0, y]: ΔE exact for the open-end problem on
+ * those rows (the path avoiding a cell crosses that cell's row entirely
+ * left or right of it: F from the ring, B computed back from row y), at
+ * the best of the path cells within ±2 rows of it; the detour area (min
+ * over the cell and its path neighbours) against (N_ref - 1) times the
+ * new take's projected length; a detour that leaves the ring of rows is
+ * not local (area +inf). A candidate that fails, is strong and lies where
+ * the reference is quiet along the path is reported unmatched.
+ *
+ * Normalization: the reference is z-scored over its whole take; the new
+ * take by a running mean and variance seeded with the reference's raw
+ * ones, weighted as norm_prior_s of samples: early rows are costed with
+ * the statistics known then (not recomputed later).
+ *
+ * Input: raw (t, value per column) samples, resampled linearly onto the
+ * reference's rate from the first sample's time, so new-take indices are
+ * grid indices as offline after resampling.
+ *
+ * Costs: per pushed sample O(W) time, W = min(N_ref, 2 band_s rate + 1);
+ * per settled candidate O((w + 6) W) more (B over its rows, detours);
+ * memory O((4 w + 14) W + N_ref) doubles, all allocated by rt_preview_new
+ * (rt_preview_memory says how much): nothing allocated afterwards. */
+#ifndef RT_CORE_PREVIEW_H
+#define RT_CORE_PREVIEW_H
+
+#include <stddef.h>
+
+#include "core/params.h"
+#include "core/signal.h"
+
+struct rt_preview_params {
+	size_t	column;		/* which value of each pushed sample, 0 */
+	double	band_s;		/* band half-width, s; 0 = full rows, 20 */
+	double	cand_z;		/* candidate: new-take |z| >= this, 1.5 */
+	double	unmatched_z;	/* unmatched: |z| >= this, 4 */
+	double	unmatched_rel;	/* ... and the reference's |z| within
+				 * instant_radius_s of the path below this
+				 * share of it, 0.35 */
+	double	norm_prior_s;	/* weight of the reference's statistics in
+				 * the new take's running ones, s, 1 */
+	double	max_gap_s;	/* longest hole between pushed samples, 1 */
+	double	max_sigmas;	/* a value further than this many running
+				 * std from the running mean is refused, 1e4 */
+};
+
+void rt_preview_params_default(struct rt_preview_params *pp);
+
+enum rt_preview_kind {
+	RT_PREVIEW_MATCH = 0,	/* a new-take impulse and its reference one */
+	RT_PREVIEW_UNMATCHED,	/* a new-take impulse with no counterpart */
+};
+
+struct rt_preview_event {
+	enum rt_preview_kind kind;
+	size_t	ref_index;	/* UNMATCHED: where the path puts it */
+	size_t	new_index;	/* sample of the new take's grid */
+	double	ref_t_s;	/* ref->t0_s + ref_index / rate */
+	double	new_t_s;	/* first pushed time + new_index / rate */
+	double	delta_e;	/* std units; NAN when not computed */
+	double	area_pct;	/* detour area, % of the projected rectangle */
+	double	confidence;	/* [0, 1): MATCH 1 - exp(-(ΔE - delta_e_min)
+				 * / delta_e_min); UNMATCHED 1 - the
+				 * reference/new height ratio */
+	double	ahead_s;	/* (ref_t - ref t0) - (new_t - new t0): > 0
+				 * when the new take is early; a copy of the
+				 * reference delayed by d gives -d */
+	size_t	emitted_at;	/* new-take sample fed when it settled */
+	double	emitted_t_s;	/* ... and its time */
+};
+
+typedef struct rt_preview rt_preview;
+
+/* ref: the reference take's series (raw, as rt_correspond takes it;
+ * copied). p: the analysis parameters (delta_e_min, area_max_pct,
+ * area_use_neighbours, suppress_s, instant_radius_s are used); pp NULL =
+ * defaults. 0, RT_ESHORT (n < 2), -EINVAL (rate, params), RT_ENONFINITE,
+ * -ENOMEM. */
+int rt_preview_new(const struct rt_series *ref, const struct rt_params *p,
+		   const struct rt_preview_params *pp, rt_preview **ret);
+void rt_preview_free(rt_preview *pv);
+
+/* The most events one rt_preview_push or rt_preview_finish can write. */
+size_t rt_preview_max_events(const rt_preview *pv);
+
+/* Feeds one new-take sample: n_v values (the column of the params used)
+ * at t_s. Writes the events it settles into ev (cap >= max_events) and
+ * returns their count, or: -EINVAL (cap, n_v), RT_ENONFINITE (t or the
+ * value not finite), RT_EORDER (t not after the previous one), -ERANGE
+ * (a hole over max_gap_s, or a value past max_sigmas). A refused sample
+ * changes nothing. O(W) per grid sample it completes. */
+int rt_preview_push(rt_preview *pv, double t_s, const double *v,
+		    size_t n_v, struct rt_preview_event *ev, size_t cap);
+
+/* The take ended: settles the candidates whose window the end cut short.
+ * Returns the count written; pushing afterwards is -EINVAL. */
+int rt_preview_finish(rt_preview *pv, struct rt_preview_event *ev,
+		      size_t cap);
+
+/* Grid samples of the new take aligned so far. */
+size_t rt_preview_rows(const rt_preview *pv);
+
+/* Where the new take's last sample aligns: the path's end in the
+ * reference, and ahead_s there. -EAGAIN before the first sample. */
+int rt_preview_position(const rt_preview *pv, size_t *ret_ref_index,
+			double *ret_ahead_s);
+
+/* Bytes allocated by rt_preview_new; constant for the object's life. */
+size_t rt_preview_memory(const rt_preview *pv);
+
+/* For tests: ΔE of cell (x, y) of the current open-end problem, the
+ * best path through rows [0, rows) avoiding it minus the best path; the
+ * cell must lie on the current path, y within the last w rows but not the
+ * last row. 0, -EINVAL. */
+int rt_preview_delta_e(rt_preview *pv, size_t x, size_t y, double *ret);
+
+#endif
