@@ -3,17 +3,18 @@
  *
  * Layout: a ring of L = 3w + 8 rows (new-take samples), each holding F
  * over its band [lo, hi] (W doubles, W = the widest band), the row's band
- * and its new-take z; a scratch of w + 8 rows for B, computed back from
- * the last row when a candidate settles (B of the open-end problem: the
- * last row costs C alone, the path may end anywhere in it); per-row
- * extents of the path and of a detour (L each); the path itself (L + W
- * cells). Rows are indexed by new-take sample y, slot y % L; x is the
- * reference index, as in dtw.h.
+ * and its new-take z; G's last two rows (2 W); a scratch of w + 8 rows
+ * for B, computed back from the judged end when a candidate settles;
+ * per-row extents of the path and of a detour (L each); the path itself
+ * (L + W cells); the reference's impulses (their indices). Rows are
+ * indexed by new-take sample y, slot y % L; x is the reference index, as
+ * in dtw.h.
  *
- * Costs: a row is O(W) (cost, F, argmin); a settled candidate adds one
- * backtrack O(L + W), B over at most w + 8 rows O((w + 8) W), ΔE O(W) at
- * each of <= 7 path cells and <= 3 detours O(L + W). Memory as preview.h
- * says, all from rt_preview_new. */
+ * Costs: a row is O(W) (cost, F, G, argmin); a settled candidate adds
+ * one backtrack O(L + W), B over at most w + 8 rows O((w + 8) W), ΔE O(W)
+ * at each of <= 5 path cells, <= 3 detours O(L + W) and the end's
+ * projection O(reference impulses). Memory as preview.h says, all from
+ * rt_preview_new. */
 #include <errno.h>
 #include <math.h>
 #include <stdint.h>
@@ -43,6 +44,7 @@ struct rt_preview {
 	double		*F;		/* L * W */
 	uint32_t	*lo, *hi;	/* L */
 	double		*z;		/* L */
+	double		*zr;		/* L: z of rows ys .. last, in order */
 	double		*B;		/* nbr * W, row j = last row - j */
 	size_t		yb;		/* first row of B */
 	uint32_t	*pmin, *pmax;	/* L: path extent per row - ys */
@@ -51,7 +53,13 @@ struct rt_preview {
 	size_t		n_path;
 	size_t		ys;		/* first row of the path segment */
 	size_t		rows;
-	size_t		end;		/* argmin of the last row */
+	size_t		end;		/* the path's end in the last row */
+	double		*G;		/* 2 * W: rows y - 1, y of G, add_row */
+	size_t		jend;		/* the end a judgement's path goes to */
+	size_t		mx[2], my[2];	/* the last two matches, n_m of them */
+	size_t		n_m;
+	uint32_t	*rimp;		/* the reference's impulses, n_rimp */
+	size_t		n_rimp;
 	double		n_st, mean, m2;	/* running statistics */
 	double		t_first, t_last, v_last;
 	size_t		next_judge;	/* first candidate row not judged */
@@ -81,9 +89,12 @@ void rt_preview_free(rt_preview *pv)
 		return;
 	free(pv->a);
 	free(pv->F);
+	free(pv->G);
+	free(pv->rimp);
 	free(pv->lo);
 	free(pv->hi);
 	free(pv->z);
+	free(pv->zr);
 	free(pv->B);
 	free(pv->pmin);
 	free(pv->pmax);
@@ -119,6 +130,26 @@ static int check_params(const struct rt_series *ref, const struct rt_params *p,
 static size_t rows_per_push(const rt_preview *pv)
 {
 	return (size_t)ceil(pv->pp.max_gap_s * pv->rate) + 1;
+}
+
+/* The reference's impulses, by the new take's candidate rule: |z| >=
+ * cand_z and the largest within w on both sides. O(n w). */
+static void find_ref_impulses(rt_preview *pv)
+{
+	size_t w = pv->w;
+
+	pv->n_rimp = 0;
+	for (size_t i = 0; i < pv->n; i++) {
+		double h = fabs(pv->a[i]);
+		int peak = h >= pv->pp.cand_z;
+
+		for (size_t j = i > w ? i - w : 0; peak && j < i; j++)
+			peak = fabs(pv->a[j]) < h;
+		for (size_t j = i + 1; peak && j < pv->n && j <= i + w; j++)
+			peak = fabs(pv->a[j]) <= h;
+		if (peak)
+			pv->rimp[pv->n_rimp++] = (uint32_t)i;
+	}
 }
 
 int rt_preview_new(const struct rt_series *ref, const struct rt_params *p,
@@ -159,16 +190,19 @@ int rt_preview_new(const struct rt_series *ref, const struct rt_params *p,
 
 	pv->a = track(pv, pv->n, sizeof(double));
 	pv->F = track(pv, pv->L * pv->W, sizeof(double));
+	pv->G = track(pv, 2 * pv->W, sizeof(double));
+	pv->rimp = track(pv, pv->n, sizeof(uint32_t));
 	pv->lo = track(pv, pv->L, sizeof(uint32_t));
 	pv->hi = track(pv, pv->L, sizeof(uint32_t));
 	pv->z = track(pv, pv->L, sizeof(double));
+	pv->zr = track(pv, pv->L, sizeof(double));
 	pv->B = track(pv, pv->nbr * pv->W, sizeof(double));
 	pv->pmin = track(pv, pv->L, sizeof(uint32_t));
 	pv->pmax = track(pv, pv->L, sizeof(uint32_t));
 	pv->dmin = track(pv, pv->L, sizeof(uint32_t));
 	pv->dmax = track(pv, pv->L, sizeof(uint32_t));
 	pv->path = track(pv, pv->L + pv->W + 1, sizeof(struct rt_cell));
-	if (!pv->a || !pv->F || !pv->lo || !pv->hi || !pv->z || !pv->B ||
+	if (!pv->a || !pv->F || !pv->G || !pv->rimp || !pv->lo || !pv->hi || !pv->z || !pv->zr || !pv->B ||
 	    !pv->pmin || !pv->pmax || !pv->dmin || !pv->dmax || !pv->path) {
 		rt_preview_free(pv);
 		return -ENOMEM;
@@ -186,6 +220,7 @@ int rt_preview_new(const struct rt_series *ref, const struct rt_params *p,
 	pv->n_st = pp->norm_prior_s * pv->rate;
 	pv->m2 = var * pv->n_st;
 	rt_signal_zscore(pv->a, pv->n);
+	find_ref_impulses(pv);
 	*ret = pv;
 	return 0;
 }
@@ -240,12 +275,42 @@ static double running_std(const rt_preview *pv)
 	return pv->n_st > 0 ? sqrt(pv->m2 / pv->n_st) : 0;
 }
 
-/* One grid sample of the new take: its row of F over the band. */
+/* The band of row y: ± R around the previous row's end, never moving
+ * back (a monotone path cannot), at most W wide. */
+static void band(const rt_preview *pv, size_t y, size_t *ret_lo,
+		 size_t *ret_hi)
+{
+	size_t lo, hi, lp;
+
+	if (y == 0) {
+		*ret_lo = 0;
+		*ret_hi = pv->W - 1;
+		return;
+	}
+	lp = pv->lo[slot(pv, y - 1)];
+	lo = pv->end > pv->R ? pv->end - pv->R : 0;
+	lo = lo > lp ? lo : lp;
+	hi = pv->end + pv->R < pv->n - 1 ? pv->end + pv->R : pv->n - 1;
+	*ret_lo = lo;
+	*ret_hi = hi - lo + 1 > pv->W ? lo + pv->W - 1 : hi;
+}
+
+/* One grid sample of the new take: its rows of F and G over the band,
+ * and the open end.
+ *
+ * The open end is chosen on G, the same cells with the symmetric step
+ * weights (a diagonal step counts its cell twice), where every path into
+ * (x, y) weighs x + y + 1 cells, so G / (x + y + 1) compares ends of any
+ * slope (Dixon's online time warping). On F, which counts each cell once
+ * as the offline method does, a path that lags never pays for catching
+ * up: F's argmin lags behind a faster new take, and per (x + y) it
+ * favours the diagonal. The path and ΔE stay on F. */
 static void add_row(rt_preview *pv, double v)
 {
-	size_t y = pv->rows, s = slot(pv, y), lo, hi, best;
-	double sd, zv, *row = pv->F + s * pv->W;
-	double d;
+	size_t y = pv->rows, s = slot(pv, y), lo, hi, best, lp = 0, hp = 0;
+	double *row = pv->F + s * pv->W, *prev = NULL;
+	double *g = pv->G + (y & 1) * pv->W, *gp = pv->G + ((y + 1) & 1) * pv->W;
+	double sd, zv, d;
 
 	pv->n_st += 1;
 	d = v - pv->mean;
@@ -253,40 +318,41 @@ static void add_row(rt_preview *pv, double v)
 	pv->m2 += d * (v - pv->mean);
 	sd = running_std(pv);
 	zv = sd > 0 ? (v - pv->mean) / sd : 0;
-	if (y == 0) {
-		lo = 0;
-		hi = pv->W - 1;
-	} else {
-		size_t lp = pv->lo[slot(pv, y - 1)];
+	band(pv, y, &lo, &hi);
+	if (y > 0) {
+		size_t sp = slot(pv, y - 1);
 
-		lo = pv->end > pv->R ? pv->end - pv->R : 0;
-		lo = lo > lp ? lo : lp;
-		hi = pv->end + pv->R < pv->n - 1 ? pv->end + pv->R : pv->n - 1;
-		hi = hi - lo + 1 > pv->W ? lo + pv->W - 1 : hi;
+		lp = pv->lo[sp];
+		hp = pv->hi[sp];
+		prev = pv->F + sp * pv->W;
 	}
 	pv->lo[s] = (uint32_t)lo;
 	pv->hi[s] = (uint32_t)hi;
 	pv->z[s] = zv;
 	for (size_t x = lo; x <= hi; x++) {
-		double m;
+		double c = fabs(pv->a[x] - zv), m = INFINITY, mg = INFINITY;
 
-		if (y == 0) {
-			m = x == 0 ? 0 : row[x - 1 - lo];
-		} else {
-			m = fmin(x > 0 ? F_at(pv, x - 1, y - 1) : INFINITY,
-				 F_at(pv, x, y - 1));
-			if (x > lo)
-				m = fmin(m, row[x - 1 - lo]);
+		if (prev && x > lp && x - 1 <= hp) {
+			m = prev[x - 1 - lp];
+			mg = gp[x - 1 - lp] + c;
 		}
-		row[x - lo] = fabs(pv->a[x] - zv) + m;
+		if (prev && x >= lp && x <= hp) {
+			m = fmin(m, prev[x - lp]);
+			mg = fmin(mg, gp[x - lp]);
+		}
+		if (x > lo) {
+			m = fmin(m, row[x - 1 - lo]);
+			mg = fmin(mg, g[x - 1 - lo]);
+		}
+		if (y == 0 && x == 0)
+			m = mg = 0;
+		row[x - lo] = c + m;
+		g[x - lo] = c + mg;
 	}
-	/* The open end by cost per (x + y + 2): unnormalized, every cell a
-	 * path crosses adds cost, and the end would lag behind wherever the
-	 * reference runs quiet (a faster new take lost its way). */
 	best = lo;
 	for (size_t x = lo + 1; x <= hi; x++)
-		if (row[x - lo] * (double)(best + y + 2) <
-		    row[best - lo] * (double)(x + y + 2))
+		if (g[x - lo] * (double)(best + y + 1) <
+		    g[best - lo] * (double)(x + y + 1))
 			best = x;
 	pv->end = best;
 	pv->rows++;
@@ -338,7 +404,7 @@ static int step_back(const rt_preview *pv, size_t *x, size_t *y, size_t ys)
  * and its extent per row. */
 static void backtrack(rt_preview *pv)
 {
-	size_t x = pv->end, y = pv->rows - 1, n = 0;
+	size_t x = pv->jend, y = pv->rows - 1, n = 0;
 
 	pv->ys = ring_start(pv);
 	for (size_t r = 0; r < pv->L; r++) {
@@ -356,6 +422,8 @@ static void backtrack(rt_preview *pv)
 		pv->path[n - 1 - i] = t;
 	}
 	pv->n_path = n;
+	for (size_t r = pv->ys; r < pv->rows; r++)
+		pv->zr[r - pv->ys] = z_at(pv, r);
 	for (size_t i = 0; i < n; i++) {
 		size_t r = pv->path[i].y - pv->ys;
 
@@ -385,8 +453,8 @@ static void fill_B(rt_preview *pv, size_t yb)
 			if (y < last)
 				m = fmin(m, fmin(B_at(pv, x + 1, y + 1),
 						 B_at(pv, x, y + 1)));
-			else if (x >= pv->end)
-				m = x == pv->end ? 0 : INFINITY;
+			else if (x >= pv->jend)
+				m = x == pv->jend ? 0 : INFINITY;
 			row[x - lo] = fabs(pv->a[x] - zv) + m;
 		}
 	}
@@ -425,7 +493,7 @@ static struct alt alternative(const rt_preview *pv, size_t x0, size_t y0)
 
 static double path_cost(const rt_preview *pv)
 {
-	return F_at(pv, pv->end, pv->rows - 1);
+	return F_at(pv, pv->jend, pv->rows - 1);
 }
 
 static double delta_e(const rt_preview *pv, size_t x0, size_t y0)
@@ -491,7 +559,7 @@ static int detour_back(rt_preview *pv, size_t x, size_t y)
  * length projected at the tempo so far (clamped to 1/4..4). */
 static double rect(const rt_preview *pv)
 {
-	double y = (double)(pv->rows - 1), x = (double)(pv->end ? pv->end : 1);
+	double y = (double)(pv->rows - 1), x = (double)(pv->jend ? pv->jend : 1);
 	double ratio = fmin(4, fmax(0.25, y / x));
 
 	return (double)(pv->n - 1) * fmax(y, ratio * (double)(pv->n - 1));
@@ -555,15 +623,67 @@ static int is_candidate(const rt_preview *pv, size_t yc)
 	return 1;
 }
 
-static size_t ref_peak(const rt_preview *pv, size_t x, double *ret_h)
+/* Largest |a| within instant_radius_s of x. */
+static double ref_height(const rt_preview *pv, size_t x)
 {
-	size_t lo = x > pv->ri ? x - pv->ri : 0, best = x;
+	size_t lo = x > pv->ri ? x - pv->ri : 0;
 	size_t hi = x + pv->ri < pv->n - 1 ? x + pv->ri : pv->n - 1;
+	double h = 0;
 
 	for (size_t i = lo; i <= hi; i++)
-		if (fabs(pv->a[i]) > fabs(pv->a[best]))
-			best = i;
-	*ret_h = fabs(pv->a[best]);
+		h = fmax(h, fabs(pv->a[i]));
+	return h;
+}
+
+/* Width at half height of the strongest lobe of v within rad of i, as
+ * correspond.c measures it for its instants. */
+static size_t lobe_width(const double *v, size_t n, size_t i, size_t rad)
+{
+	size_t pk = i, lo, hi;
+
+	for (size_t j = i > rad ? i - rad : 0; j <= i + rad && j < n; j++)
+		if (fabs(v[j]) > fabs(v[pk]))
+			pk = j;
+	lo = hi = pk;
+	while (lo > 0 && v[lo - 1] * v[pk] > 0 &&
+	       fabs(v[lo - 1]) >= 0.5 * fabs(v[pk]))
+		lo--;
+	while (hi + 1 < n && v[hi + 1] * v[pk] > 0 &&
+	       fabs(v[hi + 1]) >= 0.5 * fabs(v[pk]))
+		hi++;
+	return hi - lo + 1;
+}
+
+static size_t dist(size_t u, size_t v)
+{
+	return u > v ? u - v : v - u;
+}
+
+/* The instant, as offline (correspond.c): the path cell near path cell
+ * k where both takes peak on one lobe (largest |a| + |b| of one sign),
+ * within the lobes' half-height width, at most instant_radius_s. */
+static size_t instant(const rt_preview *pv, size_t k)
+{
+	const struct rt_cell *c0 = &pv->path[k];
+	size_t nz = pv->rows - pv->ys, best = k, r;
+	size_t wa = lobe_width(pv->a, pv->n, c0->x, pv->ri);
+	size_t wb = lobe_width(pv->zr, nz, c0->y - pv->ys, pv->ri);
+	double score = -1;
+
+	r = wa > wb ? wa : wb;
+	r = r < pv->ri ? r : pv->ri;
+	for (size_t j = k > 2 * r ? k - 2 * r : 0;
+	     j <= k + 2 * r && j < pv->n_path; j++) {
+		const struct rt_cell *q = &pv->path[j];
+		double u = pv->a[q->x], v = pv->zr[q->y - pv->ys];
+		double sc = u * v > 0 ? fabs(u) + fabs(v) : 0;
+
+		if (dist(q->x, c0->x) <= r && dist(q->y, c0->y) <= r &&
+		    sc > score) {
+			score = sc;
+			best = j;
+		}
+	}
 	return best;
 }
 
@@ -627,32 +747,95 @@ static double min_area(rt_preview *pv, size_t k)
 	return a;
 }
 
+/* The end a candidate at yc is judged to. Between impulses the
+ * alignment is not identifiable and open ends compare paths of different
+ * lengths: F's argmin lags, G's normalized one jumps ahead when a new
+ * impulse comes (its fixed cost is diluted by a long path). Paths
+ * between fixed ends, as offline, are not biased: once a match is known,
+ * the candidate is projected at the tempo of the last two matches (one:
+ * from the origin), re-anchored on the nearest reference impulse after
+ * the last match (within 2 w or half the projected run), and the end is
+ * where the same tempo takes that impulse on the last row, short of the
+ * next reference impulse. Before the first match, G's end. O(reference
+ * impulses). */
+static size_t judge_end(const rt_preview *pv, size_t yc)
+{
+	size_t last = pv->rows - 1, s = slot(pv, last), br = SIZE_MAX, x;
+	double tau, run, xc, tol, e, bd = INFINITY;
+
+	if (!pv->n_m)
+		return pv->end;
+	if (pv->n_m > 1 && pv->my[1] > pv->my[0])
+		tau = (double)(pv->mx[1] - pv->mx[0]) /
+		      (double)(pv->my[1] - pv->my[0]);
+	else
+		tau = (double)pv->mx[1] / (double)(pv->my[1] ? pv->my[1] : 1);
+	tau = fmin(4, fmax(0.25, tau));
+	run = tau * ((double)yc - (double)pv->my[1]);
+	xc = (double)pv->mx[1] + run;
+	tol = fmax(2.0 * (double)pv->w, 0.5 * run);
+	for (size_t i = 0; i < pv->n_rimp; i++) {
+		double dd = fabs((double)pv->rimp[i] - xc);
+
+		if (pv->rimp[i] > pv->mx[1] && dd <= tol && dd < bd) {
+			bd = dd;
+			br = i;
+		}
+	}
+	if (br != SIZE_MAX)
+		xc = pv->rimp[br];
+	e = xc + tau * ((double)last - (double)yc);
+	x = e < 0 ? 0 : (size_t)lround(e);
+	if (br != SIZE_MAX && br + 1 < pv->n_rimp && x >= pv->rimp[br + 1])
+		x = pv->rimp[br + 1] - 1;
+	x = x < pv->lo[s] ? pv->lo[s] : x;
+	return x > pv->hi[s] ? pv->hi[s] : x;
+}
+
+static void note_match(rt_preview *pv, size_t x, size_t y)
+{
+	pv->mx[0] = pv->mx[1];
+	pv->my[0] = pv->my[1];
+	pv->mx[1] = x;
+	pv->my[1] = y;
+	pv->n_m++;
+}
+
+/* Path, B and best cell (best_cell) for one end of the last row. */
+static size_t judge_to(rt_preview *pv, size_t yc, size_t e, double *ret_de)
+{
+	pv->jend = e;
+	backtrack(pv);
+	fill_B(pv, yc > RR + 1 + pv->ys ? yc - RR - 1 : pv->ys);
+	return best_cell(pv, yc, ret_de);
+}
+
 /* Judges candidate row yc on the rows held: 1 and *ev when it settles
  * into an event, else 0. */
 static int judge(rt_preview *pv, size_t yc, struct rt_preview_event *ev)
 {
-	size_t last = pv->rows - 1, k, x, xr;
+	size_t last = pv->rows - 1, k, x;
 	double de, area = INFINITY, h = fabs(z_at(pv, yc)), hr;
+	const struct rt_cell *c;
 
 	if (yc == 0 || yc >= last || !is_candidate(pv, yc))
 		return 0;
-	backtrack(pv);
-	fill_B(pv, yc > RR + 1 + pv->ys ? yc - RR - 1 : pv->ys);
-	k = best_cell(pv, yc, &de);
+	k = judge_to(pv, yc, judge_end(pv, yc), &de);
 	if (k == SIZE_MAX)
 		return 0;
+	c = &pv->path[instant(pv, k)];
 	x = pv->path[k].x;
-	xr = ref_peak(pv, x, &hr);
 	if (de > pv->p.delta_e_min && x > 0 && x < pv->n - 1 &&
-	    (pv->last_ref == SIZE_MAX || xr > pv->last_ref))
+	    (pv->last_ref == SIZE_MAX || c->x > pv->last_ref))
 		area = min_area(pv, k);
 	if (area < pv->p.area_max_pct) {
-		*ev = event(pv, RT_PREVIEW_MATCH, xr, yc);
+		*ev = event(pv, RT_PREVIEW_MATCH, c->x, c->y);
 		ev->delta_e = de;
 		ev->area_pct = area;
 		ev->confidence = 1 - exp(-(de - pv->p.delta_e_min) /
 					 fmax(pv->p.delta_e_min, 1e-9));
-		pv->last_ref = xr;
+		pv->last_ref = c->x;
+		note_match(pv, c->x, c->y);
 		return 1;
 	}
 	for (size_t j = 0; j < pv->n_path; j++)
@@ -660,7 +843,7 @@ static int judge(rt_preview *pv, size_t yc, struct rt_preview_event *ev)
 			x = pv->path[j].x;
 			break;
 		}
-	ref_peak(pv, x, &hr);
+	hr = ref_height(pv, x);
 	if (h >= pv->pp.unmatched_z && hr < pv->pp.unmatched_rel * h) {
 		*ev = event(pv, RT_PREVIEW_UNMATCHED, x, yc);
 		ev->delta_e = de;
@@ -761,6 +944,7 @@ int rt_preview_delta_e(rt_preview *pv, size_t x, size_t y, double *ret)
 	if (pv->rows < 2)
 		return -EINVAL;
 	last = pv->rows - 1;
+	pv->jend = pv->end;
 	backtrack(pv);
 	if (y == 0 || y >= last || y <= pv->ys || y + pv->nbr < last + 2 ||
 	    !on_path(pv, x, y))

@@ -4,23 +4,30 @@
  *
  * Alignment: open-end DTW, the new take's prefix [0, y] against a
  * reference prefix of free length, with the offline local cost
- * C(x, y) = |a[x] - b[y]| and step pattern (method.md §3). One row of F
- * (new-take sample y, every reference x of the band) per sample; the path
- * ends at argmin_x F(x, y). Past 2 band_s of reference the row is the band
- * of ± band_s around the previous row's end (lo never moves back).
+ * C(x, y) = |a[x] - b[y]| and step pattern (method.md §3): one row of F
+ * (new-take sample y, every reference x of the band) per sample. Past
+ * 2 band_s of reference the row is the band of ± band_s around the
+ * previous row's end (lo never moves back). The open end (the position,
+ * and the band's centre) is the argmin of G / (x + y + 1), G the same
+ * cells with a diagonal step counting twice (Dixon's online time
+ * warping): on F a lagging path never pays for catching up.
  *
  * Impulses: a new-take sample is a candidate when |z| >= cand_z and it is
  * the largest |z| within the suppression window w = suppress_s * rate on
  * both sides; it settles when the window after it has been fed (w samples:
  * the latency). It is then matched with the method's tests restricted to
- * the settled part, rows [0, y]: ΔE exact for the open-end problem on
- * those rows (the path avoiding a cell crosses that cell's row entirely
- * left or right of it: F from the ring, B computed back from row y), at
- * the best of the path cells within ±2 rows of it; the detour area (min
- * over the cell and its path neighbours) against (N_ref - 1) times the
- * new take's projected length; a detour that leaves the ring of rows is
- * not local (area +inf). A candidate that fails, is strong and lies where
- * the reference is quiet along the path is reported unmatched.
+ * the settled part, rows [0, y]: the path to a chosen end of row y (the
+ * tempo of the last two matches projects the candidate onto the nearest
+ * reference impulse, then onto row y; G's end before any match), ΔE
+ * exact for paths from (0, 0) to that end (the path avoiding a cell
+ * crosses that cell's row entirely left or right of it: F from the ring,
+ * B computed back from the end), at the best of the path cells within ±2
+ * rows of it; the detour area (min over the cell and its path
+ * neighbours) against (N_ref - 1) times the new take's projected length;
+ * a detour that leaves the ring of rows is not local (area +inf). The
+ * match is then placed where both takes peak along the path, as offline.
+ * A candidate that fails, is strong and lies where the reference is quiet
+ * along the path is reported unmatched.
  *
  * Normalization: the reference is z-scored over its whole take; the new
  * take by a running mean and variance seeded with the reference's raw
@@ -32,8 +39,8 @@
  * grid indices as offline after resampling.
  *
  * Costs: per pushed sample O(W) time, W = min(N_ref, 2 band_s rate + 1);
- * per settled candidate O((w + 6) W) more (B over its rows, detours);
- * memory O((4 w + 14) W + N_ref) doubles, all allocated by rt_preview_new
+ * per settled candidate O((w + 8) W) more (B over its rows, ΔE, detours);
+ * memory (4 w + 18) W doubles + O(N_ref), all allocated by rt_preview_new
  * (rt_preview_memory says how much): nothing allocated afterwards. */
 #ifndef RT_CORE_PREVIEW_H
 #define RT_CORE_PREVIEW_H
