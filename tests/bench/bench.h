@@ -69,6 +69,11 @@ struct bench_size_res {
 
 int bench_size_child(const void *arg, void *out);
 
+struct synth_case;
+/* The inputs of the size cases: the base family at tempo 1 with local
+ * tempo changes, exactly n samples per take. */
+int bench_synth_case(size_t n, uint64_t seed, struct synth_case *c);
+
 struct bench_naive_arg {
 	size_t	n;
 	double	budget_s;	/* above this, sample cells and extrapolate */
@@ -88,6 +93,30 @@ struct bench_naive_res {
 };
 
 int bench_naive_child(const void *arg, void *out);
+
+/* ---- live match preview (bench_preview.c) ---- */
+
+struct bench_preview_arg {
+	size_t	n;		/* reference and new take, samples */
+	double	band_s;		/* rt_preview_params.band_s */
+	uint64_t seed;
+};
+
+struct bench_preview_res {
+	size_t	n;
+	double	band_s;
+	size_t	mem_bytes;	/* rt_preview_memory */
+	double	med_us;		/* CPU per pushed sample */
+	double	p99_us;
+	double	max_us;
+	double	mean_us;
+	size_t	matches;
+	size_t	unmatched;
+	size_t	n_truth;
+	size_t	on_truth;	/* matches within 2 samples of a true pair */
+};
+
+int bench_preview_child(const void *arg, void *out);
 
 /* ---- real pairs (bench_real.c) ---- */
 

@@ -20,7 +20,7 @@
 #include "synth/synth_eval.h"
 #include "synth/synth_gen.h"
 
-static int make_case(size_t n, uint64_t seed, struct synth_case *c)
+int bench_synth_case(size_t n, uint64_t seed, struct synth_case *c)
 {
 	struct synth_config cfg;
 
@@ -160,7 +160,7 @@ int bench_size_child(const void *varg, void *out)
 		p.full_max_cells = arg->full_max_cells;
 	if (arg->no_fix)
 		p.fix_counts = 0;
-	rc = make_case(arg->n, arg->seed, &c);
+	rc = bench_synth_case(arg->n, arg->seed, &c);
 	if (rc < 0)
 		return rc;
 	rc = zscored(c.ref, c.n_ref, &za);
@@ -257,7 +257,7 @@ int bench_naive_child(const void *varg, void *out)
 	struct bench_naive_res *r = out;
 	double *za = NULL, *zb = NULL, t0;
 	struct synth_case c;
-	int rc = make_case(arg->n, arg->seed, &c);
+	int rc = bench_synth_case(arg->n, arg->seed, &c);
 
 	if (rc < 0)
 		return rc;
