@@ -457,7 +457,7 @@ docs-gen: $(RETIMECTL)
 	$(Q)python3 scripts/gen-docs.py $(RETIMECTL)
 
 accuracy: $(SYNTH_BIN)
-	$(Q)$(SYNTH_BIN) --report docs/accuracy.md
+	$(Q)RT_SHARED=$(SHARED) $(SYNTH_BIN) --report docs/accuracy.md
 
 accuracy-signal: $(ACCSIG_BIN)
 	$(Q)RT_SHARED=$(SHARED) $(ACCSIG_BIN) --report docs/accuracy-signal.md
