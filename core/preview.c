@@ -23,6 +23,7 @@
 
 #include "base/rt_err.h"
 #include "core/dtw.h"
+#include "core/hypotheses.h"
 #include "core/preview.h"
 
 #define RR		2	/* path cells within ±RR rows of a candidate */
@@ -132,24 +133,23 @@ static size_t rows_per_push(const rt_preview *pv)
 	return (size_t)ceil(pv->pp.max_gap_s * pv->rate) + 1;
 }
 
-/* The reference's impulses, by the new take's candidate rule: |z| >=
- * cand_z and the largest within w on both sides. O(n w). */
-static void find_ref_impulses(rt_preview *pv)
+/* The reference's impulses, as hypotheses.h finds them offline
+ * (rt_hyp_candidates: relative to the take's height H and noise). */
+static int find_ref_impulses(rt_preview *pv)
 {
-	size_t w = pv->w;
+	struct rt_imp *m = NULL;
+	size_t n = 0;
+	double h, noise;
+	int r = rt_hyp_candidates(pv->a, pv->n, pv->w, &pv->p, &m, &n, &h,
+				  &noise);
 
+	if (r < 0)
+		return r;
 	pv->n_rimp = 0;
-	for (size_t i = 0; i < pv->n; i++) {
-		double h = fabs(pv->a[i]);
-		int peak = h >= pv->pp.cand_z;
-
-		for (size_t j = i > w ? i - w : 0; peak && j < i; j++)
-			peak = fabs(pv->a[j]) < h;
-		for (size_t j = i + 1; peak && j < pv->n && j <= i + w; j++)
-			peak = fabs(pv->a[j]) <= h;
-		if (peak)
-			pv->rimp[pv->n_rimp++] = (uint32_t)i;
-	}
+	for (size_t i = 0; i < n; i++)
+		pv->rimp[pv->n_rimp++] = (uint32_t)m[i].at;
+	free(m);
+	return 0;
 }
 
 int rt_preview_new(const struct rt_series *ref, const struct rt_params *p,
@@ -220,7 +220,11 @@ int rt_preview_new(const struct rt_series *ref, const struct rt_params *p,
 	pv->n_st = pp->norm_prior_s * pv->rate;
 	pv->m2 = var * pv->n_st;
 	rt_signal_zscore(pv->a, pv->n);
-	find_ref_impulses(pv);
+	r = find_ref_impulses(pv);
+	if (r < 0) {
+		rt_preview_free(pv);
+		return r;
+	}
 	*ret = pv;
 	return 0;
 }
