@@ -472,27 +472,39 @@ struct alt {
 	size_t	xc;
 };
 
-static struct alt alternative(const rt_preview *pv, size_t x0, size_t y0)
+/* The same around the (2h+1)^2 square centred on (x0, y0): a path
+ * avoiding it leaves row y0 + h entirely left of x0 - h, or enters row
+ * y0 - h entirely right of x0 + h (dtw.h's column statement, rows for
+ * columns); the caller keeps rows y0 - h - 1 .. y0 + h + 1 held. */
+static struct alt alternative_h(const rt_preview *pv, size_t x0, size_t y0,
+				size_t h)
 {
-	size_t s = slot(pv, y0), lo = pv->lo[s], hi = pv->hi[s];
+	size_t yt = y0 + h, yl = y0 - h;
+	size_t st = slot(pv, yt), sl = slot(pv, yl);
 	struct alt best = { INFINITY, 0, 0 };
 
-	for (size_t x = lo; x < x0 && x <= hi; x++) {
-		double c = F_at(pv, x, y0) +
-			   fmin(B_at(pv, x, y0 + 1), B_at(pv, x + 1, y0 + 1));
+	for (size_t x = pv->lo[st]; x + h < x0 && x <= pv->hi[st]; x++) {
+		double c = F_at(pv, x, yt) +
+			   fmin(B_at(pv, x, yt + 1), B_at(pv, x + 1, yt + 1));
 
 		if (c < best.cost)
 			best = (struct alt){ c, 0, x };
 	}
-	for (size_t x = x0 + 1 > lo ? x0 + 1 : lo; x <= hi; x++) {
-		double c = fmin(F_at(pv, x, y0 - 1),
-				x > 0 ? F_at(pv, x - 1, y0 - 1) : INFINITY) +
-			   B_at(pv, x, y0);
+	for (size_t x = x0 + h + 1 > pv->lo[sl] ? x0 + h + 1 : pv->lo[sl];
+	     x <= pv->hi[sl]; x++) {
+		double c = fmin(F_at(pv, x, yl - 1),
+				x > 0 ? F_at(pv, x - 1, yl - 1) : INFINITY) +
+			   B_at(pv, x, yl);
 
 		if (c < best.cost)
 			best = (struct alt){ c, 1, x };
 	}
 	return best;
+}
+
+static struct alt alternative(const rt_preview *pv, size_t x0, size_t y0)
+{
+	return alternative_h(pv, x0, y0, 0);
 }
 
 static double path_cost(const rt_preview *pv)
@@ -713,19 +725,43 @@ static struct rt_preview_event event(const rt_preview *pv,
 
 /* The best-ΔE path cell within ±RR rows of yc; SIZE_MAX when none can be
  * judged (B and the ring must hold the rows around it). */
+/* Both takes exceed square_gate within ±2 samples of path cell k. */
+static int both_high(const rt_preview *pv, size_t k)
+{
+	const struct rt_cell *c = &pv->path[k];
+	size_t y = c->y - pv->ys, nz = pv->rows - pv->ys;
+	double ha = 0, hb = 0;
+
+	for (size_t i = c->x > 2 ? c->x - 2 : 0; i <= c->x + 2 && i < pv->n; i++)
+		ha = fmax(ha, fabs(pv->a[i]));
+	for (size_t i = y > 2 ? y - 2 : 0; i <= y + 2 && i < nz; i++)
+		hb = fmax(hb, fabs(pv->zr[i]));
+	return fmin(ha, hb) > pv->p.square_gate;
+}
+
+/* The best-ΔE path cell within ±RR rows of yc; SIZE_MAX when none can be
+ * judged (B and the ring must hold the rows around it). As offline, a
+ * broad impulse's passage is also tested at the 3x3 square's scale,
+ * weighted by square_weight where both takes are high: blocking one cell
+ * of a wide passage costs little, blocking its neighbourhood does not. */
 static size_t best_cell(const rt_preview *pv, size_t yc, double *ret_de)
 {
 	size_t best = SIZE_MAX, last = pv->rows - 1;
 	double bde = -1;
 
 	for (size_t k = 0; k < pv->n_path; k++) {
-		size_t y = pv->path[k].y;
+		size_t y = pv->path[k].y, x = pv->path[k].x;
 		double de;
 
 		if (y + RR < yc || y > yc + RR || y == 0 || y >= last ||
 		    y < pv->yb || y <= pv->ys)
 			continue;
-		de = delta_e(pv, pv->path[k].x, y);
+		de = delta_e(pv, x, y);
+		if (pv->p.square_weight > 0 && y >= pv->yb + 1 &&
+		    y >= pv->ys + 2 && y + 2 <= last && both_high(pv, k))
+			de = fmax(de, pv->p.square_weight *
+					      (alternative_h(pv, x, y, 1).cost -
+					       path_cost(pv)));
 		if (de > bde) {
 			bde = de;
 			best = k;
@@ -941,19 +977,22 @@ int rt_preview_position(const rt_preview *pv, size_t *ret_ref_index,
 	return 0;
 }
 
-int rt_preview_delta_e(rt_preview *pv, size_t x, size_t y, double *ret)
+int rt_preview_delta_e(rt_preview *pv, size_t x, size_t y, size_t h,
+		       double *ret)
 {
 	size_t last;
+	double d;
 
-	if (pv->rows < 2)
+	if (pv->rows < 2 || h > 1)
 		return -EINVAL;
 	last = pv->rows - 1;
 	pv->jend = pv->end;
 	backtrack(pv);
-	if (y == 0 || y >= last || y <= pv->ys || y + pv->nbr < last + 2 ||
-	    !on_path(pv, x, y))
+	if (y < h + 1 || y + h >= last || y < pv->ys + h + 1 ||
+	    y + pv->nbr < last + h + 2 || !on_path(pv, x, y))
 		return -EINVAL;
-	fill_B(pv, y - 1 > pv->ys ? y - 1 : pv->ys);
-	*ret = delta_e(pv, x, y);
+	fill_B(pv, y - h - 1 > pv->ys ? y - h - 1 : pv->ys);
+	d = alternative_h(pv, x, y, h).cost - path_cost(pv);
+	*ret = d > 0 ? d : 0;
 	return 0;
 }

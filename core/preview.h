@@ -130,10 +130,12 @@ int rt_preview_position(const rt_preview *pv, size_t *ret_ref_index,
 /* Bytes allocated by rt_preview_new; constant for the object's life. */
 size_t rt_preview_memory(const rt_preview *pv);
 
-/* For tests: ΔE of cell (x, y) of the current open-end problem, the
- * best path through rows [0, rows) avoiding it minus the best path; the
- * cell must lie on the current path, y within the last w rows but not the
- * last row. 0, -EINVAL. */
-int rt_preview_delta_e(rt_preview *pv, size_t x, size_t y, double *ret);
+/* For tests: ΔE of cell (x, y) (h = 0) or of the 3x3 square around it
+ * (h = 1) for the current problem: the best path from (0, 0) to the open
+ * end of the last row (rt_preview_position) avoiding it, minus the best
+ * path; (x, y) must lie on that path, y within the last w rows but not
+ * the last h + 1. 0, -EINVAL. */
+int rt_preview_delta_e(rt_preview *pv, size_t x, size_t y, size_t h,
+		       double *ret);
 
 #endif

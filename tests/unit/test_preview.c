@@ -2,7 +2,7 @@
  * itself matches every reference impulse at its own index; a delayed copy
  * gives ahead_s = -delay; an extra impulse is reported unmatched; refused
  * samples change nothing; nothing is allocated per sample; ΔE equals the
- * naive recomputation with the cell blocked. */
+ * naive recomputation with the cell (or its 3x3 square) blocked. */
 #include <errno.h>
 #include <malloc.h>
 #include <math.h>
@@ -298,23 +298,29 @@ static void delta_e_is_the_naive_blocked_cost(void **state)
 					    ev, 128) >= 0);
 	}
 	assert_int_equal(rt_preview_position(pv, &end, &ahead), 0);
-	for (size_t y = NN - 12; y < NN - 1; y++)
-		for (size_t x = 0; x <= end; x++) {
-			double de, naive;
+	for (size_t h = 0; h < 2; h++)
+		for (size_t y = NN - 12; y < NN - 1; y++)
+			for (size_t x = 0; x <= end; x++) {
+				struct rt_cell c = { (uint32_t)x, (uint32_t)y };
+				double de, naive;
 
-			if (rt_preview_delta_e(pv, x, y, &de) < 0)
-				continue;
-			naive = rt_dtw_naive_blocked_cost(za, end + 1, zb, NN,
-				(struct rt_cell){ (uint32_t)x, (uint32_t)y }) -
-				rt_dtw_plain_cost(za, end + 1, zb, NN);
-			if (isinf(naive))
-				assert_true(isinf(de));
-			else
-				assert_true(fabs(de - fmax(0, naive)) < 1e-9);
-			checked++;
-		}
-	assert_true(checked >= 11);
-	assert_int_equal(rt_preview_delta_e(pv, end + 5, NN - 3, &ahead),
+				if (rt_preview_delta_e(pv, x, y, h, &de) < 0)
+					continue;
+				naive = (h ? rt_dtw_naive_blocked_square(za, end + 1,
+						zb, NN, c, h)
+					   : rt_dtw_naive_blocked_cost(za, end + 1,
+						zb, NN, c)) -
+					rt_dtw_plain_cost(za, end + 1, zb, NN);
+				if (isinf(naive))
+					assert_true(isinf(de));
+				else
+					assert_true(fabs(de - fmax(0, naive)) < 1e-9);
+				checked++;
+			}
+	assert_true(checked >= 20);
+	assert_int_equal(rt_preview_delta_e(pv, end + 5, NN - 3, 0, &ahead),
+			 -EINVAL);
+	assert_int_equal(rt_preview_delta_e(pv, end, NN - 3, 2, &ahead),
 			 -EINVAL);
 	rt_preview_free(pv);
 }
