@@ -796,15 +796,24 @@ static double min_area(rt_preview *pv, size_t k)
  * from the origin), re-anchored on the nearest reference impulse after
  * the last match (within 2 w or half the projected run), and the end is
  * where the same tempo takes that impulse on the last row, short of the
- * next reference impulse. Before the first match, G's end. O(reference
- * impulses). */
+ * next reference impulse. Before the first match, the reference's first
+ * impulse at tempo 1 (G's end when it has none): G's end, there, still
+ * wanders with the takes' different leads. O(reference impulses). */
 static size_t judge_end(const rt_preview *pv, size_t yc)
 {
 	size_t last = pv->rows - 1, s = slot(pv, last), br = SIZE_MAX, x;
 	double tau, run, xc, tol, e, bd = INFINITY;
 
-	if (!pv->n_m)
-		return pv->end;
+	if (!pv->n_m) {
+		/* The first gesture is most likely the reference's first. */
+		if (!pv->n_rimp)
+			return pv->end;
+		x = pv->rimp[0] + (last - yc);
+		if (pv->n_rimp > 1 && x >= pv->rimp[1])
+			x = pv->rimp[1] - 1;
+		x = x < pv->lo[s] ? pv->lo[s] : x;
+		return x > pv->hi[s] ? pv->hi[s] : x;
+	}
 	if (pv->n_m > 1 && pv->my[1] > pv->my[0])
 		tau = (double)(pv->mx[1] - pv->mx[0]) /
 		      (double)(pv->my[1] - pv->my[0]);

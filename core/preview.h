@@ -19,7 +19,7 @@
  * the settled part, rows [0, y]: the path to a chosen end of row y (the
  * tempo of the last two matches projects the candidate onto the nearest
  * reference impulse, as rt_hyp_candidates finds them, then onto row y;
- * G's end before any match), ΔE
+ * the first reference impulse before any match), ΔE
  * exact for paths from (0, 0) to that end (the path avoiding a cell
  * crosses that cell's row entirely left or right of it: F from the ring,
  * B computed back from the end), at the best of the path cells within ±2
