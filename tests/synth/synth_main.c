@@ -423,11 +423,12 @@ static void preview_row(FILE *f, const char *name,
 			const struct synth_preview_score *s)
 {
 	fprintf(f, "| %s | %zu | %zu | %zu (**%.1f %%**) | %zu | %zu | %zu "
-		"(**%.1f %%**) | %zu | %zu (%zu) of %zu | %.3f / %.3f s | "
-		"%.1f | %zu / %zu |\n", name, s->cases, s->n_final, s->n_found,
-		100 * synth_preview_found(s), s->n_preview, s->n_agree,
-		s->n_contra, 100 * synth_preview_contra(s), s->n_other,
-		s->n_unmatched, s->n_unmatched_right, s->n_final_unmatched,
+		"(**%.1f %%**) | %zu | %zu (%zu) | %zu (%zu) of %zu | %.3f / "
+		"%.3f s | %.1f | %zu / %zu |\n", name, s->cases, s->n_final,
+		s->n_found, 100 * synth_preview_found(s), s->n_preview,
+		s->n_agree, s->n_contra, 100 * synth_preview_contra(s),
+		s->n_other, s->n_repeat, s->n_repeat_unmatched, s->n_unmatched,
+		s->n_unmatched_right, s->n_final_unmatched,
 		synth_preview_latency(s, 0.5), synth_preview_latency(s, 0.9),
 		s->samples ? 1e6 * s->push_s / (double)s->samples : 0.0,
 		s->failed, s->refused);
@@ -436,11 +437,12 @@ static void preview_row(FILE *f, const char *name,
 static void preview_header(FILE *f)
 {
 	fprintf(f, "| pairs | cases | final pairs | found within %d frames | "
-		"preview matches | agree | contradict | other | unmatched "
-		"events (right) of final new-take unmatched | latency median "
-		"/ p90 | µs CPU per sample | failed / final refused |\n"
-		"|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
-		SYNTH_TOL);
+		"preview matches | agree | contradict | other | repeat pairs "
+		"(preview: unmatched) | unmatched events (right) of final "
+		"new-take unmatched | latency median / p90 | µs CPU per sample "
+		"| failed / final refused |\n"
+		"|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:"
+		"|---:|\n", SYNTH_TOL);
 }
 
 /* Real pairs of $RT_SHARED, one row per scene; into *all. */
@@ -455,7 +457,7 @@ static int preview_real(FILE *f, const struct rt_params *p,
 	snprintf(dir, sizeof(dir), "%s/data/pairs", env && *env ? env : "../shared");
 	if (synth_pairs_scenes(dir, &scenes, &ns) < 0) {
 		fprintf(f, "| real pairs: **skipped**, no %s (set RT_SHARED) "
-			"| | | | | | | | | | | |\n", dir);
+			"| | | | | | | | | | | | |\n", dir);
 		return 0;
 	}
 	for (size_t i = 0; i < ns; i++) {
@@ -493,13 +495,19 @@ static int report_preview(FILE *f, const struct opts *o)
 		"A preview match *agrees* within %d frames of a final pair on "
 		"both axes, *contradicts* one when within %d frames on one axis "
 		"only (target <= 5 %% of preview matches), else is *other* "
-		"(impulses the final correspondence leaves unpaired). *Latency*: "
+		"(impulses the final correspondence leaves unpaired). *Repeat pairs*: "
+		"final pairs whose reference impulse an earlier final pair holds, "
+		"on a segment the final correspondence repeated for a new-take "
+		"extra (§5): no gesture correspondence, online that gesture has "
+		"no counterpart so far; counted apart (not in *final pairs*), with "
+		"how many the preview reports unmatched (within %d samples); a "
+		"preview match on one agrees. *Latency*: "
 		"new-take time at which a found pair's match was emitted, minus "
 		"the final pair's new-take time (target median <= 0.35 s). "
 		"Preview parameters: `rt_preview_params_default()` (band %.0f s, "
 		"candidates |z| >= %.2g), analysis parameters as above.\n\n",
-		o->p.suppress_s, SYNTH_TOL, SYNTH_TOL, SYNTH_TOL, pp.band_s,
-		pp.cand_z);
+		o->p.suppress_s, SYNTH_TOL, SYNTH_TOL, SYNTH_TOL,
+		SYNTH_EXTRA_TOL, pp.band_s, pp.cand_z);
 	preview_header(f);
 	for (int k = 0; k < SYNTH_N_FAMILIES; k++) {
 		struct synth_preview_score s = { 0 };

@@ -108,8 +108,9 @@ static int score(const struct rt_corr *c, const struct rt_series *ref,
 	size_t np = c ? c->n_pairs : 0;
 	double *fr = malloc((np + 1) * sizeof(double));
 	double *fn = malloc((np + 1) * sizeof(double));
+	char *rep = calloc(np + 1, 1);
 	double rate = ref->rate_hz;
-	int r = fr && fn ? 0 : -ENOMEM;
+	int r = fr && fn && rep ? 0 : -ENOMEM;
 
 	for (size_t i = 0; r == 0 && i < np; i++) {
 		double t = rt_corr_ref_time_original(c, c->pairs[i].ref_t_s,
@@ -118,9 +119,28 @@ static int score(const struct rt_corr *c, const struct rt_series *ref,
 		fr[i] = (t - ref->t0_s) * rate;
 		fn[i] = (c->pairs[i].new_t_s - new_->t0_s) * rate;
 	}
+	/* A reference impulse paired twice is a repeated segment's (the §5
+	 * handling of a new-take extra): the later pair is no
+	 * correspondence of gestures, online it is an extra so far. */
+	for (size_t i = 0; r == 0 && i < np; i++)
+		for (size_t j = 0; j < i && !rep[i]; j++)
+			rep[i] = near(fr[j], fr[i], SYNTH_TOL);
 	for (size_t i = 0; r == 0 && i < np; i++) {
 		const struct rt_preview_event *best = NULL;
 
+		if (rep[i]) {
+			int seen = 0;
+
+			acc->n_repeat++;
+			for (size_t k = 0; k < e->n; k++)
+				seen |= e->v[k].kind == RT_PREVIEW_UNMATCHED &&
+					near((double)e->v[k].new_index, fn[i],
+					     SYNTH_EXTRA_TOL);
+			acc->n_repeat_unmatched += (size_t)seen;
+			continue;	/* a match agreeing with it is counted
+					 * below, as agreeing */
+		}
+		acc->n_final++;
 		for (size_t k = 0; k < e->n && !best; k++)
 			if (e->v[k].kind == RT_PREVIEW_MATCH &&
 			    near((double)e->v[k].ref_index, fr[i], SYNTH_TOL) &&
@@ -132,7 +152,6 @@ static int score(const struct rt_corr *c, const struct rt_series *ref,
 						     (new_->t0_s + fn[i] / rate));
 		}
 	}
-	acc->n_final += np;
 	for (size_t k = 0; r == 0 && k < e->n; k++) {
 		const struct rt_preview_event *m = &e->v[k];
 		int both = 0, one = 0;
@@ -165,6 +184,7 @@ static int score(const struct rt_corr *c, const struct rt_series *ref,
 		acc->n_final_unmatched += c->unmatched[j].take == RT_TAKE_NEW;
 	free(fr);
 	free(fn);
+	free(rep);
 	return r;
 }
 
@@ -271,6 +291,8 @@ void synth_preview_add(struct synth_preview_score *into,
 	into->n_unmatched += s->n_unmatched;
 	into->n_unmatched_right += s->n_unmatched_right;
 	into->n_final_unmatched += s->n_final_unmatched;
+	into->n_repeat += s->n_repeat;
+	into->n_repeat_unmatched += s->n_repeat_unmatched;
 	into->samples += s->samples;
 	into->push_s += s->push_s;
 	for (size_t i = 0; i < s->n_lat; i++)

@@ -5,10 +5,16 @@
  * A pair is replayed sample by sample through the preview (time t0 + i /
  * rate, then rt_preview_finish); the final pairs' reference times are
  * carried back through the reference's edits. Scoring:
+ * - a final pair whose reference impulse an earlier final pair already
+ *   holds lies on a repeated segment (the §5 handling of a new-take
+ *   extra): a *repeat pair*, counted apart (not a correspondence of
+ *   gestures; online that gesture has no counterpart so far), with
+ *   whether the preview reported it unmatched; a preview match on it
+ *   agrees (it does what the final handling does);
  * - a final pair is *found* when a preview match lies within SYNTH_TOL
  *   frames of it on both axes (any match; matches are few and apart);
  * - a preview match *agrees* when it is within SYNTH_TOL of a final pair
- *   on both axes, *contradicts* when within SYNTH_TOL on one axis only
+ *   (repeat pairs included) on both axes, *contradicts* when within SYNTH_TOL on one axis only
  *   (it pairs one of a final pair's impulses with something else), else it
  *   is *other* (impulses the final correspondence left unpaired);
  * - latency of a found pair: the new-take time its match was emitted at
@@ -31,7 +37,10 @@ struct synth_preview_score {
 	size_t	cases;
 	size_t	failed;		/* an error other than RT_ENOMATCH */
 	size_t	refused;	/* the final correspondence: RT_ENOMATCH */
-	size_t	n_final;	/* final pairs */
+	size_t	n_final;	/* final pairs, repeat pairs apart */
+	size_t	n_repeat;	/* final pairs on a repeated segment */
+	size_t	n_repeat_unmatched;	/* ... where the preview says
+					 * unmatched (within SYNTH_EXTRA_TOL) */
 	size_t	n_found;
 	size_t	n_preview;	/* preview matches */
 	size_t	n_agree;
