@@ -799,18 +799,15 @@ static double min_area(rt_preview *pv, size_t k)
  * next reference impulse. Before the first match, the reference's first
  * impulse at tempo 1 (G's end when it has none): G's end, there, still
  * wanders with the takes' different leads. O(reference impulses). */
-static size_t judge_end(const rt_preview *pv, size_t yc,
-			size_t *ret_partner)
+static size_t judge_end(const rt_preview *pv, size_t yc)
 {
 	size_t last = pv->rows - 1, s = slot(pv, last), br = SIZE_MAX, x;
 	double tau, run, xc, tol, e, bd = INFINITY;
 
-	*ret_partner = SIZE_MAX;
 	if (!pv->n_m) {
 		/* The first gesture is most likely the reference's first. */
 		if (!pv->n_rimp)
 			return pv->end;
-		*ret_partner = pv->rimp[0];
 		x = pv->rimp[0] + (last - yc);
 		if (pv->n_rimp > 1 && x >= pv->rimp[1])
 			x = pv->rimp[1] - 1;
@@ -834,10 +831,8 @@ static size_t judge_end(const rt_preview *pv, size_t yc,
 			br = i;
 		}
 	}
-	if (br != SIZE_MAX) {
+	if (br != SIZE_MAX)
 		xc = pv->rimp[br];
-		*ret_partner = pv->rimp[br];
-	}
 	e = xc + tau * ((double)last - (double)yc);
 	x = e < 0 ? 0 : (size_t)lround(e);
 	if (br != SIZE_MAX && br + 1 < pv->n_rimp && x >= pv->rimp[br + 1])
@@ -865,27 +860,26 @@ static size_t judge_to(rt_preview *pv, size_t yc, size_t e, double *ret_de)
 }
 
 /* Judges candidate row yc on the rows held: 1 and *ev when it settles
- * into an event, else 0. A match must land within instant_radius_s of
- * the reference impulse the end was chosen for: a path that strays from
- * it was dragged by the end, not forced through a passage (20 seeds:
- * contradictions 4.9 -> 4.5 %, found 85.8 -> 86.4 %). */
+ * into an event, else 0. The match may land away from the reference
+ * impulse its end was chosen for: that is how a wrong projection is
+ * corrected (requiring it to land there gained 0.6 % on the short
+ * synthetic takes, but a 60 s take, once off, stayed off: 22 of 51 true
+ * pairs instead of 51). */
 static int judge(rt_preview *pv, size_t yc, struct rt_preview_event *ev)
 {
-	size_t last = pv->rows - 1, k, x, partner;
+	size_t last = pv->rows - 1, k, x;
 	double de, area = INFINITY, h = fabs(z_at(pv, yc)), hr;
 	const struct rt_cell *c;
 
 	if (yc == 0 || yc >= last || !is_candidate(pv, yc))
 		return 0;
-	k = judge_to(pv, yc, judge_end(pv, yc, &partner), &de);
+	k = judge_to(pv, yc, judge_end(pv, yc), &de);
 	if (k == SIZE_MAX)
 		return 0;
 	c = &pv->path[instant(pv, k)];
 	x = pv->path[k].x;
 	if (de > pv->p.delta_e_min && x > 0 && x < pv->n - 1 &&
-	    (pv->last_ref == SIZE_MAX || c->x > pv->last_ref) &&
-	    (partner == SIZE_MAX ||
-	     dist(c->x, partner) <= (pv->ri > 2 ? pv->ri : 2)))
+	    (pv->last_ref == SIZE_MAX || c->x > pv->last_ref))
 		area = min_area(pv, k);
 	if (area < pv->p.area_max_pct) {
 		*ev = event(pv, RT_PREVIEW_MATCH, c->x, c->y);

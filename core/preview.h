@@ -25,8 +25,11 @@
  * B computed back from the end), at the best of the path cells within ±2
  * rows of it; the detour area (min over the cell and its path
  * neighbours) against (N_ref - 1) times the new take's projected length;
- * a detour that leaves the ring of rows is not local (area +inf). The
- * match is then placed where both takes peak along the path, as offline.
+ * a detour that leaves the ring of rows is not local (area +inf); the 3x3
+ * square's ΔE (square_weight, square_gate) for broad impulses, as
+ * offline. The match is placed where both takes peak along the path, as
+ * offline, and must land within instant_radius_s of the reference
+ * impulse its end was chosen for, after the last match.
  * A candidate that fails, is strong and lies where the reference is quiet
  * along the path is reported unmatched.
  *
@@ -95,9 +98,10 @@ typedef struct rt_preview rt_preview;
 
 /* ref: the reference take's series (raw, as rt_correspond takes it;
  * copied). p: the analysis parameters (delta_e_min, area_max_pct,
- * area_use_neighbours, suppress_s, instant_radius_s are used); pp NULL =
- * defaults. 0, RT_ESHORT (n < 2), -EINVAL (rate, params), RT_ENONFINITE,
- * -ENOMEM. */
+ * area_use_neighbours, suppress_s, instant_radius_s, square_weight,
+ * square_gate, and rt_hyp_candidates' hyp_cand_rel, hyp_noise_sigmas);
+ * pp NULL = defaults. 0, RT_ESHORT (n < 2), -EINVAL (rate, params),
+ * RT_ENONFINITE, -ENOMEM. O(N_ref log N_ref). */
 int rt_preview_new(const struct rt_series *ref, const struct rt_params *p,
 		   const struct rt_preview_params *pp, rt_preview **ret);
 void rt_preview_free(rt_preview *pv);

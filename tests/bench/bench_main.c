@@ -338,7 +338,7 @@ static void preview_table(FILE *f, const struct run *r)
 	for (int i = 0; i < N_PREVIEW; i++) {
 		const struct preview_row *row = &r->preview[i];
 		const struct bench_preview_res *s = &row->res;
-		size_t w = (size_t)(2 * 20 * RATE_HZ) + 1;
+		size_t w = 2 * (size_t)ceil(s->band_s * RATE_HZ) + 1;
 		char band[32] = "full rows";
 
 		if (!row->ok) {
@@ -346,7 +346,7 @@ static void preview_table(FILE *f, const struct run *r)
 				previews[i].n);
 			continue;
 		}
-		if (s->band_s > 0 && (size_t)(2 * s->band_s * RATE_HZ) + 1 < s->n)
+		if (s->band_s > 0 && w < s->n)
 			snprintf(band, sizeof(band), "± %.0f s", s->band_s);
 		else
 			w = s->n;
@@ -410,7 +410,7 @@ static void write_doc(FILE *f, const struct run *r)
 		"reference: CPU time of each call (CLOCK_THREAD_CPUTIME_ID, the "
 		"clock read included). A call costs one row of the open-end DTW "
 		"(*rows* reference cells, the band when the reference is longer "
-		"than twice it); the call where a new-take impulse settles adds "
+		"than twice it); the call where a new-take candidate settles adds "
 		"its ΔE and detours (B over the suppression window's rows): the "
 		"p99 and max. *on truth*: matches within 2 samples of the "
 		"generator's true pairs. Accuracy against the final "
