@@ -1211,6 +1211,13 @@ static int session_rewind(struct session *s, struct rt_series *orig)
 	return zscored(&s->ref, &s->refz);
 }
 
+/* Pairs above the ΔE threshold: rescued ones do not count for or against
+ * a hypothesis (outvoted). */
+static size_t regular_pairs(const struct rt_corr *c)
+{
+	return c->n_pairs - rt_corr_n_rescued(c);
+}
+
 /* Reference extras edited away: the first pass may have paired them
  * (wrongly), so the edited pass may pair that many fewer. */
 static size_t removed_extras(const struct session *s)
@@ -1224,7 +1231,8 @@ static size_t removed_extras(const struct session *s)
 
 /* The hypothesis round after the first pass *c: decide, edit, match
  * again. An edited pass that pairs fewer impulses than the first one
- * (less the reference extras edited away) means the hypothesis broke matches it should have kept (a take at 30
+ * (less the reference extras edited away; rescued pairs not counted)
+ * means the hypothesis broke matches it should have kept (a take at 30
  * fps upsampled, whose impulses are broad and low): it is declined and
  * everything rewound, so the caller falls back to bars on *c. */
 static int hyp_round(struct session *s, const struct rt_params *p,
@@ -1239,7 +1247,8 @@ static int hyp_round(struct session *s, const struct rt_params *p,
 	r = hyp_balance(s, p, *c);
 	if (r == HYP_EDITED)
 		r = run_pass(s, p, &c2);
-	if (r >= 0 && c2 && c2->n_pairs + removed_extras(s) < (*c)->n_pairs) {
+	if (r >= 0 && c2 && regular_pairs(c2) + removed_extras(s) <
+				regular_pairs(*c)) {
 		rt_corr_free(c2);
 		c2 = NULL;
 		r = session_rewind(s, &orig);
