@@ -80,6 +80,9 @@ struct rt_capture_info {
 	uint64_t	reopens;	/* successful reopen after unplug */
 	size_t		max_frame_size;	/* largest frame it can deliver, bytes
 					 * (for callers that preallocate copies) */
+	uint64_t	total_frames;	/* files: frames it holds (the video
+					 * container's count may be an
+					 * estimate), 0 = unknown or live */
 };
 
 /* Defaults: AUTO, "/dev/video0", 1280x720 MJPEG at 60 fps, 16 buffers,

@@ -464,8 +464,8 @@ static int table_add(struct rt_extract_table *t, size_t *cap,
  * with each (rt_extract_next_fn), and a run of RT_EXTRACT_MAX_BAD of them
  * without a frame ends the take as unreadable rather than trusting it. */
 static int run_frames(rt_extract_next_fn next, void *ctx,
-		      const struct rt_extract_opts *o, rt_extractor *x,
-		      struct rt_extract_table *t, size_t *cap)
+		      const struct rt_extract_opts *o, uint64_t total,
+		      rt_extractor *x, struct rt_extract_table *t, size_t *cap)
 {
 	struct rt_extract_sample s;
 	struct rt_frame f;
@@ -473,6 +473,8 @@ static int run_frames(rt_extract_next_fn next, void *ctx,
 	int r;
 
 	for (uint64_t i = 0; i <= o->last_frame; i++) {
+		if (o->progress && (r = o->progress(o->progress_ctx, i, total)) < 0)
+			return r;
 		r = next(ctx, &f);
 		if (r == -EPIPE)
 			break;
@@ -519,7 +521,7 @@ int rt_extract_frames(rt_extract_next_fn next, void *ctx,
 		return r;
 	t.n_cols = rt_extractor_columns(x, &names);
 	memcpy(t.names, names, sizeof(t.names));
-	r = run_frames(next, ctx, o, x, &t, &cap);
+	r = run_frames(next, ctx, o, src->n_frames, x, &t, &cap);
 	rt_extractor_get_info(x, &t.info);
 	rt_extractor_free(x);
 	if (r == 0 && t.n < 2)
@@ -610,7 +612,8 @@ static int open_file(const char *path, rt_capture **ret,
 	*src = (struct rt_extract_source){ .fmt = info.fmt,
 					   .width = info.width,
 					   .height = info.height,
-					   .fps = info.fps };
+					   .fps = info.fps,
+					   .n_frames = info.total_frames };
 	return 0;
 }
 

@@ -56,6 +56,11 @@ struct rt_extract_opts {
 	 * last_frame RT_EXTRACT_ALL_FRAMES = to the end. */
 	uint64_t	first_frame;
 	uint64_t	last_frame;
+	/* Called after each frame read (done frames of total, 0 = unknown),
+	 * on the extracting thread; a negative return stops the extraction
+	 * with that code (a cancelled import: -ECANCELED). NULL = none. */
+	int		(*progress)(void *ctx, uint64_t done, uint64_t total);
+	void		*progress_ctx;
 };
 
 /* What the frames are. */
@@ -64,6 +69,8 @@ struct rt_extract_source {
 	uint32_t	width;
 	uint32_t	height;
 	double		fps;		/* nominal, for gap flags; 0 = unknown */
+	uint64_t	n_frames;	/* frames it holds, for progress; 0 =
+					 * unknown */
 };
 
 /* What an extraction did, for provenance and health. */

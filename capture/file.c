@@ -260,6 +260,7 @@ static int open_rtv(struct rt_file *f)
 	/* A camera's JPEG never outgrows its raw 4:2:2 size in practice. */
 	in->max_frame_size = (size_t)h->width * h->height *
 			     (h->fmt == RT_PIX_GRAY ? 1 : 2);
+	in->total_frames = h->n_frames;
 	return 0;
 }
 
@@ -275,6 +276,7 @@ static int open_video(struct rt_file *f)
 	in->height = rt_video_height(f->video);
 	in->fps = rt_video_fps(f->video);
 	in->max_frame_size = (size_t)in->width * in->height;
+	in->total_frames = rt_video_frame_count(f->video);
 	return 0;
 }
 

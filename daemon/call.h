@@ -18,6 +18,8 @@
 #ifndef RT_DAEMON_CALL_H
 #define RT_DAEMON_CALL_H
 
+#include <stdatomic.h>
+
 #include "daemon/daemon.h"
 
 enum rtd_kind { RTD_QUICK, RTD_LONG, RTD_STORE };
@@ -35,7 +37,31 @@ struct rtd_call {
 	const struct rtd_method_ext *ext;
 	void		*data;		/* the method's, freed by free_data */
 	int		big;		/* parsed on rt-parse: freed there too */
+	/* progress.c: published by the handler, read on the loop */
+	_Atomic uint64_t prog_done;
+	_Atomic uint64_t prog_total;
+	_Atomic int	cancel;		/* its client left: stop */
+	uint64_t	prog_sent;	/* loop: done at the last event */
+	int64_t		started_us;
+	json_t		*prog_id;	/* the request's id, the loop's copy */
+	struct rtd_call	*run_next;	/* the loop's list of long calls */
 };
+
+/* ---- progress.c ---- */
+/* Long calls from their start to their reply (dispatch.c). */
+void rtd_progress_track(struct rtd *d, struct rtd_call *call,
+			const json_t *id, int64_t now_us);
+void rtd_progress_untrack(struct rtd *d, struct rtd_call *call);
+/* On the handler's thread: done of total (0 = unknown) so far. */
+void rtd_progress_set(struct rtd_call *call, uint64_t done, uint64_t total);
+/* 1 when the call's client left: the handler should give up. */
+int rtd_progress_cancelled(const struct rtd_call *call);
+void rtd_progress_cancel_client(struct rtd *d, uint64_t client_id);
+/* The long call of client_id with request id id: how many were told. */
+size_t rtd_progress_cancel_call(struct rtd *d, uint64_t client_id,
+				const json_t *id);
+/* The loop's tick: event.progress for every call that moved. */
+void rtd_progress_tick(struct rtd *d, int64_t now_us);
 
 struct rtd_method_ext {
 	enum rtd_kind	kind;
@@ -106,6 +132,8 @@ int rtd_m_take_import(void *ctx, const struct rt_rpc_request *req,
 int rtd_m_correspond(void *ctx, const struct rt_rpc_request *req,
 		     json_t **ret, struct rt_rpc_err *err);
 int rtd_m_retime(void *ctx, const struct rt_rpc_request *req, json_t **ret,
+		 struct rt_rpc_err *err);
+int rtd_m_cancel(void *ctx, const struct rt_rpc_request *req, json_t **ret,
 		 struct rt_rpc_err *err);
 
 #endif

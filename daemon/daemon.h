@@ -105,6 +105,8 @@ struct rtd_client {
 struct rtd_rec;
 struct rtd_recorder;
 
+struct rtd_call;
+
 struct rtd {
 	struct rtd_config cfg;
 	const char	*config_path;
@@ -146,6 +148,7 @@ struct rtd {
 	struct rtd_recorder *recorder;
 
 	struct rtd_client *clients;
+	struct rtd_call	*running;		/* long calls (progress.c) */
 	size_t		n_clients;		/* live ones */
 	size_t		n_dead;			/* closed, not yet freed */
 	uint64_t	next_client_id;

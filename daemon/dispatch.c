@@ -41,6 +41,7 @@ static const struct {
 	{ "take.import", rtd_m_take_import, &rtd_ext_take_import },
 	{ "correspond", rtd_m_correspond, &rtd_ext_correspond },
 	{ "retime", rtd_m_retime, &rtd_ext_retime },
+	{ "cancel", rtd_m_cancel, &quick },
 };
 
 /* protocol/'s view of the table (names and handlers, by the same index),
@@ -104,6 +105,8 @@ static void call_done(struct rtd_job *j, void *ctx)
 	struct rtd_client *c = call->client_id ?
 			       rtd_client_find(d, call->client_id) : NULL;
 
+	if (call->kind == RTD_LONG)
+		rtd_progress_untrack(d, call);
 	if (j->cancelled) {
 		/* Its client left before it ran: nothing to apply. */
 		call_free(d, call);
@@ -133,6 +136,7 @@ void rtd_dispatch_cancel(struct rtd *d, uint64_t client_id)
 		n += rtd_worker_cancel(d->compute, client_id);
 	if (d->parse)
 		n += rtd_worker_cancel(d->parse, client_id);
+	rtd_progress_cancel_client(d, client_id);
 	if (n)
 		rt_log(LOG_INFO, "client %llu left: %zu queued job%s dropped",
 		       (unsigned long long)client_id, n, n == 1 ? "" : "s");
@@ -140,12 +144,20 @@ void rtd_dispatch_cancel(struct rtd *d, uint64_t client_id)
 
 static int call_submit(struct rtd *d, struct rtd_call *call)
 {
+	int r;
+
 	call->job.run = call_run;
 	call->job.done = call_done;
 	call->job.owner = call->client_id;
 	call->d = d;
-	return rtd_worker_submit(call->kind == RTD_STORE ? d->store : d->compute,
-				 &call->job);
+	/* Before the submit: the worker frees the request once it ran. */
+	if (call->kind == RTD_LONG)
+		rtd_progress_track(d, call, call->req.id, rtd_now_us());
+	r = rtd_worker_submit(call->kind == RTD_STORE ? d->store : d->compute,
+			      &call->job);
+	if (r < 0 && call->kind == RTD_LONG)
+		rtd_progress_untrack(d, call);
+	return r;
 }
 
 static int reply_error(struct rtd_client *c, const json_t *id, int r,

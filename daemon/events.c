@@ -21,10 +21,12 @@ static void broadcast(struct rtd *d, unsigned sub, const char *method,
 
 	for (struct rtd_client *c = d->clients; c && !any; c = c->next)
 		any = !c->dead && (c->subs & sub);
-	if (!any || !params || rt_rpc_notification_line(method, params, &line, &len) < 0) {
+	if (!any || !params) {
 		json_decref(params);
 		return;
 	}
+	if (rt_rpc_notification_line(method, params, &line, &len) < 0)
+		return;	/* it took params */
 	for (struct rtd_client *c = d->clients; c; c = c->next)
 		if (!c->dead && (c->subs & sub))
 			rtd_client_send(c, line, len);

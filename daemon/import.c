@@ -34,6 +34,7 @@ struct import_data {
 	uid_t		uid;		/* the client's: a path opens with */
 	gid_t		gid;		/* its rights (peer.h) */
 	struct rtd_signals *sig;	/* the result, for finish */
+	struct rtd_call	*call;		/* for progress and cancel */
 };
 
 static void import_free(void *p)
@@ -286,12 +287,23 @@ static int extract_rtv(const char *path, struct import_data *id,
 	h = rt_rtv_header(rs.rd);
 	src = (struct rt_extract_source){ .fmt = h->fmt, .width = h->width,
 		.height = h->height,
-		.fps = h->fps_den ? (double)h->fps_num / h->fps_den : 0 };
+		.fps = h->fps_den ? (double)h->fps_num / h->fps_den : 0,
+		.n_frames = h->n_frames };
 	r = rt_extract_frames(rtv_next, &rs, &src, &id->opts, t);
 	rt_rtv_close(rs.rd);
 	/* What frames.rtv will hold when kept (the copy is the file). */
 	id->meta.n_frames = rs.n;
 	return r;
+}
+
+/* The extraction's progress hook (capture/extract.h): published for the
+ * loop's event.progress; a client that left stops the import. */
+static int import_progress(void *ctx, uint64_t done, uint64_t total)
+{
+	struct import_data *id = ctx;
+
+	rtd_progress_set(id->call, done, total);
+	return rtd_progress_cancelled(id->call) ? -ECANCELED : 0;
 }
 
 static int ends_with(const char *s, const char *suffix)
@@ -379,7 +391,8 @@ static int from_path(const char *path, const char *file,
 		}
 	}
 	rt_extract_table_clear(&t);
-	return r < 0 && r != -ENOMEM ? path_error(r, path, err) : r;
+	return r < 0 && r != -ENOMEM && r != -ECANCELED ?
+	       path_error(r, path, err) : r;
 }
 
 int rtd_m_take_import(void *ctx, const struct rt_rpc_request *req,
@@ -393,6 +406,9 @@ int rtd_m_take_import(void *ctx, const struct rt_rpc_request *req,
 	char file[64];
 	int fd = -1, r;
 
+	id->call = call;
+	id->opts.progress = import_progress;
+	id->opts.progress_ctx = id;
 	r = csv ? csv_table(csv, strlen(csv), "params.csv", &id->sig, &id->meta, err) :
 		  open_as_client(path, id, &fd, file, sizeof(file), err);
 	if (r == 0 && !csv)
@@ -401,6 +417,11 @@ int rtd_m_take_import(void *ctx, const struct rt_rpc_request *req,
 		rt_rpc_err_msg(err, RT_ESHORT, "fewer than 2 samples");
 		r = RT_ESHORT;
 	}
+	/* Its client left (a timeout): no take it would never hear of. */
+	if (r == 0 && rtd_progress_cancelled(call))
+		r = -ECANCELED;
+	if (r == -ECANCELED && !err->message[0])
+		rt_rpc_err_msg(err, r, "cancelled: the client left");
 	if (r == 0) {
 		rtd_take_meta_from_signals(&id->meta, id->sig);
 		id->meta.state = RTD_TAKE_SAVED;

@@ -131,6 +131,7 @@ static void on_timer(struct rtd *d)
 	rtd_record_tick(d, now);
 	rtd_takes_retry(d, now);
 	rtd_client_tick(d, now);
+	rtd_progress_tick(d, now);
 	rtd_notify_status(d);
 }
 

@@ -57,7 +57,8 @@ int rtd_m_hello(void *ctx, const struct rt_rpc_request *req, json_t **ret,
 	static const char *const caps_cam[] = {
 		"camera", "takes", "takes.frames", "takes.save", "import.video",
 		"import.csv", "correspond",
-		"retime", "events.take", "events.health", "events.signal", NULL,
+		"retime", "events.take", "events.health", "events.signal",
+		"progress", NULL,
 	};
 	struct rtd_client *c = client_of(ctx);
 	const char *client = "";
@@ -255,5 +256,26 @@ int rtd_m_unsubscribe(void *ctx, const struct rt_rpc_request *req,
 		return r;
 	c->subs &= ~mask;
 	*ret = subscribed_json(c);
+	return *ret ? 0 : -ENOMEM;
+}
+
+/* cancel {id}: this connection's long call with that request id (queued
+ * or running) gives up; its reply is then an error. A client that times
+ * out sends it as a notification. */
+int rtd_m_cancel(void *ctx, const struct rt_rpc_request *req, json_t **ret,
+		 struct rt_rpc_err *err)
+{
+	static const char *const known[] = { "id", NULL };
+	struct rt_rpc_field f = { req->params, NULL, err };
+	struct rtd_client *c = client_of(ctx);
+	const json_t *id = json_object_get(req->params, "id");
+	int r = rt_rpc_check_keys(&f, known);
+
+	if (r < 0)
+		return r;
+	if (!json_is_integer(id) && !json_is_string(id))
+		return rt_rpc_err_param(err, "id", "the id (a number or a string) of a request of this connection");
+	*ret = json_pack("{s:b}", "cancelled",
+			 rtd_progress_cancel_call(c->d, c->id, id) > 0);
 	return *ret ? 0 : -ENOMEM;
 }

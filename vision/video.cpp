@@ -136,6 +136,14 @@ extern "C" uint64_t rt_video_frames(const rt_video *v)
 	return v->n;
 }
 
+extern "C" uint64_t rt_video_frame_count(const rt_video *v) try {
+	double n = const_cast<rt_video *>(v)->cap.get(cv::CAP_PROP_FRAME_COUNT);
+
+	return n > 0 && n < 1e12 ? (uint64_t)n : 0;
+} catch (...) {
+	return 0;
+}
+
 extern "C" int rt_video_next(rt_video *v, const struct rt_gray **ret,
 			     int64_t *ret_ts_us) try {
 	int64_t ts;

@@ -30,6 +30,9 @@ int rt_video_next_rgb(rt_video *v, const uint8_t **ret_rgb,
 		      int64_t *ret_ts_us);
 /* Frames returned so far. */
 uint64_t rt_video_frames(const rt_video *v);
+/* Frames the container says it holds (an estimate for some formats:
+ * progress only), 0 when it does not say. */
+uint64_t rt_video_frame_count(const rt_video *v);
 void rt_video_free(rt_video *v);
 
 #endif

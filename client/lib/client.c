@@ -319,6 +319,18 @@ static int is_our_reply(const struct rt_rpc_msg *m, int64_t want)
 	return m->kind == RT_RPC_MSG_ERROR && json_is_null(m->id);
 }
 
+static int is_our_progress(const struct rt_rpc_msg *m, int64_t want)
+{
+	const json_t *p = json_object_get(m->root, "params");
+	const json_t *id = json_object_get(p, "id");
+
+	return want >= 0 &&
+	       !strcmp(json_string_value(json_object_get(m->root, "method")) ?
+		       json_string_value(json_object_get(m->root, "method")) : "",
+		       "event.progress") &&
+	       json_is_integer(id) && json_integer_value(id) == want;
+}
+
 /* Takes the complete lines: events queued, our reply (id want, -1 none)
  * moved to *ret and 1 returned, others dropped. 0 when no reply yet. */
 static int take_lines(rt_client *c, int64_t want, struct rt_rpc_msg *ret,
@@ -338,7 +350,13 @@ static int take_lines(rt_client *c, int64_t want, struct rt_rpc_msg *ret,
 		if (r < 0)
 			return broken(c, err, -EPROTO,
 				      "malformed message from retimed: %s", fe.msg);
-		if (m.kind == RT_RPC_MSG_EVENT) {
+		if (m.kind == RT_RPC_MSG_EVENT && is_our_progress(&m, want)) {
+			c->progress_seen = 1;
+			if (c->progress_cb)
+				c->progress_cb(c->progress_data,
+					       json_object_get(m.root, "params"));
+			rt_rpc_msg_clear(&m);
+		} else if (m.kind == RT_RPC_MSG_EVENT) {
 			r = queue_event(c, m.root);
 			rt_rpc_msg_clear(&m);
 			if (r < 0)
@@ -412,6 +430,21 @@ static int remote_error(const struct rt_rpc_msg *m,
 	return -EREMOTEIO;
 }
 
+/* Best effort, a notification (no reply): the daemon stops call want if
+ * it is a long one still running or queued. */
+static void send_cancel(rt_client *c, int64_t want)
+{
+	json_t *p = json_pack("{s:I}", "id", (json_int_t)want);
+	char *line = NULL;
+	size_t len;
+
+	/* The line takes p. */
+	if (p && rt_rpc_notification_line("cancel", p, &line, &len) == 0 &&
+	    send_line(c, line, len, deadline_of(100), NULL) == -ETIMEDOUT)
+		c->broken = -ETIMEDOUT;	/* a part line: the stream is lost */
+	free(line);
+}
+
 /* Reads until the reply with id want, the deadline or EOF. */
 static int wait_reply(rt_client *c, const char *method, int64_t want,
 		      int64_t deadline, int timeout_ms, struct rt_rpc_msg *ret,
@@ -420,9 +453,12 @@ static int wait_reply(rt_client *c, const char *method, int64_t want,
 	int r;
 
 	for (;;) {
+		c->progress_seen = 0;
 		r = take_lines(c, want, ret, err);
 		if (r != 0)
 			return r;
+		if (c->progress_seen)
+			deadline = deadline_of(timeout_ms);
 		if (c->eof)
 			return broken(c, err, -ECONNRESET,
 				      "retimed closed the connection (during '%s')",
@@ -430,10 +466,12 @@ static int wait_reply(rt_client *c, const char *method, int64_t want,
 		r = wait_fill(c, deadline, err);
 		if (r < 0)
 			return r;
-		if (r == 0)
+		if (r == 0) {
+			send_cancel(c, want);
 			return client_fail(err, -ETIMEDOUT,
 					"no answer from retimed to '%s' within %d ms",
 					method, timeout_ms);
+		}
 	}
 }
 
@@ -596,6 +634,13 @@ void rt_client_set_timeout(rt_client *c, int timeout_ms)
 }
 
 /* ---- events ---- */
+
+void rt_client_on_progress(rt_client *c, rt_client_progress_cb cb,
+			   void *userdata)
+{
+	c->progress_cb = cb;
+	c->progress_data = userdata;
+}
 
 void rt_client_on_event(rt_client *c, rt_client_event_cb cb, void *userdata)
 {

@@ -27,6 +27,10 @@ struct rt_client {
 	size_t		ev_n;
 	size_t		max_events;
 	uint64_t	dropped;	/* events lost to a full ring */
+	rt_client_progress_cb progress_cb;
+	void		*progress_data;
+	int		progress_seen;	/* event.progress for the call waited
+					 * on: its deadline starts again */
 };
 
 /* Fills err (code 0, the formatted sentence, no data) and returns r. */

@@ -217,6 +217,21 @@ int rt_client_take_delete(rt_client *c, const char *id,
 	return call_build(c, "take.delete", &b, "deleted", NULL, err);
 }
 
+int rt_client_cancel(rt_client *c, int64_t request_id, int *ret_cancelled,
+		     struct rt_client_error *err)
+{
+	struct build b = build_start(err);
+	json_t *v = NULL;
+	int r;
+
+	put_int(&b, "id", &request_id);
+	r = call_build(c, "cancel", &b, "cancelled", &v, err);
+	if (r == 0 && ret_cancelled)
+		*ret_cancelled = json_is_true(v);
+	json_decref(v);
+	return r;
+}
+
 int rt_client_take_export(rt_client *c, const char *id, char **ret_csv,
 			  json_t **ret_meta, struct rt_client_error *err)
 {

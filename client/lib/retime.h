@@ -96,9 +96,12 @@ RT_CLIENT_API int rt_client_has_capability(const rt_client *c,
 RT_CLIENT_API void rt_client_set_timeout(rt_client *c, int timeout_ms);
 
 /* Any method: params stolen (NULL = none); *ret_result a new reference.
- * timeout_ms 0 = the client's default, < 0 = forever. After -ETIMEDOUT
- * the connection stays usable (the late reply is recognised by its id and
- * dropped), unless the request itself could be sent only in part; after
+ * timeout_ms 0 = the client's default, < 0 = forever; each event.progress
+ * of the call starts it again (rt_client_on_progress). After -ETIMEDOUT
+ * the client sends the daemon "cancel" for the call (a long one gives up:
+ * a timed-out take.import leaves no take) and the connection stays usable
+ * (the late reply is recognised by its id and dropped), unless the
+ * request itself could be sent only in part; after
  * that, -ECONNRESET, -EPROTO or -EMSGSIZE it is broken and every later
  * call fails with -ENOTCONN. */
 RT_CLIENT_API int rt_client_call(rt_client *c, const char *method,
@@ -127,6 +130,15 @@ RT_CLIENT_API int rt_client_unsubscribe(rt_client *c, unsigned events,
  * params borrowed for the duration of the callback. */
 typedef void (*rt_client_event_cb)(void *userdata, const char *method,
 				   const json_t *params);
+
+/* event.progress of the call being waited on (docs/protocol.md,
+ * "Progress": {id, done, total, rate, elapsed_s}), called from inside
+ * rt_client_call; params borrowed. Each one also starts the call's
+ * timeout again: a long import that moves never times out. */
+typedef void (*rt_client_progress_cb)(void *userdata, const json_t *params);
+RT_CLIENT_API void rt_client_on_progress(rt_client *c,
+					 rt_client_progress_cb cb,
+					 void *userdata);
 
 /* Sets (or with NULL removes) the callback rt_client_dispatch() calls. */
 RT_CLIENT_API void rt_client_on_event(rt_client *c, rt_client_event_cb cb,
@@ -206,6 +218,13 @@ RT_CLIENT_API int rt_client_take_rename(rt_client *c, const char *id,
 					struct rt_client_error *err);
 RT_CLIENT_API int rt_client_take_delete(rt_client *c, const char *id,
 					struct rt_client_error *err);
+/* "cancel": this connection's long call request_id gives up (what
+ * rt_client_call does itself after a timeout, as a notification).
+ * *ret_cancelled (may be NULL): 1 when such a call was running or
+ * queued. */
+RT_CLIENT_API int rt_client_cancel(rt_client *c, int64_t request_id,
+				   int *ret_cancelled,
+				   struct rt_client_error *err);
 /* *ret_csv: the signal CSV (free()); *ret_meta (may be NULL): TakeMeta. */
 RT_CLIENT_API int rt_client_take_export(rt_client *c, const char *id,
 					char **ret_csv, json_t **ret_meta,

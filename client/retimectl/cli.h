@@ -142,6 +142,20 @@ void ctl_print_params(void);
 
 /* "retimectl: " + formatted text + newline, on stderr. */
 void ctl_err(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+
+/* progress.c: a progress line on a terminal (stderr), else nothing. */
+struct ctl_progress {
+	const char	*what;		/* the line's head: the file */
+	int		on;
+	int		shown;
+	double		t0;
+	double		last;
+};
+void ctl_progress_init(struct ctl_progress *p, const char *what, int quiet);
+/* total 0 = unknown; rate <= 0: measured here. */
+void ctl_progress_show(struct ctl_progress *p, unsigned long long done,
+		       unsigned long long total, double rate);
+void ctl_progress_end(struct ctl_progress *p);
 /* Same, for a usage error, with a pointer to the subcommand's help;
  * returns CTL_EXIT_USAGE. */
 int ctl_usage(const char *cmd, const char *fmt, ...)

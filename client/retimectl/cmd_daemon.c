@@ -366,10 +366,20 @@ static int csv_names(const struct ctl_dopts *o, const char *text, size_t len,
 	return 0;
 }
 
+/* The daemon's event.progress for the import (rt_client_on_progress). */
+static void import_progress(void *ctx, const json_t *p)
+{
+	ctl_progress_show(ctx,
+			  (unsigned long long)json_integer_value(json_object_get(p, "done")),
+			  (unsigned long long)json_integer_value(json_object_get(p, "total")),
+			  json_number_value(json_object_get(p, "rate")));
+}
+
 static int import_file(rt_client *c, const struct ctl_dopts *o,
 		       struct rt_client_take_import *a, json_t **ret,
 		       struct rt_client_error *err)
 {
+	struct ctl_progress pr;
 	struct rt_fmt_err fe = { 0 };
 	struct rt_csv_meta meta;
 	char *text = NULL, *abs = NULL;
@@ -401,7 +411,15 @@ static int import_file(rt_client *c, const struct ctl_dopts *o,
 		}
 		a->path = abs;
 	}
+	if (a->path) {
+		ctl_progress_init(&pr, o->pos[0], o->json);
+		rt_client_on_progress(c, import_progress, &pr);
+	}
 	r = rt_client_take_import(c, a, ret, err);
+	if (a->path) {
+		rt_client_on_progress(c, NULL, NULL);
+		ctl_progress_end(&pr);
+	}
 	free(text);
 	free(abs);
 	if (r < 0 && a->csv)

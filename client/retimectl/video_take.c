@@ -138,14 +138,25 @@ static void report(const char *path, const struct ctl_opts *o, int r)
 		ctl_err("%s: %s", path, rt_strerror(r));
 }
 
+static int show_progress(void *ctx, uint64_t done, uint64_t total)
+{
+	ctl_progress_show(ctx, done, total, 0);
+	return 0;
+}
+
 int ctl_video_extract(const struct ctl_opts *o, const char *path,
 		      struct rt_extract_table *ret)
 {
 	struct rt_extract_opts eo;
+	struct ctl_progress pr;
 	int r = ctl_video_extract_opts(o, &eo);
 
+	ctl_progress_init(&pr, path, o->quiet);
+	eo.progress = show_progress;
+	eo.progress_ctx = &pr;
 	if (r == 0)
 		r = rt_extract_file(path, &eo, ret);
+	ctl_progress_end(&pr);
 	if (r < 0) {
 		report(path, o, r);
 		return CTL_EXIT_INPUT;

@@ -145,7 +145,7 @@ static int extract(const struct clip *c, const struct acc_setting *s,
 {
 	struct rt_extract_opts o;
 	struct rt_extract_source src = { RT_PIX_GRAY, c->w, c->h,
-					  c->fps / (double)step };
+					  c->fps / (double)step, 0 };
 	struct feed fd = { c, 0, step };
 	const struct acc_authors *a = &c->authors;
 	double t0;

@@ -80,6 +80,33 @@ def import_take(checks, path, role, label):
               % (label, chosen or "none", err or "ok"))
 
 
+def import_progress(checks, a, session):
+    """A 60 s take (3600 frames, ~3 s to analyse): the panel's progress
+    lines (Session.progress_lines) show it moving before the reply, and
+    are gone after."""
+    path = os.path.join(a.work, "long.rtv")
+    subprocess.run([os.path.join(a.build, "tests", "gen-video"), "--seconds",
+                    "60", "--seed", "3", "-o", path], check=True,
+                   stdout=subprocess.DEVNULL)
+    s = session.get()
+    lines = []
+    real_handle = session.Session._handle
+
+    def watching(self, item):
+        kind = real_handle(self, item)
+        if kind == "progress":
+            lines.extend(self.progress_lines())
+        return kind
+    session.Session._handle = watching
+    try:
+        import_take(checks, path, "NEW", "long.rtv")
+    finally:
+        session.Session._handle = real_handle
+    checks.ok(len(lines) >= 1 and all("/ 3600 frames" in ln for ln in lines),
+              "the panel showed the import's progress: %r" % lines[-2:])
+    checks.ok(not s.progress_lines(), "the progress lines are gone after the import")
+
+
 def main(checks, a):
     doc = rt.read_json(os.path.join(BALL, "curves.json"))
     rt.install_addon(a.zip)
@@ -173,6 +200,8 @@ def main(checks, a):
     res, err = rt.op(bpy.ops.retimed.revert)
     checks.ok(res == {'FINISHED'} and keys(ball) == orig, "revert('EXEC_DEFAULT'): the original keys are back (%s)"
               % (err or "ok"))
+    # 5. a long video import reports its progress while it runs
+    import_progress(checks, a, session)
     session.Session.pump = real_pump
     # Every pump was the add-on's own (inside the operators): the script
     # made none, so this is what a batch tool gets.

@@ -323,12 +323,17 @@ static void remote_errors_carry_code_message_data(void **state)
 
 static void s_late(struct fake *f, int fd)
 {
-	char *id1, *id2;
+	char *id1, *id2, *idc;
 
 	do_hello(f, fd);
 	id1 = expect(f, fd, "take.list");
 	sleep_ms(300);		/* the client gave up after 100 ms */
 	reply(fd, id1, "{\"takes\":[]}");
+	/* ... and said so: a cancel notification (no id) for it. */
+	idc = expect(f, fd, "cancel");
+	if (idc)
+		fake_fail(f, "cancel has an id: %s", idc);
+	free(idc);
 	id2 = expect(f, fd, "status");
 	reply(fd, id2, "{\"clients\":2}");
 	free(id1);

@@ -193,7 +193,7 @@ static void a_stop_lands_on_its_samples(void **state)
 {
 	(void)state;
 	const double h = 1.0 / 60;
-	struct rt_extract_source src = { RT_PIX_GRAY, W, H, 60 };
+	struct rt_extract_source src = { RT_PIX_GRAY, W, H, 60, 0 };
 	struct rt_extract_opts o;
 	struct rt_extract_sample s[32];
 	static uint8_t img[W * H];
@@ -238,7 +238,7 @@ static void a_stop_lands_on_its_samples(void **state)
 /* The small extractor of the skipped-frame tests: ultrafast, 96 wide. */
 static rt_extractor *small_extractor(enum rt_pixfmt fmt)
 {
-	struct rt_extract_source src = { fmt, W, H, 60 };
+	struct rt_extract_source src = { fmt, W, H, 60, 0 };
 	struct rt_extract_opts o;
 	rt_extractor *x = NULL;
 
@@ -465,7 +465,7 @@ static int stuck_next(void *ctx, struct rt_frame *ret)
 static void a_stuck_source_ends(void **state)
 {
 	(void)state;
-	struct rt_extract_source src = { RT_PIX_GRAY, 64, 48, 30 };
+	struct rt_extract_source src = { RT_PIX_GRAY, 64, 48, 30, 0 };
 	struct rt_extract_opts o;
 	struct rt_extract_table t = { 0 };
 	long calls = 0;
@@ -501,7 +501,7 @@ static void errors(void **state)
 	(void)state;
 	struct rt_extract_opts o;
 	struct rt_extract_table t = { 0 };
-	struct rt_extract_source src = { RT_PIX_GRAY, 100, 100, 30 };
+	struct rt_extract_source src = { RT_PIX_GRAY, 100, 100, 30, 0 };
 	rt_extractor *x = NULL;
 
 	rt_extract_opts_default(&o);

@@ -229,9 +229,12 @@ class Connection:
             raise _translate(e, self.path)
         self.server_info = self._c.server_info or {}
 
-    def call(self, method, params=None, timeout=None):
+    def call(self, method, params=None, timeout=None, on_progress=None):
+        """on_progress(params): the call's event.progress, on this thread
+        (the client's own doc)."""
         try:
-            return self._c.call(method, params or {}, timeout=timeout)
+            return self._c.call(method, params or {}, timeout=timeout,
+                                on_progress=on_progress)
         except Exception as e:
             raise _translate(e, self.path)
 

@@ -175,6 +175,8 @@ def _make(space):
             f = min(1.0, abs(v) / peak) if isinstance(v, (int, float)) else 0.0
             what = props.column_label(c)
             _meter(col, f, what if isinstance(v, (int, float)) else "%s: no signal" % what)
+            for line in s.progress_lines():
+                col.label(text=line, icon=_i('TIME'))
             # Only what needs attention: outcomes show in Last Retime and
             # in the status bar.
             for level, text in list(s.messages)[-1:]:

@@ -101,15 +101,19 @@ class _Worker(threading.Thread):
         fresh = self.conn is None
         if fresh:
             self._open()
+        def on_progress(p):
+            self.s._post(("progress", job, p))
         try:
-            return self.conn.call(job.method, job.params, timeout=job.timeout)
+            return self.conn.call(job.method, job.params, timeout=job.timeout,
+                                  on_progress=on_progress)
         except RetimedError as e:
             if e.code != client_adapter.NO_DAEMON or fresh \
                     or job.method not in _RETRY_SAFE:
                 raise
             self._drop()
             self._open()
-            return self.conn.call(job.method, job.params, timeout=job.timeout)
+            return self.conn.call(job.method, job.params, timeout=job.timeout,
+                                  on_progress=on_progress)
 
     def _open(self):
         self.conn = self.s._connect(self.name)
@@ -169,6 +173,7 @@ class Session:
         self.peaks = {}              # column -> decaying peak, for meters
         self.takes = []              # TakeMeta dicts, oldest first
         self.messages = collections.deque(maxlen=8)   # (level, text)
+        self.progress = {}           # Job -> its event.progress params
         self.listeners = LISTENERS   # fn(kind) on the main thread
         self.tickers = TICKERS       # fn() every pump (recording, retime)
         self._last_status = 0.0
@@ -219,6 +224,21 @@ class Session:
         self._status()
         self.request("take.list", on_done=self._on_takes, on_error=lambda e: None)
 
+    def progress_lines(self):
+        """One line per long call that reports progress (take.import of a
+        video): "take.import: 2300 / 5400 frames (43 %), 1100 frames/s"."""
+        out = []
+        for job, p in list(self.progress.items()):
+            done, total = int(p.get("done") or 0), p.get("total")
+            rate = float(p.get("rate") or 0.0)
+            if total:
+                out.append("%s: %d / %d frames (%.0f %%), %.0f frames/s"
+                           % (job.method, done, int(total),
+                              100.0 * done / max(1, int(total)), rate))
+            else:
+                out.append("%s: %d frames, %.0f frames/s" % (job.method, done, rate))
+        return out
+
     def note(self, level, text):
         """A message for the panel (level: INFO, WARNING, ERROR), printed
         too so background runs and logs show it."""
@@ -259,9 +279,13 @@ class Session:
 
     def _handle(self, item):
         kind = item[0]
+        if kind == "progress":
+            self.progress[item[1]] = item[2]
+            return "progress"
         if kind == "done":
             job = item[1]
             job.finished = True
+            self.progress.pop(job, None)
             cb = job.on_done if job.error is None else job.on_error
             if job.error is not None and cb is None:
                 self.note("ERROR", job.error.user_message())

@@ -160,6 +160,7 @@ class Client:
         self._ids = itertools.count(1)
         self._cond = threading.Condition()
         self._pending = collections.OrderedDict()   # id -> reply or None
+        self._progress = {}     # id -> its newest event.progress params
         self._events = collections.deque(maxlen=max_events)
         self._io_lock = threading.Lock()      # whoever reads the socket
         self._send_lock = threading.Lock()
@@ -339,6 +340,13 @@ class Client:
         return msg
 
     def _route(self, msg):
+        if msg.get("method") == "event.progress":
+            rid = msg.get("params", {}).get("id")
+            with self._cond:
+                if rid in self._pending:    # the call's, not an event
+                    self._progress[rid] = msg["params"]
+                    self._cond.notify_all()
+                    return
         if "method" in msg:
             ev = Event(msg["method"], msg.get("params", {}))
             if self._on_event is not None and \
@@ -434,12 +442,22 @@ class Client:
         with self._cond:
             return self._pending.get(rid)
 
-    def _wait(self, rid, deadline, method, timeout):
+    def _wait(self, rid, deadline, method, timeout, on_progress=None):
         while True:
             with self._cond:
                 msg = self._pending.get(rid)
                 if msg is not None:
                     return msg
+                prog = self._progress.pop(rid, None)
+            if prog is not None:
+                # The call moves: its timeout starts again.
+                if deadline is not None:
+                    deadline = time.monotonic() + timeout
+                if on_progress is not None:
+                    on_progress(prog)
+            with self._cond:
+                if self._pending.get(rid) is not None or rid in self._progress:
+                    continue
                 if self._broken is not None:
                     raise type(self._broken)("%s (during '%s')" %
                                              (self._broken, method))
@@ -462,11 +480,16 @@ class Client:
             finally:
                 self._io_lock.release()
 
-    def call(self, method, params=None, timeout=None):
+    def call(self, method, params=None, timeout=None, on_progress=None):
         """Calls any method: params a dict or None; returns the result.
-        timeout: seconds (None = the client's default). Raises RPCError
-        (a subclass per code), Timeout, ConnectionClosed, ProtocolError,
-        ValueError (params not JSON: NaN, infinity, other types)."""
+        timeout: seconds (None = the client's default), started again by
+        each event.progress of the call; on_progress(params) is called
+        with them ({id, done, total, rate, elapsed_s}) on this thread.
+        After a Timeout the daemon is sent "cancel" for the call: a long
+        one gives up (a timed-out take.import leaves no take). Raises
+        RPCError (a subclass per code), Timeout, ConnectionClosed,
+        ProtocolError, ValueError (params not JSON: NaN, infinity, other
+        types)."""
         self._check()
         rid = next(self._ids)
         req = {"jsonrpc": "2.0", "id": rid, "method": method}
@@ -480,14 +503,28 @@ class Client:
             self._pending[rid] = None
         try:
             self._send(line, deadline)
-            msg = self._wait(rid, deadline, method, t)
+            msg = self._wait(rid, deadline, method, t, on_progress)
+        except Timeout:
+            self._cancel(rid)
+            raise
         finally:
             with self._cond:
                 self._pending.pop(rid, None)
+                self._progress.pop(rid, None)
         if "error" in msg:
             e = msg["error"]
             raise rpc_error(e["code"], e["message"], e.get("data"), method)
         return msg["result"]
+
+    def _cancel(self, rid):
+        """Best effort: a notification, never waited on."""
+        line = json.dumps({"jsonrpc": "2.0", "method": "cancel",
+                           "params": {"id": rid}},
+                          separators=(",", ":")).encode("utf-8") + b"\n"
+        try:
+            self._send(line, time.monotonic() + 0.1)
+        except RetimedError:
+            pass
 
     # ---- events, poll style ----
 
@@ -587,19 +624,27 @@ class Client:
     def take_delete(self, take_id):
         return self.call("take.delete", {"id": take_id})["deleted"]
 
+    def cancel(self, request_id):
+        """This connection's long call request_id gives up (call() does it
+        itself after a Timeout); True when such a call was found."""
+        return self.call("cancel", {"id": request_id})["cancelled"]
+
     def take_export(self, take_id):
         """{"csv": signal CSV text, "meta": TakeMeta}."""
         return self.call("take.export", {"id": take_id})
 
     def take_import(self, name, role, path=None, csv=None, frame_at_t0=None,
-                    scene_fps=None, rois=None, timeout=None):
+                    scene_fps=None, rois=None, timeout=None,
+                    on_progress=None):
         """A take from a file the *daemon* opens (path: with this client's
         rights, docs/protocol.md) or CSV text (csv). For a CSV on this
-        machine, import_csv() reads it here."""
+        machine, import_csv() reads it here. on_progress(params): the
+        video's analysis as it goes (call())."""
         return self.call("take.import", _drop_none({
             "name": name, "role": role, "path": path, "csv": csv,
             "frame_at_t0": frame_at_t0, "scene_fps": scene_fps,
-            "rois": rois}), timeout=_long(timeout))["take"]
+            "rois": rois}), timeout=_long(timeout),
+            on_progress=on_progress)["take"]
 
     def import_csv(self, path, role, name=None, frame_at_t0=None,
                    scene_fps=None, timeout=None):

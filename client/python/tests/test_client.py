@@ -181,6 +181,8 @@ class ClientTest(unittest.TestCase):
             rid = f.expect("take.list")
             time.sleep(0.3)
             f.reply(rid, {"takes": ["late"]})
+            # The client gave up and said so: a cancel notification.
+            assert f.expect("cancel") is None
             f.reply(f.expect("status"), {"clients": 2})
             f.until_eof()
 
