@@ -658,26 +658,6 @@ static double both(const struct pass *ps, const double *a, const double *b,
 	return u * v > 0 ? fabs(u) + fabs(v) : 0;
 }
 
-/* Width at half height of the strongest lobe of v within rad of i, in
- * samples: how far an instant can be uncertain there. A real take's
- * bounce is 1-2 samples wide, and moving its match further only trades
- * one lobe of a biphasic impulse for another. */
-static size_t lobe_width(const double *v, size_t n, size_t i, size_t rad)
-{
-	size_t pk = i, lo, hi;
-
-	for (size_t j = i > rad ? i - rad : 0; j <= i + rad && j < n; j++)
-		if (fabs(v[j]) > fabs(v[pk]))
-			pk = j;
-	lo = hi = pk;
-	while (lo > 0 && v[lo - 1] * v[pk] > 0 &&
-	       fabs(v[lo - 1]) >= 0.5 * fabs(v[pk]))
-		lo--;
-	while (hi + 1 < n && v[hi + 1] * v[pk] > 0 &&
-	       fabs(v[hi + 1]) >= 0.5 * fabs(v[pk]))
-		hi++;
-	return hi - lo + 1;
-}
 
 static void refine_instants(const struct pass *ps, const double *a,
 			    size_t na, const double *b, size_t nb,
@@ -688,8 +668,8 @@ static void refine_instants(const struct pass *ps, const double *a,
 
 	for (size_t i = 0; i < n && rad > 0; i++) {
 		size_t k0 = m[i].path_index, best = k0;
-		size_t wa = lobe_width(a, na, ps->path[k0].x, rad);
-		size_t wb = lobe_width(b, nb, ps->path[k0].y, rad);
+		size_t wa = rt_signal_lobe_width(a, na, ps->path[k0].x, rad);
+		size_t wb = rt_signal_lobe_width(b, nb, ps->path[k0].y, rad);
 		size_t r = wa > wb ? wa : wb;
 		double score = both(ps, a, b, k0);
 		double floor_de = (1 - p->instant_de_rel) * ps->de[k0];

@@ -651,24 +651,6 @@ static double ref_height(const rt_preview *pv, size_t x)
 	return h;
 }
 
-/* Width at half height of the strongest lobe of v within rad of i, as
- * correspond.c measures it for its instants. */
-static size_t lobe_width(const double *v, size_t n, size_t i, size_t rad)
-{
-	size_t pk = i, lo, hi;
-
-	for (size_t j = i > rad ? i - rad : 0; j <= i + rad && j < n; j++)
-		if (fabs(v[j]) > fabs(v[pk]))
-			pk = j;
-	lo = hi = pk;
-	while (lo > 0 && v[lo - 1] * v[pk] > 0 &&
-	       fabs(v[lo - 1]) >= 0.5 * fabs(v[pk]))
-		lo--;
-	while (hi + 1 < n && v[hi + 1] * v[pk] > 0 &&
-	       fabs(v[hi + 1]) >= 0.5 * fabs(v[pk]))
-		hi++;
-	return hi - lo + 1;
-}
 
 static size_t dist(size_t u, size_t v)
 {
@@ -682,8 +664,8 @@ static size_t instant(const rt_preview *pv, size_t k)
 {
 	const struct rt_cell *c0 = &pv->path[k];
 	size_t nz = pv->rows - pv->ys, best = k, r;
-	size_t wa = lobe_width(pv->a, pv->n, c0->x, pv->ri);
-	size_t wb = lobe_width(pv->zr, nz, c0->y - pv->ys, pv->ri);
+	size_t wa = rt_signal_lobe_width(pv->a, pv->n, c0->x, pv->ri);
+	size_t wb = rt_signal_lobe_width(pv->zr, nz, c0->y - pv->ys, pv->ri);
 	double score = -1;
 
 	r = wa > wb ? wa : wb;

@@ -187,6 +187,23 @@ double rt_signal_std(const double *v, size_t n)
 	return sqrt(var / (double)n);
 }
 
+size_t rt_signal_lobe_width(const double *v, size_t n, size_t i, size_t rad)
+{
+	size_t pk = i, lo, hi;
+
+	for (size_t j = i > rad ? i - rad : 0; j <= i + rad && j < n; j++)
+		if (fabs(v[j]) > fabs(v[pk]))
+			pk = j;
+	lo = hi = pk;
+	while (lo > 0 && v[lo - 1] * v[pk] > 0 &&
+	       fabs(v[lo - 1]) >= 0.5 * fabs(v[pk]))
+		lo--;
+	while (hi + 1 < n && v[hi + 1] * v[pk] > 0 &&
+	       fabs(v[hi + 1]) >= 0.5 * fabs(v[pk]))
+		hi++;
+	return hi - lo + 1;
+}
+
 static int cmp_dbl(const void *pa, const void *pb)
 {
 	double x = *(const double *)pa, y = *(const double *)pb;

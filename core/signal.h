@@ -77,6 +77,12 @@ int rt_signal_derivative(const double *t_s, const double *v, size_t n,
  * zeros (std 0 is not an error: it simply carries no impulse). */
 void rt_signal_zscore(double *v, size_t n);
 
+/* Width at half height (samples) of the strongest lobe of v within rad
+ * of i (i < n): how far an impulse instant can be uncertain there. A real
+ * take's bounce is 1-2 samples wide, and moving a match further only
+ * trades one lobe of a biphasic impulse for another. O(rad + width). */
+size_t rt_signal_lobe_width(const double *v, size_t n, size_t i, size_t rad);
+
 /* Robust noise level of a z-scored take: impulses are sparse, so the
  * median absolute value is the noise's (1.4826 MAD for a Gaussian).
  * tmp holds n doubles of scratch. O(n log n). */
