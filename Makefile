@@ -52,6 +52,7 @@ BASE_SRC    := $(wildcard base/*.c)
 CORE_SRC    := $(wildcard core/*.c)
 FORMATS_SRC := $(wildcard formats/*.c)
 VISION_SRC  := $(wildcard vision/*.c) $(wildcard vision/*.cpp)
+ANALYSIS_SRC := $(wildcard analysis/*.c)
 CAPTURE_SRC := $(wildcard capture/*.c) \
 	       $(if $(filter 1,$(WITH_LIBCAMERA)),$(wildcard capture/*.cpp))
 VV4L2_SRC   := $(wildcard tests/vv4l2/*.c)
@@ -72,10 +73,12 @@ obj = $(patsubst %.cpp,$(BUILD)/obj/%.o,$(patsubst %.c,$(BUILD)/obj/%.o,$(1)))
 LIB_CORE    := $(BUILD)/libretime-core.a
 LIB_FORMATS := $(BUILD)/libretime-formats.a
 LIB_VISION  := $(BUILD)/libretime-vision.a
+LIB_ANALYSIS := $(BUILD)/libretime-analysis.a
 LIB_CAPTURE := $(BUILD)/libretime-capture.a
 VV4L2_SO    := $(BUILD)/libvv4l2.so
 # Everything a program of ours may link, highest layer first.
-LIBS_ALL     = $(LIB_CAPTURE) $(LIB_VISION) $(LIB_FORMATS) $(LIB_CORE)
+LIBS_ALL     = $(LIB_CAPTURE) $(LIB_ANALYSIS) $(LIB_VISION) $(LIB_FORMATS) \
+	       $(LIB_CORE)
 RETIMECTL   := $(BUILD)/retimectl
 UNIT_BINS   := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(UNIT_SRC))
 BENCH_BIN   := $(BUILD)/tests/bench
@@ -163,7 +166,7 @@ install: install-client
 # ---- end protocol/ and client library ----
 
 # ---- daemon/ (retimed), systemd/, install of both ----
-# retimed links protocol/, capture/, vision/, formats/, core/ (never the
+# retimed links protocol/, capture/, analysis/, vision/, formats/, core/ (never the
 # client library), inih (retimed.conf) and libsystemd (sd_notify,
 # sd_listen_fds). Units, sysusers.d/tmpfiles.d entries and man pages are
 # installed under PREFIX; ExecStart follows SBINDIR.
@@ -185,7 +188,7 @@ $(BUILD)/obj/daemon/%.o: daemon/%.c
 	$(Q)$(CC) $(RT_CFLAGS) $(call pc_cflags,$(DAEMON_PKGS)) -c $< -o $@
 
 $(RETIMED): $(call obj,$(DAEMON_SRC)) $(LIB_PROTOCOL) $(LIB_CAPTURE) \
-		$(LIB_VISION) $(LIB_FORMATS) $(LIB_CORE)
+		$(LIB_ANALYSIS) $(LIB_VISION) $(LIB_FORMATS) $(LIB_CORE)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CXX) $(RT_LDFLAGS) -o $@ $^ $(call pc_libs,$(DAEMON_PKGS)) $(LINK_LIBS)
 
@@ -269,6 +272,10 @@ $(LIB_FORMATS): $(call obj,$(FORMATS_SRC))
 	$(Q)rm -f $@ && ar rcs $@ $^
 
 $(LIB_VISION): $(call obj,$(VISION_SRC))
+	@mkdir -p $(dir $@)
+	$(Q)rm -f $@ && ar rcs $@ $^
+
+$(LIB_ANALYSIS): $(call obj,$(ANALYSIS_SRC))
 	@mkdir -p $(dir $@)
 	$(Q)rm -f $@ && ar rcs $@ $^
 
@@ -553,7 +560,7 @@ $(FUZZ_BIN_DIR)/fuzz_protocol $(FUZZ_BIN_DIR)/fuzz_curves_json \
 	$(Q)$(FUZZ_LINK) -o $@ $^ $(call pc_libs,jansson) -lm
 
 $(FUZZ_BIN_DIR)/fuzz_jpeg: $(FUZZ_OBJ)/fuzz_jpeg.o $(LIB_CAPTURE) \
-		$(LIB_VISION) $(LIB_CORE)
+		$(LIB_ANALYSIS) $(LIB_VISION) $(LIB_CORE)
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(FUZZ_LINK) -o $@ $^ $(call pc_libs,libturbojpeg)
@@ -570,7 +577,7 @@ $(FUZZ_BIN_DIR)/daemon_main.o: $(BUILD)/obj/daemon/main.o
 	@mkdir -p $(dir $@)
 	$(Q)objcopy --redefine-sym main=rtd_daemon_main $< $@
 
-FUZZ_DAEMON_LIBS = $(LIB_PROTOCOL) $(LIB_CAPTURE) $(LIB_VISION) \
+FUZZ_DAEMON_LIBS = $(LIB_PROTOCOL) $(LIB_CAPTURE) $(LIB_ANALYSIS) $(LIB_VISION) \
 		   $(LIB_FORMATS) $(LIB_CORE)
 $(FUZZ_BIN_DIR)/fuzz_daemon: $(FUZZ_OBJ)/fuzz_daemon.o \
 		$(filter-out %/main.o,$(call obj,$(DAEMON_SRC))) \

@@ -96,6 +96,8 @@ void rt_capture_base_init(rt_capture *c, const struct rt_capture_ops *ops,
 	if (!(c->cfg.fps > 0))
 		c->cfg.fps = 60;
 	c->info.kind = kind;
+	/* Cameras pace themselves; a file only when asked to. */
+	c->info.realtime = kind != RT_CAPTURE_FILE || c->cfg.realtime;
 	c->started = 0;
 	c->held = NULL;
 }

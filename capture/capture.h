@@ -80,6 +80,9 @@ struct rt_capture_info {
 	uint64_t	reopens;	/* successful reopen after unplug */
 	size_t		max_frame_size;	/* largest frame it can deliver, bytes
 					 * (for callers that preallocate copies) */
+	int		realtime;	/* 1: frames come at their own pace (a
+					 * camera, a paced file); 0: as fast
+					 * as they are read (a file unpaced) */
 };
 
 /* Defaults: AUTO, "/dev/video0", 1280x720 MJPEG at 60 fps, 16 buffers,

@@ -1,17 +1,14 @@
-/* extract.c: frames to impulse signals (extract.h): decode (vision/decode)
- * -> flow means per ROI (vision/flow) -> derivatives on timestamps
- * (core/stream) -> samples, and the whole-take driver that collects them
- * into a table.
+/* extract.c: frames to impulse signals (extract.h): the one analyser
+ * (analysis/analyser.h: decode, glitch hold, flow, per-ROI means, dates
+ * and gaps) and its derivative stage (analysis/deriv.h) driven frame by
+ * frame, and the whole-take driver that collects the samples into a
+ * table. The live analysis thread (live.c) drives the same analyser, so a
+ * replay and its file give the same samples.
  *
- * Layout: an extractor owns one decoder, one flow and one stream, all
- * sized at creation; pushing a frame allocates nothing. Stream channels
- * are, per ROI, (m, vy, vx), so channel 3i + c is column 1 + 3i + c and
- * column 0 (`s`) repeats channel 0. Samples lag frames by three: one for
- * the glitch test (vision/glitch.h: a decoded frame waits for the next
- * one, which tells a damaged picture from motion; a glitch is dropped,
- * counted in info.damaged, and the pair across it flagged as a gap), one
- * for the flow pair, one for the central difference; the pair each
- * pending sample came from is kept in a ring of 4.
+ * Layout: an extractor owns one analyser and one derivative stage, both
+ * sized at creation; pushing a frame allocates nothing. Samples lag
+ * frames by three: one for the glitch test, one for the flow pair, one
+ * for the central difference.
  * Files are read through the capture file backend (capture.h, kind FILE:
  * recorded takes and any video OpenCV reads), the frames a camera or a
  * replay gives taking the same path as offline ones.
@@ -24,42 +21,26 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "analysis/analyser.h"
+#include "analysis/deriv.h"
 #include "base/rt_err.h"
 #include "base/rt_file.h"
 #include "capture/capture.h"
 #include "capture/extract.h"
 #include "capture/rtv.h"
-#include "core/stream.h"
-#include "vision/decode.h"
-#include "vision/glitch.h"
 #include "vision/video.h"
 
-#define PAIR_RING 4
 
 struct rt_extractor {
 	struct rt_extract_info info;
-	rt_decoder	*dec;
-	rt_flow		*flow;
-	struct rt_stream stream;
+	rt_analyser	*an;
+	struct rt_deriv	deriv;
 	size_t		n_roi;
 	size_t		n_cols;
 	char		names[RT_EXTRACT_MAX_COLS][RT_EXTRACT_NAME_MAX];
 	int		have_first;
 	int64_t		t0_us;		/* first frame's timestamp */
-	int64_t		last_in_us;	/* the last frame given, for order */
-	int64_t		prev_us;	/* the flow's previous image's */
-	struct rt_gray	last;		/* the flow's previous image */
-	struct rt_gray	held;		/* decoded, waiting for the next */
-	int		have_last;
-	int		have_held;
-	int64_t		held_us;
-	uint64_t	held_frame;
 	uint32_t	seq0;		/* first frame's sequence number */
-	uint64_t	prev_frame;	/* previous frame's number */
-	uint64_t	pair_frame[PAIR_RING];
-	uint8_t		pair_gap[PAIR_RING];	/* interval > 1.5 periods */
-	uint64_t	n_pairs;	/* pushed into the stream */
-	uint64_t	n_out;		/* samples handed out */
 };
 
 void rt_extract_opts_default(struct rt_extract_opts *o)
@@ -105,25 +86,6 @@ int rt_extract_parse_roi(const char *text, struct rt_roi *ret)
 	    parse_rect(eq + 1, &r) < 0 || rt_roi_check(&r) < 0)
 		return -EINVAL;
 	*ret = r;
-	return 0;
-}
-
-/* The analysis size for a source, per extract.h. */
-static int analysis_size(const struct rt_extract_opts *o,
-			 const struct rt_extract_source *src, uint32_t *ret_w,
-			 uint32_t *ret_h)
-{
-	uint32_t w = o->width ? o->width : RT_EXTRACT_DEFAULT_WIDTH;
-	uint32_t h = o->height;
-
-	if (!o->width && w > src->width)
-		w = src->width;
-	if (!h)
-		h = (uint32_t)llround((double)src->height * w / src->width);
-	if (w == 0 || h == 0 || w > src->width || h > src->height)
-		return -EINVAL;
-	*ret_w = w;
-	*ret_h = h;
 	return 0;
 }
 
@@ -191,29 +153,26 @@ static int check_opts(const struct rt_extract_opts *o,
 static int build(struct rt_extractor *x, const struct rt_extract_opts *o,
 		 const struct rt_extract_source *src)
 {
-	struct rt_roi rois[RT_FLOW_MAX_ROIS];
-	uint32_t w, h;
-	int r = analysis_size(o, src, &w, &h);
+	struct rt_analyser_config ac = {
+		/* enum rt_decode_fmt has enum rt_pixfmt's values (decode.h). */
+		.fmt = (enum rt_decode_fmt)src->fmt, .width = src->width,
+		.height = src->height, .fps = src->fps,
+		.analysis_width = o->width, .analysis_height = o->height,
+		.preset = o->preset,
+	};
+	int r;
 
-	if (r < 0)
-		return r;
-	x->n_roi = gather_rois(o, rois);
-	if (!names_unique(rois, x->n_roi))
+	x->n_roi = gather_rois(o, ac.rois);
+	ac.n_rois = x->n_roi;
+	if (!names_unique(ac.rois, x->n_roi))
 		return -EINVAL;
-	name_columns(x, rois);
-	x->info = (struct rt_extract_info){ .src = *src, .width = w,
-					    .height = h, .preset = o->preset };
-	/* enum rt_decode_fmt has enum rt_pixfmt's values (decode.h). */
-	r = rt_decoder_new((enum rt_decode_fmt)src->fmt, src->width,
-			   src->height, w, h, &x->dec);
-	x->last = (struct rt_gray){ malloc((size_t)w * h), w, h };
-	x->held = (struct rt_gray){ malloc((size_t)w * h), w, h };
-	if (r == 0 && (!x->last.data || !x->held.data))
-		r = -ENOMEM;
+	name_columns(x, ac.rois);
+	x->info = (struct rt_extract_info){ .src = *src, .preset = o->preset };
+	r = rt_analyser_size(&ac, &x->info.width, &x->info.height);
 	if (r == 0)
-		r = rt_flow_new(o->preset, w, h, rois, x->n_roi, &x->flow);
-	if (r == 0)	/* gaps come from the pairs, see to_sample() */
-		r = rt_stream_init(&x->stream, 3 * x->n_roi, 0);
+		r = rt_analyser_new(&ac, &x->an);
+	if (r == 0)
+		r = rt_deriv_init(&x->deriv, x->n_roi);
 	return r;
 }
 
@@ -241,10 +200,7 @@ void rt_extractor_free(rt_extractor *x)
 {
 	if (!x)
 		return;
-	rt_decoder_free(x->dec);
-	rt_flow_free(x->flow);
-	free(x->last.data);
-	free(x->held.data);
+	rt_analyser_free(x->an);
 	free(x);
 }
 
@@ -257,64 +213,13 @@ size_t rt_extractor_columns(const rt_extractor *x,
 
 void rt_extractor_get_info(const rt_extractor *x, struct rt_extract_info *ret)
 {
+	struct rt_analyser_stats st;
+
+	rt_analyser_get_stats(x->an, &st);
 	*ret = x->info;
-}
-
-/* 1 when pair i exists and spans more than 1.5 nominal periods. */
-static int pair_gap(const struct rt_extractor *x, uint64_t i)
-{
-	return i < x->n_pairs && x->pair_gap[i % PAIR_RING];
-}
-
-/* A derivative sample of the stream to an extract sample. Sample j is
- * computed from pairs j - 1, j and j + 1 (all still in the ring), so a
- * drop in any of them flags it. The stream's own flag is not used: it
- * sees the pairs' midpoints, whose spacing a single drop only stretches
- * to 1.5 periods, the threshold itself. */
-static void to_sample(struct rt_extractor *x,
-		      const struct rt_stream_sample *s,
-		      struct rt_extract_sample *ret)
-{
-	uint64_t j = x->n_out;
-
-	ret->t_s = s->t_s;
-	ret->frame = x->pair_frame[j % PAIR_RING];
-	ret->gap = pair_gap(x, j) || (j > 0 && pair_gap(x, j - 1)) ||
-		   pair_gap(x, j + 1);
-	ret->v[0] = s->d[0];
-	memcpy(&ret->v[1], s->d, 3 * x->n_roi * sizeof(double));
-	x->info.gaps += (uint64_t)(ret->gap != 0);
-	x->n_out++;
-}
-
-/* Flow means of one pair into the stream. */
-static int push_pair(struct rt_extractor *x, const struct rt_flow_means *m,
-		     int64_t ts_us, uint64_t frame,
-		     struct rt_extract_sample *ret)
-{
-	double v[RT_STREAM_MAX_CHANNELS];
-	double t_s = ((double)(x->prev_us - x->t0_us) +
-		      0.5 * (double)(ts_us - x->prev_us)) * 1e-6;
-	struct rt_stream_sample s;
-	int r;
-
-	for (size_t i = 0; i < x->n_roi; i++) {
-		v[3 * i] = m[i].m;
-		v[3 * i + 1] = m[i].vy;
-		v[3 * i + 2] = m[i].vx;
-	}
-	x->pair_frame[x->n_pairs % PAIR_RING] = x->prev_frame;
-	x->pair_gap[x->n_pairs % PAIR_RING] = (uint8_t)(
-		x->info.src.fps > 0 &&
-		(double)(ts_us - x->prev_us) * 1e-6 > 1.5 / x->info.src.fps);
-	r = rt_stream_push(&x->stream, t_s, v, &s);
-	if (r < 0)
-		return r == -EINVAL ? RT_ENONFINITE : r;
-	x->n_pairs++;
-	x->prev_frame = frame;
-	if (r == 1)
-		to_sample(x, &s, ret);
-	return r;
+	ret->frames = st.fed;
+	ret->damaged = st.damaged;
+	ret->gaps = x->deriv.gaps;
 }
 
 static int check_frame(const struct rt_extractor *x, const struct rt_frame *f)
@@ -323,63 +228,52 @@ static int check_frame(const struct rt_extractor *x, const struct rt_frame *f)
 	    f->fmt != x->info.src.fmt || (f->flags & RT_FRAME_ERROR) ||
 	    !f->data)
 		return RT_EINPUT;
-	if (x->have_first && f->ts_us <= x->last_in_us)
-		return -EINVAL;
 	return 0;
 }
 
-/* The held image into the flow, and the pair it ends into the stream;
- * it becomes the flow's previous image. 1 with a sample, 0, or < 0. */
-static int feed_held(struct rt_extractor *x, struct rt_extract_sample *ret)
+static void copy_sample(const struct rt_deriv_sample *d,
+			struct rt_extract_sample *ret)
 {
-	struct rt_flow_means m[RT_FLOW_MAX_ROIS];
-	struct rt_gray g;
-	int r = rt_flow_push(x->flow, &x->held, x->held_us, m);
-
-	x->have_held = 0;
-	if (r == 1)
-		r = push_pair(x, m, x->held_us, x->held_frame, ret);
-	else if (r == 0)
-		x->prev_frame = x->held_frame;
-	if (r < 0)
-		return r;
-	x->info.frames++;
-	x->prev_us = x->held_us;
-	g = x->last;		/* swap: no copy */
-	x->last = x->held;
-	x->held = g;
-	x->have_last = 1;
-	return r;
+	ret->t_s = d->t_s;
+	ret->frame = d->frame;
+	ret->gap = d->gap;
+	memcpy(ret->v, d->v, sizeof(ret->v));
 }
 
-/* The held image, now that next (NULL: none, the frames are over) came:
- * dropped when it is a glitch between the flow's previous image and
- * next, else fed. 1 with a sample, 0, or < 0. */
-static int settle_held(struct rt_extractor *x, const struct rt_gray *next,
-		       struct rt_extract_sample *ret)
+/* A pair into the derivative stage, dated from the first frame and
+ * numbered by the source's sequence numbers from the first frame's. */
+static int to_deriv(struct rt_extractor *x, const struct rt_analysis_pair *p,
+		    struct rt_extract_sample *ret)
 {
-	if (!x->have_held)
-		return 0;
-	if (next && x->have_last &&
-	    rt_glitch_frame(&x->last, &x->held, next)) {
-		x->have_held = 0;
-		x->info.damaged++;
-		return 0;
-	}
-	return feed_held(x, ret);
+	struct rt_deriv_sample d;
+	int r = rt_deriv_push(&x->deriv, p, x->t0_us,
+			      (uint64_t)(uint32_t)(p->first_sequence - x->seq0),
+			      &d);
+
+	if (r == 1)
+		copy_sample(&d, ret);
+	return r;
 }
 
 int rt_extractor_push(rt_extractor *x, const struct rt_frame *f,
 		      struct rt_extract_sample *ret)
 {
-	const struct rt_gray *img;
+	struct rt_analysis_pair p;
+	struct rt_analysis_frame af;
 	int r;
 
 	if (!x || !f || !ret)
 		return -EINVAL;
 	r = check_frame(x, f);
-	if (r == 0)
-		r = rt_decoder_run(x->dec, f->data, f->size, f->stride, &img);
+	if (r < 0) {
+		x->info.skipped++;
+		return r;
+	}
+	af = (struct rt_analysis_frame){ .data = f->data, .size = f->size,
+					 .stride = f->stride,
+					 .ts_us = f->ts_us,
+					 .sequence = f->sequence };
+	r = rt_analyser_push(x->an, &af, &p);
 	if (r == RT_EINPUT)
 		x->info.skipped++;
 	if (r < 0)
@@ -389,29 +283,22 @@ int rt_extractor_push(rt_extractor *x, const struct rt_frame *f,
 		x->t0_us = f->ts_us;
 		x->seq0 = f->sequence;
 	}
-	x->last_in_us = f->ts_us;
-	r = settle_held(x, img, ret);
-	if (r < 0)
-		return r;
-	memcpy(x->held.data, img->data, (size_t)img->width * img->height);
-	x->held_us = f->ts_us;
-	x->held_frame = (uint64_t)(uint32_t)(f->sequence - x->seq0);
-	x->have_held = 1;
-	return r;
+	return r == 1 ? to_deriv(x, &p, ret) : 0;
 }
 
 int rt_extractor_flush(rt_extractor *x, struct rt_extract_sample *ret)
 {
-	struct rt_stream_sample s;
+	struct rt_analysis_pair p;
+	struct rt_deriv_sample d;
 
 	if (!x || !ret)
 		return 0;
 	/* The held frame first (no next frame to test it against). */
-	if (x->have_held && settle_held(x, NULL, ret) == 1)
+	if (rt_analyser_settle(x->an, &p) == 1 && to_deriv(x, &p, ret) == 1)
 		return 1;
-	if (rt_stream_flush(&x->stream, &s) != 1)
+	if (rt_deriv_flush(&x->deriv, &d) != 1)
 		return 0;
-	to_sample(x, &s, ret);
+	copy_sample(&d, ret);
 	return 1;
 }
 

@@ -1,6 +1,7 @@
 /* extract.h: the impulse signals of a take, from frames to a table
  * (method.md §1): frames -> decode to the analysis size -> optical flow ->
- * per-ROI means -> time derivatives. Used offline by `retimectl signal`, by
+ * per-ROI means (analysis/analyser.h, the live pipeline's own analyser) ->
+ * time derivatives (analysis/deriv.h). Used offline by `retimectl signal`, by
  * tests and the accuracy report, and incrementally by the daemon.
  *
  * Samples: sample k comes from the frame pair (k, k+1) and is dated at the
@@ -22,22 +23,16 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "analysis/analyser.h"
+#include "analysis/deriv.h"
 #include "capture/frame.h"
 #include "vision/flow.h"
 
-/* The default (live) setting: DIS ULTRAFAST at 320 wide, measured in
- * docs/accuracy-signal.md and docs/benchmarks-vision.md. It meets the CPU
- * target (about 1.6 ms per 720p MJPEG frame) but not the fidelity targets
- * against DIS MEDIUM at full 1280x720 (mean r 0.91, 0.49 on one half-frame
- * ROI). "fine" at 256 wide meets the correlation targets (mean r 0.97, all
- * >= 0.91) for about 6 ms per frame; switching to it also needs the live
- * pipeline's own default size (capture/live.c) and the demo fixtures'
- * expectations (tests/blender) to follow. retimectl's option help and
- * docs quote these values. */
-#define RT_EXTRACT_DEFAULT_WIDTH	320
-#define RT_EXTRACT_DEFAULT_PRESET	RT_FLOW_DIS_ULTRAFAST
+/* The default setting, live and offline (analysis/analyser.h). */
+#define RT_EXTRACT_DEFAULT_WIDTH	RT_ANALYSIS_DEFAULT_WIDTH
+#define RT_EXTRACT_DEFAULT_PRESET	RT_ANALYSIS_DEFAULT_PRESET
 
-#define RT_EXTRACT_MAX_COLS	(1 + 3 * RT_FLOW_MAX_ROIS)
+#define RT_EXTRACT_MAX_COLS	RT_DERIV_MAX_COLS
 #define RT_EXTRACT_NAME_MAX	32	/* column name, with its NUL */
 #define RT_EXTRACT_ALL_FRAMES	UINT64_MAX
 
@@ -76,7 +71,7 @@ struct rt_extract_info {
 	uint64_t	skipped;	/* undecodable frames skipped */
 	uint64_t	damaged;	/* decodable, but wrong on their own
 					 * (vision/glitch.h): skipped */
-	uint64_t	gaps;		/* samples whose intervals span a drop */
+	uint64_t	gaps;		/* samples flagged as gaps */
 };
 
 struct rt_extract_sample {
@@ -84,8 +79,11 @@ struct rt_extract_sample {
 	uint64_t	frame;		/* k: the pair's first frame, counted
 					 * from the first frame used (by the
 					 * source's sequence numbers) */
-	int		gap;		/* 1: computed from a frame interval
-					 * over 1.5 nominal periods (a drop) */
+	int		gap;		/* 1: its pair or a neighbour's is a
+					 * gap (analysis/analyser.h: frames
+					 * missing, a glitch dropped, an
+					 * interval over 1.5 nominal periods,
+					 * a restart of the flow) */
 	double		v[RT_EXTRACT_MAX_COLS];
 };
 

@@ -30,33 +30,19 @@
 #define RT_LOG_TAG "live"
 #include "base/rt_err.h"
 #include "base/rt_log.h"
+#include "analysis/analyser.h"
 #include "capture/capture_int.h"
-#include "capture/extract.h"
 #include "capture/live.h"
-#include "vision/decode.h"
-#include "vision/glitch.h"
 
 #define LAT_BUCKET_US	20
 #define LAT_BUCKETS	50000	/* 1 s; beyond goes in the last bucket */
 #define MAX_EVENTS	32
-/* Frames in a row that decode with JPEG warnings before the warnings are
- * taken as this camera's habit (some pad their frames) rather than as
- * damage. */
-#define WARN_HABIT	30
 
 struct slot {
 	uint8_t		*data;
 	struct rt_frame	f;		/* f.data points at data */
 	int64_t		grab_us;	/* CLOCK_MONOTONIC when copied in */
 	uint64_t	pos;		/* push index */
-};
-
-/* A decoded frame waiting for the next one (the glitch test). */
-struct held {
-	int64_t		ts_us;
-	int64_t		grab_us;
-	uint32_t	sequence;
-	int		gap;		/* its pair spans a gap */
 };
 
 struct pending_event {
@@ -73,10 +59,7 @@ struct rt_live {
 	uint8_t		*slab;		/* every slot's bytes, one mapping */
 	size_t		slab_bytes;
 
-	rt_decoder	*dec;
-	rt_flow		*flow;
-	uint32_t	aw;
-	uint32_t	ah;
+	rt_analyser	*an;		/* the analysis thread's */
 
 	pthread_mutex_t	mu;
 	pthread_cond_t	cond;		/* work for the analysis thread */
@@ -106,23 +89,10 @@ struct rt_live {
 	uint64_t	win_frames;
 	int		fps_low;
 
-	/* Analysis-thread state. A decoded frame is held until the next one
-	 * is decoded, which tells whether it is a glitch (vision/glitch.h:
-	 * dropped, counted as a decode error) before it goes to the flow: the
-	 * price is one frame period more latency. */
-	int		have_prev;
-	uint32_t	prev_seq;
-	int64_t		in_ts_us;	/* the last frame decoded */
-	int64_t		prev_ts_us;	/* the flow's previous image's */
-	int		gap_next;	/* the next frame held spans a gap */
-	int		gap_out;	/* the next sample does */
-	struct rt_gray	last;		/* the flow's previous image */
-	struct rt_gray	img_held;
-	struct held	held;
-	int		have_last;
-	int		have_held;
-	unsigned	warn_run;	/* frames in a row with JPEG warnings */
-	int		warn_habit;	/* warnings are this camera's habit */
+	/* Analysis-thread state: the analyser (analysis/analyser.h) holds
+	 * each decoded frame until the next one tells whether it is a glitch,
+	 * one frame period more latency; its counters, as last logged. */
+	struct rt_analyser_stats an_seen;
 
 	/* Stats. */
 	atomic_uint_least64_t frames;
@@ -154,13 +124,13 @@ struct rt_live {
 void rt_live_config_default(struct rt_live_config *c)
 {
 	memset(c, 0, sizeof(*c));
-	c->preset = RT_EXTRACT_DEFAULT_PRESET;
+	c->preset = RT_ANALYSIS_DEFAULT_PRESET;
 	c->n_rois = rt_flow_default_rois(c->rois);
 	c->ring_slots = 16;
 	c->fps_window_s = 2;
 	c->fps_low_ratio = 0.9;
 	c->reopen_interval_ms = 200;
-	c->max_gap_s = 0.25;
+	c->max_gap_s = RT_ANALYSIS_MAX_GAP_S;
 }
 
 static void fill_defaults(struct rt_live_config *c)
@@ -178,29 +148,7 @@ static void fill_defaults(struct rt_live_config *c)
 	if (c->reopen_interval_ms <= 0)
 		c->reopen_interval_ms = 200;
 	if (!(c->max_gap_s > 0))
-		c->max_gap_s = 0.25;
-}
-
-/* RT_EXTRACT_DEFAULT_WIDTH wide, as offline extraction (capture/extract.h)
- * so a live take and the import of its recording agree; never upscaling;
- * height from the aspect, even. */
-static void analysis_size(const struct rt_live_config *c, uint32_t w,
-			  uint32_t h, uint32_t *ret_w, uint32_t *ret_h)
-{
-	uint32_t aw = c->analysis_width ? c->analysis_width
-					 : RT_EXTRACT_DEFAULT_WIDTH;
-	uint32_t ah = c->analysis_height;
-
-	if (aw > w)
-		aw = w;
-	if (!ah)
-		ah = (uint32_t)(((uint64_t)aw * h + w / 2) / w) & ~1u;
-	if (ah > h)
-		ah = h;
-	if (!ah)
-		ah = 1;
-	*ret_w = aw;
-	*ret_h = ah;
+		c->max_gap_s = RT_ANALYSIS_MAX_GAP_S;
 }
 
 /* ---- allocation ---- */
@@ -242,30 +190,31 @@ static void free_ring(struct rt_live *l)
 	free(l->lat);
 }
 
-static int make_vision(struct rt_live *l)
+/* The analyser for the negotiated format: the size rule, the flow and
+ * the ROIs are analysis/analyser.h's, as for offline extraction, so a
+ * live take and the import of its recording agree. */
+static int make_analyser(struct rt_live *l)
 {
 	const struct rt_capture_info *in = &l->info;
+	struct rt_analyser_config ac = {
+		/* enum rt_decode_fmt has enum rt_pixfmt's values (decode.h). */
+		.fmt = (enum rt_decode_fmt)in->fmt, .width = in->width,
+		.height = in->height, .fps = in->fps,
+		.analysis_width = l->cfg.analysis_width,
+		.analysis_height = l->cfg.analysis_height,
+		.preset = l->cfg.preset, .n_rois = l->cfg.n_rois,
+		.max_gap_s = l->cfg.max_gap_s,
+	};
+	uint32_t aw = 0, ah = 0;
 	int r;
 
-	analysis_size(&l->cfg, in->width, in->height, &l->aw, &l->ah);
-	r = rt_decoder_new((enum rt_decode_fmt)in->fmt, in->width, in->height,
-			   l->aw, l->ah, &l->dec);
-	if (r < 0) {
-		rt_log(LOG_ERR, "no decoder for %s %ux%u to %ux%u: %s",
-		       rt_pixfmt_name(in->fmt), in->width, in->height, l->aw,
-		       l->ah, rt_strerror(r));
-		return r;
-	}
-	l->last = (struct rt_gray){ malloc((size_t)l->aw * l->ah), l->aw, l->ah };
-	l->img_held = (struct rt_gray){ malloc((size_t)l->aw * l->ah), l->aw,
-				       l->ah };
-	if (!l->last.data || !l->img_held.data)
-		return -ENOMEM;
-	r = rt_flow_new(l->cfg.preset, l->aw, l->ah, l->cfg.rois,
-			l->cfg.n_rois, &l->flow);
+	memcpy(ac.rois, l->cfg.rois, sizeof(ac.rois));
+	rt_analyser_size(&ac, &aw, &ah);
+	r = rt_analyser_new(&ac, &l->an);
 	if (r < 0)
-		rt_log(LOG_ERR, "no optical flow at %ux%u: %s", l->aw, l->ah,
-		       rt_strerror(r));
+		rt_log(LOG_ERR, "no analysis of %s %ux%u at %ux%u (%s): %s",
+		       rt_pixfmt_name(in->fmt), in->width, in->height, aw, ah,
+		       rt_flow_preset_name(l->cfg.preset), rt_strerror(r));
 	return r;
 }
 
@@ -298,10 +247,10 @@ int rt_live_new(rt_capture *cap, const struct rt_live_config *cfg,
 	pthread_cond_init(&l->space_cond, NULL);
 	l->wait_when_full = l->cfg.ring_policy == RT_LIVE_RING_WAIT ||
 			    (l->cfg.ring_policy == RT_LIVE_RING_AUTO &&
-			     l->is_file && !cap->cfg.realtime);
+			     l->is_file && !l->info.realtime);
 	r = alloc_ring(l);
 	if (r == 0)
-		r = make_vision(l);
+		r = make_analyser(l);
 	if (r < 0) {
 		rt_live_free(l);
 		return r;
@@ -542,152 +491,78 @@ static void record_latency(struct rt_live *l, int64_t us)
 	pthread_mutex_unlock(&l->lat_mu);
 }
 
-/* A discontinuity the next frame's pair must report; 1 when the flow has
- * to start over (a pause too long to pair across). */
-static int note_continuity(struct rt_live *l, const struct rt_frame *f)
-{
-	if (!l->have_prev)
-		return 0;
-	if (f->sequence != l->prev_seq + 1)
-		l->gap_next = 1;
-	if ((double)(f->ts_us - l->in_ts_us) > l->cfg.max_gap_s * 1e6) {
-		l->gap_next = 1;
-		return 1;
-	}
-	return 0;
-}
-
-/* first_us: the earlier frame of the pair (the flow's previous image). */
-static void emit_sample(struct rt_live *l, const struct held *h,
-			const struct rt_flow_means *m, int64_t first_us)
+static void emit_sample(struct rt_live *l, const struct rt_analysis_pair *p)
 {
 	struct rt_live_sample out;
 	int64_t now = rt_capture_now_us();
 
 	memset(&out, 0, sizeof(out));
-	out.ts_us = h->ts_us;
-	out.sequence = h->sequence;
-	out.first_ts_us = first_us;
-	out.n_rois = l->cfg.n_rois;
-	memcpy(out.means, m, l->cfg.n_rois * sizeof(*m));
-	out.gap = l->gap_out;
-	out.latency_us = now - (l->is_file ? h->grab_us : h->ts_us);
-	l->gap_out = 0;
+	out.ts_us = p->ts_us;
+	out.sequence = p->sequence;
+	out.first_ts_us = p->first_ts_us;
+	out.mid_us = p->mid_us;
+	out.n_rois = p->n_rois;
+	memcpy(out.means, p->means, p->n_rois * sizeof(*p->means));
+	out.gap = p->gap;
+	/* tag: the grab time (a file's stamps are from another clock). */
+	out.latency_us = now - (l->is_file ? p->tag : p->ts_us);
 	record_latency(l, out.latency_us);
 	atomic_fetch_add(&l->samples, 1);
 	if (l->cfg.on_sample)
 		l->cfg.on_sample(l->cfg.user, &out);
 }
 
-static void decode_failed(struct rt_live *l, uint32_t sequence, int r)
+/* What the analyser skipped since the last call goes to the counters,
+ * and each kind into the log once. */
+static void note_skips(struct rt_live *l, uint32_t sequence, int r)
 {
-	atomic_fetch_add(&l->decode_errors, 1);
-	rt_log_once(&l->warned_decode, LOG_WARNING,
-		    "frame #%u does not decode or flow (%s), skipping such frames (counted)",
-		    sequence, rt_strerror(r));
-	l->gap_next = 1;
-}
+	struct rt_analyser_stats st;
+	struct rt_analyser_stats *seen = &l->an_seen;
 
-/* A JPEG that decodes only with warnings is damaged (garbled entropy
- * data decodes into a false picture, and a false impulse): skipped, unless
- * every frame of this camera warns. */
-static int decode(struct rt_live *l, const struct slot *s,
-		  const struct rt_gray **ret)
-{
-	uint64_t w0 = rt_decoder_warnings(l->dec);
-	int r = rt_decoder_run(l->dec, s->f.data, s->f.size, s->f.stride, ret);
-
-	if (r < 0 || l->warn_habit)
-		return r;
-	if (rt_decoder_warnings(l->dec) == w0) {
-		l->warn_run = 0;
-		return 0;
-	}
-	if (++l->warn_run < WARN_HABIT)
-		return RT_EINPUT;
-	l->warn_habit = 1;
-	rt_log(LOG_NOTICE, "every frame decodes with JPEG warnings: taking them as harmless");
-	return 0;
-}
-
-static void restart_flow(struct rt_live *l)
-{
-	rt_flow_reset(l->flow);
-	l->have_last = 0;
-}
-
-/* The held frame into the flow; it becomes the flow's previous image. */
-static void feed_held(struct rt_live *l)
-{
-	struct rt_flow_means m[RT_FLOW_MAX_ROIS];
-	struct rt_gray g;
-	int r = rt_flow_push(l->flow, &l->img_held, l->held.ts_us, m);
-
-	atomic_fetch_add(&l->analysed, 1);
-	if (r < 0) {
-		restart_flow(l);
-		decode_failed(l, l->held.sequence, r);
-		return;
-	}
-	/* A pair (r == 1) starts at the last image pushed, stamped prev_ts_us:
-	 * a failed decode or a glitch pushes nothing, and a reset makes the
-	 * next push a first image again (its gap goes to the next sample). */
-	l->gap_out |= l->held.gap;
-	if (r == 1)
-		emit_sample(l, &l->held, m, l->prev_ts_us);
-	l->prev_ts_us = l->held.ts_us;
-	g = l->last;		/* swap: no copy */
-	l->last = l->img_held;
-	l->img_held = g;
-	l->have_last = 1;
-}
-
-/* The held frame, now that next came (NULL: no frame to test it against:
- * an unplug, a pause, the end): dropped when it is a glitch, else fed. */
-static void settle_held(struct rt_live *l, const struct rt_gray *next)
-{
-	if (!l->have_held)
-		return;
-	l->have_held = 0;
-	if (next && l->have_last &&
-	    rt_glitch_frame(&l->last, &l->img_held, next)) {
-		atomic_fetch_add(&l->decode_errors, 1);
+	rt_analyser_get_stats(l->an, &st);
+	atomic_store(&l->analysed, st.fed + st.flow_errors);
+	atomic_store(&l->decode_errors,
+		     st.undecodable + st.damaged + st.flow_errors +
+		     st.out_of_order);
+	if (st.undecodable > seen->undecodable ||
+	    st.out_of_order > seen->out_of_order ||
+	    st.flow_errors > seen->flow_errors)
+		rt_log_once(&l->warned_decode, LOG_WARNING,
+			    "frame #%u does not decode or flow (%s), skipping such frames (counted)",
+			    sequence, rt_strerror(r < 0 ? r : RT_EINPUT));
+	if (st.damaged > seen->damaged)
 		rt_log_once(&l->warned_glitch, LOG_WARNING,
-			    "frame #%u decodes into a picture unlike both its neighbours (damaged data): skipping such frames (counted)",
-			    l->held.sequence);
-		l->gap_next = 1;	/* the next pair spans it */
-		return;
-	}
-	feed_held(l);
-}
-
-static void hold(struct rt_live *l, const struct slot *s,
-		 const struct rt_gray *g)
-{
-	memcpy(l->img_held.data, g->data, (size_t)g->width * g->height);
-	l->held = (struct held){ .ts_us = s->f.ts_us, .grab_us = s->grab_us,
-				 .sequence = s->f.sequence, .gap = l->gap_next };
-	l->gap_next = 0;
-	l->have_held = 1;
-	l->in_ts_us = s->f.ts_us;
+			    "a frame before #%u decodes into a picture unlike both its neighbours (damaged data): skipping such frames (counted)",
+			    sequence);
+	if (st.warn_habit && !seen->warn_habit)
+		rt_log(LOG_NOTICE, "every frame decodes with JPEG warnings: taking them as harmless");
+	*seen = st;
 }
 
 static void analyse(struct rt_live *l, const struct slot *s)
 {
-	const struct rt_gray *g;
-	int pause = note_continuity(l, &s->f), r;
+	struct rt_analysis_frame f = {
+		.data = s->f.data, .size = s->f.size, .stride = s->f.stride,
+		.ts_us = s->f.ts_us, .sequence = s->f.sequence,
+		.tag = s->grab_us,
+	};
+	struct rt_analysis_pair p;
+	int r = rt_analyser_push(l->an, &f, &p);
 
-	l->have_prev = 1;
-	l->prev_seq = s->f.sequence;
-	r = decode(l, s, &g);
-	if (r < 0) {
-		decode_failed(l, s->f.sequence, r);
-		return;
-	}
-	settle_held(l, pause ? NULL : g);
-	if (pause)
-		restart_flow(l);
-	hold(l, s, g);
+	if (r == 1)
+		emit_sample(l, &p);
+	note_skips(l, s->f.sequence, r);
+}
+
+/* No next frame to wait for: the held one goes to the flow untested. */
+static void settle(struct rt_live *l)
+{
+	struct rt_analysis_pair p;
+	int r = rt_analyser_settle(l->an, &p);
+
+	if (r == 1)
+		emit_sample(l, &p);
+	note_skips(l, 0, r);
 }
 
 /* An event is due once every frame pushed before it has been analysed or
@@ -703,13 +578,9 @@ static int event_due(const struct rt_live *l)
 static void emit_event(struct rt_live *l, const struct rt_live_event *e)
 {
 	if (e->kind != RT_LIVE_FPS_LOW && e->kind != RT_LIVE_FPS_OK)
-		settle_held(l, NULL);	/* no next frame to wait for */
-	if (e->kind == RT_LIVE_UNPLUG || e->kind == RT_LIVE_REPLUG) {
-		/* No frame pair across an unplug. */
-		restart_flow(l);
-		l->have_prev = 0;
-		l->gap_next = 1;
-	}
+		settle(l);	/* no next frame to wait for */
+	if (e->kind == RT_LIVE_UNPLUG || e->kind == RT_LIVE_REPLUG)
+		rt_analyser_restart(l->an);	/* no pair across an unplug */
 	if (l->cfg.on_event)
 		l->cfg.on_event(l->cfg.user, e);
 }
@@ -731,7 +602,7 @@ static void wait_or_settle(struct rt_live *l)
 	    l->q_count || event_due(l) || l->source_done)
 		return;
 	pthread_mutex_unlock(&l->mu);
-	settle_held(l, NULL);
+	settle(l);
 	pthread_mutex_lock(&l->mu);
 }
 
@@ -766,10 +637,10 @@ static void *analysis_main(void *arg)
 			pthread_cond_signal(&l->space_cond);
 		} else if (l->source_done) {
 			pthread_mutex_unlock(&l->mu);
-			settle_held(l, NULL);	/* stopped, or the end */
+			settle(l);	/* stopped, or the end */
 			pthread_mutex_lock(&l->mu);
 			break;
-		} else if (l->have_held) {
+		} else if (rt_analyser_holding(l->an)) {
 			wait_or_settle(l);
 		} else {
 			pthread_cond_wait(&l->cond, &l->mu);
@@ -816,9 +687,7 @@ int rt_live_start(rt_live *l)
 	l->source_done = 0;
 	l->drained = 0;
 	l->win_frames = 0;
-	l->have_prev = 0;
-	l->have_held = 0;
-	restart_flow(l);
+	rt_analyser_reset(l->an);
 	r = spawn(l);
 	if (r < 0) {
 		rt_capture_stop(l->cap);
@@ -916,10 +785,7 @@ void rt_live_free(rt_live *l)
 	if (!l)
 		return;
 	rt_live_stop(l);
-	rt_flow_free(l->flow);
-	rt_decoder_free(l->dec);
-	free(l->last.data);
-	free(l->img_held.data);
+	rt_analyser_free(l->an);
 	free_ring(l);
 	pthread_cond_destroy(&l->cond);
 	pthread_cond_destroy(&l->done_cond);

@@ -8,10 +8,11 @@
  *     on unplug it reports, then calls rt_capture_reopen periodically.
  *     (A file replayed without pacing waits instead: nothing is live, so
  *     nothing needs dropping; see ring_policy.)
- *   analysis thread ("rt-analysis"): decodes each frame straight to the
- *     analysis size (vision/decode.h), pushes it to the optical flow
- *     (vision/flow.h) and hands out one sample per frame pair with the
- *     per-ROI means, in order, through on_sample; health events go through
+ *   analysis thread ("rt-analysis"): drives the analyser
+ *     (analysis/analyser.h, the same code as offline extraction: decode to
+ *     the analysis size, the glitch hold, the flow, per-ROI means, the
+ *     pair's date and gap) and hands out one sample per frame pair, in
+ *     order, through on_sample; health events go through
  *     on_event, ordered with the samples (an UNPLUG comes after the
  *     samples of the frames captured before it). With on_frame set, each
  *     frame it takes from the ring is first handed out raw (bytes, format,
@@ -37,11 +38,16 @@ struct rt_live_sample {
 	int64_t		ts_us;		/* the later frame of the pair */
 	uint32_t	sequence;	/* its sequence number */
 	int64_t		first_ts_us;	/* the earlier frame of the pair */
+	int64_t		mid_us;		/* the sample's date: the pair's
+					 * midpoint (analysis/analyser.h) */
 	size_t		n_rois;
 	struct rt_flow_means means[RT_FLOW_MAX_ROIS];	/* config order */
-	int		gap;		/* 1: frames are missing between the
-					 * pair (dropped, skipped), or the flow
-					 * restarted (unplug, long pause) */
+	int		gap;		/* analysis/analyser.h's: frames
+					 * missing between the pair (dropped,
+					 * skipped, a glitch, an interval over
+					 * 1.5 periods), or the first pair
+					 * after the flow restarted (unplug,
+					 * a pause over max_gap_s) */
 	int64_t		latency_us;	/* emission time minus ts_us (camera)
 					 * or minus the grab time (file) */
 };
@@ -71,9 +77,10 @@ enum rt_live_ring_policy {
 };
 
 struct rt_live_config {
-	uint32_t	analysis_width;	/* 0: 320 (or the frame's, if smaller) */
-	uint32_t	analysis_height;	/* 0: from the aspect ratio (180 for 16:9) */
-	enum rt_flow_preset preset;	/* DIS ultrafast by default */
+	uint32_t	analysis_width;	/* 0: RT_ANALYSIS_DEFAULT_WIDTH, 256
+					 * (or the frame's, if smaller) */
+	uint32_t	analysis_height;	/* 0: from the aspect ratio (144 for 16:9) */
+	enum rt_flow_preset preset;	/* RT_ANALYSIS_DEFAULT_PRESET, fine */
 	size_t		n_rois;		/* 0: full, left, right */
 	struct rt_roi	rois[RT_FLOW_MAX_ROIS];
 	unsigned	ring_slots;	/* frames waiting for analysis, 0 = 16 */
@@ -82,7 +89,7 @@ struct rt_live_config {
 	double		fps_low_ratio;	/* 0 = 0.9 */
 	int		reopen_interval_ms;	/* 0 = 200 */
 	double		max_gap_s;	/* a longer pause restarts the flow,
-					 * 0 = 0.25 s */
+					 * 0 = RT_ANALYSIS_MAX_GAP_S, 0.25 s */
 	int		rt_priority;	/* SCHED_FIFO priority (1-99) for both
 					 * threads, so a loaded machine does not
 					 * starve them; 0 = normal scheduling.
@@ -106,7 +113,8 @@ struct rt_live_stats {
 	uint64_t	ring_drops;	/* dropped because the ring was full */
 	uint64_t	capture_drops;	/* sequence gaps from the backend */
 	uint64_t	errors;		/* skipped by the backend + failed here */
-	uint64_t	decode_errors;	/* of which: failed to decode or flow */
+	uint64_t	decode_errors;	/* of which: failed to decode or flow,
+					 * or glitches dropped */
 	uint64_t	oversized;	/* of which: larger than a ring slot */
 	uint64_t	bad_timestamps;
 	uint64_t	unplugs;

@@ -153,7 +153,6 @@ struct rtd {
 	/* The live signal, for subscribers, and recent raw samples. */
 	struct rt_stream live;
 	int		live_ok;
-	int64_t		prev_ts_us;		/* last raw sample, -1 none */
 	struct rtd_raw	*history;		/* RTD_HISTORY, circular */
 	size_t		hist_head;
 	size_t		hist_n;

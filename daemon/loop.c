@@ -148,7 +148,6 @@ int rtd_open_camera(struct rtd *d)
 
 	default_rois(d, rois, &n);
 	r = rtd_camera_open(&d->cam, rois, n);
-	d->prev_ts_us = -1;
 	d->hist_n = 0;
 	d->live_ok = r == 0 && rt_stream_init(&d->live, 3 * d->cam.n_rois,
 		d->cam.info.fps > 0 ? 1.0 / d->cam.info.fps : 0) == 0;

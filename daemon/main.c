@@ -254,7 +254,6 @@ static int start(struct rtd *d)
 	int r;
 
 	d->start_us = rtd_now_us();
-	d->prev_ts_us = -1;
 	d->listen_fd = d->sig_fd = d->timer_fd = d->epfd = -1;
 	d->table = (struct rt_rpc_table){ rtd_methods, rtd_n_methods };
 	if (rt_rpc_table_check(&d->table) < 0)

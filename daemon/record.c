@@ -1,7 +1,8 @@
 /* record.c: the live samples on the main loop: every raw sample from the
- * camera queue is dated at its frame pair's midpoint (as capture/extract.h
- * dates offline samples), kept in a short history (so a take whose t = 0
- * lies a little in the past still starts at t = 0), differentiated into the
+ * camera queue, dated by the analyser at its frame pair's midpoint
+ * (analysis/analyser.h, as offline samples are), is kept in a short
+ * history (so a take whose t = 0 lies a little in the past still starts
+ * at t = 0), differentiated into the
  * live signal for subscribers, and, while a take records, differentiated
  * on the take's own time base (core/stream.h) into its signal table.
  * Health events update the camera state, go to subscribers, and an unplug
@@ -124,22 +125,6 @@ static void feed_live(struct rtd *d, const struct rtd_raw *raw)
 		rtd_event_signal(d, &out);
 }
 
-/* Midpoint of the pair: the previous sample's frame is the pair's first
- * when they are close; after a pause or a restart, half a nominal frame. */
-static int64_t midpoint(struct rtd *d, const struct rt_live_sample *s)
-{
-	double fps = d->cam.info.fps > 0 ? d->cam.info.fps : 30;
-	int64_t half = (int64_t)(0.5e6 / fps), mid;
-
-	if (d->prev_ts_us >= 0 && s->ts_us > d->prev_ts_us &&
-	    s->ts_us - d->prev_ts_us < 250000)
-		mid = d->prev_ts_us + (s->ts_us - d->prev_ts_us) / 2;
-	else
-		mid = s->ts_us - half;
-	d->prev_ts_us = s->ts_us;
-	return mid;
-}
-
 static void on_sample(struct rtd *d, const struct rt_live_sample *s)
 {
 	struct rtd_raw *raw = &d->history[(d->hist_head + d->hist_n) % RTD_HISTORY];
@@ -148,7 +133,7 @@ static void on_sample(struct rtd *d, const struct rt_live_sample *s)
 	if (d->cam.stream_start_us < 0 && d->cam.info.fps > 0)
 		d->cam.stream_start_us = s->ts_us - (int64_t)(1e6 / d->cam.info.fps + 0.5);
 
-	raw->mid_us = midpoint(d, s);
+	raw->mid_us = s->mid_us;	/* dated by the analyser */
 	raw->first_us = s->first_ts_us;
 	raw->ts_us = s->ts_us;
 	raw->gap = s->gap;
@@ -186,7 +171,6 @@ static void on_health(struct rtd *d, const struct rt_live_event *e)
 	rtd_camera_on_event(&d->cam, e);
 	if (e->kind == RT_LIVE_UNPLUG || e->kind == RT_LIVE_REPLUG) {
 		rt_log(LOG_WARNING, "camera %s", reasons[e->kind]);
-		d->prev_ts_us = -1;
 		d->cam.stream_start_us = -1;
 	}
 	if (e->kind == RT_LIVE_ERROR)
@@ -256,7 +240,6 @@ rebuild:
 	r = rtd_camera_set_rois(&d->cam, want, k);
 	/* Samples of the old set are no use to the new one. */
 	d->hist_n = 0;
-	d->prev_ts_us = -1;
 	d->live_ok = rt_stream_init(&d->live, 3 * d->cam.n_rois,
 				    d->cam.info.fps > 0 ? 1.0 / d->cam.info.fps : 0) == 0;
 	return r;

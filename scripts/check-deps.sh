@@ -8,16 +8,17 @@ allowed() {
 	core) echo "base core" ;;
 	formats) echo "base core formats" ;;
 	vision) echo "base vision" ;;
-	capture) echo "base core vision capture" ;;
+	analysis) echo "base core vision analysis" ;;
+	capture) echo "base core vision analysis capture" ;;
 	protocol) echo "base core formats protocol" ;;
-	daemon) echo "base core formats vision capture protocol daemon" ;;
+	daemon) echo "base core formats vision analysis capture protocol daemon" ;;
 	client/lib) echo "base protocol client" ;;
-	client) echo "base core formats vision capture protocol client" ;;
+	client) echo "base core formats vision analysis capture protocol client" ;;
 	*) echo "*" ;;
 	esac
 }
 bad=0
-for dir in base core formats vision capture protocol daemon client; do
+for dir in base core formats vision analysis capture protocol daemon client; do
 	[ -d "$dir" ] || continue
 	for f in $(find "$dir" -name '*.[ch]' -o -name '*.cpp'); do
 		# the C client library is thinner than the rest of client/
