@@ -2,7 +2,7 @@
  * defaults, choosing a backend from the device string, and the thin
  * wrappers that enforce the borrow rules (one frame held at a time) and
  * keep the common counters before calling the backend's vtable
- * (capture_int.h). No allocation here beyond what backends do; each call
+ * (backend.h). No allocation here beyond what backends do; each call
  * costs one indirect call. */
 #include <errno.h>
 #include <stdio.h>
@@ -12,7 +12,8 @@
 
 #define RT_LOG_TAG "capture"
 #include "base/rt_log.h"
-#include "capture/capture_int.h"
+#include "base/rt_str.h"
+#include "capture/backend.h"
 
 void rt_capture_config_default(struct rt_capture_config *c)
 {
@@ -60,31 +61,15 @@ const char *rt_capture_kind_name(enum rt_capture_kind kind)
 	return "unknown";
 }
 
-int64_t rt_capture_now_us(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
-}
-
-void rt_capture_strcpy(char *dst, size_t n, const char *src)
-{
-	size_t len = strnlen(src, n - 1);
-
-	memcpy(dst, src, len);
-	dst[len] = '\0';
-}
-
 void rt_capture_base_init(rt_capture *c, const struct rt_capture_ops *ops,
 			  const struct rt_capture_config *cfg,
 			  enum rt_capture_kind kind)
 {
 	c->ops = ops;
 	c->cfg = *cfg;
-	rt_capture_strcpy(c->device, sizeof(c->device),
+	rt_str_copy(c->device, sizeof(c->device),
 			  cfg->device ? cfg->device : "");
-	rt_capture_strcpy(c->sysfs_root, sizeof(c->sysfs_root),
+	rt_str_copy(c->sysfs_root, sizeof(c->sysfs_root),
 			  cfg->sysfs_root && *cfg->sysfs_root ? cfg->sysfs_root :
 								"/sys");
 	c->cfg.device = c->device;

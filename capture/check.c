@@ -1,12 +1,12 @@
 /* check.c: the per-frame checks every backend applies before handing a
- * frame out (capture_int.h): whole-JPEG test, size test for raw formats,
+ * frame out (check.h): whole-JPEG test, size test for raw formats,
  * sequence-gap counting and the timestamp guard. Pure functions over a
  * few integers of state; the JPEG test reads at most the first two and
  * the last RT_JPEG_EOI_WINDOW bytes of a frame. */
 #include <errno.h>
 #include <string.h>
 
-#include "capture/capture_int.h"
+#include "capture/check.h"
 
 int rt_jpeg_check(const uint8_t *d, size_t n)
 {

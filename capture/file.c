@@ -26,7 +26,10 @@
 #include "base/rt_err.h"
 #include "base/rt_file.h"
 #include "base/rt_log.h"
-#include "capture/capture_int.h"
+#include "base/rt_str.h"
+#include "base/rt_time.h"
+#include "capture/backend.h"
+#include "capture/check.h"
 #include "capture/rtv.h"
 #include "vision/video.h"
 
@@ -141,7 +144,7 @@ static void sleep_until(int64_t t_us)
  * not due within the grab timeout (after waiting that long). */
 static int pace(struct rt_file *f)
 {
-	int64_t now = rt_capture_now_us(), due;
+	int64_t now = rt_time_now_us(), due;
 	int64_t timeout = (int64_t)f->base.cfg.timeout_ms * 1000;
 
 	if (!f->paced) {
@@ -300,7 +303,7 @@ int rt_file_open(const struct rt_capture_config *cfg, rt_capture **ret)
 	}
 	if (!(in->fps > 0))
 		in->fps = f->base.cfg.fps;
-	rt_capture_strcpy(in->device, sizeof(in->device), f->base.device);
+	rt_str_copy(in->device, sizeof(in->device), f->base.device);
 	rt_ts_guard_init(&f->ts, in->fps, 0);
 	*ret = &f->base;
 	return 0;

@@ -28,6 +28,7 @@
 
 #define RT_LOG_TAG "keep"
 #include "base/rt_err.h"
+#include "base/rt_time.h"
 #include "base/rt_log.h"
 #include "capture/keep.h"
 
@@ -76,19 +77,6 @@ struct rt_keep {
 	atomic_int	warned_full;
 	atomic_int	warned_bad;
 };
-
-static int64_t clock_ns(clockid_t id)
-{
-	struct timespec ts;
-
-	clock_gettime(id, &ts);
-	return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
-}
-
-static int64_t now_ns(void)
-{
-	return clock_ns(CLOCK_MONOTONIC);
-}
 
 static size_t span_of(size_t size)
 {
@@ -145,7 +133,7 @@ static void pop(struct rt_keep *k, const struct rec *r)
 
 static void account(struct rt_keep *k, int64_t t0)
 {
-	int64_t dt = now_ns() - t0;
+	int64_t dt = rt_time_now_ns() - t0;
 
 	atomic_fetch_add_explicit(&k->push_ns_total, dt, memory_order_relaxed);
 	if (dt > atomic_load_explicit(&k->push_ns_max, memory_order_relaxed))
@@ -162,7 +150,7 @@ static void drop(struct rt_keep *k, const struct rt_frame *f)
 
 void rt_keep_push(rt_keep *k, const struct rt_frame *f)
 {
-	int64_t t0 = now_ns();
+	int64_t t0 = rt_time_now_ns();
 	size_t span = span_of(f->size), at = SIZE_MAX;
 	struct rec *r;
 
@@ -257,7 +245,7 @@ static void *writer_main(void *arg)
 		pthread_mutex_unlock(&k->mu);
 		if (!atomic_load(&k->error))
 			write_rec(k, r);
-		atomic_store(&k->writer_cpu_ns, clock_ns(CLOCK_THREAD_CPUTIME_ID));
+		atomic_store(&k->writer_cpu_ns, rt_time_thread_cpu_ns());
 		pthread_mutex_lock(&k->mu);
 		pop(k, r);
 	}

@@ -17,10 +17,13 @@
 #define RT_LOG_TAG "libcamera"
 #include "base/rt_err.h"
 #include "base/rt_log.h"
-#include "capture/capture_int.h"
+#include "base/rt_str.h"
+#include "base/rt_time.h"
+#include "capture/backend.h"
+#include "capture/check.h"
+#include "capture/libcamera.h"
 
 #if RT_WITH_LIBCAMERA
-#include "capture/libcamera.h"
 
 struct rt_lcap {
 	rt_capture	base;
@@ -46,7 +49,7 @@ static void fill_info(struct rt_lcap *l)
 	rt_libcam_get_info(l->lc, &li);
 	if (snprintf(in->device, sizeof(in->device), "libcamera:%s", li.id) < 0)
 		in->device[0] = '\0';
-	rt_capture_strcpy(in->card, sizeof(in->card), li.id);
+	rt_str_copy(in->card, sizeof(in->card), li.id);
 	in->width = li.width;
 	in->height = li.height;
 	in->fmt = li.fmt;
@@ -94,7 +97,7 @@ static void gone(struct rt_lcap *l)
 static int take(struct rt_lcap *l)
 {
 	struct rt_capture_info *in = &l->base.info;
-	int64_t now = rt_capture_now_us();
+	int64_t now = rt_time_now_us();
 	int bad;
 
 	in->dropped += rt_seq_gap(&l->seq, l->frame.sequence);
@@ -119,11 +122,11 @@ static int take(struct rt_lcap *l)
 static int lcap_grab(rt_capture *c, const struct rt_frame **ret)
 {
 	struct rt_lcap *l = LCAP_OF(c);
-	int64_t deadline = rt_capture_now_us() +
+	int64_t deadline = rt_time_now_us() +
 			   (int64_t)c->cfg.timeout_ms * 1000;
 
 	for (;;) {
-		int64_t left = deadline - rt_capture_now_us();
+		int64_t left = deadline - rt_time_now_us();
 		int r;
 
 		if (!l->lc)
@@ -241,7 +244,7 @@ int rt_libcam_capture_open(const struct rt_capture_config *cfg,
 		return r;
 	}
 	rt_libcam_get_info(l->lc, &li);
-	rt_capture_strcpy(l->id, sizeof(l->id), li.id);
+	rt_str_copy(l->id, sizeof(l->id), li.id);
 	fill_info(l);
 	rt_ts_guard_init(&l->ts, l->base.info.fps, 1);
 	rt_log(LOG_INFO, "'%s': %s %ux%u", l->id,

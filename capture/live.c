@@ -28,10 +28,10 @@
 #include <time.h>
 
 #define RT_LOG_TAG "live"
+#include "analysis/analyser.h"
 #include "base/rt_err.h"
 #include "base/rt_log.h"
-#include "analysis/analyser.h"
-#include "capture/capture_int.h"
+#include "base/rt_time.h"
 #include "capture/live.h"
 
 #define LAT_BUCKET_US	20
@@ -271,7 +271,7 @@ static void post_event_locked(struct rt_live *l, enum rt_live_event_kind k,
 		return;	/* a flapping device: the older ones tell the story */
 	p = &l->events[l->n_events++];
 	p->e.kind = k;
-	p->e.ts_us = rt_capture_now_us();
+	p->e.ts_us = rt_time_now_us();
 	p->e.fps = fps;
 	p->e.error = error;
 	p->pos = l->pushed;
@@ -334,7 +334,7 @@ static void copy_in(struct rt_live *l, const struct rt_frame *f)
 	memcpy(l->slots[s].data, f->data, f->size);
 	l->slots[s].f = *f;
 	l->slots[s].f.data = l->slots[s].data;
-	l->slots[s].grab_us = rt_capture_now_us();
+	l->slots[s].grab_us = rt_time_now_us();
 	push_slot(l, s);
 	atomic_fetch_add(&l->frames, 1);
 }
@@ -379,14 +379,6 @@ static void sync_capture_counters(struct rt_live *l)
 	atomic_store(&l->cap_errors, in.errors);
 	atomic_store(&l->bad_timestamps, in.bad_timestamps);
 	atomic_store(&l->reopens, in.reopens);
-}
-
-static int64_t thread_cpu_ns(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-	return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
 }
 
 static void sleep_ms(int ms)
@@ -452,7 +444,7 @@ static void *capture_main(void *arg)
 			track_fps(l, f->ts_us);
 			rt_capture_release(l->cap, f);
 			sync_capture_counters(l);
-			atomic_store(&l->cpu_capture_ns, thread_cpu_ns());
+			atomic_store(&l->cpu_capture_ns, rt_time_thread_cpu_ns());
 		} else if (r == -ENODEV) {
 			on_unplug(l);
 		} else if (r != -EAGAIN) {
@@ -494,7 +486,7 @@ static void record_latency(struct rt_live *l, int64_t us)
 static void emit_sample(struct rt_live *l, const struct rt_analysis_pair *p)
 {
 	struct rt_live_sample out;
-	int64_t now = rt_capture_now_us();
+	int64_t now = rt_time_now_us();
 
 	memset(&out, 0, sizeof(out));
 	out.ts_us = p->ts_us;
@@ -631,7 +623,7 @@ static void *analysis_main(void *arg)
 			if (l->cfg.on_frame)
 				l->cfg.on_frame(l->cfg.user, &l->slots[s].f);
 			analyse(l, &l->slots[s]);
-			atomic_store(&l->cpu_analysis_ns, thread_cpu_ns());
+			atomic_store(&l->cpu_analysis_ns, rt_time_thread_cpu_ns());
 			pthread_mutex_lock(&l->mu);
 			l->free_list[l->n_free++] = s;
 			pthread_cond_signal(&l->space_cond);

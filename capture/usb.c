@@ -1,6 +1,6 @@
 /* usb.c: finding a USB camera's video nodes by its identity
  * (VID:PID[:serial]) and telling a node's identity, through libusb where
- * it works and sysfs always (capture_int.h).
+ * it works and sysfs always (usb.h).
  *
  * Sysfs layout relied on (real kernels, and the fake tree tests use):
  *   ROOT/class/video4linux/videoN/device  -> the USB interface directory,
@@ -25,7 +25,8 @@
 
 #define RT_LOG_TAG "usb"
 #include "base/rt_log.h"
-#include "capture/capture_int.h"
+#include "base/rt_str.h"
+#include "capture/usb.h"
 
 #define MAX_BUS_MATCHES 64
 #define MAX_SCAN_NODES 64
@@ -87,7 +88,7 @@ int rt_usb_new(const char *sysfs_root, rt_usb **ret)
 
 	if (!u)
 		return -ENOMEM;
-	rt_capture_strcpy(u->root, sizeof(u->root),
+	rt_str_copy(u->root, sizeof(u->root),
 			  sysfs_root && *sysfs_root ? sysfs_root : "/sys");
 	*ret = u;
 	return 0;
@@ -174,7 +175,7 @@ static int usb_ancestor(const char *node_dir, struct rt_usb_id *ret)
 	}
 	if (read_attr(dir, "serial", id.serial, sizeof(id.serial)) < 0)
 		id.serial[0] = '\0';
-	rt_capture_strcpy(id.port, sizeof(id.port), strrchr(dir, '/') + 1);
+	rt_str_copy(id.port, sizeof(id.port), strrchr(dir, '/') + 1);
 	*ret = id;
 	return 0;
 }
@@ -378,7 +379,7 @@ int rt_usb_find_nodes(rt_usb *u, const struct rt_usb_id *id,
 			break;
 		}
 	for (size_t i = 0; i < n_keep && i < max; i++)
-		rt_capture_strcpy(ret_paths[i], RT_NODE_PATH_MAX, keep[i].path);
+		rt_str_copy(ret_paths[i], RT_NODE_PATH_MAX, keep[i].path);
 	*ret_n = n_keep < max ? n_keep : max;
 	return 0;
 }

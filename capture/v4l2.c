@@ -35,7 +35,11 @@
 #define RT_LOG_TAG "v4l2"
 #include "base/rt_err.h"
 #include "base/rt_log.h"
-#include "capture/capture_int.h"
+#include "base/rt_str.h"
+#include "base/rt_time.h"
+#include "capture/backend.h"
+#include "capture/check.h"
+#include "capture/usb.h"
 
 #define RT_V4L2_MAX_BUFS	32
 #define RT_V4L2_SCAN_US		1000000	/* rescan at least this often */
@@ -161,9 +165,9 @@ static void resolve_node(const char *path, char *ret, size_t n)
 	char buf[PATH_MAX];
 
 	if (realpath(path, buf))
-		rt_capture_strcpy(ret, n, buf);
+		rt_str_copy(ret, n, buf);
 	else
-		rt_capture_strcpy(ret, n, path);
+		rt_str_copy(ret, n, path);
 }
 
 static int open_path(struct rt_v4l2 *v, const char *path)
@@ -187,7 +191,7 @@ static int open_by_usb(struct rt_v4l2 *v)
 	size_t n = 0;
 	int r = rt_usb_find_nodes(v->usb, &v->id, paths, RT_USB_MAX_NODES, &n);
 
-	v->last_scan_us = rt_capture_now_us();
+	v->last_scan_us = rt_time_now_us();
 	if (r < 0)
 		return -ENOENT;
 	r = -ENOENT;
@@ -565,8 +569,8 @@ static void fill_info(struct rt_v4l2 *v)
 {
 	struct rt_capture_info *in = &v->base.info;
 
-	rt_capture_strcpy(in->device, sizeof(in->device), v->node);
-	rt_capture_strcpy(in->card, sizeof(in->card), v->card);
+	rt_str_copy(in->device, sizeof(in->device), v->node);
+	rt_str_copy(in->card, sizeof(in->card), v->card);
 	in->width = v->width;
 	in->height = v->height;
 	in->fmt = from_v4l2_fmt(v->pixfmt);
@@ -633,7 +637,7 @@ static int take_buf(struct rt_v4l2 *v, const struct v4l2_buffer *b)
 {
 	struct rt_frame *f = &v->frame;
 	uint32_t gap = rt_seq_gap(&v->seq, b->sequence);
-	int64_t now = rt_capture_now_us();
+	int64_t now = rt_time_now_us();
 	int bad;
 
 	if (gap) {
@@ -687,7 +691,7 @@ static int take_buf(struct rt_v4l2 *v, const struct v4l2_buffer *b)
 static int wait_frame(struct rt_v4l2 *v, int64_t deadline_us)
 {
 	struct pollfd p = { .fd = v->fd, .events = POLLIN };
-	int64_t left = deadline_us - rt_capture_now_us();
+	int64_t left = deadline_us - rt_time_now_us();
 	int r;
 
 	if (left <= 0)
@@ -707,7 +711,7 @@ static int wait_frame(struct rt_v4l2 *v, int64_t deadline_us)
 static int v4l2_grab(rt_capture *c, const struct rt_frame **ret)
 {
 	struct rt_v4l2 *v = V4L2_OF(c);
-	int64_t deadline = rt_capture_now_us() +
+	int64_t deadline = rt_time_now_us() +
 			   (int64_t)c->cfg.timeout_ms * 1000;
 
 	if (v->gone || v->fd < 0)
@@ -826,7 +830,7 @@ static int reopen_by_caps(struct rt_v4l2 *v)
  * case an event was missed; without hotplug, at every call. */
 static int scan_due(struct rt_v4l2 *v)
 {
-	int64_t now = rt_capture_now_us();
+	int64_t now = rt_time_now_us();
 
 	if (!v->watching)
 		return 1;
@@ -843,7 +847,7 @@ static int reopen_by_usb(struct rt_v4l2 *v)
 
 	if (!scan_due(v))
 		return -ENODEV;
-	v->last_scan_us = rt_capture_now_us();
+	v->last_scan_us = rt_time_now_us();
 	if (rt_usb_find_nodes(v->usb, &v->id, paths, RT_USB_MAX_NODES, &n) < 0)
 		return -ENODEV;
 	for (size_t i = 0; i < n; i++)
@@ -1015,7 +1019,7 @@ static int open_device(struct rt_v4l2 *v)
 		r = open_by_usb(v);
 	} else {
 		if (!strncmp(dev, "/dev/v4l/", 9))
-			rt_capture_strcpy(v->byid, sizeof(v->byid), dev);
+			rt_str_copy(v->byid, sizeof(v->byid), dev);
 		r = open_path(v, dev);
 		if (r == 0)
 			learn_identity(v);
@@ -1043,7 +1047,7 @@ int rt_v4l2_open(const struct rt_capture_config *cfg, rt_capture **ret)
 		return -ENOMEM;
 	rt_capture_base_init(&v->base, &v4l2_ops, cfg, RT_CAPTURE_V4L2);
 	if (!v->base.device[0])
-		rt_capture_strcpy(v->base.device, sizeof(v->base.device),
+		rt_str_copy(v->base.device, sizeof(v->base.device),
 				  "/dev/video0");
 	v->fd = -1;
 	pthread_mutex_init(&v->fd_mu, NULL);

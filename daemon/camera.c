@@ -21,15 +21,13 @@
 #define RT_LOG_TAG "camera"
 #include "base/rt_err.h"
 #include "base/rt_log.h"
+#include "base/rt_time.h"
 #include "daemon/camera.h"
 #include "formats/fmt_common.h"
 
 int64_t rtd_now_us(void)
 {
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+	return rt_time_now_us();
 }
 
 const char *rtd_camera_state_name(enum rtd_cam_state s)

@@ -26,6 +26,7 @@
 #include <unistd.h>
 
 #include "base/rt_err.h"
+#include "base/rt_time.h"
 #include "client/lib/client_int.h"
 #include "protocol/framing.h"
 #include "protocol/rpc.h"
@@ -68,18 +69,10 @@ int client_fail(struct rt_client_error *err, int r, const char *fmt, ...)
 
 /* ---- time ---- */
 
-static int64_t now_ms(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (int64_t)ts.tv_sec * 1000 + ts.tv_nsec / 1000000;
-}
-
 /* timeout_ms < 0: no deadline (-1). */
 static int64_t deadline_of(int timeout_ms)
 {
-	return timeout_ms < 0 ? -1 : now_ms() + timeout_ms;
+	return timeout_ms < 0 ? -1 : rt_time_now_ms() + timeout_ms;
 }
 
 /* What to hand poll() for a deadline. */
@@ -89,7 +82,7 @@ static int wait_ms(int64_t deadline)
 
 	if (deadline < 0)
 		return -1;
-	left = deadline - now_ms();
+	left = deadline - rt_time_now_ms();
 	if (left <= 0)
 		return 0;
 	return left > 1000000000 ? 1000000000 : (int)left;

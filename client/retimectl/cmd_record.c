@@ -17,6 +17,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "base/rt_time.h"
 #include "client/retimectl/cli.h"
 #include "client/retimectl/ctl_daemon.h"
 #include "protocol/rpc.h"
@@ -45,14 +46,6 @@ void ctl_help_record(void)
 	       "daemon starts it. Exits 1 when the camera went away during the take\n"
 	       "(the take is kept, marked interrupted).\n\nOptions:\n");
 	ctl_dprint_options(RECORD_MASK);
-}
-
-static double now_s(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
 static json_t *roi_array(const char *s)
@@ -124,7 +117,7 @@ static int enter_pressed(int *open)
 static int wait_for_stop(rt_client *c, const struct ctl_dopts *o,
 			 const char *id, const sigset_t *wait_mask)
 {
-	double t0 = now_s(), end = o->duration_s > 0 ? t0 + o->duration_s : INFINITY;
+	double t0 = rt_time_now_s(), end = o->duration_s > 0 ? t0 + o->duration_s : INFINITY;
 	int stdin_open = 1, tty = isatty(STDERR_FILENO);
 
 	for (;;) {
@@ -132,7 +125,7 @@ static int wait_for_stop(rt_client *c, const struct ctl_dopts *o,
 			{ .fd = rt_client_fd(c), .events = POLLIN },
 			{ .fd = stdin_open ? STDIN_FILENO : -1, .events = POLLIN },
 		};
-		double left = end - now_s();
+		double left = end - rt_time_now_s();
 		struct timespec ts;
 		int r;
 
@@ -151,7 +144,7 @@ static int wait_for_stop(rt_client *c, const struct ctl_dopts *o,
 		    enter_pressed(&stdin_open))
 			return 0;
 		if (tty && !o->json)
-			fprintf(stderr, "\r  recording: %.0f s ", now_s() - t0);
+			fprintf(stderr, "\r  recording: %.0f s ", rt_time_now_s() - t0);
 	}
 }
 

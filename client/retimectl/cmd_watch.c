@@ -20,6 +20,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "base/rt_time.h"
 #include "client/retimectl/cli.h"
 #include "client/retimectl/ctl_daemon.h"
 #include "formats/fmt_common.h"
@@ -58,14 +59,6 @@ struct meter {
 	int	drawn_lines;
 	int	dirty;
 };
-
-static double now_s(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
-}
 
 /* ---- drawing ---- */
 
@@ -139,7 +132,7 @@ static void draw(struct meter *m)
 	printf("\033[Kq or Ctrl-C quits\n");
 	m->drawn_lines++;
 	fflush(stdout);
-	m->last_draw = now_s();
+	m->last_draw = rt_time_now_s();
 	m->dirty = 0;
 }
 
@@ -297,7 +290,7 @@ static int loop(rt_client *c, struct meter *m, const struct term *t, int lines)
 			{ .fd = rt_client_fd(c), .events = POLLIN },
 			{ .fd = t->raw ? STDIN_FILENO : -1, .events = POLLIN },
 		};
-		double wait, now = now_s();
+		double wait, now = rt_time_now_s();
 		struct timespec ts;
 
 		if (!lines && now >= next_status) {
@@ -307,11 +300,11 @@ static int loop(rt_client *c, struct meter *m, const struct term *t, int lines)
 		}
 		if ((r = take_events(c, m, lines)) < 0)
 			return r;
-		if (!lines && m->dirty && now_s() - m->last_draw >= REDRAW_S)
+		if (!lines && m->dirty && rt_time_now_s() - m->last_draw >= REDRAW_S)
 			draw(m);
 		if (quit_signal)
 			return 0;
-		wait = lines ? 1 : m->dirty ? REDRAW_S : fmax(0, next_status - now_s());
+		wait = lines ? 1 : m->dirty ? REDRAW_S : fmax(0, next_status - rt_time_now_s());
 		ts.tv_sec = (time_t)wait;
 		ts.tv_nsec = (long)((wait - (double)ts.tv_sec) * 1e9);
 		r = ppoll(p, 2, &ts, &t->wait_mask);

@@ -23,7 +23,7 @@
 #include <turbojpeg.h>
 
 #include "base/rt_err.h"
-#include "capture/capture_int.h"
+#include "capture/check.h"
 #include "fuzz/fuzz.h"
 #include "vision/decode.h"
 

@@ -10,7 +10,7 @@
 #include <string.h>
 #include <cmocka.h>
 
-#include "capture/capture_int.h"
+#include "capture/check.h"
 
 #define P 16667	/* 60 fps period, µs */
 
