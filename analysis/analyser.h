@@ -32,10 +32,20 @@
 #include "vision/decode.h"
 #include "vision/flow.h"
 
-/* The default setting (live and offline): DIS ULTRAFAST at 320 wide,
- * measured in docs/accuracy-signal.md and docs/benchmarks-vision.md. */
-#define RT_ANALYSIS_DEFAULT_WIDTH	320
-#define RT_ANALYSIS_DEFAULT_PRESET	RT_FLOW_DIS_ULTRAFAST
+/* The default setting (live and offline): ULTRAFAST's patch search
+ * carried down to the full analysis image ("fine") at 256 wide, the
+ * cheapest setting measured to meet both correlation targets against DIS
+ * MEDIUM at 1280x720 (docs/accuracy-signal.md: mean r 0.971, every clip
+ * and ROI >= 0.910), at 4.2-7 ms CPU per 720p MJPEG frame, decode to
+ * means (docs/benchmarks-vision.md; a quiet and a loaded run), under
+ * issue 15's 8 ms. The low-cost setting for weak machines is
+ * RT_ANALYSIS_LOWCOST_*, ULTRAFAST at 320 wide (1.2-1.7 ms a frame, mean
+ * r 0.912, 0.486 on one half-frame ROI). retimectl's option help, the
+ * daemon's config defaults and the docs quote these values. */
+#define RT_ANALYSIS_DEFAULT_WIDTH	256
+#define RT_ANALYSIS_DEFAULT_PRESET	RT_FLOW_DIS_FINE
+#define RT_ANALYSIS_LOWCOST_WIDTH	320
+#define RT_ANALYSIS_LOWCOST_PRESET	RT_FLOW_DIS_ULTRAFAST
 
 /* A pause longer than this restarts the flow (no pair across it). */
 #define RT_ANALYSIS_MAX_GAP_S		0.25

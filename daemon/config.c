@@ -352,7 +352,7 @@ static const char *expected(const struct key *k)
 	case K_BACKEND:
 		return "auto, v4l2, libcamera or file";
 	case K_PRESET:
-		return "ultrafast, fast, medium or farneback";
+		return "fine, ultrafast, fast, medium or farneback";
 	case K_ASIZE:
 		return "WIDTHxHEIGHT or WIDTH, 16..4096";
 	case K_ROI:

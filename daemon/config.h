@@ -46,7 +46,7 @@ struct rtd_config {
 	int		realtime;		/* file sources: pace at their rate */
 
 	/* [analysis] */
-	uint32_t	analysis_width;		/* 0: 320 */
+	uint32_t	analysis_width;		/* 0: RT_ANALYSIS_DEFAULT_WIDTH (256) */
 	uint32_t	analysis_height;	/* 0: from the aspect ratio */
 	enum rt_flow_preset preset;
 	struct rt_roi	rois[RTD_MAX_EXTRA_ROIS];	/* besides the whole frame */

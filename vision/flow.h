@@ -21,14 +21,14 @@
 #define RT_FLOW_MAX_ROIS 8
 
 enum rt_flow_preset {
-	RT_FLOW_DIS_ULTRAFAST = 0,	/* flow at 1/4 of the image: the live
-					 * default at 320 wide */
+	RT_FLOW_DIS_ULTRAFAST = 0,	/* flow at 1/4 of the image: the
+					 * low-cost setting at 320 wide */
 	RT_FLOW_DIS_FAST,		/* 1/4, with variational refinement */
 	RT_FLOW_DIS_MEDIUM,		/* 1/2, refined: high fidelity */
 	RT_FLOW_FARNEBACK,		/* the authors' (0.5, 3, 15, 3, 5, 1.3) */
 	RT_FLOW_DIS_FINE,		/* ULTRAFAST's search carried down to
 					 * the full image (flow at 1/1): the
-					 * faithful live choice at 256 wide
+					 * default at 256 wide
 					 * (docs/accuracy-signal.md) */
 };
 

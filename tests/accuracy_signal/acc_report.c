@@ -44,10 +44,16 @@ static void summarize(const struct acc_run *R, size_t s, struct summary *S)
 	S->mean_r /= (double)n;
 }
 
+/* Issue 15's acceptance: the two correlation targets. */
+static int meets_r(const struct summary *S)
+{
+	return S->mean_r >= ACC_TARGET_MEAN_R && S->min_r >= ACC_TARGET_MIN_R;
+}
+
+/* Issue 6's in full: also every impulse within the tolerance. */
 static int meets(const struct summary *S)
 {
-	return S->mean_r >= ACC_TARGET_MEAN_R && S->min_r >= ACC_TARGET_MIN_R &&
-	       S->hits == S->n_imp;
+	return meets_r(S) && S->hits == S->n_imp;
 }
 
 static void setting_name(const struct acc_setting *s, char *buf, size_t n)
@@ -71,8 +77,8 @@ static void header(FILE *f, const struct acc_run *R)
 		R->cmd, m.date, m.cpu, m.cores, m.mem_gib, m.kernel, m.compiler,
 		rt_flow_opencv_version());
 	fprintf(f,
-		"Issue 6's acceptance: on the five real clips (1280x720, 30 fps HEVC,\n"
-		"`$RT_SHARED/data/videos`), the impulse signal at the default live setting,\n"
+		"Issues 6 and 15's acceptance: on the five real clips (1280x720, 30 fps\n"
+		"HEVC, `$RT_SHARED/data/videos`), the impulse signal at the default setting,\n"
 		"**%s**, correlates with DIS MEDIUM at the full 1280x720 (Pearson r of\n"
 		"`s_mag` = d/dt of the mean flow magnitude, whole frame and each half) at\n"
 		">= %.2f on average and >= %.2f on every clip, and its largest impulses fall\n"
@@ -105,22 +111,26 @@ static void header(FILE *f, const struct acc_run *R)
 static void summary_table(FILE *f, const struct acc_run *R)
 {
 	fprintf(f, "## Settings against DIS MEDIUM 1280x720\n\n"
-		   "| setting | mean r | min r (clip, ROI) | impulses found ±%d | CPU ms/frame | targets |\n"
-		   "|---|---|---|---|---|---|\n", ACC_TOL_FRAMES);
+		   "| setting | mean r | min r (clip, ROI) | impulses found ±%d | CPU ms/frame | r targets | all targets |\n"
+		   "|---|---|---|---|---|---|---|\n", ACC_TOL_FRAMES);
 	for (size_t s = 0; s < R->n_set; s++) {
 		struct summary S;
 		char name[64];
 
 		summarize(R, s, &S);
 		setting_name(&R->set[s], name, sizeof(name));
-		fprintf(f, "| %s%s%s | %.3f | %.3f (%s, %s) | %zu/%zu | %.2f | %s |\n",
+		fprintf(f, "| %s%s%s | %.3f | %.3f (%s, %s) | %zu/%zu | %.2f | %s | %s |\n",
 			s == R->def ? "**" : "", name, s == R->def ? "** (default)" : "",
 			S.mean_r, S.min_r, acc_clip_names[S.min_clip],
 			acc_roi_label[S.min_roi], S.hits, S.n_imp, S.ms,
+			meets_r(&S) ? "met" : "missed",
 			meets(&S) ? "met" : "missed");
 	}
 	fprintf(f, "\nThe last row is the reference against itself (a self-check: r = 1).\n"
-		   "*min r*: over every clip and ROI; *mean r*: over the 15 (clip, ROI).\n\n");
+		   "*min r*: over every clip and ROI; *mean r*: over the 15 (clip, ROI).\n"
+		   "*r targets*: mean r >= %.2f and min r >= %.2f (issue 15's acceptance);\n"
+		   "*all targets*: also every impulse found (issue 6's).\n\n",
+		ACC_TARGET_MEAN_R, ACC_TARGET_MIN_R);
 }
 
 static void default_table(FILE *f, const struct acc_run *R)
@@ -294,10 +304,12 @@ static void verdict(FILE *f, const struct acc_run *R, int pass)
 
 	summarize(R, R->def, &S);
 	fprintf(f, "## Verdict\n\nDefault setting: mean r %.3f (target %.2f), min r %.3f (target %.2f,\n"
-		   "%s %s), impulses found %zu/%zu: targets **%s**.\n",
+		   "%s %s): correlation targets **%s**; impulses found %zu/%zu: all\n"
+		   "targets **%s**.\n",
 		S.mean_r, ACC_TARGET_MEAN_R, S.min_r, ACC_TARGET_MIN_R,
-		acc_clip_names[S.min_clip], acc_roi_label[S.min_roi], S.hits,
-		S.n_imp, pass ? "met" : "missed");
+		acc_clip_names[S.min_clip], acc_roi_label[S.min_roi],
+		meets_r(&S) ? "met" : "missed", S.hits, S.n_imp,
+		pass ? "met" : "missed");
 }
 
 int acc_report_write(const struct acc_run *R)

@@ -9,7 +9,7 @@
 
 #include "vision/flow.h"
 
-#define ACC_MAX_SETTINGS	16
+#define ACC_MAX_SETTINGS	20
 #define ACC_N_CLIPS		5
 #define ACC_N_ROI		3	/* full, left, right: the acceptance ROIs */
 #define ACC_MAX_IMPULSES	3	/* "the largest impulses": per clip and ROI */

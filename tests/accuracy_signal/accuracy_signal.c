@@ -324,7 +324,8 @@ static void add_setting(struct acc_run *R, enum rt_flow_preset p, uint32_t w,
 		R->set[R->n_set++] = s;
 }
 
-/* The default first; then the issue's first guess (ULTRAFAST at 320x180),
+/* The default first; then the low-cost setting (ULTRAFAST at 320x180,
+ * issue 6's default),
  * smoothing, the presets at a few sizes, and last the reference itself
  * (not extracted again: it feeds the authors' table and self-checks the
  * metrics, r = 1). */
@@ -335,8 +336,10 @@ static void settings(struct acc_run *R, int farneback)
 	R->def = 0;
 	add_setting(R, RT_EXTRACT_DEFAULT_PRESET, dw, dw * 9 / 16, 0);
 	add_setting(R, RT_EXTRACT_DEFAULT_PRESET, dw, dw * 9 / 16, 1);
-	add_setting(R, RT_FLOW_DIS_ULTRAFAST, 320, 180, 0);
-	add_setting(R, RT_FLOW_DIS_ULTRAFAST, 320, 180, 1);
+	add_setting(R, RT_ANALYSIS_LOWCOST_PRESET, RT_ANALYSIS_LOWCOST_WIDTH,
+		    RT_ANALYSIS_LOWCOST_WIDTH * 9 / 16, 0);
+	add_setting(R, RT_ANALYSIS_LOWCOST_PRESET, RT_ANALYSIS_LOWCOST_WIDTH,
+		    RT_ANALYSIS_LOWCOST_WIDTH * 9 / 16, 1);
 	add_setting(R, RT_FLOW_DIS_ULTRAFAST, 160, 90, 0);
 	add_setting(R, RT_FLOW_DIS_ULTRAFAST, 640, 360, 0);
 	add_setting(R, RT_FLOW_DIS_ULTRAFAST, 1280, 720, 0);
@@ -345,6 +348,8 @@ static void settings(struct acc_run *R, int farneback)
 	add_setting(R, RT_FLOW_DIS_MEDIUM, 320, 180, 0);
 	add_setting(R, RT_FLOW_DIS_MEDIUM, 256, 144, 0);
 	add_setting(R, RT_FLOW_DIS_FINE, 160, 90, 0);
+	add_setting(R, RT_FLOW_DIS_FINE, 192, 108, 0);
+	add_setting(R, RT_FLOW_DIS_FINE, 224, 126, 0);
 	add_setting(R, RT_FLOW_DIS_FINE, 256, 144, 0);
 	add_setting(R, RT_FLOW_DIS_FINE, 320, 180, 0);
 	add_setting(R, RT_FLOW_FARNEBACK, farneback ? 1280 : 320,

@@ -72,7 +72,7 @@ def latency_section(seconds):
            "analysis (%s). Latency: from the frame's driver timestamp to its "
            "sample leaving the analysis thread." %
            (os.path.relpath(exe), os.path.relpath(h.VV4L2), seconds,
-            "DIS ultrafast, 320x180, three ROIs"), "",
+            "DIS fine, 256x144, three ROIs"), "",
            "| figure | value |", "|---|---|"]
     out += ["| %s | %s |" % r for r in rows]
     out += ["", "Raw: `%s`" % line.strip(), ""]

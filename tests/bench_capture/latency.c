@@ -10,13 +10,16 @@
  * fps. Latency is CLOCK_MONOTONIC when the
  * sample is handed out minus the frame's driver timestamp (the instant
  * the device made it ready), so it includes the wake-up, the copy into
- * the ring, the decode to 320x180 and the DIS ultrafast flow.
+ * the ring and the analysis at the default setting (analysis/analyser.h;
+ * --preset and --analysis-width choose another), including the glitch
+ * test's hold of one frame period.
  *
  *   latency [--seconds S] [--take FILE.rtv | --video CLIP] [--vv4l2 PATH.so]
  *           [--width W --height H] [--yuyv] [--rt-priority P]
  *   --seconds 600 is the 10-minute zero-drop run.
  * Prints one line of figures; exit status 1 when any frame was dropped
- * (ring or capture) or the pipeline failed. */
+ * (ring or capture), the p99 latency exceeds three frame periods (issue
+ * 15's budget: 50 ms at 60 fps) or the pipeline failed. */
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -236,6 +239,7 @@ static int measure(const struct opts *o)
 	struct rt_capture_config cc;
 	struct rt_live_config lc;
 	struct rt_live_stats st;
+	double budget_us;
 	struct tally t = { 0 };
 	rt_capture *cap = NULL;
 	rt_live *l = NULL;
@@ -289,10 +293,15 @@ static int measure(const struct opts *o)
 	       st.frames ? st.cpu_capture_ns / 1e6 / (double)st.frames : 0,
 	       st.analysed ? st.cpu_analysis_ns / 1e6 / (double)st.analysed : 0,
 	       st.frames ? (cpu_s() - cpu0) * 1e3 / (double)st.frames : 0);
+	budget_us = st.fps_negotiated > 0 ? 3e6 / st.fps_negotiated : 0;
+	if (budget_us > 0 && (double)st.latency_p99_us > budget_us)
+		printf("latency: p99 %.2f ms over the budget of 3 frame periods (%.2f ms)\n",
+		       st.latency_p99_us / 1e3, budget_us / 1e3);
 	rt_live_free(l);
 	rt_capture_free(cap);
 	return r < 0 || t.failed || st.ring_drops || st.capture_drops ||
-	       st.errors || !st.samples;
+	       st.errors || !st.samples ||
+	       (budget_us > 0 && (double)st.latency_p99_us > budget_us);
 }
 
 /* ---- command line, re-exec under the device ---- */

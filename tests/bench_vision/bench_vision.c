@@ -40,7 +40,8 @@
 #define N_SRC		30	/* source frames kept */
 #define N_TIMED		600	/* timed frames per input (the source looped) */
 #define JPEG_QUALITY	80
-#define TARGET_MS	2.0	/* per 720p MJPEG frame, issue 6 */
+#define TARGET_MS	8.0	/* per 720p MJPEG frame, issue 15 */
+#define STRETCH_MS	2.0	/* issue 6's, kept as the stretch goal */
 
 #ifndef RT_TJ_VERSION
 #define RT_TJ_VERSION "unknown"
@@ -318,7 +319,8 @@ static const struct {
 	{ RT_FLOW_DIS_ULTRAFAST, 160 }, { RT_FLOW_DIS_ULTRAFAST, 320 },
 	{ RT_FLOW_DIS_ULTRAFAST, 640 }, { RT_FLOW_DIS_FAST, 320 },
 	{ RT_FLOW_DIS_MEDIUM, 256 }, { RT_FLOW_DIS_MEDIUM, 320 },
-	{ RT_FLOW_DIS_FINE, 160 },
+	{ RT_FLOW_DIS_FINE, 160 }, { RT_FLOW_DIS_FINE, 192 },
+	{ RT_FLOW_DIS_FINE, 224 },
 	{ RT_FLOW_DIS_FINE, 256 }, { RT_FLOW_DIS_FINE, 320 },
 };
 #define N_OTHERS (sizeof(others) / sizeof(others[0]))
@@ -386,9 +388,11 @@ static int default_table(FILE *o, struct input *in, double *ret_720)
 			if (i == 1 && fmt == RT_DECODE_MJPEG)
 				*ret_720 = c.total[0];
 		}
-	fprintf(o, "\nTarget (issue 6): <= %.1f ms CPU per 720p MJPEG frame at the default\n"
-		   "setting: **%s** (%.3f ms).\n\n", TARGET_MS,
-		*ret_720 <= TARGET_MS ? "met" : "missed", *ret_720);
+	fprintf(o, "\nTarget (issue 15): <= %.1f ms CPU per 720p MJPEG frame (decode,\n"
+		   "glitch test, flow, means) at the default setting: **%s** (%.3f ms);\n"
+		   "stretch goal <= %.1f ms: %s.\n\n", TARGET_MS,
+		*ret_720 <= TARGET_MS ? "met" : "missed", *ret_720, STRETCH_MS,
+		*ret_720 <= STRETCH_MS ? "met" : "not met");
 	return r;
 }
 

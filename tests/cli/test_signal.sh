@@ -38,7 +38,7 @@ expect 0 "$CTL" signal "$VIDEOS/plat.mp4" -o "$TMP/plat.csv"
 expect_out "wrote $TMP/plat.csv: 108 samples of 10 signals from 109 frames"
 check_csv "$TMP/plat.csv" 108 \
 	t,s,s_mag,s_vy,s_vx,s_mag_left,s_vy_left,s_vx_left,s_mag_right,s_vy_right,s_vx_right,gap
-grep -q '^# flow: DIS ultrafast at 320x180, from 1280x720' "$TMP/plat.csv" ||
+grep -q '^# flow: DIS fine at 256x144, from 1280x720' "$TMP/plat.csv" ||
 	fail "plat.csv lacks the setting comment"
 ls "$TMP" | grep -q 'tmp' && fail "a temporary file was left behind"
 

@@ -5,8 +5,8 @@
  * its ground truth (.json): the committed ones under fixtures/synth/ and
  * fixtures/demo/, and bigger ones that `make` generates into
  * $RT_BUILD/fixtures/synth/ (tests/gen/fixtures.sh). Every frame goes
- * through the live pipeline at its default setting (capture/extract.h:
- * TurboJPEG or YUYV decode to 320 wide, DIS ultrafast per ROI, central
+ * through the live pipeline at its default setting (analysis/analyser.h:
+ * TurboJPEG or YUYV decode to 256 wide, DIS fine per ROI, central
  * differences on timestamps), then impulses are detected on s_mag of the
  * hand's ROI (the whole frame for one hand, each half for two) by
  * detect(): local maxima of |s| above both K_NOISE robust noise scales and
