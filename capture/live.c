@@ -10,11 +10,15 @@
  * push, the analysis thread only to pop, so neither waits on the other's
  * work. Counters are atomics, readable from any thread.
  *
+ * The analysis itself is analysis/analyser.h's (one analyser, offline
+ * extraction's too); this file holds the threads, the ring, the events,
+ * the counters and the latency.
+ *
  * Costs per frame, measured (README.md): the capture thread 0.06-0.09 ms
  * for 720p MJPEG (one copy into the ring), 0.24 ms for 720p YUYV; the
- * analysis thread about 2 ms for 720p MJPEG (TurboJPEG scaled decode, the
- * glitch test, DIS ultrafast at 320x180, three ROIs), 1.1 ms for YUYV;
- * with on_frame, plus
+ * analysis thread what the analyser costs at its setting
+ * (docs/benchmarks-vision.md: 4.2-7 ms for 720p MJPEG at the default,
+ * fine 256x144; 1.2-1.7 ms at ultrafast 320x180); with on_frame, plus
  * the hook's own cost (keep.h: one copy of the frame). No allocation after
  * rt_live_new. */
 #include <errno.h>

@@ -108,6 +108,11 @@ static int import_prepare(struct rtd *d, struct rtd_call *call,
 	    (r = rt_rpc_get_array(&f, "rois", 0, &rois)) < 0 ||
 	    (r = import_rois(rois, id, err)) < 0)
 		return r;
+	/* A video is analysed as the camera is ([analysis]), so a live take
+	 * and the import of its recording agree. */
+	id->opts.preset = d->cfg.preset;
+	id->opts.width = d->cfg.analysis_width;
+	id->opts.height = d->cfg.analysis_height;
 	if (np + nc != 1)
 		return rt_rpc_err_param(err, "path", "exactly one of path (a file on the server) and csv (inline text)");
 	if (path && path[0] != '/')

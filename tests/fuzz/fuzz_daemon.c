@@ -192,7 +192,6 @@ static void start(void)
 	int r;
 
 	d.start_us = rtd_now_us();
-	d.prev_ts_us = -1;
 	d.listen_fd = d.sig_fd = d.timer_fd = -1;
 	d.table = (struct rt_rpc_table){ rtd_methods, rtd_n_methods };
 	if (rt_rpc_table_check(&d.table) < 0)

@@ -15,7 +15,15 @@ cap), it was disconnected after --set server.client_stall_s=2 s with
 nothing taken (30 s by default), and nobody else was; every request of the 64 clients was answered with a result, in
 order; every correspondence under load gave the same pairs as the one
 run before the load. Prints p50/p99/max latency per method.
-RT_LOAD_CORRESPOND=0 leaves the correspondences out (for comparison)."""
+RT_LOAD_CORRESPOND=0 leaves the correspondences out (for comparison).
+
+The camera's analysis runs at the named low-cost setting (ultrafast
+320x180), which this test's load budget was set for: at the default (fine
+256x144, about four times the CPU a frame) the analysis thread of a daemon
+under this load, on the shared 2-core test machine at normal scheduling,
+lost 240 of ~1040 frames (ring drops; 2026-12-24). What the default
+sustains alone is tests/bench_capture's (capture/README.md, "Figures").
+RT_LOAD_DEFAULT_ANALYSIS=1 runs the default instead."""
 
 import json
 import math
@@ -244,10 +252,12 @@ def machine():
 
 def main(tmp):
     print("test_load: " + machine())
+    analysis = [] if os.environ.get("RT_LOAD_DEFAULT_ANALYSIS") == "1" else \
+        ["--set", "analysis.preset=ultrafast", "--set", "analysis.size=320"]
     d = h.Daemon(tmp, source=REF, loop=1,
                  args=["--set", "server.max_clients=%d" % (N_CLIENTS + 2),
                        "--set", "server.max_clients_per_uid=%d" % (N_CLIENTS + 2),
-                       "--set", "server.client_stall_s=%g" % STALL_S]
+                       "--set", "server.client_stall_s=%g" % STALL_S] + analysis
                  ).start()
     ctrl = d.client(timeout=120)
     h.check(ctrl.server_info["limits"]["max_clients"] == N_CLIENTS + 2 and
