@@ -58,10 +58,16 @@ trap cleanup EXIT INT TERM
 ctl() { RETIMED_SOCKET=$sock "$build/retimectl" "$@"; }
 
 # start_daemon TAKE.rtv: retimed with the virtual camera replaying it once.
+# The demo's takes (four identical taps, fragile for the correspondence:
+# fixtures/demo/README.md) were made and checked at the analysis then
+# default, ultrafast 320x180; at today's default (fine 256x144) the first
+# reference tap is matched to the wrong new one in 4 runs of 5
+# (2026-12-24), so the demo runs the named low-cost setting.
 start_daemon() {
 	LD_PRELOAD=$(cd "$build" && pwd)/libvv4l2.so RT_VV4L2_SOURCE=$1 \
 	RT_VV4L2_LOOP=0 RT_LOG_LEVEL=warning \
 		"$build/retimed" --config /dev/null -s "$state" -S "$sock" \
+		--set analysis.preset=ultrafast --set analysis.size=320 \
 		2>>"$run/retimed.log" &
 	pid=$!
 	i=0
