@@ -72,6 +72,7 @@ BASE_SRC    := $(wildcard base/*.c)
 CORE_SRC    := $(wildcard core/*.c)
 FORMATS_SRC := $(wildcard formats/*.c)
 VISION_SRC  := $(wildcard vision/*.c) $(wildcard vision/*.cpp)
+ANALYSIS_SRC := $(wildcard analysis/*.c)
 CAPTURE_SRC := $(wildcard capture/*.c) \
 	       $(if $(filter 1,$(WITH_LIBCAMERA)),$(wildcard capture/*.cpp))
 PROTOCOL_SRC := $(wildcard protocol/*.c)
@@ -98,6 +99,7 @@ obj = $(patsubst %.cpp,$(BUILD)/obj/%.o,$(patsubst %.c,$(BUILD)/obj/%.o,$(1)))
 LIB_CORE    := $(BUILD)/libretime-core.a
 LIB_FORMATS := $(BUILD)/libretime-formats.a
 LIB_VISION  := $(BUILD)/libretime-vision.a
+LIB_ANALYSIS := $(BUILD)/libretime-analysis.a
 LIB_CAPTURE := $(BUILD)/libretime-capture.a
 LIB_PROTOCOL := $(BUILD)/libretime-protocol.a
 LIB_CLIENT   := $(BUILD)/libretime-client.a
@@ -107,7 +109,7 @@ RETIMED      := $(BUILD)/retimed
 RETIMECTL   := $(BUILD)/retimectl
 VV4L2_SO    := $(BUILD)/libvv4l2.so
 # Everything a program of ours may link, highest layer first.
-LIBS_ALL     = $(LIB_CLIENT) $(LIB_PROTOCOL) $(LIB_CAPTURE) $(LIB_VISION) \
+LIBS_ALL     = $(LIB_CLIENT) $(LIB_PROTOCOL) $(LIB_CAPTURE) $(LIB_ANALYSIS) $(LIB_VISION) \
 	       $(LIB_FORMATS) $(LIB_CORE)
 UNIT_BINS   := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(UNIT_SRC))
 BENCH_BIN   := $(BUILD)/tests/bench
@@ -161,6 +163,12 @@ $(BUILD)/obj/vision/%.o: vision/%.c
 	$(Q)$(CC) $(RT_CFLAGS) $(call pc_sys,libturbojpeg) -c $< -o $@
 
 $(LIB_VISION): $(call obj,$(VISION_SRC))
+	@mkdir -p $(dir $@)
+	$(Q)rm -f $@ && ar rcs $@ $^
+
+# ---- analysis/: libretime-analysis.a (the frame analyser, above vision/,
+# driven by capture/'s threads and offline extraction) ----
+$(LIB_ANALYSIS): $(call obj,$(ANALYSIS_SRC))
 	@mkdir -p $(dir $@)
 	$(Q)rm -f $@ && ar rcs $@ $^
 
@@ -230,7 +238,7 @@ install-client: $(CLIENT_SO) $(CLIENT_PC)
 -include $(shell find $(BUILD)/obj-lib -name '*.d' 2>/dev/null)
 
 # ---- daemon/ (retimed), systemd/, install of both ----
-# retimed links protocol/, capture/, vision/, formats/, core/ (never the
+# retimed links protocol/, capture/, analysis/, vision/, formats/, core/ (never the
 # client library), inih (retimed.conf) and libsystemd (sd_notify,
 # sd_listen_fds). Units, sysusers.d/tmpfiles.d entries and man pages are
 # installed under PREFIX; ExecStart follows SBINDIR.
@@ -241,7 +249,7 @@ $(BUILD)/obj/daemon/%.o: daemon/%.c
 	$(Q)$(CC) $(RT_CFLAGS) $(call pc_cflags,$(DAEMON_PKGS)) -c $< -o $@
 
 $(RETIMED): $(call obj,$(DAEMON_SRC)) $(LIB_PROTOCOL) $(LIB_CAPTURE) \
-		$(LIB_VISION) $(LIB_FORMATS) $(LIB_CORE)
+		$(LIB_ANALYSIS) $(LIB_VISION) $(LIB_FORMATS) $(LIB_CORE)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CXX) $(RT_LDFLAGS) -o $@ $^ $(call pc_libs,$(DAEMON_PKGS)) $(LINK_LIBS)
 
@@ -482,7 +490,7 @@ $(FUZZ_BIN_DIR)/fuzz_protocol $(FUZZ_BIN_DIR)/fuzz_curves_json \
 	$(Q)$(FUZZ_LINK) -o $@ $^ $(call pc_libs,jansson) -lm
 
 $(FUZZ_BIN_DIR)/fuzz_jpeg: $(FUZZ_OBJ)/fuzz_jpeg.o $(LIB_CAPTURE) \
-		$(LIB_VISION) $(LIB_CORE)
+		$(LIB_ANALYSIS) $(LIB_VISION) $(LIB_CORE)
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(FUZZ_LINK) -o $@ $^ $(call pc_libs,libturbojpeg)
@@ -499,7 +507,7 @@ $(FUZZ_BIN_DIR)/daemon_main.o: $(BUILD)/obj/daemon/main.o
 	@mkdir -p $(dir $@)
 	$(Q)objcopy --redefine-sym main=rtd_daemon_main $< $@
 
-FUZZ_DAEMON_LIBS = $(LIB_PROTOCOL) $(LIB_CAPTURE) $(LIB_VISION) \
+FUZZ_DAEMON_LIBS = $(LIB_PROTOCOL) $(LIB_CAPTURE) $(LIB_ANALYSIS) $(LIB_VISION) \
 		   $(LIB_FORMATS) $(LIB_CORE)
 $(FUZZ_BIN_DIR)/fuzz_daemon: $(FUZZ_OBJ)/fuzz_daemon.o \
 		$(filter-out %/main.o,$(call obj,$(DAEMON_SRC))) \

@@ -83,6 +83,9 @@ struct rt_capture_info {
 	uint64_t	total_frames;	/* files: frames it holds (the video
 					 * container's count may be an
 					 * estimate), 0 = unknown or live */
+	int		realtime;	/* 1: frames come at their own pace (a
+					 * camera, a paced file); 0: as fast
+					 * as they are read (a file unpaced) */
 };
 
 /* Defaults: AUTO, "/dev/video0", 1280x720 MJPEG at 60 fps, 16 buffers,
