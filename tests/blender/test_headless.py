@@ -81,12 +81,12 @@ def import_take(checks, path, role, label):
 
 
 def import_progress(checks, a, session):
-    """A 60 s take (3600 frames, ~3 s to analyse): the panel's progress
+    """A 15 s take (900 frames, ~6 s to analyse at the default): the panel's progress
     lines (Session.progress_lines) show it moving before the reply, and
     are gone after."""
     path = os.path.join(a.work, "long.rtv")
     subprocess.run([os.path.join(a.build, "tests", "gen-video"), "--seconds",
-                    "60", "--seed", "3", "-o", path], check=True,
+                    "15", "--seed", "3", "-o", path], check=True,
                    stdout=subprocess.DEVNULL)
     s = session.get()
     lines = []
@@ -102,7 +102,7 @@ def import_progress(checks, a, session):
         import_take(checks, path, "NEW", "long.rtv")
     finally:
         session.Session._handle = real_handle
-    checks.ok(len(lines) >= 1 and all("/ 3600 frames" in ln for ln in lines),
+    checks.ok(len(lines) >= 1 and all("/ 900 frames" in ln for ln in lines),
               "the panel showed the import's progress: %r" % lines[-2:])
     checks.ok(not s.progress_lines(), "the progress lines are gone after the import")
 

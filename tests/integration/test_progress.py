@@ -1,7 +1,8 @@
 """test_progress.py: long calls say how far they got, and a client that
 gives up leaves nothing behind (issue 15, docs/protocol.md "Progress").
 
-A 90 s generated take (5400 frames, built with gen-video) is imported by
+A 20 s generated take (1200 frames, built with gen-video; about 8 s to
+analyse at the default analysis) is imported by
 path:
 - with the Python client: event.progress {id, done, total, rate,
   elapsed_s} arrives for the call before its reply, done grows, total is
@@ -28,7 +29,7 @@ SIG5 = {"t": [0, 1, 2, 3, 4], "s": [0, 1, 0, 1, 0]}
 
 def long_take(tmp):
     out = os.path.join(tmp, "long.rtv")
-    subprocess.run([GEN, "--seconds", "90", "--seed", "3", "-o", out],
+    subprocess.run([GEN, "--seconds", "20", "--seed", "3", "-o", out],
                    check=True, stdout=subprocess.DEVNULL)
     return out
 
@@ -59,15 +60,15 @@ def with_progress(c, path):
     h.check(len(seen) >= 2, "%d progress events" % len(seen))
     dones = [p["done"] for p in seen]
     h.check(dones == sorted(dones) and dones[-1] > dones[0], dones)
-    h.check(all(p["total"] == 5400 for p in seen), seen[-1])
+    h.check(all(p["total"] == 1200 for p in seen), seen[-1])
     h.check(all(p["rate"] > 0 and p["elapsed_s"] > 0 for p in seen), seen)
-    h.check(take["n_samples"] > 5000, take)
+    h.check(take["n_samples"] > 1100, take)
 
 
 def timeout_cancels(c, path):
     try:
         c.take_import("timed-out", "reference", path=path, timeout=0.3)
-        raise h.Failure("a 0.3 s import of 90 s of video returned")
+        raise h.Failure("a 0.3 s import of 20 s of video returned")
     except h.retimed_client.Timeout:
         pass
     wait_gone(c, "timed-out")
