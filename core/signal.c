@@ -204,11 +204,41 @@ size_t rt_signal_lobe_width(const double *v, size_t n, size_t i, size_t rad)
 	return hi - lo + 1;
 }
 
-static int cmp_dbl(const void *pa, const void *pb)
+/* The k-th smallest of v[0..n) (k < n), v reordered: Hoare's selection,
+ * expected O(n), the middle element as pivot (no data here is adversarial;
+ * a sorted input is the common worst case of a first-element pivot). */
+static double select_kth(double *v, size_t n, size_t k)
 {
-	double x = *(const double *)pa, y = *(const double *)pb;
+	size_t lo = 0, hi = n - 1;
 
-	return (x > y) - (x < y);
+	while (lo < hi) {
+		double pv = v[lo + (hi - lo) / 2];
+		size_t i = lo, j = hi;
+
+		while (i <= j) {
+			while (v[i] < pv)
+				i++;
+			while (v[j] > pv)
+				j--;
+			if (i <= j) {
+				double t = v[i];
+
+				v[i] = v[j];
+				v[j] = t;
+				i++;
+				if (j == 0)
+					break;
+				j--;
+			}
+		}
+		if (k <= j)
+			hi = j;
+		else if (k >= i)
+			lo = i;
+		else
+			return v[k];
+	}
+	return v[k];
 }
 
 double rt_signal_noise_level(const double *z, size_t n, double *tmp)
@@ -217,8 +247,7 @@ double rt_signal_noise_level(const double *z, size_t n, double *tmp)
 		return 0;
 	for (size_t i = 0; i < n; i++)
 		tmp[i] = fabs(z[i]);
-	qsort(tmp, n, sizeof(*tmp), cmp_dbl);
-	return 1.4826 * tmp[n / 2];
+	return 1.4826 * select_kth(tmp, n, n / 2);
 }
 
 void rt_signal_zscore(double *v, size_t n)

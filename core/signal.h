@@ -85,7 +85,7 @@ size_t rt_signal_lobe_width(const double *v, size_t n, size_t i, size_t rad);
 
 /* Robust noise level of a z-scored take: impulses are sparse, so the
  * median absolute value is the noise's (1.4826 MAD for a Gaussian).
- * tmp holds n doubles of scratch. O(n log n). */
+ * tmp holds n doubles of scratch. O(n) expected (a selection). */
 double rt_signal_noise_level(const double *z, size_t n, double *tmp);
 
 /* Population standard deviation (0 for n < 1). */

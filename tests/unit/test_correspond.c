@@ -12,6 +12,7 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "base/rt_cleanup.h"
 #include "base/rt_err.h"
 #include "core/correspond.h"
 #include "core/signal.h"
@@ -574,10 +575,44 @@ static void rate_snaps_to_nominal(void **st)
 	assert_true(fabs(rate - 60.003) < 1e-9);
 }
 
+static int cmp_d(const void *pa, const void *pb)
+{
+	double x = *(const double *)pa, y = *(const double *)pb;
+
+	return (x > y) - (x < y);
+}
+
+/* rt_signal_noise_level's selection against a sort: random values, many
+ * ties (a take's quiet stretches are exact zeros), sorted and reversed
+ * input, every n from 1 to 64 and a few large ones. */
+static void noise_level_is_the_median(void **st)
+{
+	static double v[4099], a[4099], tmp[4099];
+	uint64_t x = 88172645463325252ull;
+
+	(void)st;
+	for (size_t n = 1; n < RT_ARRAY_SIZE(v); n = n < 64 ? n + 1 : 2 * n + 1)
+		for (int kind = 0; kind < 4; kind++) {
+			for (size_t i = 0; i < n; i++) {
+				x ^= x << 13;
+				x ^= x >> 7;
+				x ^= x << 17;
+				v[i] = kind == 0 ? (double)(x % 1000) / 7 - 70 :
+				       kind == 1 ? (double)(x % 3) :
+				       kind == 2 ? (double)i : -(double)i;
+				a[i] = fabs(v[i]);
+			}
+			qsort(a, n, sizeof(*a), cmp_d);
+			assert_true(rt_signal_noise_level(v, n, tmp) ==
+				    1.4826 * a[n / 2]);
+		}
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(rate_snaps_to_nominal),
+		cmocka_unit_test(noise_level_is_the_median),
 		cmocka_unit_test(same_height_extra_at_end),
 		cmocka_unit_test(scene_retiming),
 		cmocka_unit_test(scene_samenumber),
