@@ -87,6 +87,7 @@ BENCH_SRC   := $(wildcard tests/bench/*.c)
 SYNTH_SRC   := $(wildcard tests/synth/*.c)
 # The generator, scorer and machine probe, shared with test_synth and bench.
 SYNTH_LIB   := tests/synth/synth_gen.c tests/synth/synth_eval.c \
+	       tests/synth/synth_pairs.c tests/synth/synth_preview.c \
 	       tests/synth/synth_machine.c
 # The live signal's accuracy report and per-frame vision benchmark.
 ACCSIG_SRC  := $(wildcard tests/accuracy_signal/*.c)
@@ -566,7 +567,7 @@ docs-gen: $(RETIMECTL)
 	$(Q)python3 scripts/gen-docs.py $(RETIMECTL)
 
 accuracy: $(SYNTH_BIN)
-	$(Q)$(SYNTH_BIN) --report docs/accuracy.md
+	$(Q)RT_SHARED=$(SHARED) $(SYNTH_BIN) --report docs/accuracy.md
 
 accuracy-signal: $(ACCSIG_BIN)
 	$(Q)RT_SHARED=$(SHARED) $(ACCSIG_BIN) --report docs/accuracy-signal.md
