@@ -65,6 +65,7 @@ enum {
 	RTD_SUB_TAKE = 1u << 0,
 	RTD_SUB_HEALTH = 1u << 1,
 	RTD_SUB_SIGNAL = 1u << 2,
+	RTD_SUB_MATCH = 1u << 3,	/* the live match preview (preview.h) */
 };
 
 struct rtd_client {
@@ -216,6 +217,9 @@ void rtd_event_take(struct rtd *d, const char *state,
 void rtd_event_health(struct rtd *d, const char *reason);
 /* The live signal: one derivative sample of every live column. */
 void rtd_event_signal(struct rtd *d, const struct rt_stream_sample *s);
+/* event.match, event.match_unmatched, event.match_stopped to the `match`
+ * subscribers; takes params' reference (NULL: nothing sent). */
+void rtd_event_match(struct rtd *d, const char *method, json_t *params);
 
 /* ---- record.c ---- */
 /* The recorder's state (history, live signal): 0 or -ENOMEM. */
@@ -231,12 +235,16 @@ void rtd_record_camera_tick(struct rtd *d, int64_t now_us);
  * health events to the camera state, subscribers and the recording. */
 void rtd_record_items(struct rtd *d);
 /* Starts a take (params already checked); keep_frames: its raw frames
- * stream to STATE/tmp/<id>/frames.rtv while it records. 0, -EBUSY,
- * -ENODEV, -ENOMEM, a storage error (the frames file). */
+ * stream to STATE/tmp/<id>/frames.rtv while it records; preview (may be
+ * NULL, owned from here on in every case): the live match preview the
+ * take feeds (preview.h). 0, -EBUSY, -ENODEV, -ENOMEM, -EINVAL (the
+ * preview's column is not one of the take's), a storage error (the
+ * frames file). */
+struct rtd_preview;
 int rtd_record_start(struct rtd *d, const struct rtd_take_meta *m,
 		     const struct rt_roi *rois, size_t n_rois, int64_t t0_us,
-		     int keep_frames, struct rtd_take_meta *ret,
-		     struct rt_rpc_err *err);
+		     int keep_frames, struct rtd_preview *preview,
+		     struct rtd_take_meta *ret, struct rt_rpc_err *err);
 /* Ends the take: *ret_meta and *ret_sig (one reference) to save, and
  * *ret_keep, the frame keeper (NULL when frames are not kept), which the
  * caller owns in every case, RT_ESHORT included. 0 or -ESRCH (none),

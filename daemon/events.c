@@ -1,5 +1,6 @@
 /* events.c: notifications to subscribed connections (docs/protocol.md,
- * "Events"): event.take, event.health, and event.signal rate-limited per
+ * "Events"): event.take, event.health, the live match preview's
+ * event.match* (preview.c builds them), and event.signal rate-limited per
  * subscriber (each event carries the newest sample; a subscriber gets at
  * most signal_rate_hz of them a second). A line is built once per event
  * and queued to each subscriber (client.c): a subscriber that does not
@@ -44,6 +45,11 @@ void rtd_event_health(struct rtd *d, const char *reason)
 	broadcast(d, RTD_SUB_HEALTH, "event.health",
 		  json_pack("{s:s,s:o}", "reason", reason, "camera",
 			    rtd_camera_json(&d->cam)));
+}
+
+void rtd_event_match(struct rtd *d, const char *method, json_t *params)
+{
+	broadcast(d, RTD_SUB_MATCH, method, params);
 }
 
 /* Column name of live channel k (3 per ROI: s_mag, s_vy, s_vx). */

@@ -57,7 +57,8 @@ int rtd_m_hello(void *ctx, const struct rt_rpc_request *req, json_t **ret,
 	static const char *const caps_cam[] = {
 		"camera", "takes", "takes.frames", "takes.save", "import.video",
 		"import.csv", "correspond",
-		"retime", "events.take", "events.health", "events.signal", NULL,
+		"retime", "events.take", "events.health", "events.signal",
+		"events.match", "take.preview", NULL,
 	};
 	struct rtd_client *c = client_of(ctx);
 	const char *client = "";
@@ -172,7 +173,7 @@ int rtd_m_camera_set(void *ctx, const struct rt_rpc_request *req,
 
 /* ---- subscriptions ---- */
 
-static const char *const event_names[] = { "take", "health", "signal", NULL };
+static const char *const event_names[] = { "take", "health", "signal", "match", NULL };
 
 static json_t *subscribed_json(const struct rtd_client *c)
 {
@@ -193,7 +194,7 @@ static int events_mask(const json_t *a, int required, unsigned *ret,
 	size_t i;
 
 	if (required && json_array_size(a) == 0)
-		return rt_rpc_err_param(err, "events", "a non-empty array of \"take\", \"health\", \"signal\"");
+		return rt_rpc_err_param(err, "events", "a non-empty array of \"take\", \"health\", \"signal\", \"match\"");
 	json_array_foreach(a, i, v) {
 		char field[32];
 		int k;
@@ -203,7 +204,7 @@ static int events_mask(const json_t *a, int required, unsigned *ret,
 			if (json_is_string(v) && !strcmp(json_string_value(v), event_names[k]))
 				break;
 		if (!event_names[k])
-			return rt_rpc_err_param(err, field, "one of: take, health, signal");
+			return rt_rpc_err_param(err, field, "one of: take, health, signal, match");
 		mask |= 1u << k;
 	}
 	*ret = mask;
@@ -245,7 +246,8 @@ int rtd_m_unsubscribe(void *ctx, const struct rt_rpc_request *req,
 	struct rt_rpc_field f = { req->params, NULL, err };
 	struct rtd_client *c = client_of(ctx);
 	const json_t *ev = NULL;
-	unsigned mask = RTD_SUB_TAKE | RTD_SUB_HEALTH | RTD_SUB_SIGNAL;
+	unsigned mask = RTD_SUB_TAKE | RTD_SUB_HEALTH | RTD_SUB_SIGNAL |
+			RTD_SUB_MATCH;
 	int r;
 
 	if ((r = rt_rpc_check_keys(&f, known)) < 0 ||

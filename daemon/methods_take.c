@@ -1,6 +1,8 @@
 /* methods_take.c: take.start, take.stop, take.save, take.rename and
  * take.delete, the RPC side of the take list (takes.c owns the list and
- * its saves). start is quick; stop/save/rename/delete write to disk on
+ * its saves). start is quick (with preview_ref it also builds the live
+ * match preview, preview.h: O(N_ref log N_ref) on the loop, a few ms for
+ * minutes of reference); stop/save/rename/delete write to disk on
  * the storage thread (call.h): prepare() checks the params and snapshots
  * on the loop, the handler writes (stop and save: a save, takes.h) and
  * builds the answer, finish() settles the list and sends the event. */
@@ -13,7 +15,9 @@
 #include "base/rt_err.h"
 #include "base/rt_log.h"
 #include "daemon/call.h"
+#include "daemon/analysis.h"
 #include "daemon/peer.h"
+#include "daemon/preview.h"
 #include "daemon/store.h"
 #include "daemon/takes.h"
 
@@ -162,7 +166,8 @@ static int start_params(struct rtd *d, const struct rt_rpc_request *req,
 {
 	static const char *const known[] = {
 		"role", "name", "rois", "playback_start_us", "scene_fps",
-		"frame_at_t0", "keep_frames", NULL,
+		"frame_at_t0", "keep_frames", "preview_ref", "preview_column",
+		"preview_params", NULL,
 	};
 	static const char *const roles[] = { "reference", "new", NULL };
 	struct rt_rpc_field f = { req->params, NULL, err };
@@ -191,12 +196,43 @@ static int start_params(struct rtd *d, const struct rt_rpc_request *req,
 	return parse_rois(d, rois, m, set, n_set, err);
 }
 
+/* preview_ref (a listed take), preview_column (default "s") and
+ * preview_params (as correspond's params): the preview, or NULL when not
+ * asked for. Checked after the other params, before the recording. */
+static int preview_params(struct rtd *d, const struct rt_rpc_request *req,
+			  struct rtd_preview **ret, struct rt_rpc_err *err)
+{
+	struct rt_rpc_field f = { req->params, NULL, err };
+	const char *id = NULL, *column = "s";
+	const json_t *po = NULL;
+	struct rtd_take *ref;
+	struct rt_params p;
+	int r;
+
+	*ret = NULL;
+	rt_params_default(&p);
+	if ((r = rt_rpc_get_string(&f, "preview_ref", 0, &id)) < 0 ||
+	    (r = rt_rpc_get_string(&f, "preview_column", 0, &column)) < 0 ||
+	    (r = rt_rpc_get_object(&f, "preview_params", 0, &po)) < 0 ||
+	    (r = rtd_analysis_params(po, &p, err)) < 0)
+		return r;
+	if (!id) {
+		if (json_object_get(req->params, "preview_column") || po)
+			return rt_rpc_err_param(err, "preview_ref", "a take id (preview_column and preview_params go with it)");
+		return 0;
+	}
+	if ((r = rtd_takes_lookup(d, id, &ref, err)) < 0)
+		return r;
+	return rtd_preview_new(ref, column, &p, ret, err);
+}
+
 int rtd_m_take_start(void *ctx, const struct rt_rpc_request *req,
 		     json_t **ret, struct rt_rpc_err *err)
 {
 	struct rtd_client *c = ((struct rtd_call *)ctx)->client;
 	struct rtd *d = c->d;
 	struct rtd_take_meta m, out;
+	struct rtd_preview *pv = NULL;
 	struct rt_roi set[RT_FLOW_MAX_ROIS];
 	size_t n_set = 0;
 	int64_t t0;
@@ -207,12 +243,17 @@ int rtd_m_take_start(void *ctx, const struct rt_rpc_request *req,
 		rtd_take_make_id(m.id);
 	r = start_params(d, req, &m, set, &n_set, &t0, &keep, err);
 	m.owner_uid = c->uid;	/* peer.h: who may stop, rename, delete it */
+	if (r == 0 && !d->rec)	/* busy is said by rtd_record_start */
+		r = preview_params(d, req, &pv, err);
 	if (r == 0)
-		r = rtd_record_start(d, &m, set, n_set, t0, keep, &out, err);
+		r = rtd_record_start(d, &m, set, n_set, t0, keep, pv, &out,
+				     err);
 	if (r < 0)
 		return r;
 	rtd_event_take(d, "started", &out);
 	*ret = rtd_takes_result(&out);
+	if (*ret && pv)
+		json_object_set_new(*ret, "preview", rtd_preview_json(pv));
 	return *ret ? 0 : -ENOMEM;
 }
 

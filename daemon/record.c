@@ -16,10 +16,18 @@
  * frames of the take's samples, and replaying it gives them again. A
  * write error ends the take (saved without frames, interrupted).
  *
+ * Preview (take.start's preview_ref): each row that enters the take's
+ * table is pushed to the live match preview (preview.h) right there, on
+ * the loop, so its events go out as the samples arrive; the end of the
+ * take finishes it. A preview that refuses a sample stops; the take goes
+ * on.
+ *
  * Layout: the history is RTD_HISTORY raw samples, circular (~70 s at
  * 60 Hz); the recording holds its growing table (take.h). Costs per
- * sample: O(columns) for each derivative stream, one row append, and with
- * frames one commit (a lock round trip). */
+ * sample: O(columns) for each derivative stream, one row append, with
+ * frames one commit (a lock round trip), with a preview one
+ * rt_preview_push (O(band): ~30 us median, < 1 ms when a match settles,
+ * docs/benchmarks.md; the loop's budget is a frame period, 16.7 ms). */
 #include <errno.h>
 #include <math.h>
 #include <poll.h>
@@ -30,6 +38,7 @@
 #include "base/rt_err.h"
 #include "base/rt_log.h"
 #include "daemon/call.h"
+#include "daemon/preview.h"
 #include "daemon/store.h"
 #include "daemon/takes.h"
 
@@ -72,6 +81,7 @@ struct rtd_rec {
 	int64_t		started_us;	/* when take.start ran */
 	int64_t		last_ts_us;	/* the later frame of the last pair */
 	rt_keep		*keep;		/* its frames, when kept */
+	struct rtd_preview *preview;	/* the live match preview, or NULL */
 };
 
 /* How long take.stop waits for the samples of frames captured before it
@@ -141,7 +151,8 @@ void rtd_record_camera_tick(struct rtd *d, int64_t now_us)
 
 /* ---- feeding ---- */
 
-static void feed_rec(struct rtd_rec *rec, const struct rtd_raw *raw)
+static void feed_rec(struct rtd *d, struct rtd_rec *rec,
+		     const struct rtd_raw *raw)
 {
 	double v[RT_STREAM_MAX_CHANNELS], row[RTD_MAX_COLS];
 	struct rt_stream_sample out;
@@ -171,9 +182,13 @@ static void feed_rec(struct rtd_rec *rec, const struct rtd_raw *raw)
 	row[0] = out.d[0];
 	memcpy(&row[1], out.d, 3 * rec->n_rois * sizeof(double));
 	if (rtd_signals_append(rec->sig, out.t_s, row,
-			       out.gap || rec->gap_prev || rec->gap_cur) < 0)
+			       out.gap || rec->gap_prev || rec->gap_cur) < 0) {
 		rt_log(LOG_ERR, "take %s: out of memory, a sample lost",
 		       rec->meta.id);
+		return;
+	}
+	if (rec->preview)
+		rtd_preview_feed(d, rec->preview, rec->meta.id, out.t_s, row);
 }
 
 static void feed_live(struct rtd *d, const struct rtd_raw *raw)
@@ -231,7 +246,7 @@ static void on_sample(struct rtd *d, const struct rt_live_sample *s)
 		rs->hist_head = (rs->hist_head + 1) % RTD_HISTORY;
 	feed_live(d, raw);
 	if (d->rec)
-		feed_rec(d->rec, raw);
+		feed_rec(d, d->rec, raw);
 }
 
 /* A frame write error (a full disk) ends the take here: what it has is
@@ -345,7 +360,7 @@ static void replay_history(struct rtd *d, struct rtd_rec *rec)
 		const struct rtd_raw *raw = &rs->history[(rs->hist_head + i) % RTD_HISTORY];
 
 		if (raw->mid_us >= rec->t0_us)
-			feed_rec(rec, raw);
+			feed_rec(d, rec, raw);
 	}
 }
 
@@ -364,6 +379,7 @@ static void camera_meta(struct rtd *d, struct rtd_take_meta *m)
 
 static void free_rec(struct rtd_rec *rec)
 {
+	rtd_preview_free(rec->preview);
 	rtd_signals_unref(rec->sig);
 	free(rec);
 }
@@ -460,14 +476,9 @@ static struct rtd_rec *new_rec(struct rtd *d, const struct rtd_take_meta *m,
 	return rec;
 }
 
-int rtd_record_start(struct rtd *d, const struct rtd_take_meta *m,
-		     const struct rt_roi *rois, size_t n_rois, int64_t t0_us,
-		     int keep_frames, struct rtd_take_meta *ret,
-		     struct rt_rpc_err *err)
+/* Busy, the camera: what a take.start needs before anything. */
+static int start_checks(struct rtd *d, struct rt_rpc_err *err)
 {
-	struct rtd_rec *rec;
-	int r;
-
 	if (d->rec) {
 		rt_rpc_err_msg(err, -EBUSY, "busy: a take is recording");
 		rt_rpc_err_data(err, "recording", rtd_take_meta_json(&d->rec->meta));
@@ -481,13 +492,46 @@ int rtd_record_start(struct rtd *d, const struct rtd_take_meta *m,
 		rt_rpc_err_data(err, "errno", json_string("ENODEV"));
 		return -ENODEV;
 	}
-	r = ensure_rois(d, rois, n_rois);
-	if (r < 0)
-		return rt_rpc_err_msg(err, -ENODEV, "the camera's analysis could not take these ROIs: %s",
-				      rt_strerror(r));
+	return 0;
+}
+
+/* The preview's column among the take's (before the camera's ROIs
+ * change for a take that will not start). */
+static int bind_preview(struct rtd_preview *pv, const struct rt_roi *rois,
+			size_t n_rois, struct rt_rpc_err *err)
+{
+	char names[RTD_MAX_COLS][RT_EXTRACT_NAME_MAX];
+	size_t n;
+
+	if (!pv)
+		return 0;
+	column_names(rois, n_rois, names, &n);
+	return rtd_preview_bind(pv, (const char (*)[RT_EXTRACT_NAME_MAX])names,
+				n, err);
+}
+
+int rtd_record_start(struct rtd *d, const struct rtd_take_meta *m,
+		     const struct rt_roi *rois, size_t n_rois, int64_t t0_us,
+		     int keep_frames, struct rtd_preview *preview,
+		     struct rtd_take_meta *ret, struct rt_rpc_err *err)
+{
+	struct rtd_rec *rec;
+	int r = start_checks(d, err);
+
+	if (r == 0 && (r = bind_preview(preview, rois, n_rois, err)) == 0 &&
+	    (r = ensure_rois(d, rois, n_rois)) < 0)
+		r = rt_rpc_err_msg(err, -ENODEV, "the camera's analysis could not take these ROIs: %s",
+			       rt_strerror(r));
+	if (r < 0) {
+		rtd_preview_free(preview);
+		return r;
+	}
 	rec = new_rec(d, m, rois, n_rois, t0_us);
-	if (!rec)
+	if (!rec) {
+		rtd_preview_free(preview);
 		return -ENOMEM;
+	}
+	rec->preview = preview;
 	if (keep_frames && (r = start_keep(d, rec, err)) < 0) {
 		free_rec(rec);
 		return r;
@@ -496,9 +540,11 @@ int rtd_record_start(struct rtd *d, const struct rtd_take_meta *m,
 	d->rec = rec;
 	rtd_takes_set_interrupted(d, NULL);
 	*ret = rec->meta;
-	rt_log(LOG_INFO, "take %s '%s' (%s) recording%s, t = 0 at %+.3f s from now",
+	rt_log(LOG_INFO, "take %s '%s' (%s) recording%s%s%s, t = 0 at %+.3f s from now",
 	       rec->meta.id, rec->meta.name, rtd_role_name(rec->meta.role),
 	       rec->keep ? " with its frames" : "",
+	       preview ? ", previewed against " : "",
+	       preview ? rtd_preview_ref_id(preview) : "",
 	       (double)(t0_us - rtd_now_us()) * 1e-6);
 	return 0;
 }
@@ -586,8 +632,16 @@ int rtd_record_stop(struct rtd *d, struct rtd_take_meta *ret_meta,
 	if (rt_stream_flush(&rec->stream, &out) == 1) {
 		row[0] = out.d[0];
 		memcpy(&row[1], out.d, 3 * rec->n_rois * sizeof(double));
-		rtd_signals_append(rec->sig, out.t_s, row, out.gap || rec->gap_cur);
+		if (rtd_signals_append(rec->sig, out.t_s, row,
+				       out.gap || rec->gap_cur) == 0 &&
+		    rec->preview)
+			rtd_preview_feed(d, rec->preview, rec->meta.id, out.t_s, row);
 	}
+	/* Its last matches go out before event.take "stopped". */
+	if (rec->preview)
+		rtd_preview_end(d, rec->preview, rec->meta.id);
+	rtd_preview_free(rec->preview);
+	rec->preview = NULL;
 	rtd_take_meta_from_signals(&rec->meta, rec->sig);
 	if (d->cam.live)
 		rt_live_get_stats(d->cam.live, &st);

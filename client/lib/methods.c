@@ -151,8 +151,8 @@ int rt_client_camera_set(rt_client *c, const struct rt_client_camera_set *a,
 
 /* ---- takes ---- */
 
-int rt_client_take_start(rt_client *c, const struct rt_client_take_start *a,
-			 json_t **ret_take, struct rt_client_error *err)
+static struct build take_start_params(const struct rt_client_take_start *a,
+				      struct rt_client_error *err)
 {
 	struct build b = build_start(err);
 
@@ -163,7 +163,27 @@ int rt_client_take_start(rt_client *c, const struct rt_client_take_start *a,
 	put_real(&b, "scene_fps", a->scene_fps);
 	put_real(&b, "frame_at_t0", a->frame_at_t0);
 	put_bool(&b, "keep_frames", a->keep_frames);
+	put_str(&b, "preview_ref", a->preview_ref);
+	put_str(&b, "preview_column", a->preview_column);
+	put_json(&b, "preview_params", a->preview_params);
+	return b;
+}
+
+int rt_client_take_start(rt_client *c, const struct rt_client_take_start *a,
+			 json_t **ret_take, struct rt_client_error *err)
+{
+	struct build b = take_start_params(a, err);
+
 	return call_build(c, "take.start", &b, "take", ret_take, err);
+}
+
+int rt_client_take_start_ex(rt_client *c,
+			    const struct rt_client_take_start *a,
+			    json_t **ret_result, struct rt_client_error *err)
+{
+	struct build b = take_start_params(a, err);
+
+	return call_build(c, "take.start", &b, NULL, ret_result, err);
 }
 
 int rt_client_take_stop(rt_client *c, json_t **ret_take,
@@ -338,13 +358,14 @@ int rt_client_retime(rt_client *c, const struct rt_client_retime *a,
 
 /* ---- subscriptions ---- */
 
-static const char *const ev_names[] = { "take", "health", "signal" };
+static const char *const ev_names[] = { "take", "health", "signal", "match" };
+#define N_EV (sizeof(ev_names) / sizeof(ev_names[0]))
 
 static json_t *event_list(unsigned events)
 {
 	json_t *arr = json_array();
 
-	for (unsigned i = 0; arr && i < 3; i++)
+	for (unsigned i = 0; arr && i < N_EV; i++)
 		if ((events & (1u << i)) &&
 		    json_array_append_new(arr, json_string(ev_names[i])) < 0) {
 			json_decref(arr);
@@ -362,7 +383,7 @@ static int subscribed_mask(json_t *res, unsigned *ret)
 	if (!json_is_array(arr))
 		return -EPROTO;
 	json_array_foreach(arr, i, v)
-		for (unsigned k = 0; k < 3; k++)
+		for (unsigned k = 0; k < N_EV; k++)
 			if (json_is_string(v) &&
 			    !strcmp(json_string_value(v), ev_names[k]))
 				mask |= 1u << k;

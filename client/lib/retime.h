@@ -111,6 +111,9 @@ RT_CLIENT_API int rt_client_call(rt_client *c, const char *method,
 #define RT_CLIENT_EV_TAKE	(1u << 0)	/* event.take */
 #define RT_CLIENT_EV_HEALTH	(1u << 1)	/* event.health */
 #define RT_CLIENT_EV_SIGNAL	(1u << 2)	/* event.signal */
+/* event.match, event.match_unmatched, event.match_stopped: the live match
+ * preview of a take started with preview_ref (capability "events.match") */
+#define RT_CLIENT_EV_MATCH	(1u << 3)
 
 /* signal_rate_hz 0 = the daemon's default (20); roi NULL = every column.
  * *ret_subscribed (may be NULL) gets the connection's whole set. */
@@ -123,7 +126,8 @@ RT_CLIENT_API int rt_client_unsubscribe(rt_client *c, unsigned events,
 					unsigned *ret_subscribed,
 					struct rt_client_error *err);
 
-/* method: "event.take", "event.health", "event.signal" (or newer ones);
+/* method: "event.take", "event.health", "event.signal", "event.match",
+ * "event.match_unmatched", "event.match_stopped" (or newer ones);
  * params borrowed for the duration of the callback. */
 typedef void (*rt_client_event_cb)(void *userdata, const char *method,
 				   const json_t *params);
@@ -181,12 +185,24 @@ struct rt_client_take_start {
 	const double	*scene_fps;
 	const double	*frame_at_t0;
 	const int	*keep_frames;		/* NULL = the daemon's config */
+	/* The live match preview (capability "take.preview"; NULL = none):
+	 * a take id to match against while recording, the column (NULL =
+	 * "s") and correspond-style params (NULL = defaults). Its events
+	 * come with RT_CLIENT_EV_MATCH. */
+	const char	*preview_ref;
+	const char	*preview_column;
+	const json_t	*preview_params;
 };
-/* *ret_take: the TakeMeta. */
+/* *ret_take: the TakeMeta. rt_client_take_start_ex also gives the
+ * whole result ({take, preview?: {ref, column, ref_impulses}}). */
 RT_CLIENT_API int rt_client_take_start(rt_client *c,
 				       const struct rt_client_take_start *a,
 				       json_t **ret_take,
 				       struct rt_client_error *err);
+RT_CLIENT_API int rt_client_take_start_ex(rt_client *c,
+					  const struct rt_client_take_start *a,
+					  json_t **ret_result,
+					  struct rt_client_error *err);
 RT_CLIENT_API int rt_client_take_stop(rt_client *c, json_t **ret_take,
 				      struct rt_client_error *err);
 /* *ret_takes: the array of TakeMeta. */

@@ -5,8 +5,11 @@
  * signal is never lost between a check and the wait. Events are watched so
  * a camera unplugged mid-take (event.take "interrupted") ends the wait at
  * once. EOF on standard input is not a stop (a script may run us with
- * </dev/null and a kill -INT). Costs: one wake-up per second for the
- * elapsed-time display. */
+ * </dev/null and a kill -INT). With --preview-ref the take is matched
+ * live against a reference (take.start's preview_ref): each event.match /
+ * event.match_unmatched is printed as it arrives, one line each (standard
+ * output; standard error with --json, whose output stays the take).
+ * Costs: one wake-up per second for the elapsed-time display. */
 #include <errno.h>
 #include <math.h>
 #include <poll.h>
@@ -26,7 +29,8 @@
 		     CTL_DBIT(CTL_D_ROLE) | CTL_DBIT(CTL_D_DURATION) |      \
 		     CTL_DBIT(CTL_D_PLAYBACK) | CTL_DBIT(CTL_D_SCENE_FPS) | \
 		     CTL_DBIT(CTL_D_FRAME_AT0) | CTL_DBIT(CTL_D_KEEP_FRAMES) | \
-		     CTL_DBIT(CTL_D_ROIS))
+		     CTL_DBIT(CTL_D_ROIS) | CTL_DBIT(CTL_D_PREVIEW_REF) |    \
+		     CTL_DBIT(CTL_D_PREVIEW_COLUMN))
 
 static volatile sig_atomic_t stop_signal;
 
@@ -43,7 +47,11 @@ void ctl_help_record(void)
 	       "prints the saved take. The take's t = 0 is --playback-start-us (the\n"
 	       "CLOCK_MONOTONIC microsecond your playback started) or the moment the\n"
 	       "daemon starts it. Exits 1 when the camera went away during the take\n"
-	       "(the take is kept, marked interrupted).\n\nOptions:\n");
+	       "(the take is kept, marked interrupted). With --preview-ref each\n"
+	       "gesture matched to the reference take is printed as it settles:\n"
+	       "  match 3/5 new 1.043 s ref 1.093 s ahead +0.050 s confidence 0.95\n"
+	       "  unmatched new 1.443 s (no reference counterpart)\n"
+	       "(5: the reference's impulses).\n\nOptions:\n");
 	ctl_dprint_options(RECORD_MASK);
 }
 
@@ -82,20 +90,52 @@ static int start(rt_client *c, const struct ctl_dopts *o, json_t **ret_take,
 	a.scene_fps = o->has_scene_fps ? &o->scene_fps : NULL;
 	a.frame_at_t0 = o->has_frame_at_t0 ? &o->frame_at_t0 : NULL;
 	a.keep_frames = o->keep_frames >= 0 ? &o->keep_frames : NULL;
+	a.preview_ref = o->preview_ref;
+	a.preview_column = o->preview_column;
 	r = rt_client_take_start(c, &a, ret_take, err);
 	json_decref(rois);
 	return r;
 }
 
-/* Takes the events that arrived: 1 when ours was interrupted, 0, or <0
- * (the daemon closed). */
-static int interrupted(rt_client *c, const char *id)
+/* One line per preview event of take id. */
+static void print_match(const struct ctl_dopts *o, const char *method,
+			const json_t *p, const char *id)
+{
+	FILE *f = o->json ? stderr : stdout;
+
+	if (strcmp(ctl_jstr(p, "take"), id))
+		return;
+	if (!strcmp(method, "event.match")) {
+		fprintf(f, "match %.0f", ctl_jnum(p, "matches"));
+		if (ctl_jnum(p, "ref_impulses") > 0)
+			fprintf(f, "/%.0f", ctl_jnum(p, "ref_impulses"));
+		fprintf(f, " new %.3f s ref %.3f s ahead %+.3f s confidence %.2f\n",
+			ctl_jnum(p, "new_t"), ctl_jnum(p, "ref_t"),
+			ctl_jnum(p, "ahead_s"), ctl_jnum(p, "confidence"));
+	} else if (!strcmp(method, "event.match_unmatched")) {
+		fprintf(f, "unmatched new %.3f s (no reference counterpart)\n",
+			ctl_jnum(p, "new_t"));
+	} else if (!strcmp(method, "event.match_stopped") &&
+		   strcmp(ctl_jstr(p, "reason"), "ended")) {
+		fprintf(f, "preview stopped (%s), the take records on\n",
+			json_is_string(json_object_get(p, "message")) ?
+			ctl_jstr(p, "message") : ctl_jstr(p, "reason"));
+	}
+	fflush(f);
+}
+
+/* Takes the events that arrived, printing the preview's: 1 when ours was
+ * interrupted, 0, or <0 (the daemon closed). */
+static int interrupted(rt_client *c, const struct ctl_dopts *o,
+		       const char *id)
 {
 	char *method;
 	json_t *params;
 	int r, hit = 0;
 
 	while ((r = rt_client_next_event(c, 0, &method, &params)) == 1) {
+		if (!strncmp(method, "event.match", 11))
+			print_match(o, method, params, id);
 		if (!strcmp(method, "event.take") &&
 		    !strcmp(ctl_jstr(params, "state"), "interrupted") &&
 		    !strcmp(ctl_jstr(json_object_get(params, "take"), "id"), id))
@@ -136,7 +176,7 @@ static int wait_for_stop(rt_client *c, const struct ctl_dopts *o,
 		struct timespec ts;
 		int r;
 
-		r = interrupted(c, id);
+		r = interrupted(c, o, id);
 		if (r != 0)
 			return r;
 		if (stop_signal || left <= 0)
@@ -163,12 +203,14 @@ static void print_saved(const json_t *take, const char *how)
 	       ctl_jnum(take, "n_samples"), ctl_jnum(take, "rate_hz"));
 }
 
-static int finish(rt_client *c, const struct ctl_dopts *o,
+static int finish(rt_client *c, const struct ctl_dopts *o, const char *id,
 		  struct rt_client_error *err)
 {
 	json_t *take = NULL;
 	int r = rt_client_take_stop(c, &take, err), interrupted_take;
 
+	/* The matches the end settled came before take.stop's answer. */
+	interrupted(c, o, id);
 	if (isatty(STDERR_FILENO) && !o->json)
 		fputc('\n', stderr);
 	interrupted_take = r == -EREMOTEIO && err->code == RT_RPC_INTERRUPTED;
@@ -212,7 +254,9 @@ static int record(rt_client *c, const struct ctl_dopts *o,
 	char id[128];
 	int r;
 
-	r = rt_client_subscribe(c, RT_CLIENT_EV_TAKE, 0, NULL, NULL, err);
+	r = rt_client_subscribe(c, RT_CLIENT_EV_TAKE |
+				(o->preview_ref ? RT_CLIENT_EV_MATCH : 0), 0,
+				NULL, NULL, err);
 	if (r == 0)
 		r = start(c, o, &take, err);
 	if (r < 0)
@@ -230,7 +274,7 @@ static int record(rt_client *c, const struct ctl_dopts *o,
 		ctl_err("waiting for the take: %s", rt_client_strerror(r));
 		return CTL_EXIT_INPUT;
 	}
-	return finish(c, o, err);
+	return finish(c, o, id, err);
 }
 
 int ctl_cmd_record(int argc, char **argv)

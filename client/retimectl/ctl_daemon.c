@@ -25,6 +25,10 @@ static const struct ctl_optdef defs[] = {
 	{ CTL_D_KEEP_FRAMES, "keep-frames", 0, NULL,
 	  "keep the raw frames (default: the daemon's config)" },
 	{ CTL_D_ROIS, "rois", 0, "A,B", "regions of interest (default left,right)" },
+	{ CTL_D_PREVIEW_REF, "preview-ref", 0, "ID",
+	  "match the take against reference take ID while it records, printing each match" },
+	{ CTL_D_PREVIEW_COLUMN, "preview-column", 0, "COL",
+	  "the signal column the preview matches on (default s)" },
 	{ CTL_D_RATE, "rate", 0, "HZ", "signal updates per second, at most 60 (default 20)" },
 	{ CTL_D_ROI, "roi", 0, "NAME", "show only this region's columns" },
 	{ CTL_D_SIGNALS, "signals", 0, NULL, "include the signals (with --json)" },
@@ -119,6 +123,12 @@ static int apply(const char *cmd, const struct ctl_optdef *d, const char *v,
 		return 0;
 	case CTL_D_SIGNALS:
 		o->signals = 1;
+		return 0;
+	case CTL_D_PREVIEW_REF:
+		o->preview_ref = v;
+		return 0;
+	case CTL_D_PREVIEW_COLUMN:
+		o->preview_column = v;
 		return 0;
 	default:
 		return apply_num(cmd, d, v, o);

@@ -36,6 +36,8 @@ enum ctl_dopt_id {
 	CTL_D_ROI,
 	CTL_D_SIGNALS,
 	CTL_D_TIMEOUT,
+	CTL_D_PREVIEW_REF,
+	CTL_D_PREVIEW_COLUMN,
 	CTL_D_COUNT
 };
 
@@ -49,6 +51,8 @@ struct ctl_dopts {
 	const char	*out;
 	const char	*rois;		/* "left,right,..." */
 	const char	*roi;
+	const char	*preview_ref;	/* record's live match preview */
+	const char	*preview_column;
 	const char	*pos[CTL_D_MAX_POS];
 	size_t		n_pos;
 	double		duration_s;	/* > 0 when given */

@@ -557,13 +557,27 @@ class Client:
             "focus_lock": focus_lock}))
 
     def take_start(self, role, name, rois=None, playback_start_us=None,
-                   scene_fps=None, frame_at_t0=None, keep_frames=None):
+                   scene_fps=None, frame_at_t0=None, keep_frames=None,
+                   preview_ref=None, preview_column=None,
+                   preview_params=None):
         """Starts recording; returns the TakeMeta. playback_start_us: your
-        playback's start on CLOCK_MONOTONIC (monotonic_us())."""
-        return self.call("take.start", _drop_none({
+        playback's start on CLOCK_MONOTONIC (monotonic_us()).
+        preview_ref: a take id to match the new take against while it
+        records (the live match preview: subscribe to "match" for its
+        event.match / event.match_unmatched / event.match_stopped);
+        preview_column (default "s") and preview_params as correspond's
+        column and params. With it the TakeMeta returned carries the
+        result's "preview" too ({ref, column, ref_impulses})."""
+        res = self.call("take.start", _drop_none({
             "role": role, "name": name, "rois": rois,
             "playback_start_us": playback_start_us, "scene_fps": scene_fps,
-            "frame_at_t0": frame_at_t0, "keep_frames": keep_frames}))["take"]
+            "frame_at_t0": frame_at_t0, "keep_frames": keep_frames,
+            "preview_ref": preview_ref, "preview_column": preview_column,
+            "preview_params": preview_params}))
+        take = res["take"]
+        if "preview" in res:
+            take = dict(take, preview=res["preview"])
+        return take
 
     def take_stop(self, timeout=None):
         return self.call("take.stop", timeout=timeout)["take"]
@@ -638,13 +652,15 @@ class Client:
 
     def on(self, kind, fn):
         """Calls fn(params) on the reader thread for every event.<kind>
-        ("take", "health", "signal"), subscribing to it. Starts the
+        ("take", "health", "signal", "match", "match_unmatched",
+        "match_stopped"), subscribing to its topic (the last three are
+        the "match" subscription's). Starts the
         callback style (start_event_thread) on first use; several
         callbacks per kind are called in the order they were added."""
         if self._reader is not None and self._on_event != self._dispatch:
             raise RetimedError("the event thread runs another callback")
         self._handlers.setdefault("event." + kind, []).append(fn)
-        self.subscribe([kind])
+        self.subscribe([kind.split("_")[0]])
         if self._reader is None:
             self.start_event_thread(self._dispatch)
 
@@ -678,7 +694,8 @@ class Client:
 
     def subscribe(self, events=("take", "health", "signal"),
                   signal_rate_hz=None, roi=None):
-        """Adds event subscriptions; returns the whole set."""
+        """Adds event subscriptions ("take", "health", "signal", "match");
+        returns the whole set."""
         return self.call("subscribe", _drop_none({
             "events": list(events), "signal_rate_hz": signal_rate_hz,
             "roi": roi}))["subscribed"]
