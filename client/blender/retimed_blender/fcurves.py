@@ -62,6 +62,7 @@ BACKUP_SUFFIX = ".orig"
 PROP_BACKUP = "retimed_orig"          # on the action: its backup's name
 PROP_BACKUP_OF = "retimed_backup_of"  # on the backup: the action's name
 PROP_MARKERS = "retimed_markers"      # on the scene: names of our markers
+PROP_PREVIEW_MARKERS = "retimed_preview_markers"   # the live preview's
 
 
 class CurvesError(Exception):
@@ -308,9 +309,24 @@ def revert_action(action, slots=("",)):
 # Markers at matched impulses are named rt1, rtL1, rtR1, ... (retiming.py);
 # the scene remembers which are ours so the animator's are never touched.
 
-def clear_markers(scene):
-    ours = set(scene.get(PROP_MARKERS, []))
+def clear_markers(scene, prop=PROP_MARKERS):
+    ours = set(scene.get(prop, []))
     for mk in list(scene.timeline_markers):
         if mk.name in ours:
             scene.timeline_markers.remove(mk)
-    scene[PROP_MARKERS] = []
+    scene[prop] = []
+
+
+# The live preview's markers (recording.py) are named rtp1, rtp2, ... for
+# matches and rtp?1, ... for gestures without a reference counterpart, and
+# remembered apart from the retime's, so that neither clears the other.
+
+def add_preview_marker(scene, name, frame):
+    """TimelineMarkers.new(name, frame=int): the same call in 3.4, 4.2,
+    4.5 and 5.x (checked against each version's API docs; run on 3.4)."""
+    scene.timeline_markers.new(name, frame=int(round(frame)))
+    scene[PROP_PREVIEW_MARKERS] = list(scene.get(PROP_PREVIEW_MARKERS, [])) + [name]
+
+
+def clear_preview_markers(scene):
+    clear_markers(scene, PROP_PREVIEW_MARKERS)

@@ -118,6 +118,26 @@ class RETIMED_UL_bindings(bpy.types.UIList):
         layout.label(text="%s, %s" % (name, props.roi_name(item.roi)), icon=_i('FCURVE'))
 
 
+def _preview_box(box, rec):
+    """The live match preview while the new take records; after it, the
+    whole takes' correspondence in its place (recording.Preview)."""
+    pv = rec.preview
+    if pv is None:
+        return
+    if rec.active or (pv.final is None and not pv.final_error):
+        box.label(text="Live: " + pv.count_text(), icon=_i('VIEWZOOM'))
+        for line in pv.lines():
+            box.label(text=line, icon=_i('MARKER_HLT') if "matched" in line else _i('ERROR'))
+        if pv.stopped:
+            _wrap(box, "Preview stopped (%s); the take records on." % pv.stopped, icon=_i('INFO'))
+    elif pv.final is not None:
+        box.label(text="Correspondence: %d pair%s, %d unmatched (the preview had %d)"
+                  % (pv.final[0], "" if pv.final[0] == 1 else "s", pv.final[1], len(pv.matches)),
+                  icon=_i('CHECKMARK'))
+    else:
+        _wrap(box, "Correspondence: " + pv.final_error, icon=_i('ERROR'))
+
+
 def _make(space):
     """The panel set for one editor (Blender wants one class per space)."""
     tag = space.split("_")[0].lower()
@@ -198,10 +218,13 @@ def _make(space):
                     "Recording %s" % rec.role
                 box.label(text=txt, icon=_i('REC'))
                 box.label(text=rec.name, icon=_i('BLANK1'))
+                _preview_box(box, rec)
                 row = box.row()
                 row.scale_y = 1.4
                 row.operator("retimed.record_stop", text="Stop", icon=_i('SNAP_FACE'))
                 return
+            if rec is not None and rec.preview is not None and rec.state == rec.DONE:
+                _preview_box(lay.box(), rec)
             col = lay.column(align=True)
             col.scale_y = 1.2
             op = col.operator("retimed.record", text="Record Reference", icon=_i('REC'))
@@ -228,6 +251,7 @@ def _make(space):
             if st.new_max_s == 0:
                 col.label(text="0 = unlimited: stops on Stop or Esc", icon=_i('INFO'))
             col.prop(st, "new_plays_animation")
+            col.prop(st, "live_preview")
 
     class Takes(_Base, bpy.types.Panel):
         bl_space_type = space

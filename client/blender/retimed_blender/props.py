@@ -148,6 +148,11 @@ class RetimedSettings(bpy.types.PropertyGroup):
     take_name: StringProperty(name="Name", description="Name of the next take (empty: automatic)")
     meter_roi: EnumProperty(items=ROI_ITEMS, name="Live signal", default="FULL",
                             description="The part of the picture the live meter shows")
+    live_preview: BoolProperty(
+        name="Live match preview", default=True,
+        description="While a new take records, match its gestures to the reference take as they "
+                    "come (timeline markers rtp1, rtp2, ...; the full correspondence replaces "
+                    "them after the stop). Needs a daemon with the take.preview capability")
     markers: BoolProperty(name="Markers at impulses", default=True,
                           description="Put timeline markers at the matched impulses' new frames")
     daemon_params: StringProperty(

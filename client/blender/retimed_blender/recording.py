@@ -25,11 +25,24 @@ and put back afterwards.
 The new take is the same without the animation (unless asked), with an
 optional count-in: t = 0 lies ``count_in`` seconds after the click (the
 daemon accepts up to 10 s in the future).
+
+Live match preview: a new take recorded while the scene has a reference
+take (and "Live match preview" is on, and the daemon announces
+``take.preview``) is started with ``preview_ref``; each ``event.match``
+the daemon sends while it records becomes a timeline marker (rtp1, ...)
+at the new impulse's frame (``frame_at_t0 + new_t * fps``, the take's own
+mapping) and a line of the Record panel ("3 of 5 gestures"), each
+``event.match_unmatched`` a marker rtp?N and a "no reference counterpart"
+line. The preview is a hint: when the take is saved its markers go and a
+``correspond`` on the whole takes replaces its count (the retime's own
+markers come with the retime, as before). The preview's column is the
+one a retime would use when that is already known (a single ROI and a
+chosen signal), else ``s``.
 """
 
 import bpy
 
-from . import client_adapter, session
+from . import client_adapter, fcurves, props, session
 from .fcurves import scene_fps
 
 _current = None
@@ -63,6 +76,7 @@ class Recorder:
         self._last_frame = None
         self._sync_mode = None          # to restore after playback
         self.end_us = None              # when the end frame was seen
+        self.preview = None             # Preview, when one was asked for
 
     # ---- main thread entry points
     def start(self):
@@ -82,6 +96,13 @@ class Recorder:
             "scene_fps": fps,
             "frame_at_t0": float(scene.frame_start),
         }
+        st = scene.retimed
+        if self.role == "new" and st.live_preview and st.ref_take \
+                and self.s.has_capability("take.preview"):
+            self.preview = Preview(st.ref_take, preview_column(st), fps,
+                                   float(scene.frame_start))
+            params["preview_ref"] = self.preview.ref
+            params["preview_column"] = self.preview.column
         self.s.request("take.start", params, on_done=self._started,
                        on_error=self._start_failed)
 
@@ -131,8 +152,26 @@ class Recorder:
         return self.state in (self.STARTING, self.RECORDING, self.STOPPING)
 
     # ---- replies
+    def on_event(self, method, p):
+        """event.match* from the session (main thread): the preview's."""
+        pv = self.preview
+        if pv is None or p.get("ref") != pv.ref or not self.active:
+            return None
+        # Matches may come before take.start's answer (a t = 0 in the
+        # past replays the daemon's history at once): the ref names ours.
+        if self.take and p.get("take") != self.take.get("id"):
+            return None
+        scene = bpy.data.scenes.get(self.scene_name)
+        if scene is None:
+            return None
+        pv.on_event(scene, method, p)
+        return "preview"
+
     def _started(self, res):
         self.take = res.get("take") or {}
+        if self.preview is not None:
+            self.preview.ref_impulses = int((res.get("preview") or {}).get(
+                "ref_impulses") or self.preview.ref_impulses)
         self.state = self.RECORDING
         if self._stop_reason:
             self.request_stop(self._stop_reason)
@@ -175,9 +214,14 @@ class Recorder:
             level, note = "WARNING", note + " - it holds no signal: is the camera streaming?"
         self._finish(self.DONE, level, "%s take '%s' recorded: %.2f s, %d samples%s"
                      % (self.role.capitalize(), take.get("name", self.name), dur, n, note))
+        if self.preview is not None and scene is not None:
+            self.preview.replace(self.s, scene, take)
         self.s.refresh()
 
     def _finish(self, state, level, message):
+        scene = bpy.data.scenes.get(self.scene_name)
+        if state == self.FAILED and self.preview is not None and scene is not None:
+            fcurves.clear_preview_markers(scene)
         self.state = state
         self.level = level
         self.message = message
@@ -207,6 +251,94 @@ class Recorder:
             self._sync_mode = None
         _with_screen(lambda: bpy.ops.screen.animation_cancel(restore_frame=False)
                      if bpy.context.screen and bpy.context.screen.is_animation_playing else None)
+
+
+def preview_column(st):
+    """The column a retime of the scene's bindings would use, when it is
+    known before the takes are (one ROI, a chosen signal), else "s"."""
+    rois = {b.roi for b in st.bindings}
+    if len(rois) == 1 and st.feature != "AUTO":
+        return props.signal_column(rois.pop(), st.feature)
+    return "s"
+
+
+class Preview:
+    """The live match preview of one new take: what the panel shows and
+    the markers it put."""
+
+    def __init__(self, ref, column, fps, frame_at_t0):
+        self.ref = ref
+        self.column = column
+        self.fps = fps
+        self.frame_at_t0 = frame_at_t0
+        self.ref_impulses = 0          # 0: not known
+        self.matches = []              # (new frame, event params)
+        self.unmatched = []            # (new frame, event params)
+        self.stopped = ""              # why it stopped early ("" = it did not)
+        self.final = None              # (pairs, unmatched) of correspond
+        self.final_pairs = []          # its pairs
+        self.final_error = ""
+
+    def frame(self, p):
+        return self.frame_at_t0 + float(p.get("new_t") or 0.0) * self.fps
+
+    def on_event(self, scene, method, p):
+        if p.get("ref_impulses"):
+            self.ref_impulses = int(p["ref_impulses"])
+        if method == "event.match":
+            f = self.frame(p)
+            self.matches.append((f, p))
+            fcurves.add_preview_marker(scene, "rtp%d" % len(self.matches), f)
+        elif method == "event.match_unmatched":
+            f = self.frame(p)
+            self.unmatched.append((f, p))
+            fcurves.add_preview_marker(scene, "rtp?%d" % len(self.unmatched), f)
+        elif method == "event.match_stopped" and p.get("reason") != "ended":
+            self.stopped = p.get("message") or p.get("reason") or "stopped"
+            print("retimed: the live match preview stopped: %s (the take records on)"
+                  % self.stopped)
+
+    def count_text(self):
+        """ "3 of 5 gestures matched", or "3 gestures matched" when the
+        reference's count is not known."""
+        n = len(self.matches)
+        if self.ref_impulses:
+            return "%d of %d gestures matched" % (n, self.ref_impulses)
+        return "%d gesture%s matched" % (n, "" if n == 1 else "s")
+
+    def lines(self):
+        """What the Record panel shows, newest last (at most 4 lines)."""
+        ev = sorted([(f, True, p) for f, p in self.matches[-3:]] +
+                    [(f, False, p) for f, p in self.unmatched[-2:]],
+                    key=lambda x: x[0])[-4:]
+        return ["Frame %d: matched, ahead %+.2f s" % (round(f), float(p.get("ahead_s") or 0))
+                if matched else "Frame %d: no reference counterpart" % round(f)
+                for f, matched, p in ev]
+
+    def replace(self, sess, scene, take):
+        """The take is saved: the markers go, the whole takes' correspondence
+        gives the count from now on."""
+        fcurves.clear_preview_markers(scene)
+        if not take.get("id"):
+            return
+
+        def done(res):
+            self.final_pairs = list(res.get("pairs") or [])
+            self.final = (len(self.final_pairs), len(res.get("unmatched") or []))
+
+        def failed(err):
+            self.final_error = err.user_message()
+        sess.request("correspond", {"ref": self.ref, "new": take["id"],
+                                    "column": self.column},
+                     on_done=done, on_error=failed, long=True)
+
+
+def on_event(method, params):
+    """Session event hook: the live preview's events to the recording."""
+    rec = _current
+    if rec is None or not method.startswith("event.match"):
+        return None
+    return rec.on_event(method, params)
 
 
 def _slows_down(scene):
@@ -270,12 +402,16 @@ def pump_tick():
 
 def register():
     bpy.app.handlers.frame_change_post.append(frame_change_post)
+    if on_event not in session.EVENT_HOOKS:
+        session.EVENT_HOOKS.append(on_event)
 
 
 def unregister():
     global _current
     if frame_change_post in bpy.app.handlers.frame_change_post:
         bpy.app.handlers.frame_change_post.remove(frame_change_post)
+    if on_event in session.EVENT_HOOKS:
+        session.EVENT_HOOKS.remove(on_event)
     if _current is not None and _current.active:
         _current.request_stop("add-on disabled")
     _current = None

@@ -10,7 +10,8 @@ there. So:
 * ``long`` worker: its own connection for correspond/retime/import, so a
   long computation never delays a take.stop;
 * ``events`` reader: a third connection subscribed to take, health and
-  signal events; it only queues what it reads.
+  signal events (and the live match preview's ``match`` events when the
+  daemon has them); it only queues what it reads.
 
 Workers never touch ``bpy``: they put ``(kind, ...)`` tuples on one
 ``queue.Queue``; ``pump()`` (main thread, every 50 ms from the timer, or
@@ -41,6 +42,10 @@ _RETRY_SAFE = {"hello", "status", "take.list", "take.get", "take.export",
 # path makes a new Session): panels redraw, recording and retime tick.
 LISTENERS = []
 TICKERS = []
+# fn(method, params) for the events this module does not handle itself
+# (recording.py: event.match*); returns a change kind for the listeners
+# or None.
+EVENT_HOOKS = []
 
 
 def monotonic_us():
@@ -133,8 +138,11 @@ class _EventReader(threading.Thread):
             conn = None
             try:
                 conn = self.s._connect("events")
-                conn.subscribe(["take", "health", "signal"],
-                               signal_rate_hz=SIGNAL_RATE_HZ)
+                topics = ["take", "health", "signal"]
+                # An older daemon refuses a topic it does not know.
+                if "events.match" in (conn.server_info or {}).get("capabilities", ()):
+                    topics.append("match")
+                conn.subscribe(topics, signal_rate_hz=SIGNAL_RATE_HZ)
                 self.s._post(("up", conn.server_info))
                 attempt = 0
                 while not self.stop.is_set():
@@ -171,6 +179,7 @@ class Session:
         self.messages = collections.deque(maxlen=8)   # (level, text)
         self.listeners = LISTENERS   # fn(kind) on the main thread
         self.tickers = TICKERS       # fn() every pump (recording, retime)
+        self.event_hooks = EVENT_HOOKS
         self._last_status = 0.0
         self._status_pending = False
         self._quick = _Worker(self, "quick")
@@ -325,7 +334,10 @@ class Session:
                 self.recording = None
             self.request("take.list", on_done=self._on_takes, on_error=lambda e: None)
             return "takes"
-        return None
+        kind = None
+        for fn in list(self.event_hooks):
+            kind = fn(method, params) or kind
+        return kind
 
     def _status(self):
         self._status_pending = True
@@ -359,6 +371,10 @@ class Session:
         if now - self.signal_t > 1.0 and self.signal:
             self.signal = {}
             self._notify("signal")
+
+    def has_capability(self, name):
+        """hello listed it (False while not connected)."""
+        return name in (self.server or {}).get("capabilities", ())
 
     def take(self, take_id):
         for t in self.takes:
