@@ -579,6 +579,15 @@ static void wrappers_send_only_what_is_given(void **state)
 		.name = "i", .role = "new", .csv = "t,s\n" }, NULL, &err), 0);
 	/* 10 */ assert_int_equal(rt_client_camera_set(c, &(struct rt_client_camera_set){
 		.focus_lock = &yes }, NULL, &err), 0);
+	/* 11: the live match preview's params; _ex gives the whole result */
+	/* 11 */ assert_int_equal(rt_client_take_start_ex(c, &(struct rt_client_take_start){
+		.role = "new", .name = "p", .preview_ref = "r1",
+		.preview_column = "s_vy" }, &take, &err), 0);
+	assert_string_equal(json_string_value(json_object_get(
+		json_object_get(take, "take"), "id")), "a");
+	json_decref(take);
+	/* 12 */ assert_int_equal(rt_client_subscribe(c, RT_CLIENT_EV_MATCH, 0, NULL,
+						      NULL, &err), 0);
 	free(csv);
 	json_decref(meta);
 	json_decref(sig);
@@ -597,7 +606,9 @@ static void wrappers_send_only_what_is_given(void **state)
 	expect_seen(&f, 8, "{\"id\":\"a\"}");
 	expect_seen(&f, 9, "{\"name\":\"i\",\"role\":\"new\",\"csv\":\"t,s\\n\"}");
 	expect_seen(&f, 10, "{\"focus_lock\":true}");
-	assert_int_equal(json_array_size(f.seen), 11);
+	expect_seen(&f, 11, "{\"role\":\"new\",\"name\":\"p\",\"preview_ref\":\"r1\",\"preview_column\":\"s_vy\"}");
+	expect_seen(&f, 12, "{\"events\":[\"match\"]}");
+	assert_int_equal(json_array_size(f.seen), 13);
 	fake_cleanup(&f);
 }
 

@@ -470,6 +470,40 @@ class ClientTest(unittest.TestCase):
         self.assertEqual(got, [{"event": "started"}])
         self.assertEqual(fake.seen[1]["params"], {"events": ["take"]})
 
+    def test_preview_params_and_match_events(self):
+        """take_start's preview_* params go out as given, the result's
+        preview comes back on the TakeMeta; on("match_unmatched")
+        subscribes to the "match" topic and gets only its method."""
+        got = []
+        done = threading.Event()
+
+        def script(f):
+            f.hello()
+            rid = f.expect("take.start")
+            f.reply(rid, {"take": {"id": "t1"},
+                          "preview": {"ref": "r1", "column": "s_vy", "ref_impulses": 4}})
+            rid = f.expect("subscribe")
+            f.reply(rid, {"subscribed": ["match"]})
+            f.send({"jsonrpc": "2.0", "method": "event.match",
+                    "params": {"new_t": 1.0}})
+            f.send({"jsonrpc": "2.0", "method": "event.match_unmatched",
+                    "params": {"new_t": 1.4}})
+            f.until_eof()
+
+        fake, c = self.serve(script)
+        with c:
+            take = c.take_start("new", "n", preview_ref="r1", preview_column="s_vy",
+                                preview_params={"delta_e_min": 2})
+            self.assertEqual(take["preview"]["ref_impulses"], 4)
+            c.on("match_unmatched", lambda p: (got.append(p), done.set()))
+            self.assertTrue(done.wait(5))
+        fake.stop(self)
+        self.assertEqual(fake.seen[1]["params"], {
+            "role": "new", "name": "n", "preview_ref": "r1",
+            "preview_column": "s_vy", "preview_params": {"delta_e_min": 2}})
+        self.assertEqual(fake.seen[2]["params"], {"events": ["match"]})
+        self.assertEqual(got, [{"new_t": 1.4}])
+
     def test_long_calls_outwait_the_default(self):
         def script(f):
             f.hello()
