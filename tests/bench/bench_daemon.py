@@ -17,9 +17,18 @@ appended to docs/benchmarks.md after the core benchmark has written it.
    process sends status every 5 ms and times each round trip: the main loop
    keeps serving while the storage thread builds the reply
    (daemon/methods_read.c).
+4. The live match preview (take.start's preview_ref): fixtures/demo's
+   ref.rtv replayed in a loop and recorded as a long reference take, then
+   new.rtv in a loop recorded against it with the preview on: the latency
+   from each matched new-take impulse (its frame's time on the virtual
+   camera's clock: playback_start_us, the stream's first frame, plus
+   new_t) to its event.match arriving at the client; the take's drops
+   (ring, capture, loop, frames) and samples per frame pair; how many of
+   the matches are pairs of the final correspondence.
 
 Usage: python3 tests/bench/bench_daemon.py [--out FILE.md] [--seconds S]
-(run from the repo root; RT_BUILD, RT_SHARED as for the tests)."""
+[--only preview] (run from the repo root; RT_BUILD, RT_SHARED as for the
+tests)."""
 
 import json
 import os
@@ -231,8 +240,91 @@ def big_reply_section(tmp):
             (pct(0.5), pct(0.99), 1e3 * lat[-1]), ""]
 
 
+def cpu_s(pid):
+    """User + system CPU seconds of a process (/proc/PID/stat)."""
+    with open("/proc/%d/stat" % pid) as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def loop_take(tmp, name, rtv, seconds, **kw):
+    """A take of seconds of rtv replayed in a loop, t = 0 at the stream's
+    first frame; returns (daemon, client, t0_us, the take, the events
+    received as (arrival us, event)); the take also gets "cpu_s", the
+    daemon's CPU seconds while it recorded."""
+    # One directory: the new take's daemon lists the reference.
+    d = h.Daemon(os.path.join(tmp, "preview"), source=rtv, loop=1, name=name)
+    os.makedirs(d.tmp, exist_ok=True)
+    d.start()
+    c = d.client(timeout=120)
+    w = d.client(timeout=120)
+    w.subscribe(["match"])
+    s = d.wait_stream(c)
+    cpu0 = cpu_s(d.proc.pid)
+    c.take_start(kw.pop("role"), name, playback_start_us=s, **kw)
+    log = []
+    end = s + int(seconds * 1e6)
+    while h.now_us() < end:
+        for e in w.poll_events(0.02):
+            log.append((h.now_us(), e))
+    take = dict(c.take_stop(), cpu_s=cpu_s(d.proc.pid) - cpu0)
+    for e in w.poll_events(0.5):
+        log.append((h.now_us(), e))
+    w.close()
+    return d, c, s, take, log
+
+
+def preview_section(tmp, seconds=60):
+    ref_d, c, _, ref, _ = loop_take(tmp, "pref", os.path.join(h.DEMO, "ref.rtv"),
+                                    seconds, role="reference")
+    c.close()
+    ref_d.stop()
+    d, c, s, new, log = loop_take(tmp, "pnew", os.path.join(h.DEMO, "new.rtv"),
+                                  seconds, role="new", preview_ref=ref["id"])
+    matches = [(t, e.params) for t, e in log if e.method == "event.match"]
+    unmatched = sum(1 for _, e in log if e.method == "event.match_unmatched")
+    lat = sorted((t - s) / 1e6 - m["new_t"] for t, m in matches)
+    corr = c.correspond(ref["id"], new["id"], timeout=600)
+    # New-take indices only: with edits (a segment repeated or removed)
+    # the correspondence's reference side is on the edited timeline.
+    pairs = [p["new_index"] for p in corr["pairs"]]
+    agree = sum(1 for _, m in matches if any(abs(m["new_index"] - b) <= 2 for b in pairs))
+    edits = sum(1 for u in corr.get("unmatched") or [] if u.get("action"))
+    c.close()
+    d.stop()
+    drops = new["drops"]
+    nan = float("nan")
+    pct = lambda q: lat[min(len(lat) - 1, int(q * len(lat)))] if lat else nan  # noqa
+    return ["## Live match preview through the daemon", "",
+            "`python3 tests/bench/bench_daemon.py --only preview`: fixtures/demo's "
+            "ref.rtv replayed in a loop by the virtual V4L2 device and recorded "
+            "as a %.0f s reference take, then new.rtv in a loop recorded for "
+            "%.0f s with `preview_ref` (column `s`, default params). Latency: "
+            "from a matched impulse of the new take (its frame on the camera's "
+            "clock: `playback_start_us` = the stream's first frame, plus "
+            "`new_t`) to its `event.match` read by a subscribed Python client; "
+            "the suppression window (`suppress_s`, 0.25 s) is most of it. "
+            "*agree*: matched new-take impulses that the final correspondence "
+            "pairs too (within 2 samples; new-take side only, since its "
+            "edits move the reference side)." % (ref["duration_s"], new["duration_s"]), "",
+            "| figure | value |", "|---|---|",
+            "| event.match | %d (%d unmatched) |" % (len(matches), unmatched),
+            "| latency median, s (target <= 0.35) | **%.3f** |"
+            % (statistics.median(lat) if lat else nan),
+            "| latency p90 / max, s | %.3f / %.3f |" % (pct(0.9), lat[-1] if lat else nan),
+            "| agree with the correspondence | %d of %d (it has %d pairs, %d edits) |"
+            % (agree, len(matches), len(pairs), edits),
+            "| new take: samples / frame pairs | %d / %.0f |"
+            % (new["n_samples"], new["duration_s"] * h.FPS),
+            "| drops: ring, capture, loop, frames | %d, %d, %d, %d |"
+            % (drops["ring"], drops["capture"], drops["loop"], drops["frames"]),
+            "| daemon CPU per sample, ms: the reference take / the previewed take "
+            "(whole process: capture and analysis threads too) | %.3f / %.3f |"
+            % (1e3 * ref["cpu_s"] / ref["n_samples"], 1e3 * new["cpu_s"] / new["n_samples"]), ""]
+
+
 def main():
-    out_path, seconds = None, 20
+    out_path, seconds, only = None, 20, None
     args = sys.argv[1:]
     while args:
         a = args.pop(0)
@@ -240,6 +332,8 @@ def main():
             out_path = args.pop(0)
         elif a == "--seconds" and args:
             seconds = float(args.pop(0))
+        elif a == "--only" and args and args[0] == "preview":
+            only = args.pop(0)
         else:
             raise SystemExit(__doc__)
     tmp = tempfile.mkdtemp(prefix="rt-bench-")
@@ -248,9 +342,13 @@ def main():
              "on %s. Machine: %s. The machine is shared: read ratios within "
              "one run." % (time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
                            machine()), ""]
-    lines += latency_section(seconds)
-    lines += e2e_section(tmp)
-    lines += big_reply_section(tmp)
+    if only == "preview":
+        lines = preview_section(tmp)
+    else:
+        lines += latency_section(seconds)
+        lines += e2e_section(tmp)
+        lines += big_reply_section(tmp)
+        lines += preview_section(tmp)
     subprocess.run(["rm", "-rf", tmp])
     text = "\n".join(lines) + "\n"
     sys.stdout.write(text)
