@@ -16,7 +16,7 @@ an unknown preview_ref is -32001; a column the reference or the new take
 lacks, or preview_column without preview_ref, -32602 naming the field.
 A looped replay of 20 s with the preview on loses no frame (drops 0, one
 sample per frame pair). A preview that fails does not hurt the take: the
-camera stalls 1.5 s at frame 30 (a hole the preview
+camera stalls 3 s at frame 30 (a hole the preview
 refuses), event.match_stopped "error" comes while the take records on, and
 take.stop saves it whole."""
 
@@ -165,7 +165,7 @@ def long_replay(tmp, ref_rtv):
 
 def preview_fails(tmp, ref_rtv):
     d = h.Daemon(os.path.join(tmp, "fault"), source=os.path.join(h.DEMO, "new.rtv"),
-                 env={"RT_VV4L2_SLOW": "30", "RT_VV4L2_SLOW_MS": "1500"})
+                 loop=1, env={"RT_VV4L2_SLOW": "30", "RT_VV4L2_SLOW_MS": "3000"})
     os.makedirs(d.tmp, exist_ok=True)
     d.start()
     c = d.client()
@@ -175,7 +175,8 @@ def preview_fails(tmp, ref_rtv):
     s = d.wait_stream(c)
     c.take_start("new", "fault", playback_start_us=s, preview_ref=ref["id"])
     log = []
-    stop_us, new = wait_stop(d, c, w, s, NEW_FRAMES, log)
+    # The replay loops: the take goes on for 2 s after the stall.
+    stop_us, new = wait_stop(d, c, w, s, int(5.5 * h.FPS), log)
     stopped = [(t, e.params) for t, e in log if e.method == "event.match_stopped"]
     h.check(len(stopped) == 1 and stopped[0][1]["reason"] == "error" and
             stopped[0][1].get("message") and stopped[0][0] < stop_us,
