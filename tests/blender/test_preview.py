@@ -104,6 +104,12 @@ def record_new(checks, scene, stop_after_s, label):
 
 def main(checks, a):
     fx = a.fixtures
+    # fixtures/demo's four taps were made and checked at the low-cost
+    # analysis (ultrafast 320x180, the default then; make demo runs it):
+    # at today's default (fine 256x144) their correspondence is fragile
+    # (fixtures/demo/README.md), so these daemons run the low-cost setting.
+    with open(os.path.join(a.work, "retimed.conf"), "w") as conf:
+        conf.write("[analysis]\npreset = ultrafast\nsize = 320\n")
     new_json = rt.read_json(os.path.join(fx, "new.json"))
     rt.install_addon(a.zip)
     scene = bpy.context.scene

@@ -29,6 +29,11 @@ from retimed_client import InvalidParams, NoSuchTake
 
 NEW_FRAMES = 186
 TOL = 2
+# fixtures/demo's four taps were made and checked at the low-cost analysis
+# (ultrafast 320x180, the default then; make demo runs it): at today's
+# default (fine 256x144) their correspondence is fragile
+# (fixtures/demo/README.md), so these daemons run the low-cost setting.
+LOWCOST = ["--set", "analysis.preset=ultrafast", "--set", "analysis.size=320"]
 
 
 def wait_stop(d, c, w, s, frames, log):
@@ -138,7 +143,7 @@ def with_retimectl(d, ref):
 
 def long_replay(tmp, ref_rtv):
     d = h.Daemon(os.path.join(tmp, "long"), source=os.path.join(h.DEMO, "new.rtv"),
-                 loop=1)
+                 loop=1, args=LOWCOST)
     os.makedirs(d.tmp, exist_ok=True)
     d.start()
     c = d.client()
@@ -165,7 +170,8 @@ def long_replay(tmp, ref_rtv):
 
 def preview_fails(tmp, ref_rtv):
     d = h.Daemon(os.path.join(tmp, "fault"), source=os.path.join(h.DEMO, "new.rtv"),
-                 loop=1, env={"RT_VV4L2_SLOW": "30", "RT_VV4L2_SLOW_MS": "3000"})
+                 loop=1, env={"RT_VV4L2_SLOW": "30", "RT_VV4L2_SLOW_MS": "3000"},
+                 args=LOWCOST)
     os.makedirs(d.tmp, exist_ok=True)
     d.start()
     c = d.client()
@@ -195,7 +201,8 @@ def preview_fails(tmp, ref_rtv):
 
 def main(tmp):
     ref_rtv = os.path.join(h.DEMO, "ref.rtv")
-    d = h.Daemon(tmp, source=os.path.join(h.DEMO, "new.rtv")).start()
+    d = h.Daemon(tmp, source=os.path.join(h.DEMO, "new.rtv"),
+                 args=LOWCOST).start()
     c = d.client()
     h.check(c.has_capability("take.preview") and
             c.has_capability("events.match"), "capabilities %r" % c.capabilities)
