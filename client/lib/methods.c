@@ -152,6 +152,7 @@ int rt_client_camera_set(rt_client *c, const struct rt_client_camera_set *a,
 /* ---- takes ---- */
 
 static struct build take_start_params(const struct rt_client_take_start *a,
+				      const struct rt_client_preview *pv,
 				      struct rt_client_error *err)
 {
 	struct build b = build_start(err);
@@ -163,25 +164,28 @@ static struct build take_start_params(const struct rt_client_take_start *a,
 	put_real(&b, "scene_fps", a->scene_fps);
 	put_real(&b, "frame_at_t0", a->frame_at_t0);
 	put_bool(&b, "keep_frames", a->keep_frames);
-	put_str(&b, "preview_ref", a->preview_ref);
-	put_str(&b, "preview_column", a->preview_column);
-	put_json(&b, "preview_params", a->preview_params);
+	if (pv) {
+		put_str(&b, "preview_ref", pv->ref);
+		put_str(&b, "preview_column", pv->column);
+		put_json(&b, "preview_params", pv->params);
+	}
 	return b;
 }
 
 int rt_client_take_start(rt_client *c, const struct rt_client_take_start *a,
 			 json_t **ret_take, struct rt_client_error *err)
 {
-	struct build b = take_start_params(a, err);
+	struct build b = take_start_params(a, NULL, err);
 
 	return call_build(c, "take.start", &b, "take", ret_take, err);
 }
 
 int rt_client_take_start_ex(rt_client *c,
 			    const struct rt_client_take_start *a,
+			    const struct rt_client_preview *pv,
 			    json_t **ret_result, struct rt_client_error *err)
 {
-	struct build b = take_start_params(a, err);
+	struct build b = take_start_params(a, pv, err);
 
 	return call_build(c, "take.start", &b, NULL, ret_result, err);
 }

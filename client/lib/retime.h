@@ -197,22 +197,27 @@ struct rt_client_take_start {
 	const double	*scene_fps;
 	const double	*frame_at_t0;
 	const int	*keep_frames;		/* NULL = the daemon's config */
-	/* The live match preview (capability "take.preview"; NULL = none):
-	 * a take id to match against while recording, the column (NULL =
-	 * "s") and correspond-style params (NULL = defaults). Its events
-	 * come with RT_CLIENT_EV_MATCH. */
-	const char	*preview_ref;
-	const char	*preview_column;
-	const json_t	*preview_params;
 };
-/* *ret_take: the TakeMeta. rt_client_take_start_ex also gives the
- * whole result ({take, preview?: {ref, column, ref_impulses}}). */
+/* The live match preview (capability "take.preview"): a take id to match
+ * against while recording, the column (NULL = "s") and correspond-style
+ * params (NULL = defaults). Its events come with RT_CLIENT_EV_MATCH. A
+ * struct of its own, so struct rt_client_take_start keeps its size for
+ * programs built against libretime-client.so.1 before it. */
+struct rt_client_preview {
+	const char	*ref;
+	const char	*column;
+	const json_t	*params;
+};
+/* *ret_take: the TakeMeta. rt_client_take_start_ex (pv NULL = no
+ * preview) gives the whole result ({take, preview?: {ref, column,
+ * ref_impulses}}). */
 RT_CLIENT_API int rt_client_take_start(rt_client *c,
 				       const struct rt_client_take_start *a,
 				       json_t **ret_take,
 				       struct rt_client_error *err);
 RT_CLIENT_API int rt_client_take_start_ex(rt_client *c,
 					  const struct rt_client_take_start *a,
+					  const struct rt_client_preview *pv,
 					  json_t **ret_result,
 					  struct rt_client_error *err);
 RT_CLIENT_API int rt_client_take_stop(rt_client *c, json_t **ret_take,

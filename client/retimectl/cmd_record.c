@@ -75,7 +75,9 @@ static int start(rt_client *c, const struct ctl_dopts *o, json_t **ret_take,
 		 struct rt_client_error *err)
 {
 	struct rt_client_take_start a = { .role = o->role, .name = o->name };
-	json_t *rois = roi_array(o->rois);
+	struct rt_client_preview pv = { .ref = o->preview_ref,
+					.column = o->preview_column };
+	json_t *rois = roi_array(o->rois), *res = NULL;
 	int r;
 
 	a.rois = rois;
@@ -83,9 +85,11 @@ static int start(rt_client *c, const struct ctl_dopts *o, json_t **ret_take,
 	a.scene_fps = o->has_scene_fps ? &o->scene_fps : NULL;
 	a.frame_at_t0 = o->has_frame_at_t0 ? &o->frame_at_t0 : NULL;
 	a.keep_frames = o->keep_frames >= 0 ? &o->keep_frames : NULL;
-	a.preview_ref = o->preview_ref;
-	a.preview_column = o->preview_column;
-	r = rt_client_take_start(c, &a, ret_take, err);
+	r = rt_client_take_start_ex(c, &a, o->preview_ref ? &pv : NULL, &res,
+				    err);
+	if (r == 0 && ret_take)
+		*ret_take = json_incref(json_object_get(res, "take"));
+	json_decref(res);
 	json_decref(rois);
 	return r;
 }

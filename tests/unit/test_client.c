@@ -586,8 +586,8 @@ static void wrappers_send_only_what_is_given(void **state)
 		.focus_lock = &yes }, NULL, &err), 0);
 	/* 11: the live match preview's params; _ex gives the whole result */
 	/* 11 */ assert_int_equal(rt_client_take_start_ex(c, &(struct rt_client_take_start){
-		.role = "new", .name = "p", .preview_ref = "r1",
-		.preview_column = "s_vy" }, &take, &err), 0);
+		.role = "new", .name = "p" }, &(struct rt_client_preview){
+		.ref = "r1", .column = "s_vy" }, &take, &err), 0);
 	assert_string_equal(json_string_value(json_object_get(
 		json_object_get(take, "take"), "id")), "a");
 	json_decref(take);
