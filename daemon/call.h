@@ -41,6 +41,7 @@ struct rtd_call {
 	_Atomic uint64_t prog_done;
 	_Atomic uint64_t prog_total;
 	_Atomic int	cancel;		/* its client left: stop */
+	int		want_progress;	/* the request asked (progress: true) */
 	uint64_t	prog_sent;	/* loop: done at the last event */
 	int64_t		started_us;
 	json_t		*prog_id;	/* the request's id, the loop's copy */

@@ -84,7 +84,7 @@ static int import_prepare(struct rtd *d, struct rtd_call *call,
 {
 	static const char *const known[] = {
 		"name", "role", "path", "csv", "frame_at_t0", "scene_fps", "rois",
-		NULL,
+		"progress", NULL,
 	};
 	static const char *const roles[] = { "reference", "new", NULL };
 	struct rt_rpc_field f = { call->req.params, NULL, err };
@@ -108,6 +108,7 @@ static int import_prepare(struct rtd *d, struct rtd_call *call,
 	    (r = rt_rpc_get_number(&f, "frame_at_t0", 0, -1e12, 1e12, &id->meta.frame_at_t0)) < 0 ||
 	    (r = rt_rpc_get_number(&f, "scene_fps", RT_RPC_MIN_EXCLUSIVE, 0, 1e6, &id->meta.scene_fps)) < 0 ||
 	    (r = rt_rpc_get_array(&f, "rois", 0, &rois)) < 0 ||
+	    (r = rt_rpc_get_bool(&f, "progress", 0, &call->want_progress)) < 0 ||
 	    (r = import_rois(rois, id, err)) < 0)
 		return r;
 	/* A video is analysed as the camera is ([analysis]), so a live take

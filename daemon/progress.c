@@ -6,7 +6,7 @@
  * it started in a list (rtd_progress_track, _untrack from dispatch.c) and
  * on each tick (at most 1 s apart, loop.c) sends the calling connection
  * event.progress {id, done, total, rate, elapsed_s} for each call that
- * moved since the last one. A connection that closes has its running
+ * asked for it (progress: true) and moved since the last one. A connection that closes has its running
  * calls' cancel flag raised (rtd_progress_cancel_client): the handler
  * polls it (rtd_progress_cancelled) between frames and gives up, so a
  * client that timed out and hung up leaves no take behind. Costs: O(long
@@ -80,7 +80,7 @@ static void send_progress(struct rtd *d, struct rtd_call *call,
 	size_t len;
 	json_t *p;
 
-	if (!c || c->dead || !call->prog_id)
+	if (!c || c->dead || !call->prog_id || !call->want_progress)
 		return;
 	p = json_pack("{s:O,s:I,s:o,s:o,s:o}", "id", call->prog_id,
 		      "done", (json_int_t)done,

@@ -298,6 +298,10 @@ int rt_client_take_import(rt_client *c, const struct rt_client_take_import *a,
 	put_real(&b, "frame_at_t0", a->frame_at_t0);
 	put_real(&b, "scene_fps", a->scene_fps);
 	put_json(&b, "rois", a->rois);
+	/* Asked for only where the daemon knows the param: unknown params
+	 * are refused. */
+	if (rt_client_has_capability(c, "progress"))
+		put_bool(&b, "progress", &(const int){ 1 });
 	return call_build(c, "take.import", &b, "take", ret_take, err);
 }
 

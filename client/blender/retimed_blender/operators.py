@@ -247,6 +247,10 @@ class RETIMED_OT_take_import(bpy.types.Operator):
                 return {'CANCELLED'}
         else:
             params["path"] = os.path.abspath(path)
+            # The panel's progress line; only where the daemon knows the
+            # param (unknown params are refused).
+            if "progress" in (s.server.get("capabilities") or []):
+                params["progress"] = True
         scene_name = scene.name
 
         def done(res):

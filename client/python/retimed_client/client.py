@@ -657,8 +657,10 @@ class Client:
         return self.call("take.import", _drop_none({
             "name": name, "role": role, "path": path, "csv": csv,
             "frame_at_t0": frame_at_t0, "scene_fps": scene_fps,
-            "rois": rois}), timeout=_long(timeout),
-            on_progress=on_progress)["take"]
+            "rois": rois,
+            # Only where the daemon knows it (unknown params are refused).
+            "progress": True if self.has_capability("progress") else None}),
+            timeout=_long(timeout), on_progress=on_progress)["take"]
 
     def import_csv(self, path, role, name=None, frame_at_t0=None,
                    scene_fps=None, timeout=None):
