@@ -362,6 +362,15 @@ static double peak_sigmas(const struct pass *ps, size_t k)
 	return fmin(ratio(ha, ps->noise[0]), ratio(hb, ps->noise[1]));
 }
 
+/* The heights the rescue judges by (±2 samples) reach a take's first or
+ * last sample: where the derivative is one-sided and the flow has just
+ * started (a start-up slope in both takes is not a gesture). */
+static int near_ends(const struct pass *ps, size_t k)
+{
+	return ps->path[k].x < 3 || ps->path[k].y < 3 ||
+	       ps->path[k].x + 3 >= ps->nz[0] || ps->path[k].y + 3 >= ps->nz[1];
+}
+
 /* ΔE says the path is locked at a cell; at low SNR noise locks it too,
  * and a faint impulse may not. Both takes' heights over their noise
  * decide with it: below peak_gate_sigmas no match; at rescue_sigmas and
@@ -377,7 +386,7 @@ static int passes(const struct pass *ps, size_t k, const struct rt_params *p)
 	if (!ps->rescue)
 		return ps->de[k] > p->delta_e_min;
 	return s >= p->rescue_sigmas && ps->de[k] > p->rescue_delta_e &&
-	       !(ps->de[k] > p->delta_e_min);
+	       !(ps->de[k] > p->delta_e_min) && !near_ends(ps, k);
 }
 
 /* A tier that only adds where no match is near (merge_scales) need not
