@@ -101,6 +101,39 @@ static int add_latency(struct synth_preview_score *acc, double s)
 	return 0;
 }
 
+/* The final correspondence reports a new-take extra unmatched near n. */
+static int final_extra(const struct rt_corr *c, double n)
+{
+	for (size_t j = 0; c && j < c->n_unmatched; j++)
+		if (c->unmatched[j].take == RT_TAKE_NEW &&
+		    near(n, (double)c->unmatched[j].index, SYNTH_EXTRA_TOL))
+			return 1;
+	return 0;
+}
+
+/* Pairs that hold a new-take extra, no correspondence of gestures
+ * (online an extra so far): a pair whose new impulse the final
+ * correspondence itself reports unmatched (the §5 handling pairs an extra
+ * on a repeated reference segment, before or after the gesture it
+ * repeats); and of a reference impulse paired twice with neither
+ * reported, the later pairs. */
+static void mark_repeats(const struct rt_corr *c, const double *fr,
+			 const double *fn, char *rep)
+{
+	size_t np = c ? c->n_pairs : 0;
+
+	for (size_t i = 0; i < np; i++) {
+		int any = final_extra(c, fn[i]), earlier = 0;
+
+		for (size_t j = 0; j < np && !any; j++)
+			if (j != i && near(fr[j], fr[i], SYNTH_TOL)) {
+				any |= final_extra(c, fn[j]);
+				earlier |= j < i;
+			}
+		rep[i] = (char)(final_extra(c, fn[i]) || (!any && earlier));
+	}
+}
+
 static int score(const struct rt_corr *c, const struct rt_series *ref,
 		 const struct rt_series *new_, const struct events *e,
 		 struct synth_preview_score *acc)
@@ -119,12 +152,8 @@ static int score(const struct rt_corr *c, const struct rt_series *ref,
 		fr[i] = (t - ref->t0_s) * rate;
 		fn[i] = (c->pairs[i].new_t_s - new_->t0_s) * rate;
 	}
-	/* A reference impulse paired twice is a repeated segment's (the §5
-	 * handling of a new-take extra): the later pair is no
-	 * correspondence of gestures, online it is an extra so far. */
-	for (size_t i = 0; r == 0 && i < np; i++)
-		for (size_t j = 0; j < i && !rep[i]; j++)
-			rep[i] = near(fr[j], fr[i], SYNTH_TOL);
+	if (r == 0)
+		mark_repeats(c, fr, fn, rep);
 	for (size_t i = 0; r == 0 && i < np; i++) {
 		const struct rt_preview_event *best = NULL;
 
@@ -174,7 +203,9 @@ static int score(const struct rt_corr *c, const struct rt_series *ref,
 			int b = near((double)m->new_index, fn[i], SYNTH_TOL);
 
 			both |= a && b;
-			one |= a != b;
+			/* A repeat pair's reference impulse has its gesture's
+			 * pair elsewhere; its new impulse, an extra, has none. */
+			one |= rep[i] ? b && !a : a != b;
 		}
 		acc->n_agree += (size_t)both;
 		acc->n_contra += (size_t)(!both && one);

@@ -5,18 +5,23 @@
  * A pair is replayed sample by sample through the preview (time t0 + i /
  * rate, then rt_preview_finish); the final pairs' reference times are
  * carried back through the reference's edits. Scoring:
- * - a final pair whose reference impulse an earlier final pair already
- *   holds lies on a repeated segment (the §5 handling of a new-take
- *   extra): a *repeat pair*, counted apart (not a correspondence of
- *   gestures; online that gesture has no counterpart so far), with
- *   whether the preview reported it unmatched; a preview match on it
- *   agrees (it does what the final handling does);
+ * - a final pair that holds a new-take extra is a *repeat pair* (the §5
+ *   handling pairs an extra on a repeated reference segment, before or
+ *   after the gesture it repeats): one whose new impulse the final
+ *   correspondence itself reports unmatched (within SYNTH_EXTRA_TOL), and
+ *   of a reference impulse paired twice with neither reported, the later
+ *   pairs. Counted apart (no correspondence of gestures; online that
+ *   gesture has no counterpart so far), with whether the preview reported
+ *   it unmatched; a preview match on it agrees (it does what the final
+ *   handling does);
  * - a final pair is *found* when a preview match lies within SYNTH_TOL
  *   frames of it on both axes (any match; matches are few and apart);
  * - a preview match *agrees* when it is within SYNTH_TOL of a final pair
- *   (repeat pairs included) on both axes, *contradicts* when within SYNTH_TOL on one axis only
- *   (it pairs one of a final pair's impulses with something else), else it
- *   is *other* (impulses the final correspondence left unpaired);
+ *   (repeat pairs included) on both axes, *contradicts* one when within
+ *   SYNTH_TOL on one axis only (it pairs one of a final pair's impulses
+ *   with something else; of a repeat pair only the new-take impulse
+ *   counts: its reference impulse has its gesture's pair elsewhere), else
+ *   it is *other* (impulses the final correspondence left unpaired);
  * - latency of a found pair: the new-take time its match was emitted at
  *   minus the final pair's new-take time;
  * - an unmatched event is *right* when a final new-take unmatched impulse
