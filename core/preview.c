@@ -28,6 +28,8 @@
 
 #define RR		2	/* path cells within ±RR rows of a candidate */
 #define ABS_MAX		1e100	/* no flow derivative comes near: garbage */
+#define NB		2048	/* histogram bins, |z| in [0, HZ_MAX) */
+#define HZ_MAX		64.0
 
 struct rt_preview {
 	struct rt_params	p;
@@ -59,9 +61,14 @@ struct rt_preview {
 	size_t		jend;		/* the end a judgement's path goes to */
 	size_t		mx[2], my[2];	/* the last two matches, n_m of them */
 	size_t		n_m;
+	double		rnoise;		/* the reference's noise level */
 	uint32_t	*rimp;		/* the reference's impulses, n_rimp */
+	double		*rh;		/* ... their |z| */
 	size_t		n_rimp;
+	double		rH;		/* the reference's H */
 	double		n_st, mean, m2;	/* running statistics */
+	uint32_t	*hz;		/* NB: histogram of the rows' |z| */
+	size_t		n_hz;
 	double		t_first, t_last, v_last;
 	size_t		next_judge;	/* first candidate row not judged */
 	size_t		last_ref;	/* of the last match, SIZE_MAX none */
@@ -81,6 +88,10 @@ void rt_preview_params_default(struct rt_preview_params *pp)
 		.norm_prior_s = 1,
 		.max_gap_s = 1,
 		.max_sigmas = 1e4,
+		.anchor_rel = 0.2,
+		.anchor_skip = 0.2,
+		.anchor_max_prior = 0.35,
+		.first_tempo_weight = 0.25,
 	};
 }
 
@@ -119,7 +130,9 @@ static int check_params(const struct rt_series *ref, const struct rt_params *p,
 	if (!(ref->rate_hz > 0) || !isfinite(ref->rate_hz) ||
 	    !(p->suppress_s > 0) || !(pp->max_gap_s > 0) ||
 	    !(pp->band_s >= 0) || !(pp->norm_prior_s >= 0) ||
-	    !(pp->max_sigmas > 0) || p->suppress_s * ref->rate_hz > 1e5 ||
+	    !(pp->max_sigmas > 0) || !(pp->anchor_rel >= 0) ||
+	    !(pp->anchor_skip >= 0) || !(pp->anchor_max_prior >= 0) ||
+	    !(pp->first_tempo_weight >= 0) || p->suppress_s * ref->rate_hz > 1e5 ||
 	    pp->max_gap_s * ref->rate_hz > 1e6 || ref->n > UINT32_MAX)
 		return -EINVAL;
 	for (size_t i = 0; i < ref->n; i++)
@@ -146,8 +159,12 @@ static int find_ref_impulses(rt_preview *pv)
 	if (r < 0)
 		return r;
 	pv->n_rimp = 0;
-	for (size_t i = 0; i < n; i++)
+	pv->rH = h;
+	pv->rnoise = noise;
+	for (size_t i = 0; i < n; i++) {
+		pv->rh[pv->n_rimp] = fabs(pv->a[m[i].at]);
 		pv->rimp[pv->n_rimp++] = (uint32_t)m[i].at;
+	}
 	free(m);
 	return 0;
 }
@@ -192,6 +209,8 @@ int rt_preview_new(const struct rt_series *ref, const struct rt_params *p,
 	pv->F = track(pv, pv->L * pv->W, sizeof(double));
 	pv->G = track(pv, 2 * pv->W, sizeof(double));
 	pv->rimp = track(pv, pv->n, sizeof(uint32_t));
+	pv->rh = track(pv, pv->n, sizeof(double));
+	pv->hz = track(pv, NB, sizeof(uint32_t));
 	pv->lo = track(pv, pv->L, sizeof(uint32_t));
 	pv->hi = track(pv, pv->L, sizeof(uint32_t));
 	pv->z = track(pv, pv->L, sizeof(double));
@@ -202,12 +221,13 @@ int rt_preview_new(const struct rt_series *ref, const struct rt_params *p,
 	pv->dmin = track(pv, pv->L, sizeof(uint32_t));
 	pv->dmax = track(pv, pv->L, sizeof(uint32_t));
 	pv->path = track(pv, pv->L + pv->W + 1, sizeof(struct rt_cell));
-	if (!pv->a || !pv->F || !pv->G || !pv->rimp || !pv->lo || !pv->hi || !pv->z || !pv->zr || !pv->B ||
+	if (!pv->a || !pv->F || !pv->G || !pv->rimp || !pv->rh || !pv->hz || !pv->lo || !pv->hi || !pv->z || !pv->zr || !pv->B ||
 	    !pv->pmin || !pv->pmax || !pv->dmin || !pv->dmax || !pv->path) {
 		rt_preview_free(pv);
 		return -ENOMEM;
 	}
 	memcpy(pv->a, ref->v, pv->n * sizeof(double));
+	memset(pv->hz, 0, NB * sizeof(*pv->hz));
 	/* The new take's running statistics start from the reference's: the
 	 * same gestures by the same supervisor, so the first second is
 	 * costed on a sensible scale rather than on a handful of samples. */
@@ -299,6 +319,40 @@ static void band(const rt_preview *pv, size_t y, size_t *ret_lo,
 	*ret_hi = hi - lo + 1 > pv->W ? lo + pv->W - 1 : hi;
 }
 
+/* The new take's noise level as hypotheses.h defines it (1.4826 median
+ * |z|), online: a histogram of the rows' |z| on a square-root scale (a
+ * level near 0.3 is resolved to 1.5 %), O(NB) per query. */
+static size_t hbin(double v)
+{
+	double u = sqrt(fmin(fabs(v), HZ_MAX) / HZ_MAX) * NB;
+
+	return u >= NB ? NB - 1 : (size_t)u;
+}
+
+static double hval(size_t i)
+{
+	double u = ((double)i + 0.5) / NB;
+
+	return HZ_MAX * u * u;
+}
+
+static double hmedian(const uint32_t *h, size_t n)
+{
+	size_t c = 0;
+
+	for (size_t i = 0; i < NB; i++) {
+		c += h[i];
+		if (2 * c >= n)
+			return hval(i);
+	}
+	return 0;
+}
+
+static double new_noise(const rt_preview *pv)
+{
+	return pv->n_hz ? 1.4826 * hmedian(pv->hz, pv->n_hz) : 0;
+}
+
 /* One grid sample of the new take: its rows of F and G over the band,
  * and the open end.
  *
@@ -333,6 +387,8 @@ static void add_row(rt_preview *pv, double v)
 	pv->lo[s] = (uint32_t)lo;
 	pv->hi[s] = (uint32_t)hi;
 	pv->z[s] = zv;
+	pv->hz[hbin(zv)]++;
+	pv->n_hz++;
 	for (size_t x = lo; x <= hi; x++) {
 		double c = fabs(pv->a[x] - zv), m = INFINITY, mg = INFINITY;
 
@@ -659,17 +715,18 @@ static size_t dist(size_t u, size_t v)
 
 /* The instant, as offline (correspond.c): the path cell near path cell
  * k where both takes peak on one lobe (largest |a| + |b| of one sign),
- * within the lobes' half-height width, at most instant_radius_s. */
+ * within instant_radius_s on both axes. Offline the search is also kept
+ * within the lobes' half-height width of the passage's ΔE maximum; here
+ * k is the best cell near the new take's peak instead, and that width
+ * around it stopped short of the offline instant on broad and
+ * tempo-shifted impulses (make accuracy: 64 final pairs 2-8 frames off
+ * became 46, 26 more found). */
 static size_t instant(const rt_preview *pv, size_t k)
 {
 	const struct rt_cell *c0 = &pv->path[k];
-	size_t nz = pv->rows - pv->ys, best = k, r;
-	size_t wa = rt_signal_lobe_width(pv->a, pv->n, c0->x, pv->ri);
-	size_t wb = rt_signal_lobe_width(pv->zr, nz, c0->y - pv->ys, pv->ri);
+	size_t best = k, r = pv->ri;
 	double score = -1;
 
-	r = wa > wb ? wa : wb;
-	r = r < pv->ri ? r : pv->ri;
 	for (size_t j = k > 2 * r ? k - 2 * r : 0;
 	     j <= k + 2 * r && j < pv->n_path; j++) {
 		const struct rt_cell *q = &pv->path[j];
@@ -769,18 +826,32 @@ static double min_area(rt_preview *pv, size_t k)
 	return a;
 }
 
-/* The end a candidate at yc is judged to. Between impulses the
- * alignment is not identifiable and open ends compare paths of different
- * lengths: F's argmin lags, G's normalized one jumps ahead when a new
- * impulse comes (its fixed cost is diluted by a long path). Paths
- * between fixed ends, as offline, are not biased: once a match is known,
- * the candidate is projected at the tempo of the last two matches (one:
- * from the origin), re-anchored on the nearest reference impulse after
- * the last match (within 2 w or half the projected run), and the end is
- * where the same tempo takes that impulse on the last row, short of the
- * next reference impulse. Before the first match, the reference's first
- * impulse at tempo 1 (G's end when it has none): G's end, there, still
- * wanders with the takes' different leads. O(reference impulses). */
+/* The tempo so far (reference samples per new-take sample): of the last
+ * two matches, else of the first from the origin; 1/4 to 4. */
+static double tempo(const rt_preview *pv)
+{
+	double tau = 1;
+
+	if (pv->n_m > 1 && pv->my[1] > pv->my[0])
+		tau = (double)(pv->mx[1] - pv->mx[0]) /
+		      (double)(pv->my[1] - pv->my[0]);
+	else if (pv->n_m)
+		tau = (double)pv->mx[1] / (double)(pv->my[1] ? pv->my[1] : 1);
+	return fmin(4, fmax(0.25, tau));
+}
+
+/* The end a candidate at yc is judged to when no anchor is likely
+ * (choose). Between impulses the alignment is not identifiable and open
+ * ends compare paths of different lengths: F's argmin lags, G's
+ * normalized one jumps ahead when a new impulse comes (its fixed cost is
+ * diluted by a long path). Paths between fixed ends, as offline, are not
+ * biased: once a match is known, the candidate is projected at the tempo
+ * of the last two matches (one: from the origin), re-anchored on the
+ * nearest reference impulse after the last match (within 2 w or half the
+ * projected run), and the end is where the same tempo takes that impulse
+ * on the last row, short of the next reference impulse. Before the first
+ * match, the reference's first impulse at tempo 1 (G's end when it has
+ * none). O(reference impulses). */
 static size_t judge_end(const rt_preview *pv, size_t yc)
 {
 	size_t last = pv->rows - 1, s = slot(pv, last), br = SIZE_MAX, x;
@@ -796,12 +867,7 @@ static size_t judge_end(const rt_preview *pv, size_t yc)
 		x = x < pv->lo[s] ? pv->lo[s] : x;
 		return x > pv->hi[s] ? pv->hi[s] : x;
 	}
-	if (pv->n_m > 1 && pv->my[1] > pv->my[0])
-		tau = (double)(pv->mx[1] - pv->mx[0]) /
-		      (double)(pv->my[1] - pv->my[0]);
-	else
-		tau = (double)pv->mx[1] / (double)(pv->my[1] ? pv->my[1] : 1);
-	tau = fmin(4, fmax(0.25, tau));
+	tau = tempo(pv);
 	run = tau * ((double)yc - (double)pv->my[1]);
 	xc = (double)pv->mx[1] + run;
 	tol = fmax(2.0 * (double)pv->w, 0.5 * run);
@@ -841,47 +907,197 @@ static size_t judge_to(rt_preview *pv, size_t yc, size_t e, double *ret_de)
 	return best_cell(pv, yc, ret_de);
 }
 
+#define N_ANCHORS	3	/* reference impulses an end is tried at */
+
+/* What the path to one end makes of candidate row yc. */
+struct verdict {
+	int	judged;		/* the rows around yc could be judged */
+	int	ok;		/* the tests pass: a match */
+	size_t	x, y;		/* the match's instant */
+	size_t	px;		/* the path's reference index on row yc */
+	double	de, area;
+};
+
+/* The lower take's height at path cell k (±2 samples), in its noise
+ * levels: the new take's from its rows so far. */
+static double peak_sigmas(const rt_preview *pv, size_t k)
+{
+	const struct rt_cell *c = &pv->path[k];
+	size_t y = c->y - pv->ys, nz = pv->rows - pv->ys;
+	double ha = 0, hb = 0, na = pv->rnoise, nb = new_noise(pv);
+
+	for (size_t i = c->x > 2 ? c->x - 2 : 0; i <= c->x + 2 && i < pv->n;
+	     i++)
+		ha = fmax(ha, fabs(pv->a[i]));
+	for (size_t i = y > 2 ? y - 2 : 0; i <= y + 2 && i < nz; i++)
+		hb = fmax(hb, fabs(pv->zr[i]));
+	return fmin(na > 0 ? ha / na : INFINITY, nb > 0 ? hb / nb : INFINITY);
+}
+
+/* As offline (correspond.c passes), without the rescue tier: the peak
+ * gate, then ΔE over the threshold. A rescue online, with no later match
+ * to keep it off a wrong anchor, added contradictions (make accuracy,
+ * tried on the nearest anchor only: 5.5 % -> 7.7 % of preview matches)
+ * for 0.2 % more pairs found. */
+static int passes(const rt_preview *pv, size_t k, double de)
+{
+	const struct rt_params *p = &pv->p;
+
+	if (p->peak_gate_sigmas > 0 &&
+	    !(peak_sigmas(pv, k) >= p->peak_gate_sigmas))
+		return 0;
+	return de > p->delta_e_min;
+}
+
+/* The path to end e of the last row, judged at row yc; the match must
+ * land after reference index floor_ (SIZE_MAX: anywhere). */
+static void verdict_to(rt_preview *pv, size_t yc, size_t e, size_t floor_,
+		       struct verdict *v)
+{
+	double de;
+	size_t k = judge_to(pv, yc, e, &de), x;
+	const struct rt_cell *c;
+
+	*v = (struct verdict){ .px = e, .de = de, .area = INFINITY };
+	for (size_t j = 0; j < pv->n_path; j++)
+		if (pv->path[j].y == yc) {
+			v->px = pv->path[j].x;
+			break;
+		}
+	if (k == SIZE_MAX)
+		return;
+	v->judged = 1;
+	c = &pv->path[instant(pv, k)];
+	x = pv->path[k].x;
+	v->x = c->x;
+	v->y = c->y;
+	if (passes(pv, k, de) && x > 0 && x < pv->n - 1 &&
+	    (floor_ == SIZE_MAX || c->x > floor_))
+		v->area = min_area(pv, k);
+	v->ok = v->area < pv->p.area_max_pct;
+}
+
+struct anchor {
+	size_t	end;		/* of the last row */
+	size_t	at;		/* the reference impulse */
+	double	prior;		/* lower is likelier */
+};
+
+/* The end of the last row a path matching candidate yc to reference
+ * impulse j takes: at the tempo so far, short of the next impulse. */
+static size_t anchor_end(const rt_preview *pv, size_t j, size_t yc,
+			 double tau)
+{
+	size_t last = pv->rows - 1, s = slot(pv, last);
+	size_t x = (size_t)lround(pv->rimp[j] + tau * (double)(last - yc));
+
+	if (j + 1 < pv->n_rimp && x >= pv->rimp[j + 1])
+		x = pv->rimp[j + 1] - 1;
+	x = x < pv->lo[s] ? pv->lo[s] : x;
+	return x > pv->hi[s] ? pv->hi[s] : x;
+}
+
+/* A reference impulse a gesture is expected at: anchor_rel of H, and over
+ * the peak gate. */
+static int anchorable(const rt_preview *pv, size_t j)
+{
+	return pv->rh[j] >= fmax(pv->pp.anchor_rel * pv->rH,
+				 pv->p.peak_gate_sigmas * pv->rnoise);
+}
+
+/* The next N_ANCHORS anchorable reference impulses after the last match
+ * that the last row's band reaches, each with its prior: the tempo
+ * change it implies, |ln(implied / so far)| (weighted first_tempo_weight
+ * before any match: the takes' lead-ins differ), plus anchor_skip per
+ * anchorable impulse it passes over, in shares of H. O(reference
+ * impulses). */
+static size_t anchors(const rt_preview *pv, size_t yc, struct anchor *an)
+{
+	size_t last = pv->rows - 1, s = slot(pv, last), n = 0, j = 0;
+	double tau = tempo(pv), skip = 0;
+	double bx = pv->n_m ? (double)pv->mx[1] : 0;
+	double by = pv->n_m ? (double)pv->my[1] : 0;
+	double wt = pv->n_m ? 1 : pv->pp.first_tempo_weight;
+
+	while (j < pv->n_rimp && pv->last_ref != SIZE_MAX &&
+	       pv->rimp[j] <= pv->last_ref)
+		j++;
+	for (; j < pv->n_rimp && n < N_ANCHORS && pv->rimp[j] <= pv->hi[s];
+	     j++) {
+		double imp = (pv->rimp[j] - bx) / fmax(1, (double)yc - by);
+
+		if (!anchorable(pv, j))
+			continue;
+		an[n++] = (struct anchor){
+			.end = anchor_end(pv, j, yc, tau),
+			.at = pv->rimp[j],
+			.prior = wt * fabs(log(fmax(imp, 1e-3) / tau)) + skip,
+		};
+		skip += pv->pp.anchor_skip *
+			fmin(1, pv->rh[j] / fmax(pv->rH, 1e-9));
+	}
+	return n;
+}
+
+/* The match for candidate yc: of the anchors whose path makes a match
+ * landing on them (within instant_radius_s) with a prior under
+ * anchor_max_prior, the likeliest; else the projection of judge_end
+ * (which may land anywhere), whose verdict the unmatched test then
+ * reads (*first; else the nearest anchor's). */
+static int choose(rt_preview *pv, size_t yc, struct verdict *best,
+		  struct verdict *first)
+{
+	struct anchor an[N_ANCHORS];
+	size_t n = anchors(pv, yc, an);
+	double bp = INFINITY;
+
+	for (size_t i = 0; i < n; i++) {
+		struct verdict v;
+
+		verdict_to(pv, yc, an[i].end, pv->last_ref, &v);
+		if (i == 0)
+			*first = v;
+		if (v.ok && dist(v.x, an[i].at) <= pv->ri &&
+		    an[i].prior <= pv->pp.anchor_max_prior && an[i].prior < bp) {
+			bp = an[i].prior;
+			*best = v;
+		}
+	}
+	if (isfinite(bp))
+		return 1;
+	verdict_to(pv, yc, judge_end(pv, yc), pv->last_ref, best);
+	*first = *best;
+	return best->ok;
+}
+
 /* Judges candidate row yc on the rows held: 1 and *ev when it settles
- * into an event, else 0. The match may land away from the reference
- * impulse its end was chosen for: that is how a wrong projection is
- * corrected (requiring it to land there gained 0.6 % on the short
- * synthetic takes, but a 60 s take, once off, stayed off: 22 of 51 true
- * pairs instead of 51). */
+ * into an event, else 0. */
 static int judge(rt_preview *pv, size_t yc, struct rt_preview_event *ev)
 {
-	size_t last = pv->rows - 1, k, x;
-	double de, area = INFINITY, h = fabs(z_at(pv, yc)), hr;
-	const struct rt_cell *c;
+	struct verdict best = { 0 }, first = { 0 };
+	size_t last = pv->rows - 1;
+	double h = fabs(z_at(pv, yc)), hr;
+	int ok;
 
 	if (yc == 0 || yc >= last || !is_candidate(pv, yc))
 		return 0;
-	k = judge_to(pv, yc, judge_end(pv, yc), &de);
-	if (k == SIZE_MAX)
+	ok = choose(pv, yc, &best, &first);
+	if (!first.judged)
 		return 0;
-	c = &pv->path[instant(pv, k)];
-	x = pv->path[k].x;
-	if (de > pv->p.delta_e_min && x > 0 && x < pv->n - 1 &&
-	    (pv->last_ref == SIZE_MAX || c->x > pv->last_ref))
-		area = min_area(pv, k);
-	if (area < pv->p.area_max_pct) {
-		*ev = event(pv, RT_PREVIEW_MATCH, c->x, c->y);
-		ev->delta_e = de;
-		ev->area_pct = area;
-		ev->confidence = 1 - exp(-(de - pv->p.delta_e_min) /
+	if (ok) {
+		*ev = event(pv, RT_PREVIEW_MATCH, best.x, best.y);
+		ev->delta_e = best.de;
+		ev->area_pct = best.area;
+		ev->confidence = 1 - exp(-(best.de - pv->p.delta_e_min) /
 					 fmax(pv->p.delta_e_min, 1e-9));
-		pv->last_ref = c->x;
-		note_match(pv, c->x, c->y);
+		pv->last_ref = best.x;
+		note_match(pv, best.x, best.y);
 		return 1;
 	}
-	for (size_t j = 0; j < pv->n_path; j++)
-		if (pv->path[j].y == yc) {
-			x = pv->path[j].x;
-			break;
-		}
-	hr = ref_height(pv, x);
+	hr = ref_height(pv, first.px);
 	if (h >= pv->pp.unmatched_z && hr < pv->pp.unmatched_rel * h) {
-		*ev = event(pv, RT_PREVIEW_UNMATCHED, x, yc);
-		ev->delta_e = de;
+		*ev = event(pv, RT_PREVIEW_UNMATCHED, first.px, yc);
+		ev->delta_e = first.de;
 		ev->confidence = 1 - hr / h;
 		return 1;
 	}

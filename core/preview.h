@@ -16,20 +16,29 @@
  * the largest |z| within the suppression window w = suppress_s * rate on
  * both sides; it settles when the window after it has been fed (w samples:
  * the latency). It is then matched with the method's tests restricted to
- * the settled part, rows [0, y]: the path to a chosen end of row y (the
- * tempo of the last two matches projects the candidate onto the nearest
- * reference impulse, as rt_hyp_candidates finds them, then onto row y;
- * the first reference impulse before any match), ΔE
- * exact for paths from (0, 0) to that end (the path avoiding a cell
- * crosses that cell's row entirely left or right of it: F from the ring,
- * B computed back from the end), at the best of the path cells within ±2
- * rows of it; the detour area (min over the cell and its path
+ * the settled part, rows [0, y]. The reference impulse it is judged
+ * against is an anchor: of the next three reference impulses after the
+ * last match (anchor_rel of the reference's H high, over the peak gate),
+ * each gives an end of row y (at the tempo so far, short of the next
+ * impulse) and a prior: the tempo change it implies, |ln(implied / so
+ * far)|, plus anchor_skip per impulse passed over. The path to each end
+ * is judged; of the anchors whose match lands on them (within
+ * instant_radius_s) with a prior under anchor_max_prior, the likeliest
+ * wins; with none, the candidate is projected at the tempo of the last
+ * two matches onto the nearest reference impulse and judged there. The
+ * tests: the peak gate (both takes peak_gate_sigmas noise levels high
+ * within ±2 samples; the new take's noise level from a histogram of its
+ * rows), ΔE exact for paths from (0, 0) to that end (the path avoiding a
+ * cell crosses that cell's row entirely left or right of it: F from the
+ * ring, B computed back from the end), at the best of the path cells
+ * within ±2 rows of it; the detour area (min over the cell and its path
  * neighbours) against (N_ref - 1) times the new take's projected length;
  * a detour that leaves the ring of rows is not local (area +inf); the 3x3
  * square's ΔE (square_weight, square_gate) for broad impulses, as
- * offline. The match is placed where both takes peak along the path, as
- * offline, and must land within instant_radius_s of the reference
- * impulse its end was chosen for, after the last match.
+ * offline. The match is placed where both takes peak along the path
+ * within instant_radius_s, after the last match. No rescue tier: online,
+ * with no later match to keep it off a wrong anchor, it added
+ * contradictions.
  * A candidate that fails, is strong and lies where the reference is quiet
  * along the path is reported unmatched.
  *
@@ -43,8 +52,9 @@
  * grid indices as offline after resampling.
  *
  * Costs: per pushed sample O(W) time, W = min(N_ref, 2 band_s rate + 1);
- * per settled candidate O((w + 8) W) more (B over its rows, ΔE, detours);
- * memory (4 w + 18) W doubles + O(N_ref), all allocated by rt_preview_new
+ * per settled candidate O((w + 8) W) more for each of <= 4 ends (B over
+ * its rows, ΔE, detours); memory (4 w + 18) W doubles + O(N_ref) + 8 KiB
+ * (the noise histogram), all allocated by rt_preview_new
  * (rt_preview_memory says how much): nothing allocated afterwards. */
 #ifndef RT_CORE_PREVIEW_H
 #define RT_CORE_PREVIEW_H
@@ -67,6 +77,14 @@ struct rt_preview_params {
 	double	max_gap_s;	/* longest hole between pushed samples, 1 */
 	double	max_sigmas;	/* a value further than this many running
 				 * std from the running mean is refused, 1e4 */
+	/* Which reference impulse a settled candidate is judged against
+	 * (preview.c anchors): */
+	double	anchor_rel;	/* an anchor is this share of H high, 0.2 */
+	double	anchor_skip;	/* prior per anchor passed over, in shares
+				 * of H, 0.2 */
+	double	anchor_max_prior; /* likelier than this or not used, 0.35 */
+	double	first_tempo_weight; /* the tempo term before any match,
+				 * 0.25 */
 };
 
 void rt_preview_params_default(struct rt_preview_params *pp);

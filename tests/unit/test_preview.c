@@ -172,6 +172,34 @@ static void extra_impulse_is_unmatched(void **state)
 	rt_preview_free(pv);
 }
 
+/* A faint reference impulse before the first gesture, left out of the
+ * new take: every gesture is matched to its own reference impulse.
+ * Judging each one only against the reference impulse the tempo so far
+ * projects it to paired every gesture with the impulse before its own. */
+static void faint_left_out_impulse_is_passed_over(void **state)
+{
+	(void)state;
+	static double ref[N], new_[N];
+	static struct run r;
+	rt_preview *pv;
+
+	rt_test_seed(24);
+	take(ref, N, 0, 0);
+	rt_test_spike(ref, N, 15, 0.35);
+	rt_test_seed(25);
+	rt_test_noise(new_, N, 0.1);
+	for (size_t i = 0; i < N_SPIKES; i++)
+		rt_test_spike(new_, N, spikes[i], 1.0 + 0.1 * (double)(i % 3));
+	pv = make(ref, N, NULL);
+	replay(pv, new_, N, &r);
+	for (size_t i = 0; i < r.n; i++) {
+		assert_int_equal(r.ev[i].kind, RT_PREVIEW_MATCH);
+		assert_int_equal(r.ev[i].ref_index, r.ev[i].new_index);
+	}
+	assert_int_equal(matches(&r), N_SPIKES);
+	rt_preview_free(pv);
+}
+
 static void garbage_is_refused_without_harm(void **state)
 {
 	(void)state;
@@ -355,6 +383,7 @@ int main(void)
 		cmocka_unit_test(identical_take_matches_every_impulse_at_its_index),
 		cmocka_unit_test(delayed_copy_runs_behind_by_the_delay),
 		cmocka_unit_test(extra_impulse_is_unmatched),
+		cmocka_unit_test(faint_left_out_impulse_is_passed_over),
 		cmocka_unit_test(garbage_is_refused_without_harm),
 		cmocka_unit_test(memory_is_fixed_at_creation),
 		cmocka_unit_test(delta_e_is_the_naive_blocked_cost),
