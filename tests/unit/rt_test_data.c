@@ -51,3 +51,16 @@ void rt_test_noise(double *v, size_t n, double noise)
 	for (size_t i = 0; i < n; i++)
 		v[i] = noise * (rt_test_urand() - 0.5);
 }
+
+void rt_test_texture(uint8_t *tex, int tw, uint64_t seed)
+{
+	rt_test_seed(seed);
+	for (int i = 0; i < tw * tw; i++)
+		tex[i] = (uint8_t)(rt_test_urand() * 255);
+	for (int y = 1; y < tw - 1; y++)
+		for (int x = 1; x < tw - 1; x++)
+			tex[y * tw + x] = (uint8_t)((tex[(y - 1) * tw + x] +
+						     tex[(y + 1) * tw + x] +
+						     tex[y * tw + x - 1] +
+						     tex[y * tw + x + 1]) / 4);
+}

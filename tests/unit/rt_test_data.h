@@ -1,5 +1,5 @@
 /* rt_test_data.h: helpers shared by the unit tests: where the authors' data
- * lives, a deterministic PRNG, and synthetic impulse series. */
+ * lives, a deterministic PRNG, synthetic impulse series and textures. */
 #ifndef RT_TEST_DATA_H
 #define RT_TEST_DATA_H
 
@@ -18,5 +18,9 @@ double rt_test_urand(void);
 void rt_test_spike(double *v, size_t n, size_t at, double amp);
 /* Fills v with small noise (uniform, peak-to-peak noise). */
 void rt_test_noise(double *v, size_t n, double noise);
+/* Fills tex (tw x tw, row-major) with uniform noise smoothed once by its
+ * 4 neighbours, in place (rows and columns in order, as a texture for
+ * optical flow), from seed. */
+void rt_test_texture(uint8_t *tex, int tw, uint64_t seed);
 
 #endif

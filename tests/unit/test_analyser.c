@@ -29,18 +29,6 @@
 static uint8_t tex[TW][TW];
 static uint8_t img[W * H];
 
-static void make_texture(void)
-{
-	rt_test_seed(7);
-	for (int y = 0; y < TW; y++)
-		for (int x = 0; x < TW; x++)
-			tex[y][x] = (uint8_t)(rt_test_urand() * 255);
-	for (int y = 1; y < TW - 1; y++)
-		for (int x = 1; x < TW - 1; x++)
-			tex[y][x] = (uint8_t)((tex[y - 1][x] + tex[y + 1][x] +
-					       tex[y][x - 1] + tex[y][x + 1]) / 4);
-}
-
 /* The view moves 2 px a frame: steady motion, no glitch. */
 static void view(int k)
 {
@@ -105,7 +93,7 @@ static void pairs_dated_one_frame_late(void **state)
 	rt_analyser *a = make();
 
 	(void)state;
-	make_texture();
+	rt_test_texture(&tex[0][0], TW, 7);
 	for (int k = 0; k < 10; k++)
 		assert_int_equal(push(a, &R, k, 1000000 + k * PERIOD, 50 + k, 0),
 				 k < 2 ? 0 : 1);
@@ -144,7 +132,7 @@ static void one_definition_of_a_gap(void **state)
 	int k = 0;
 
 	(void)state;
-	make_texture();
+	rt_test_texture(&tex[0][0], TW, 7);
 	for (; k < 5; k++)
 		push(a, &R, k, t += PERIOD, seq++, 0);
 	/* A sequence skip, the stamps regular (a frame the backend lost). */
@@ -193,7 +181,7 @@ static void pauses_restarts_and_order(void **state)
 	int k = 0;
 
 	(void)state;
-	make_texture();
+	rt_test_texture(&tex[0][0], TW, 7);
 	for (; k < 4; k++)
 		push(a, &R, k, t += PERIOD, seq++, 0);
 	t += 300000;		/* 0.3 s: over RT_ANALYSIS_MAX_GAP_S */

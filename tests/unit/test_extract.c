@@ -166,18 +166,6 @@ enum { W = 192, H = 108, TW = 512 };
 
 static uint8_t tex[TW][TW];
 
-static void make_texture(void)
-{
-	rt_test_seed(5);
-	for (int y = 0; y < TW; y++)
-		for (int x = 0; x < TW; x++)
-			tex[y][x] = (uint8_t)(rt_test_urand() * 255);
-	for (int y = 1; y < TW - 1; y++)
-		for (int x = 1; x < TW - 1; x++)
-			tex[y][x] = (uint8_t)((tex[y - 1][x] + tex[y + 1][x] +
-					       tex[y][x - 1] + tex[y][x + 1]) / 4);
-}
-
 /* The view at offset off (px) into the texture. */
 static void view(uint8_t *img, int off)
 {
@@ -203,7 +191,7 @@ static void a_stop_lands_on_its_samples(void **state)
 	size_t n = 0, lo = 0;
 	int r;
 
-	make_texture();
+	rt_test_texture(&tex[0][0], TW, 5);
 	rt_extract_opts_default(&o);
 	o.preset = RT_FLOW_DIS_FINE;
 	assert_int_equal(rt_extractor_new(&o, &src, &x), 0);
@@ -242,7 +230,7 @@ static rt_extractor *small_extractor(enum rt_pixfmt fmt)
 	struct rt_extract_opts o;
 	rt_extractor *x = NULL;
 
-	make_texture();
+	rt_test_texture(&tex[0][0], TW, 5);
 	rt_extract_opts_default(&o);
 	o.preset = RT_FLOW_DIS_ULTRAFAST;
 	o.width = 96;
@@ -329,7 +317,7 @@ static void glitch_test_tells_damage_from_motion(void **state)
 	static uint8_t a[W * H], b[W * H], c[W * H];
 	struct rt_gray p = { a, W, H }, k = { b, W, H }, n = { c, W, H };
 
-	make_texture();
+	rt_test_texture(&tex[0][0], TW, 5);
 	view(a, 0);
 	view(b, 3);
 	view(c, 6);
@@ -417,7 +405,7 @@ static void recorded_take_through_the_file_backend(void **state)
 	fd = mkstemp(path);
 	assert_true(fd >= 0);
 	close(fd);
-	make_texture();
+	rt_test_texture(&tex[0][0], TW, 5);
 	assert_int_equal(rt_rtv_create(path, &h, &w), 0);
 	for (int k = 0; k < 12; k++) {
 		unsigned char *jpeg = NULL;
