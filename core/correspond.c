@@ -555,26 +555,15 @@ static int rescue_peaks(struct pass *cell, double rate_hz,
  * level, hypotheses.h; the lower take's): full at local_snr_full and
  * above, none at local_snr_off and below, linear between. Local detours
  * raise every ΔE, noise's too: at low SNR they would pass noise. */
-static int snr_gate(const double *a, size_t na, const double *b, size_t nb,
-		    double rate_hz, const struct rt_params *p, double *ret)
+static double snr_gate(const struct pass *ps, const struct rt_params *p)
 {
-	size_t w = (size_t)lround(p->suppress_s * rate_hz), n;
-	double snr = INFINITY, h, noise;
-	struct rt_imp *m;
+	double snr = INFINITY;
 
-	for (int t = 0; t < 2; t++) {
-		int r = rt_hyp_candidates(t ? b : a, t ? nb : na, w, p, &m, &n,
-					  &h, &noise);
-
-		if (r < 0)
-			return r;
-		free(m);
-		snr = fmin(snr, noise > 0 ? h / noise : INFINITY);
-	}
-	*ret = p->local_weight *
+	for (int t = 0; t < 2; t++)
+		snr = fmin(snr, ratio(ps->height[t], ps->noise[t]));
+	return p->local_weight *
 	       fmax(0, fmin(1, (snr - p->local_snr_off) /
 				  fmax(1e-9, p->local_snr_full - p->local_snr_off)));
-	return 0;
 }
 
 /* Local alternatives: ΔE of detours confined to a band of the
@@ -603,9 +592,9 @@ static int local_scores(struct pass *ps, const double *a, size_t na,
 		return 0;
 	if (!lo || !hi || !de)
 		return -ENOMEM;
-	r = snr_gate(a, na, b, nb, rate_hz, p, &wt);
-	if (r < 0 || !(wt > 0))
-		return r;
+	wt = snr_gate(ps, p);
+	if (!(wt > 0))
+		return 0;
 	band_from_path(ps->path, ps->n_path, 1, w ? w : 1, na, nb, lo, hi);
 	r = rt_dtw_new(a, na, b, nb, lo, hi, &d);
 	if (r < 0)
@@ -1153,9 +1142,11 @@ static size_t hyp_tol(const struct session *s, const struct rt_params *p)
 /* Decides the unmatched impulses on the takes' candidates (hypotheses.h)
  * and edits the reference to match. Declined when the alignment is too
  * big (-E2BIG) or outvoted by the pairs of the first pass c: the
- * caller falls back to bars. */
+ * caller falls back to bars. HYP_DONE (nothing edited: the takes and c
+ * are those it was chosen on) hands the hypothesis over in *done, for
+ * the guided round. */
 static int hyp_balance(struct session *s, const struct rt_params *p,
-		       const struct rt_corr *c)
+		       const struct rt_corr *c, struct rt_hyp *done)
 {
 	struct rt_hyp h;
 	int r = rt_hyp_choose(s->refz, s->ref.n, s->newz.v, s->newz.n,
@@ -1175,8 +1166,12 @@ static int hyp_balance(struct session *s, const struct rt_params *p,
 	if (h.n_close)
 		s->warnings |= RT_CORR_WARN_CLOSE;
 	r = apply_hyp(s, &h, p);
+	if (r == 0) {
+		*done = h;
+		return HYP_DONE;
+	}
 	rt_hyp_clear(&h);
-	return r < 0 ? r : r > 0 ? HYP_EDITED : HYP_DONE;
+	return r < 0 ? r : HYP_EDITED;
 }
 
 /* Forgets what a declined hypothesis did: the reference as it came, no
@@ -1219,13 +1214,14 @@ static size_t removed_extras(const struct session *s)
 }
 
 /* The hypothesis round after the first pass *c: decide, edit, match
- * again. An edited pass that pairs fewer impulses than the first one
+ * again (HYP_DONE: nothing to edit, the hypothesis in *done). An edited
+ * pass that pairs fewer impulses than the first one
  * (less the reference extras edited away; rescued pairs not counted)
  * means the hypothesis broke matches it should have kept (a take at 30
  * fps upsampled, whose impulses are broad and low): it is declined and
  * everything rewound, so the caller falls back to bars on *c. */
 static int hyp_round(struct session *s, const struct rt_params *p,
-		     struct rt_corr **c)
+		     struct rt_corr **c, struct rt_hyp *done)
 {
 	struct rt_series orig;
 	struct rt_corr *c2 = NULL;
@@ -1233,7 +1229,7 @@ static int hyp_round(struct session *s, const struct rt_params *p,
 
 	if (r < 0)
 		return r;
-	r = hyp_balance(s, p, *c);
+	r = hyp_balance(s, p, *c, done);
 	if (r == HYP_EDITED)
 		r = run_pass(s, p, &c2);
 	if (r >= 0 && c2 && regular_pairs(c2) + removed_extras(s) <
@@ -1325,26 +1321,17 @@ static size_t agreeing(const struct rt_hyp *h, const struct rt_corr *c,
 }
 
 static int guided_round(struct session *s, const struct rt_params *p,
-			struct rt_corr **c)
+			const struct rt_hyp *h, struct rt_corr **c)
 {
 	size_t na = s->ref.n, nb = s->newz.n, n, missed;
 	struct rt_cell *cl = NULL;
 	struct rt_corr *c2 = NULL;
 	uint32_t *lo = NULL, *hi = NULL;
-	struct rt_hyp h;
 	int r;
 
 	if (!(p->guide_radius_s > 0))
 		return 0;
-	r = rt_hyp_choose(s->refz, na, s->newz.v, nb, s->ref.rate_hz,
-			  (*c)->path, (*c)->n_path, p, &h);
-	if (r == -E2BIG)
-		return 0;
-	if (r < 0)
-		return r;
-	r = guide_cells(&h, *c, p, na, nb,
-			(size_t)2, &cl, &n,
-			&missed);
+	r = guide_cells(h, *c, p, na, nb, (size_t)2, &cl, &n, &missed);
 	if (r < 0 || missed == 0)
 		goto out;
 	lo = malloc(na * sizeof(*lo));
@@ -1358,14 +1345,13 @@ static int guided_round(struct session *s, const struct rt_params *p,
 	r = run_pass_on(s, p, lo, hi, &c2);
 	/* Kept when it makes more of the hypothesis' pairs than the free
 	 * path did: the band is there to find the pairs that path skipped. */
-	if (r == 0 && agreeing(&h, c2, p, hyp_tol(s, p)) >
-			      agreeing(&h, *c, p, hyp_tol(s, p))) {
+	if (r == 0 && agreeing(h, c2, p, hyp_tol(s, p)) >
+			      agreeing(h, *c, p, hyp_tol(s, p))) {
 		rt_corr_free(*c);
 		*c = c2;
 		c2 = NULL;
 	}
 out:
-	rt_hyp_clear(&h);
 	rt_corr_free(c2);
 	free(cl);
 	free(lo);
@@ -1437,9 +1423,15 @@ int rt_correspond(const struct rt_series *ref, const struct rt_series *new_,
 		r = run_pass(&s, p, &c);
 	}
 	if (r >= 0 && p->fix_counts && p->hypotheses) {
-		r = hyp_round(&s, p, &c);
-		if (r == HYP_DONE)
-			r = guided_round(&s, p, &c) < 0 ? -ENOMEM : HYP_DONE;
+		struct rt_hyp h;
+
+		r = hyp_round(&s, p, &c, &h);
+		if (r == HYP_DONE) {
+			int g = guided_round(&s, p, &h, &c);
+
+			rt_hyp_clear(&h);
+			r = g < 0 ? g : HYP_DONE;
+		}
 		if (r != HYP_DECLINED) {
 			round = r == HYP_EDITED ? 2 : 1;
 			goto done;
