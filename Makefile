@@ -129,7 +129,7 @@ LINK_LIBS     = $(call pc_libs,$(LINK_PKGS)) -lpthread -lm
 .PHONY: all deps install check check-unit check-cli check-deps check-symbols \
 	check-systemd demo bench bench-capture docs-gen install-client \
 	install-daemon install-retimectl blender-addon clean accuracy \
-	accuracy-signal bench-vision
+	accuracy-signal bench-vision bench-preview-long
 
 # ---- base/ and core/: libretime-core.a ----
 $(BUILD)/obj/%.o: %.c
@@ -592,6 +592,15 @@ bench: deps
 	$(Q)RT_SHARED=$(SHARED) RT_BUILD=$(BUILD) python3 tests/bench/bench_daemon.py \
 		--out docs/benchmarks.md
 	$(Q)RT_SHARED=$(SHARED) $(BENCHVIS_BIN) --out docs/benchmarks-vision.md
+
+# The live match preview through the daemon for 10 minutes (issue 19's
+# no-drop figure; 11 minutes of real time): docs/benchmarks-preview-long.md.
+bench-preview-long: deps
+	$(Q)$(MAKE) --no-print-directory all
+	$(Q)rm -f docs/benchmarks-preview-long.md
+	$(Q)RT_SHARED=$(SHARED) RT_BUILD=$(BUILD) python3 tests/bench/bench_daemon.py \
+		--only preview --preview-seconds 600 \
+		--out docs/benchmarks-preview-long.md
 
 demo: deps
 	$(Q)$(MAKE) --no-print-directory all

@@ -27,8 +27,9 @@ appended to docs/benchmarks.md after the core benchmark has written it.
    the matches are pairs of the final correspondence.
 
 Usage: python3 tests/bench/bench_daemon.py [--out FILE.md] [--seconds S]
-[--only preview] (run from the repo root; RT_BUILD, RT_SHARED as for the
-tests)."""
+[--only preview [--preview-seconds S]] (run from the repo root; RT_BUILD,
+RT_SHARED as for the tests; --preview-seconds: the previewed take's
+length, the reference's staying 60 s)."""
 
 import json
 import os
@@ -274,13 +275,14 @@ def loop_take(tmp, name, rtv, seconds, **kw):
     return d, c, s, take, log
 
 
-def preview_section(tmp, seconds=60):
+def preview_section(tmp, seconds=60, new_seconds=None):
     ref_d, c, _, ref, _ = loop_take(tmp, "pref", os.path.join(h.DEMO, "ref.rtv"),
                                     seconds, role="reference")
     c.close()
     ref_d.stop()
     d, c, s, new, log = loop_take(tmp, "pnew", os.path.join(h.DEMO, "new.rtv"),
-                                  seconds, role="new", preview_ref=ref["id"])
+                                  new_seconds or seconds, role="new",
+                                  preview_ref=ref["id"])
     matches = [(t, e.params) for t, e in log if e.method == "event.match"]
     unmatched = sum(1 for _, e in log if e.method == "event.match_unmatched")
     lat = sorted((t - s) / 1e6 - m["new_t"] for t, m in matches)
@@ -296,7 +298,7 @@ def preview_section(tmp, seconds=60):
     nan = float("nan")
     pct = lambda q: lat[min(len(lat) - 1, int(q * len(lat)))] if lat else nan  # noqa
     return ["## Live match preview through the daemon", "",
-            "`python3 tests/bench/bench_daemon.py --only preview`: fixtures/demo's "
+            "`python3 tests/bench/bench_daemon.py --only preview%s`: fixtures/demo's "
             "ref.rtv replayed in a loop by the virtual V4L2 device and recorded "
             "as a %.0f s reference take, then new.rtv in a loop recorded for "
             "%.0f s with `preview_ref` (column `s`, default params). Latency: "
@@ -306,7 +308,9 @@ def preview_section(tmp, seconds=60):
             "the suppression window (`suppress_s`, 0.25 s) is most of it. "
             "*agree*: matched new-take impulses that the final correspondence "
             "pairs too (within 2 samples; new-take side only, since its "
-            "edits move the reference side)." % (ref["duration_s"], new["duration_s"]), "",
+            "edits move the reference side)."
+            % (" --preview-seconds %.0f" % new_seconds if new_seconds else "",
+               ref["duration_s"], new["duration_s"]), "",
             "| figure | value |", "|---|---|",
             "| event.match | %d (%d unmatched) |" % (len(matches), unmatched),
             "| latency median, s (target <= 0.35) | **%.3f** |"
@@ -320,11 +324,15 @@ def preview_section(tmp, seconds=60):
             % (drops["ring"], drops["capture"], drops["loop"], drops["frames"]),
             "| daemon CPU per sample, ms: the reference take / the previewed take "
             "(whole process: capture and analysis threads too) | %.3f / %.3f |"
-            % (1e3 * ref["cpu_s"] / ref["n_samples"], 1e3 * new["cpu_s"] / new["n_samples"]), ""]
+            % (1e3 * ref["cpu_s"] / ref["n_samples"], 1e3 * new["cpu_s"] / new["n_samples"]), ""] + (
+        ["The previewed take outlasts its reference: past the reference's end "
+         "its gestures have no counterpart (the unmatched events, the "
+         "correspondence's edits). This run is for the load: drops, latency, "
+         "CPU per sample.", ""] if new["duration_s"] > ref["duration_s"] + 1 else [])
 
 
 def main():
-    out_path, seconds, only = None, 20, None
+    out_path, seconds, only, new_seconds = None, 20, None, None
     args = sys.argv[1:]
     while args:
         a = args.pop(0)
@@ -334,16 +342,21 @@ def main():
             seconds = float(args.pop(0))
         elif a == "--only" and args and args[0] == "preview":
             only = args.pop(0)
+        elif a == "--preview-seconds" and args:
+            new_seconds = float(args.pop(0))
         else:
             raise SystemExit(__doc__)
     tmp = tempfile.mkdtemp(prefix="rt-bench-")
+    made_by = ("`make bench-preview-long`" if only == "preview" and new_seconds
+               else "`make bench`")
     lines = ["", "# Daemon benchmarks", "",
-             "Written by `python3 tests/bench/bench_daemon.py` (`make bench`) "
+             "Written by `python3 tests/bench/bench_daemon.py` (%s) "
              "on %s. Machine: %s. The machine is shared: read ratios within "
-             "one run." % (time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+             "one run." % (made_by,
+                           time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
                            machine()), ""]
     if only == "preview":
-        lines = preview_section(tmp)
+        lines = lines[1:] + preview_section(tmp, new_seconds=new_seconds)
     else:
         lines += latency_section(seconds)
         lines += e2e_section(tmp)
