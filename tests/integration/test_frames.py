@@ -7,7 +7,12 @@ without a camera the take is still there with its frames. The exported
 file replayed through the virtual camera, recorded as a take with t = 0
 at the same place, gives the live take's signal sample for sample (same
 count, times within 10 us, values within 1e-2 of each column's scale),
-and so does the offline analysis of the file (take.import). The config's
+and so does the offline analysis of the file (take.import); when the
+live take lost frames to a busy machine, the camera replay is not
+compared (the virtual camera does not replay sequence gaps). A live
+take that lost frames (the camera's sequence gaps, RT_VV4L2_DROP) keeps
+exactly the frames of its samples, and their offline analysis gives its
+samples back, gaps included. The config's
 [storage] keep_frames is the default of take.start. A YUYV camera keeps
 its frames too. Then the disk fills while frames are written (files
 capped at 2 MiB through RLIMIT_FSIZE: EFBIG; and a 1 MiB tmpfs as the
@@ -137,12 +142,49 @@ def replayed(tmp, take, sig, recs, rtv):
     t0 = s + (take["playback_start_us"] - recs[0][0])
     again, _ = record_pass(c, d, len(recs), playback_start_us=t0)
     b = c.take_get(again["id"], signals=True)["signals"]
-    same_signals(sig, b, "live take against its frames replayed")
+    lost = take["drops"]["ring"] + take["drops"]["capture"]
+    if lost:
+        # The virtual camera shows the file's frames at its own period:
+        # it does not replay a sequence gap (tests/vv4l2/README.md), so a
+        # live take that lost frames to a busy machine cannot come back
+        # time for time. The offline analysis below reads the frames'
+        # own timestamps and is still compared exactly.
+        print("live take lost %d frames (machine busy): the virtual "
+              "camera's replay is not compared" % lost)
+    else:
+        same_signals(sig, b, "live take against its frames replayed")
     # Offline analysis of the same file: its t = 0 is its first frame.
     imp = c.take_import("offline", "reference", path=rtv)
     off = c.take_get(imp["id"], signals=True)["signals"]
     same_signals(sig, off, "live take against its frames analysed offline",
                  t_shift=off["t"][0] - sig["t"][0])
+    h.check(d.stop() == 0, "exit status")
+
+
+def lost_frames(tmp):
+    """A live take that lost frames (sequence gaps from the camera, as a
+    busy machine loses them to the ring): its frames.rtv holds exactly
+    the frames its samples were made of, and their offline analysis gives
+    the live samples back, gaps included."""
+    d = h.Daemon(os.path.join(tmp, "lost"), source=REF,
+                 env={"RT_VV4L2_DROP": "every:37"}, name="retimed-lost")
+    os.makedirs(d.tmp)
+    d.start()
+    c = d.client()
+    take, _ = record_pass(c, d, REF_FRAMES, keep_frames=True)
+    h.check(take["drops"]["capture"] > 0 and take["has_frames"],
+            "take lost no frame: %r" % take)
+    got = c.take_get(take["id"], signals=True)
+    _, recs = read_rtv(got["frames"]["path"])
+    h.check(len(recs) == take["n_samples"] + 1,
+            "lost frames: %d frames for %d samples" % (len(recs), take["n_samples"]))
+    h.check(any(b[1] - a[1] > 1 for a, b in zip(recs, recs[1:])),
+            "lost frames: no sequence gap in frames.rtv")
+    imp = c.take_import("offline-lost", "reference", path=got["frames"]["path"])
+    off = c.take_get(imp["id"], signals=True)["signals"]
+    sig = got["signals"]
+    same_signals(sig, off, "live take with lost frames against its frames "
+                 "analysed offline", t_shift=off["t"][0] - sig["t"][0])
     h.check(d.stop() == 0, "exit status")
 
 
@@ -268,6 +310,7 @@ def main(tmp):
     take, sig, recs = live_take(tmp)
     rtv = after_restart(tmp, take)
     replayed(tmp, take, sig, recs, rtv)
+    lost_frames(tmp)
     config_default_and_yuyv(tmp)
     efbig(tmp)
     efbig_at_stop(tmp)
