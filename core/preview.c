@@ -103,6 +103,8 @@ void rt_preview_free(rt_preview *pv)
 	free(pv->F);
 	free(pv->G);
 	free(pv->rimp);
+	free(pv->rh);
+	free(pv->hz);
 	free(pv->lo);
 	free(pv->hi);
 	free(pv->z);
