@@ -828,8 +828,32 @@ static double min_area(rt_preview *pv, size_t k)
 	return a;
 }
 
+#define TEMPO_MAX	4.0	/* and 1 / TEMPO_MAX: the tempo's clip */
+
+/* The first match's tempo from the origin; 0 when there is no match or
+ * it lies past the clip: the takes' lead-ins then differ so much that it
+ * says nothing of the tempo (the authors' bouncing_ball_plus1_pretty:
+ * its first gesture 65 samples into the reference, 16 into the new take;
+ * at 4x the next gesture was paired two reference impulses past its own,
+ * and the one after it too). */
+static double first_tempo(const rt_preview *pv)
+{
+	double tau;
+
+	if (!pv->n_m)
+		return 0;
+	tau = (double)pv->mx[1] / (double)(pv->my[1] ? pv->my[1] : 1);
+	return tau >= 1 / TEMPO_MAX && tau <= TEMPO_MAX ? tau : 0;
+}
+
+/* The tempo is known from two matches, or from one within the clip. */
+static int tempo_known(const rt_preview *pv)
+{
+	return pv->n_m > 1 || first_tempo(pv) > 0;
+}
+
 /* The tempo so far (reference samples per new-take sample): of the last
- * two matches, else of the first from the origin; 1/4 to 4. */
+ * two matches, else first_tempo, else 1; 1/4 to 4. */
 static double tempo(const rt_preview *pv)
 {
 	double tau = 1;
@@ -837,9 +861,9 @@ static double tempo(const rt_preview *pv)
 	if (pv->n_m > 1 && pv->my[1] > pv->my[0])
 		tau = (double)(pv->mx[1] - pv->mx[0]) /
 		      (double)(pv->my[1] - pv->my[0]);
-	else if (pv->n_m)
-		tau = (double)pv->mx[1] / (double)(pv->my[1] ? pv->my[1] : 1);
-	return fmin(4, fmax(0.25, tau));
+	else if (first_tempo(pv) > 0)
+		tau = first_tempo(pv);
+	return fmin(TEMPO_MAX, fmax(1 / TEMPO_MAX, tau));
 }
 
 /* The end a candidate at yc is judged to when no anchor is likely
@@ -848,7 +872,7 @@ static double tempo(const rt_preview *pv)
  * normalized one jumps ahead when a new impulse comes (its fixed cost is
  * diluted by a long path). Paths between fixed ends, as offline, are not
  * biased: once a match is known, the candidate is projected at the tempo
- * of the last two matches (one: from the origin), re-anchored on the
+ * so far (tempo()), re-anchored on the
  * nearest reference impulse after the last match (within 2 w or half the
  * projected run), and the end is where the same tempo takes that impulse
  * on the last row, short of the next reference impulse. Before the first
@@ -1010,16 +1034,16 @@ static int anchorable(const rt_preview *pv, size_t j)
 /* The next N_ANCHORS anchorable reference impulses after the last match
  * that the last row's band reaches, each with its prior: the tempo
  * change it implies, |ln(implied / so far)| (weighted first_tempo_weight
- * before any match: the takes' lead-ins differ), plus anchor_skip per
- * anchorable impulse it passes over, in shares of H. O(reference
- * impulses). */
+ * while the tempo is unknown: the takes' lead-ins differ), plus
+ * anchor_skip per anchorable impulse it passes over, in shares of H.
+ * O(reference impulses). */
 static size_t anchors(const rt_preview *pv, size_t yc, struct anchor *an)
 {
 	size_t last = pv->rows - 1, s = slot(pv, last), n = 0, j = 0;
 	double tau = tempo(pv), skip = 0;
 	double bx = pv->n_m ? (double)pv->mx[1] : 0;
 	double by = pv->n_m ? (double)pv->my[1] : 0;
-	double wt = pv->n_m ? 1 : pv->pp.first_tempo_weight;
+	double wt = tempo_known(pv) ? 1 : pv->pp.first_tempo_weight;
 
 	while (j < pv->n_rimp && pv->last_ref != SIZE_MAX &&
 	       pv->rimp[j] <= pv->last_ref)

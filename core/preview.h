@@ -21,7 +21,11 @@
  * last match (anchor_rel of the reference's H high, over the peak gate),
  * each gives an end of row y (at the tempo so far, short of the next
  * impulse) and a prior: the tempo change it implies, |ln(implied / so
- * far)|, plus anchor_skip per impulse passed over. The path to each end
+ * far)|, plus anchor_skip per impulse passed over. The tempo so far is
+ * the last two matches'; with one match, that match's from the origin,
+ * unless past 4x either way (the lead-ins differ: the tempo is unknown,
+ * taken as 1, its term weighted first_tempo_weight as before any
+ * match). The path to each end
  * is judged; of the anchors whose match lands on them (within
  * instant_radius_s) with a prior under anchor_max_prior, the likeliest
  * wins; with none, the candidate is projected at the tempo of the last
@@ -83,8 +87,8 @@ struct rt_preview_params {
 	double	anchor_skip;	/* prior per anchor passed over, in shares
 				 * of H, 0.2 */
 	double	anchor_max_prior; /* likelier than this or not used, 0.35 */
-	double	first_tempo_weight; /* the tempo term before any match,
-				 * 0.25 */
+	double	first_tempo_weight; /* the tempo term while the tempo is
+				 * unknown, 0.25 */
 };
 
 void rt_preview_params_default(struct rt_preview_params *pp);

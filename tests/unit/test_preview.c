@@ -1,8 +1,9 @@
 /* test_preview.c: the live match preview (core/preview.h): a take against
  * itself matches every reference impulse at its own index; a delayed copy
- * gives ahead_s = -delay; an extra impulse is reported unmatched; refused
- * samples change nothing; nothing is allocated per sample; ΔE equals the
- * naive recomputation with the cell (or its 3x3 square) blocked. */
+ * gives ahead_s = -delay; an extra impulse is reported unmatched; a short
+ * lead-in is not taken for the tempo; refused samples change nothing;
+ * nothing is allocated per sample; ΔE equals the naive recomputation with
+ * the cell (or its 3x3 square) blocked. */
 #include <errno.h>
 #include <malloc.h>
 #include <math.h>
@@ -200,6 +201,37 @@ static void faint_left_out_impulse_is_passed_over(void **state)
 	rt_preview_free(pv);
 }
 
+/* The new take's first gesture comes more than 4x sooner than the
+ * reference's (a short lead-in), the gestures after it at the same
+ * spacing: every one is matched to its own reference impulse. Taken as
+ * the tempo, that 4x sent the second gesture past its own impulse. */
+static void short_lead_in_is_no_tempo(void **state)
+{
+	(void)state;
+	static const size_t at[] = { 80, 200, 300, 420, 520 };
+	static double ref[N], new_[N];
+	static struct run r;
+	const size_t lead = 65;
+	rt_preview *pv;
+
+	rt_test_seed(26);
+	rt_test_noise(ref, N, 0.1);
+	rt_test_seed(27);
+	rt_test_noise(new_, N, 0.1);
+	for (size_t i = 0; i < 5; i++) {
+		rt_test_spike(ref, N, at[i], 1.0 + 0.1 * (double)(i % 3));
+		rt_test_spike(new_, N, at[i] - lead, 1.0 + 0.1 * (double)(i % 3));
+	}
+	pv = make(ref, N, NULL);
+	replay(pv, new_, N, &r);
+	for (size_t i = 0; i < r.n; i++) {
+		assert_int_equal(r.ev[i].kind, RT_PREVIEW_MATCH);
+		assert_int_equal(r.ev[i].ref_index, r.ev[i].new_index + lead);
+	}
+	assert_int_equal(matches(&r), 5);
+	rt_preview_free(pv);
+}
+
 static void garbage_is_refused_without_harm(void **state)
 {
 	(void)state;
@@ -384,6 +416,7 @@ int main(void)
 		cmocka_unit_test(delayed_copy_runs_behind_by_the_delay),
 		cmocka_unit_test(extra_impulse_is_unmatched),
 		cmocka_unit_test(faint_left_out_impulse_is_passed_over),
+		cmocka_unit_test(short_lead_in_is_no_tempo),
 		cmocka_unit_test(garbage_is_refused_without_harm),
 		cmocka_unit_test(memory_is_fixed_at_creation),
 		cmocka_unit_test(delta_e_is_the_naive_blocked_cost),
