@@ -69,6 +69,7 @@ struct rt_preview {
 	double		n_st, mean, m2;	/* running statistics */
 	uint32_t	*hz;		/* NB: histogram of the rows' |z| */
 	size_t		n_hz;
+	double		nnoise;		/* the new take's, for one judgement */
 	double		t_first, t_last, v_last;
 	size_t		next_judge;	/* first candidate row not judged */
 	size_t		last_ref;	/* of the last match, SIZE_MAX none */
@@ -764,19 +765,26 @@ static struct rt_preview_event event(const rt_preview *pv,
 	};
 }
 
-/* The best-ΔE path cell within ±RR rows of yc; SIZE_MAX when none can be
- * judged (B and the ring must hold the rows around it). */
-/* Both takes exceed square_gate within ±2 samples of path cell k. */
-static int both_high(const rt_preview *pv, size_t k)
+/* The largest |a| and new-take |z| within ±2 samples of path cell k. */
+static void peak_heights(const rt_preview *pv, size_t k, double *ha,
+			 double *hb)
 {
 	const struct rt_cell *c = &pv->path[k];
 	size_t y = c->y - pv->ys, nz = pv->rows - pv->ys;
-	double ha = 0, hb = 0;
 
+	*ha = *hb = 0;
 	for (size_t i = c->x > 2 ? c->x - 2 : 0; i <= c->x + 2 && i < pv->n; i++)
-		ha = fmax(ha, fabs(pv->a[i]));
+		*ha = fmax(*ha, fabs(pv->a[i]));
 	for (size_t i = y > 2 ? y - 2 : 0; i <= y + 2 && i < nz; i++)
-		hb = fmax(hb, fabs(pv->zr[i]));
+		*hb = fmax(*hb, fabs(pv->zr[i]));
+}
+
+/* Both takes exceed square_gate within ±2 samples of path cell k. */
+static int both_high(const rt_preview *pv, size_t k)
+{
+	double ha, hb;
+
+	peak_heights(pv, k, &ha, &hb);
 	return fmin(ha, hb) > pv->p.square_gate;
 }
 
@@ -866,6 +874,18 @@ static double tempo(const rt_preview *pv)
 	return fmin(TEMPO_MAX, fmax(1 / TEMPO_MAX, tau));
 }
 
+/* End x of the last row, moved short of reference impulse j + 1 (j
+ * SIZE_MAX: none) and into the row's band. */
+static size_t end_short_of(const rt_preview *pv, size_t j, size_t x)
+{
+	size_t s = slot(pv, pv->rows - 1);
+
+	if (j != SIZE_MAX && j + 1 < pv->n_rimp && x >= pv->rimp[j + 1])
+		x = pv->rimp[j + 1] - 1;
+	x = x < pv->lo[s] ? pv->lo[s] : x;
+	return x > pv->hi[s] ? pv->hi[s] : x;
+}
+
 /* The end a candidate at yc is judged to when no anchor is likely
  * (choose). Between impulses the alignment is not identifiable and open
  * ends compare paths of different lengths: F's argmin lags, G's
@@ -880,18 +900,14 @@ static double tempo(const rt_preview *pv)
  * none). O(reference impulses). */
 static size_t judge_end(const rt_preview *pv, size_t yc)
 {
-	size_t last = pv->rows - 1, s = slot(pv, last), br = SIZE_MAX, x;
+	size_t last = pv->rows - 1, br = SIZE_MAX;
 	double tau, run, xc, tol, e, bd = INFINITY;
 
 	if (!pv->n_m) {
 		/* The first gesture is most likely the reference's first. */
 		if (!pv->n_rimp)
 			return pv->end;
-		x = pv->rimp[0] + (last - yc);
-		if (pv->n_rimp > 1 && x >= pv->rimp[1])
-			x = pv->rimp[1] - 1;
-		x = x < pv->lo[s] ? pv->lo[s] : x;
-		return x > pv->hi[s] ? pv->hi[s] : x;
+		return end_short_of(pv, 0, pv->rimp[0] + (last - yc));
 	}
 	tau = tempo(pv);
 	run = tau * ((double)yc - (double)pv->my[1]);
@@ -908,11 +924,7 @@ static size_t judge_end(const rt_preview *pv, size_t yc)
 	if (br != SIZE_MAX)
 		xc = pv->rimp[br];
 	e = xc + tau * ((double)last - (double)yc);
-	x = e < 0 ? 0 : (size_t)lround(e);
-	if (br != SIZE_MAX && br + 1 < pv->n_rimp && x >= pv->rimp[br + 1])
-		x = pv->rimp[br + 1] - 1;
-	x = x < pv->lo[s] ? pv->lo[s] : x;
-	return x > pv->hi[s] ? pv->hi[s] : x;
+	return end_short_of(pv, br, e < 0 ? 0 : (size_t)lround(e));
 }
 
 static void note_match(rt_preview *pv, size_t x, size_t y)
@@ -945,18 +957,13 @@ struct verdict {
 };
 
 /* The lower take's height at path cell k (±2 samples), in its noise
- * levels: the new take's from its rows so far. */
+ * levels: the new take's from its rows so far (judge reads it once per
+ * candidate). */
 static double peak_sigmas(const rt_preview *pv, size_t k)
 {
-	const struct rt_cell *c = &pv->path[k];
-	size_t y = c->y - pv->ys, nz = pv->rows - pv->ys;
-	double ha = 0, hb = 0, na = pv->rnoise, nb = new_noise(pv);
+	double ha, hb, na = pv->rnoise, nb = pv->nnoise;
 
-	for (size_t i = c->x > 2 ? c->x - 2 : 0; i <= c->x + 2 && i < pv->n;
-	     i++)
-		ha = fmax(ha, fabs(pv->a[i]));
-	for (size_t i = y > 2 ? y - 2 : 0; i <= y + 2 && i < nz; i++)
-		hb = fmax(hb, fabs(pv->zr[i]));
+	peak_heights(pv, k, &ha, &hb);
 	return fmin(na > 0 ? ha / na : INFINITY, nb > 0 ? hb / nb : INFINITY);
 }
 
@@ -1014,13 +1021,10 @@ struct anchor {
 static size_t anchor_end(const rt_preview *pv, size_t j, size_t yc,
 			 double tau)
 {
-	size_t last = pv->rows - 1, s = slot(pv, last);
-	size_t x = (size_t)lround(pv->rimp[j] + tau * (double)(last - yc));
+	size_t last = pv->rows - 1;
 
-	if (j + 1 < pv->n_rimp && x >= pv->rimp[j + 1])
-		x = pv->rimp[j + 1] - 1;
-	x = x < pv->lo[s] ? pv->lo[s] : x;
-	return x > pv->hi[s] ? pv->hi[s] : x;
+	return end_short_of(pv, j, (size_t)lround(pv->rimp[j] +
+						   tau * (double)(last - yc)));
 }
 
 /* A reference impulse a gesture is expected at: anchor_rel of H, and over
@@ -1107,6 +1111,7 @@ static int judge(rt_preview *pv, size_t yc, struct rt_preview_event *ev)
 
 	if (yc == 0 || yc >= last || !is_candidate(pv, yc))
 		return 0;
+	pv->nnoise = new_noise(pv);
 	ok = choose(pv, yc, &best, &first);
 	if (!first.judged)
 		return 0;
