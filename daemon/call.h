@@ -84,6 +84,9 @@ int rtd_dispatch_request(struct rtd_client *c, struct rt_rpc_request *req,
 /* ---- parse.c ---- */
 /* Queues line (copied) to rt-parse and pauses c. 0, -ENOMEM, -EAGAIN. */
 int rtd_parse_submit(struct rtd_client *c, const char *line, size_t len);
+/* At stop: drops the lines queued by clients, unparsed (they complete
+ * cancelled; one being parsed finishes). Returns how many. */
+size_t rtd_parse_drop_queued(struct rtd *d);
 /* Frees req on rt-parse (inline if that cannot be queued); *req is
  * cleared. */
 void rtd_parse_dispose(struct rtd *d, struct rt_rpc_request *req);

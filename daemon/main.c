@@ -246,7 +246,9 @@ static void stop(struct rtd *d)
 	 * every queued job runs. */
 	rtd_record_end(d, 0);
 	rtd_takes_retry(d, INT64_MAX);
-	/* Parsed lines may still start calls on the other two. */
+	/* Parsed lines may still start calls on the other two; queued ones
+	 * are not parsed. */
+	rtd_parse_drop_queued(d);
 	rtd_worker_free(d->parse, d);
 	d->parse = NULL;
 	rtd_worker_free(d->compute, d);

@@ -12,7 +12,11 @@
  * ms) and two job round trips. rt-parse is FIFO: huge lines are parsed
  * one at a time, so at most one jansson tree is being built at once
  * (a 60 MB line of numbers peaks at ~1.3 GB); the copies waiting count
- * in d->parse_bytes, part of the max_input_bytes budget (client.c). */
+ * in d->parse_bytes, part of the max_input_bytes budget (client.c).
+ * At stop the lines still queued are dropped unparsed (their clients are
+ * closed unanswered): with four 60 MB lines queued retimed took 51 s to
+ * exit, past the units' TimeoutStopSec (30 s); 8.9 s now, the one being
+ * parsed finishing (test_service_limits). */
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
@@ -115,6 +119,20 @@ int rtd_parse_submit(struct rtd_client *c, const char *line, size_t len)
 	c->paused = 1;
 	c->d->parse_bytes += len;
 	return 0;
+}
+
+size_t rtd_parse_drop_queued(struct rtd *d)
+{
+	size_t n = 0;
+
+	if (!d->parse)
+		return 0;
+	for (struct rtd_client *c = d->clients; c; c = c->next)
+		n += rtd_worker_cancel(d->parse, c->id);
+	if (n)
+		rt_log(LOG_INFO, "stopping: %zu queued request line%s dropped "
+		       "unparsed", n, n == 1 ? "" : "s");
+	return n;
 }
 
 void rtd_parse_dispose(struct rtd *d, struct rt_rpc_request *req)

@@ -16,13 +16,16 @@ in time:
   answered after at most the one already running;
 - two clients' long jobs interleave on the compute thread (round robin);
 - max_correspond_cells: -32007 naming the limit and both sizes;
-- max_input_bytes: a line growing past the server's budget is cut.
+- max_input_bytes: a line growing past the server's budget is cut;
+- SIGTERM with four 60 MB lines queued: the lines not yet being parsed
+  are dropped unparsed, and retimed exits 0.
 Figures are printed (docs/reliability.md quotes them). Load goes only to
 the daemon's socket in the test's temporary directory."""
 
 import json
 import math
 import os
+import re
 import socket
 import threading
 import time
@@ -59,16 +62,21 @@ def status_loop(d, stop, lat):
     c.close()
 
 
+def huge_line():
+    """A 60 MB line: status with a 30M-value pad (parsing it builds
+    ~1.3 GB of jansson)."""
+    pad = b"[]," * ((HUGE - 80) // 3)
+    return b'{"jsonrpc":"2.0","id":1,"method":"status","params":{"pad":[' + \
+        pad + b'1]}}\n'
+
+
 def huge_sender(path, out):
-    """One 60 MB line (status with a 30M-number pad: parsing it builds
-    ~1.3 GB of jansson), after a hello; out gets (reply, seconds)."""
+    """One huge line after a hello; out gets (reply, seconds)."""
     s = h.raw_socket(path)
     s.settimeout(120)
     buf = [b""]
     h.rpc(s, {"jsonrpc": "2.0", "id": 0, "method": "hello"}, buf)
-    pad = b"[]," * ((HUGE - 80) // 3)
-    line = b'{"jsonrpc":"2.0","id":1,"method":"status","params":{"pad":[' + \
-        pad + b'1]}}\n'
+    line = huge_line()
     t0 = time.monotonic()
     s.sendall(line)
     r = h.read_line(s, buf)
@@ -127,7 +135,48 @@ def huge_lines(tmp):
            max(lat), max(gaps), WATCHDOG_US / 1e6))
     h.check(max(lat) <= 5.0, "status waited %.1f s" % max(lat))
     h.check(max(gaps) <= 5.0, "watchdog gap %.1f s" % max(gaps))
-    h.check(d.stop() == 0, "retimed did not exit 0")
+    # The last trees (30M values each) are freed on rt-parse before the
+    # exit: ~2 s in the plain build, ~24 s under ASan.
+    t0 = time.monotonic()
+    h.check(d.stop(timeout=120) == 0, "retimed did not exit 0")
+    print("test_service_limits: exit 0 %.1f s after SIGTERM" %
+          (time.monotonic() - t0))
+
+
+def stop_drops_queued_lines(tmp):
+    """SIGTERM with four huge lines queued: the one being parsed
+    finishes, the others are dropped unparsed, retimed exits 0."""
+    d = h.Daemon(os.path.join(tmp, "stopq"), name="retimed-stopq")
+    os.makedirs(d.tmp)
+    d.start()
+    line, socks = huge_line(), []
+
+    def send():
+        s = h.raw_socket(d.sock)
+        h.rpc(s, {"jsonrpc": "2.0", "id": 0, "method": "hello"}, [b""])
+        s.sendall(line)
+        socks.append(s)
+
+    senders = [threading.Thread(target=send) for _ in range(4)]
+    for t in senders:
+        t.start()
+    for t in senders:
+        t.join(60)
+    time.sleep(1)       # the socket buffers' tails read: all four queued
+    t0 = time.monotonic()
+    rc = d.stop(timeout=120)
+    took = time.monotonic() - t0
+    for s in socks:
+        s.close()
+    with open(d.log) as f:
+        m = re.search(r"(\d+) queued request lines? dropped unparsed",
+                      f.read())
+    h.check(rc == 0, "retimed did not exit 0")
+    h.check(len(socks) == 4 and m and int(m.group(1)) >= 1,
+            "SIGTERM with four huge lines queued: %s" %
+            (m.group(0) if m else "nothing dropped"))
+    print("test_service_limits: SIGTERM with four 60 MB lines queued: %s "
+          "unparsed, exit 0 after %.1f s" % (m.group(1), took))
 
 
 def partial_line(d):
@@ -403,6 +452,9 @@ def main(tmp):
     if only == "huge":
         huge_lines(tmp)
         return
+    if only == "stop":
+        stop_drops_queued_lines(tmp)
+        return
     if only in ("jobs", "fair"):
         d = h.Daemon(os.path.join(tmp, "jobs"), name="retimed-jobs")
         os.makedirs(d.tmp)
@@ -434,6 +486,7 @@ def main(tmp):
     cancel_and_fair(d)
     h.check(d.stop() == 0, "retimed did not exit 0")
     huge_lines(tmp)
+    stop_drops_queued_lines(tmp)
 
 
 if __name__ == "__main__":
