@@ -892,12 +892,11 @@ static size_t end_short_of(const rt_preview *pv, size_t j, size_t x)
  * normalized one jumps ahead when a new impulse comes (its fixed cost is
  * diluted by a long path). Paths between fixed ends, as offline, are not
  * biased: once a match is known, the candidate is projected at the tempo
- * so far (tempo()), re-anchored on the
- * nearest reference impulse after the last match (within 2 w or half the
- * projected run), and the end is where the same tempo takes that impulse
- * on the last row, short of the next reference impulse. Before the first
- * match, the reference's first impulse at tempo 1 (G's end when it has
- * none). O(reference impulses). */
+ * so far (tempo()), re-anchored on the nearest reference impulse after
+ * the last match (within 2 w or half the projected run), and the end is
+ * where the same tempo takes that impulse on the last row, short of the
+ * next reference impulse. Before the first match, the reference's first
+ * impulse at tempo 1 (G's end when it has none). O(reference impulses). */
 static size_t judge_end(const rt_preview *pv, size_t yc)
 {
 	size_t last = pv->rows - 1, br = SIZE_MAX;
