@@ -165,7 +165,7 @@ static int find_ref_impulses(rt_preview *pv)
 	pv->rH = h;
 	pv->rnoise = noise;
 	for (size_t i = 0; i < n; i++) {
-		pv->rh[pv->n_rimp] = fabs(pv->a[m[i].at]);
+		pv->rh[pv->n_rimp] = m[i].h;
 		pv->rimp[pv->n_rimp++] = (uint32_t)m[i].at;
 	}
 	free(m);

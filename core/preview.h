@@ -24,12 +24,11 @@
  * far)|, plus anchor_skip per impulse passed over. The tempo so far is
  * the last two matches'; with one match, that match's from the origin,
  * unless past 4x either way (the lead-ins differ: the tempo is unknown,
- * taken as 1, its term weighted first_tempo_weight as before any
- * match). The path to each end
- * is judged; of the anchors whose match lands on them (within
- * instant_radius_s) with a prior under anchor_max_prior, the likeliest
- * wins; with none, the candidate is projected at the tempo of the last
- * two matches onto the nearest reference impulse and judged there. The
+ * taken as 1, its term weighted first_tempo_weight as before any match).
+ * The path to each end is judged; of the anchors whose match lands on
+ * them (within instant_radius_s) with a prior under anchor_max_prior,
+ * the likeliest wins; with none, the candidate is projected at the tempo
+ * so far onto the nearest reference impulse and judged there. The
  * tests: the peak gate (both takes peak_gate_sigmas noise levels high
  * within ±2 samples; the new take's noise level from a histogram of its
  * rows), ΔE exact for paths from (0, 0) to that end (the path avoiding a

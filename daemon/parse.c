@@ -15,7 +15,7 @@
  * in d->parse_bytes, part of the max_input_bytes budget (client.c).
  * At stop the lines still queued are dropped unparsed (their clients are
  * closed unanswered): with four 60 MB lines queued retimed took 51 s to
- * exit, past the units' TimeoutStopSec (30 s); 8.9 s now, the one being
+ * exit, past the units' TimeoutStopSec (30 s); 4-9 s now, the one being
  * parsed finishing (test_service_limits). */
 #include <errno.h>
 #include <stdlib.h>
