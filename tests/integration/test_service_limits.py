@@ -70,12 +70,18 @@ def huge_line():
         pad + b'1]}}\n'
 
 
-def huge_sender(path, out):
-    """One huge line after a hello; out gets (reply, seconds)."""
+def hello_socket(path, buf):
+    """A raw connection past its hello."""
     s = h.raw_socket(path)
     s.settimeout(120)
-    buf = [b""]
     h.rpc(s, {"jsonrpc": "2.0", "id": 0, "method": "hello"}, buf)
+    return s
+
+
+def huge_sender(path, out):
+    """One huge line after a hello; out gets (reply, seconds)."""
+    buf = [b""]
+    s = hello_socket(path, buf)
     line = huge_line()
     t0 = time.monotonic()
     s.sendall(line)
@@ -152,8 +158,7 @@ def stop_drops_queued_lines(tmp):
     line, socks = huge_line(), []
 
     def send():
-        s = h.raw_socket(d.sock)
-        h.rpc(s, {"jsonrpc": "2.0", "id": 0, "method": "hello"}, [b""])
+        s = hello_socket(d.sock, [b""])
         s.sendall(line)
         socks.append(s)
 

@@ -123,14 +123,14 @@ static void mark_repeats(const struct rt_corr *c, const double *fr,
 	size_t np = c ? c->n_pairs : 0;
 
 	for (size_t i = 0; i < np; i++) {
-		int any = final_extra(c, fn[i]), earlier = 0;
+		int self = final_extra(c, fn[i]), any = self, earlier = 0;
 
 		for (size_t j = 0; j < np && !any; j++)
 			if (j != i && near(fr[j], fr[i], SYNTH_TOL)) {
 				any |= final_extra(c, fn[j]);
 				earlier |= j < i;
 			}
-		rep[i] = (char)(final_extra(c, fn[i]) || (!any && earlier));
+		rep[i] = (char)(self || (!any && earlier));
 	}
 }
 

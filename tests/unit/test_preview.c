@@ -188,9 +188,7 @@ static void faint_left_out_impulse_is_passed_over(void **state)
 	take(ref, N, 0, 0);
 	rt_test_spike(ref, N, 15, 0.35);
 	rt_test_seed(25);
-	rt_test_noise(new_, N, 0.1);
-	for (size_t i = 0; i < N_SPIKES; i++)
-		rt_test_spike(new_, N, spikes[i], 1.0 + 0.1 * (double)(i % 3));
+	take(new_, N, 0, 0);
 	pv = make(ref, N, NULL);
 	replay(pv, new_, N, &r);
 	for (size_t i = 0; i < r.n; i++) {
