@@ -759,6 +759,7 @@ static struct rt_preview_event event(const rt_preview *pv,
 		.new_t_s = pv->t_first + nt,
 		.delta_e = NAN,
 		.area_pct = NAN,
+		.tempo_change = NAN,
 		.ahead_s = rt - nt,
 		.emitted_at = pv->rows - 1,
 		.emitted_t_s = pv->t_first + (double)(pv->rows - 1) / pv->rate,
@@ -1013,6 +1014,15 @@ struct anchor {
 	size_t	end;		/* of the last row */
 	size_t	at;		/* the reference impulse */
 	double	prior;		/* lower is likelier */
+	double	change;		/* the tempo it implies over the tempo so
+				 * far */
+};
+
+/* A match refused on its prior alone: the likeliest such anchor's. */
+struct offer {
+	struct verdict v;
+	double	prior;		/* INFINITY: none */
+	double	change;
 };
 
 /* The end of the last row a path matching candidate yc to reference
@@ -1061,6 +1071,7 @@ static size_t anchors(const rt_preview *pv, size_t yc, struct anchor *an)
 			.end = anchor_end(pv, j, yc, tau),
 			.at = pv->rimp[j],
 			.prior = wt * fabs(log(fmax(imp, 1e-3) / tau)) + skip,
+			.change = fmax(imp, 1e-3) / tau,
 		};
 		skip += pv->pp.anchor_skip *
 			fmin(1, pv->rh[j] / fmax(pv->rH, 1e-9));
@@ -1072,24 +1083,32 @@ static size_t anchors(const rt_preview *pv, size_t yc, struct anchor *an)
  * landing on them (within instant_radius_s) with a prior under
  * anchor_max_prior, the likeliest; else the projection of judge_end
  * (which may land anywhere), whose verdict the unmatched test then
- * reads (*first; else the nearest anchor's). */
+ * reads (*first; else the nearest anchor's). *off: of the anchors whose
+ * match lands but whose prior is over the bound, the likeliest, up to a
+ * prior of ln 4 (past 4x a pace change is no retiming: an extra). */
 static int choose(rt_preview *pv, size_t yc, struct verdict *best,
-		  struct verdict *first)
+		  struct verdict *first, struct offer *off)
 {
 	struct anchor an[N_ANCHORS];
 	size_t n = anchors(pv, yc, an);
 	double bp = INFINITY;
 
+	off->prior = INFINITY;
 	for (size_t i = 0; i < n; i++) {
 		struct verdict v;
+		int lands, likely = an[i].prior <= pv->pp.anchor_max_prior;
 
 		verdict_to(pv, yc, an[i].end, pv->last_ref, &v);
 		if (i == 0)
 			*first = v;
-		if (v.ok && dist(v.x, an[i].at) <= pv->ri &&
-		    an[i].prior <= pv->pp.anchor_max_prior && an[i].prior < bp) {
+		lands = v.ok && dist(v.x, an[i].at) <= pv->ri;
+		if (lands && likely && an[i].prior < bp) {
 			bp = an[i].prior;
 			*best = v;
+		} else if (lands && !likely && an[i].prior < off->prior &&
+			   an[i].prior <= log(TEMPO_MAX)) {
+			*off = (struct offer){ .v = v, .prior = an[i].prior,
+					       .change = an[i].change };
 		}
 	}
 	if (isfinite(bp))
@@ -1099,11 +1118,32 @@ static int choose(rt_preview *pv, size_t yc, struct verdict *best,
 	return best->ok;
 }
 
+/* A match or ambiguous event for verdict v. */
+static struct rt_preview_event matched(const rt_preview *pv,
+				       enum rt_preview_kind kind,
+				       const struct verdict *v)
+{
+	struct rt_preview_event ev = event(pv, kind, v->x, v->y);
+
+	ev.delta_e = v->de;
+	ev.area_pct = v->area;
+	ev.confidence = 1 - exp(-(v->de - pv->p.delta_e_min) /
+				fmax(pv->p.delta_e_min, 1e-9));
+	return ev;
+}
+
 /* Judges candidate row yc on the rows held: 1 and *ev when it settles
- * into an event, else 0. */
+ * into an event, else 0. A strong gesture with no match where the
+ * reference is quiet is unmatched; ambiguous instead when an anchor's
+ * match failed on its prior alone (an extra gesture, or the pace changed
+ * that much). In the real pairs each of the 5 such gestures is a final
+ * pair at a 2-2.7x pace change, which the generator's extras mimic
+ * (make accuracy): "no counterpart" was wrong there. Neither changes the
+ * state. */
 static int judge(rt_preview *pv, size_t yc, struct rt_preview_event *ev)
 {
 	struct verdict best = { 0 }, first = { 0 };
+	struct offer off;
 	size_t last = pv->rows - 1;
 	double h = fabs(z_at(pv, yc)), hr;
 	int ok;
@@ -1111,27 +1151,27 @@ static int judge(rt_preview *pv, size_t yc, struct rt_preview_event *ev)
 	if (yc == 0 || yc >= last || !is_candidate(pv, yc))
 		return 0;
 	pv->nnoise = new_noise(pv);
-	ok = choose(pv, yc, &best, &first);
+	ok = choose(pv, yc, &best, &first, &off);
 	if (!first.judged)
 		return 0;
 	if (ok) {
-		*ev = event(pv, RT_PREVIEW_MATCH, best.x, best.y);
-		ev->delta_e = best.de;
-		ev->area_pct = best.area;
-		ev->confidence = 1 - exp(-(best.de - pv->p.delta_e_min) /
-					 fmax(pv->p.delta_e_min, 1e-9));
+		*ev = matched(pv, RT_PREVIEW_MATCH, &best);
 		pv->last_ref = best.x;
 		note_match(pv, best.x, best.y);
 		return 1;
 	}
 	hr = ref_height(pv, first.px);
-	if (h >= pv->pp.unmatched_z && hr < pv->pp.unmatched_rel * h) {
-		*ev = event(pv, RT_PREVIEW_UNMATCHED, first.px, yc);
-		ev->delta_e = first.de;
-		ev->confidence = 1 - hr / h;
+	if (!(h >= pv->pp.unmatched_z && hr < pv->pp.unmatched_rel * h))
+		return 0;
+	if (isfinite(off.prior)) {
+		*ev = matched(pv, RT_PREVIEW_AMBIGUOUS, &off.v);
+		ev->tempo_change = off.change;
 		return 1;
 	}
-	return 0;
+	*ev = event(pv, RT_PREVIEW_UNMATCHED, first.px, yc);
+	ev->delta_e = first.de;
+	ev->confidence = 1 - hr / h;
+	return 1;
 }
 
 /* ---- feeding ---- */

@@ -42,8 +42,13 @@
  * within instant_radius_s, after the last match. No rescue tier: online,
  * with no later match to keep it off a wrong anchor, it added
  * contradictions.
- * A candidate that fails, is strong and lies where the reference is quiet
- * along the path is reported unmatched.
+ * A candidate that fails and is strong (unmatched_z) is reported
+ * ambiguous when an anchor's match lands and passes every test but the
+ * prior, up to ln 4 (the likeliest such anchor: an extra gesture, or the
+ * pace changed that much; the real pairs' retimings do, 2-2.7x between
+ * gestures);
+ * else unmatched when it lies where the reference is quiet along the
+ * path. Neither changes what later candidates are judged against.
  *
  * Normalization: the reference is z-scored over its whole take; the new
  * take by a running mean and variance seeded with the reference's raw
@@ -95,6 +100,9 @@ void rt_preview_params_default(struct rt_preview_params *pp);
 enum rt_preview_kind {
 	RT_PREVIEW_MATCH = 0,	/* a new-take impulse and its reference one */
 	RT_PREVIEW_UNMATCHED,	/* a new-take impulse with no counterpart */
+	RT_PREVIEW_AMBIGUOUS,	/* a strong one that matches a reference
+				 * impulse only if the pace changed past
+				 * the prior: that match, or an extra */
 };
 
 struct rt_preview_event {
@@ -105,9 +113,12 @@ struct rt_preview_event {
 	double	new_t_s;	/* first pushed time + new_index / rate */
 	double	delta_e;	/* std units; NAN when not computed */
 	double	area_pct;	/* detour area, % of the projected rectangle */
-	double	confidence;	/* [0, 1): MATCH 1 - exp(-(ΔE - delta_e_min)
-				 * / delta_e_min); UNMATCHED 1 - the
-				 * reference/new height ratio */
+	double	confidence;	/* [0, 1): MATCH, AMBIGUOUS 1 - exp(-(ΔE -
+				 * delta_e_min) / delta_e_min); UNMATCHED
+				 * 1 - the reference/new height ratio */
+	double	tempo_change;	/* AMBIGUOUS: the tempo the match implies
+				 * over the tempo so far (> 1: the new take
+				 * sped up); NAN otherwise */
 	double	ahead_s;	/* (ref_t - ref t0) - (new_t - new t0): > 0
 				 * when the new take is early; a copy of the
 				 * reference delayed by d gives -d */

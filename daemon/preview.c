@@ -34,6 +34,7 @@ struct rtd_preview {
 	size_t		ref_impulses;	/* the reference's candidates */
 	size_t		matches;
 	size_t		unmatched;
+	size_t		ambiguous;
 	int		stopped;	/* refused a sample, or ended */
 };
 
@@ -170,14 +171,21 @@ json_t *rtd_preview_json(const struct rtd_preview *pv)
 static void send_event(struct rtd *d, struct rtd_preview *pv,
 		       const char *take_id, const struct rt_preview_event *e)
 {
-	int match = e->kind == RT_PREVIEW_MATCH;
+	static const char *const method[] = {
+		[RT_PREVIEW_MATCH] = "event.match",
+		[RT_PREVIEW_UNMATCHED] = "event.match_unmatched",
+		[RT_PREVIEW_AMBIGUOUS] = "event.match_ambiguous",
+	};
+	size_t *count[] = {
+		[RT_PREVIEW_MATCH] = &pv->matches,
+		[RT_PREVIEW_UNMATCHED] = &pv->unmatched,
+		[RT_PREVIEW_AMBIGUOUS] = &pv->ambiguous,
+	};
+	int match = e->kind != RT_PREVIEW_UNMATCHED;
 	json_t *o;
 
-	if (match)
-		pv->matches++;
-	else
-		pv->unmatched++;
-	o = json_pack("{s:s,s:s,s:o,s:o,s:I,s:I,s:o,s:o,s:o,s:I,s:I,s:I}",
+	(*count[e->kind])++;
+	o = json_pack("{s:s,s:s,s:o,s:o,s:I,s:I,s:o,s:o,s:o,s:I,s:I,s:I,s:I}",
 		      "take", take_id, "ref", pv->ref_id,
 		      "ref_t", rt_json_number(e->ref_t_s),
 		      "new_t", rt_json_number(e->new_t_s),
@@ -188,12 +196,16 @@ static void send_event(struct rtd *d, struct rtd_preview *pv,
 		      "settled_t", rt_json_number(e->emitted_t_s),
 		      "matches", (json_int_t)pv->matches,
 		      "unmatched", (json_int_t)pv->unmatched,
+		      "ambiguous", (json_int_t)pv->ambiguous,
 		      "ref_impulses", (json_int_t)pv->ref_impulses);
 	if (o && match) {
 		json_object_set_new(o, "delta_e", rt_json_number(e->delta_e));
 		json_object_set_new(o, "area_pct", rt_json_number(e->area_pct));
 	}
-	rtd_event_match(d, match ? "event.match" : "event.match_unmatched", o);
+	if (o && e->kind == RT_PREVIEW_AMBIGUOUS)
+		json_object_set_new(o, "tempo_change",
+				    rt_json_number(e->tempo_change));
+	rtd_event_match(d, method[e->kind], o);
 }
 
 /* rt_preview_push's refusals, said for people. */
@@ -209,10 +221,11 @@ static void send_stopped(struct rtd *d, struct rtd_preview *pv,
 			 const char *take_id, const char *reason, int error,
 			 double t)
 {
-	json_t *o = json_pack("{s:s,s:s,s:s,s:I,s:I,s:I}", "take", take_id,
-			      "ref", pv->ref_id, "reason", reason,
+	json_t *o = json_pack("{s:s,s:s,s:s,s:I,s:I,s:I,s:I}", "take",
+			      take_id, "ref", pv->ref_id, "reason", reason,
 			      "matches", (json_int_t)pv->matches,
 			      "unmatched", (json_int_t)pv->unmatched,
+			      "ambiguous", (json_int_t)pv->ambiguous,
 			      "ref_impulses", (json_int_t)pv->ref_impulses);
 
 	if (o && error) {

@@ -1,8 +1,9 @@
 /* preview.h: the live match preview of a recording take (issue 19):
  * take.start's preview_ref, fed by record.c sample by sample on the loop,
- * its settled matches sent as event.match / event.match_unmatched to the
- * `match` subscribers, event.match_stopped when it ends (docs/protocol.md,
- * "Events"). The alignment itself is core/preview.h's.
+ * its settled matches sent as event.match / event.match_unmatched /
+ * event.match_ambiguous to the `match` subscribers, event.match_stopped
+ * when it ends (docs/protocol.md, "Events"). The alignment itself is
+ * core/preview.h's.
  *
  * Ownership: made at take.start on the loop (rtd_preview_new), then owned
  * by the recording (record.c), which feeds it and ends it at take.stop,

@@ -114,8 +114,9 @@ RT_CLIENT_API int rt_client_call(rt_client *c, const char *method,
 #define RT_CLIENT_EV_TAKE	(1u << 0)	/* event.take */
 #define RT_CLIENT_EV_HEALTH	(1u << 1)	/* event.health */
 #define RT_CLIENT_EV_SIGNAL	(1u << 2)	/* event.signal */
-/* event.match, event.match_unmatched, event.match_stopped: the live match
- * preview of a take started with preview_ref (capability "events.match") */
+/* event.match, event.match_unmatched, event.match_ambiguous,
+ * event.match_stopped: the live match preview of a take started with
+ * preview_ref (capability "events.match") */
 #define RT_CLIENT_EV_MATCH	(1u << 3)
 
 /* signal_rate_hz 0 = the daemon's default (20); roi NULL = every column.
@@ -130,7 +131,8 @@ RT_CLIENT_API int rt_client_unsubscribe(rt_client *c, unsigned events,
 					struct rt_client_error *err);
 
 /* method: "event.take", "event.health", "event.signal", "event.match",
- * "event.match_unmatched", "event.match_stopped" (or newer ones);
+ * "event.match_unmatched", "event.match_ambiguous", "event.match_stopped"
+ * (or newer ones);
  * params borrowed for the duration of the callback. */
 typedef void (*rt_client_event_cb)(void *userdata, const char *method,
 				   const json_t *params);

@@ -7,8 +7,9 @@
  * once. EOF on standard input is not a stop (a script may run us with
  * </dev/null and a kill -INT). With --preview-ref the take is matched
  * live against a reference (take.start's preview_ref): each event.match /
- * event.match_unmatched is printed as it arrives, one line each (standard
- * output; standard error with --json, whose output stays the take).
+ * event.match_unmatched / event.match_ambiguous is printed as it arrives,
+ * one line each (standard output; standard error with --json, whose
+ * output stays the take).
  * Costs: one wake-up per second for the elapsed-time display. */
 #include <errno.h>
 #include <math.h>
@@ -52,6 +53,7 @@ void ctl_help_record(void)
 	       "gesture matched to the reference take is printed as it settles:\n"
 	       "  match 3/5 new 1.043 s ref 1.093 s ahead +0.050 s confidence 0.95\n"
 	       "  unmatched new 1.443 s (no reference counterpart)\n"
+	       "  ambiguous new 2.503 s: ref 2.253 s at pace x2.40, or an extra gesture\n"
 	       "(5: the reference's impulses).\n\nOptions:\n");
 	ctl_dprint_options(RECORD_MASK);
 }
@@ -112,6 +114,11 @@ static void print_match(const struct ctl_dopts *o, const char *method,
 	} else if (!strcmp(method, "event.match_unmatched")) {
 		fprintf(f, "unmatched new %.3f s (no reference counterpart)\n",
 			ctl_jnum(p, "new_t"));
+	} else if (!strcmp(method, "event.match_ambiguous")) {
+		fprintf(f, "ambiguous new %.3f s: ref %.3f s at pace x%.2f, or an "
+			"extra gesture\n",
+			ctl_jnum(p, "new_t"), ctl_jnum(p, "ref_t"),
+			ctl_jnum(p, "tempo_change"));
 	} else if (!strcmp(method, "event.match_stopped") &&
 		   strcmp(ctl_jstr(p, "reason"), "ended")) {
 		fprintf(f, "preview stopped (%s), the take records on\n",

@@ -112,6 +112,7 @@ struct bench_preview_res {
 	double	mean_us;
 	size_t	matches;
 	size_t	unmatched;
+	size_t	ambiguous;
 	size_t	n_truth;
 	size_t	on_truth;	/* matches within 2 samples of a true pair */
 };

@@ -332,7 +332,8 @@ static void preview_table(FILE *f, const struct run *r)
 {
 	fprintf(f, "| N = M | take | band | rows | CPU per sample: median "
 		"| p99 | max | mean | target median <= 0.2 ms | object memory "
-		"| peak memory | matches (unmatched) | on truth / true |\n"
+		"| peak memory | matches (unmatched / ambiguous) | on truth / "
+		"true |\n"
 		"|---:|---:|---|---:|---:|---:|---:|---:|:---:|---:|---:|---:"
 		"|---:|\n");
 	for (int i = 0; i < N_PREVIEW; i++) {
@@ -352,12 +353,13 @@ static void preview_table(FILE *f, const struct run *r)
 			w = s->n;
 		fprintf(f, "| %zu | %.0f s | %s | %zu | **%.1f µs** | %.1f µs "
 			"| %.0f µs | %.1f µs | %s | %.1f MiB | %.0f MiB "
-			"| %zu (%zu) | %zu / %zu |\n", s->n, (double)s->n / RATE_HZ,
+			"| %zu (%zu / %zu) | %zu / %zu |\n", s->n,
+			(double)s->n / RATE_HZ,
 			band, w, s->med_us, s->p99_us, s->max_us, s->mean_us,
 			s->med_us <= 200 ? "yes" : "**no**",
 			(double)s->mem_bytes / (1024.0 * 1024.0),
 			mib(peak_kib(&row->mem)), s->matches, s->unmatched,
-			s->on_truth, s->n_truth);
+			s->ambiguous, s->on_truth, s->n_truth);
 	}
 }
 

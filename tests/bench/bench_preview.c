@@ -33,7 +33,8 @@ static void count(const struct synth_case *c, const struct rt_preview_event *e,
 {
 	for (int k = 0; k < n; k++) {
 		if (e[k].kind != RT_PREVIEW_MATCH) {
-			r->unmatched++;
+			r->unmatched += e[k].kind == RT_PREVIEW_UNMATCHED;
+			r->ambiguous += e[k].kind == RT_PREVIEW_AMBIGUOUS;
 			continue;
 		}
 		r->matches++;

@@ -17,8 +17,10 @@ each one a timeline marker rtpN at its new impulse's frame (frame_at_t0 +
 new_t * fps), within 3 frames of the fixture's truth; the Record panel's
 preview box says "N of 4 gestures matched". After the Stop: the preview's
 markers are gone and the whole takes' correspondence replaces the count,
-its pairs including every previewed one. Then the preview off: take.start
-goes without preview_ref and no marker appears.
+its pairs including every previewed one. An event.match_ambiguous (fed
+to the add-on's Preview as the daemon sends it) is a marker rtp~N and a
+panel line with both readings. Then the preview off: take.start goes
+without preview_ref and no marker appears.
 
 Simulated as in test_live.py (``blender -b`` has no event loop): the
 add-on's timer (the test calls Session.pump()), the playback start (the
@@ -102,6 +104,29 @@ def record_new(checks, scene, stop_after_s, label):
     return rec, before
 
 
+def ambiguous(checks, scene):
+    """An event.match_ambiguous as the daemon sends it (docs/protocol.md):
+    a marker rtp~1 on its frame and a panel line with both readings; the
+    fixture's takes change pace too little to make one live."""
+    from retimed_blender import recording
+    pv = recording.Preview("r", "s", FPS, FRAME_START)
+    pv.on_event(scene, "event.match_ambiguous", {
+        "take": "t", "ref": "r", "ref_t": 2.2525, "new_t": 2.5025, "ref_index": 135,
+        "new_index": 150, "confidence": 0.97, "ahead_s": -0.25, "delta_e": 9.1,
+        "area_pct": 0.0, "tempo_change": 2.4, "settled_t": 2.753, "matches": 2,
+        "unmatched": 1, "ambiguous": 1, "ref_impulses": 4})
+    f = int(round(FRAME_START + 2.5025 * FPS))
+    checks.ok([(mk.name, mk.frame) for mk in scene.timeline_markers
+               if mk.name.startswith("rtp")] == [("rtp~1", f)],
+              "ambiguous: a marker rtp~1 at frame %d" % f)
+    checks.ok(pv.lines() == ["Frame %d: an extra, or ref 2.25 s at pace x2.4" % f],
+              "ambiguous: the panel says both readings: %s" % pv.lines())
+    checks.ok(not pv.matches and not pv.unmatched, "ambiguous: neither a match nor unmatched")
+    pv.replace(None, scene, {})
+    checks.ok(not any(mk.name.startswith("rtp") for mk in scene.timeline_markers),
+              "ambiguous: its marker goes with the preview's")
+
+
 def main(checks, a):
     fx = a.fixtures
     # fixtures/demo's four taps were made and checked at the low-cost
@@ -140,7 +165,7 @@ def main(checks, a):
               "the first marker appeared %.2f s into the take, before the Stop at %.2f s"
               % (before["first_marker_s"] or -1, stop_s))
     want = sorted(("rtp%d" % (i + 1), int(round(f))) for i, (f, _) in enumerate(matches))
-    checks.ok([m for m in marks if not m[0].startswith("rtp?")] == want,
+    checks.ok([m for m in marks if m[0][3:].isdigit()] == want,
               "a marker rtpN at each match's new frame: %s" % want)
     for f, p in matches:
         # fps_base is a float32 property: 1e-3 frames.
@@ -166,6 +191,7 @@ def main(checks, a):
         checks.ok(lay.out and lay.out[0].startswith("Correspondence: %d pair" % pv.final[0]),
                   "the panel shows the correspondence now: %s" % lay.out[:1])
     d.stop()
+    ambiguous(checks, scene)
 
     # The preview off: no preview_ref, no marker.
     st.live_preview = False

@@ -82,11 +82,14 @@ def live_take(d, ref, column):
         h.check(0 <= m["confidence"] < 1, "confidence %r" % m)
         lat.append((t - s) / 1e6 - m["new_t"])
     for _, e in log:
-        if e.method == "event.match_unmatched":
+        if e.method in ("event.match_unmatched", "event.match_ambiguous"):
             u = e.params
             h.check(u["take"] == new["id"] and
                     not any(u["new_index"] == m["new_index"] for _, m in matches),
-                    "unmatched %r is also a match" % u)
+                    "%s %r is also a match" % (e.method, u))
+        if e.method == "event.match_ambiguous":
+            h.check(0.25 <= e.params["tempo_change"] <= 4 and
+                    e.params["delta_e"] > 0, "ambiguous %r" % e.params)
     h.check("event.match_stopped" in methods, "no event.match_stopped: %r" % methods)
     i_stop = methods.index("event.match_stopped")
     i_take = [i for i, (_, e) in enumerate(log) if e.method == "event.take" and
@@ -95,11 +98,13 @@ def live_take(d, ref, column):
             all(not m.startswith("event.match") for m in methods[i_stop + 1:]),
             "event order %r" % methods)
     st = log[i_stop][1].params
-    h.check(st["reason"] == "ended" and st["matches"] == len(matches),
+    h.check(st["reason"] == "ended" and st["matches"] == len(matches) and
+            st["unmatched"] == methods.count("event.match_unmatched") and
+            st["ambiguous"] == methods.count("event.match_ambiguous"),
             "event.match_stopped %r" % st)
-    print("%s: %d of %d pairs previewed, %d unmatched, latency median %.3f s, max %.3f s"
+    print("%s: %d of %d pairs previewed, %d unmatched, %d ambiguous, latency median %.3f s, max %.3f s"
           % (column, len(matches), len(pairs), methods.count("event.match_unmatched"),
-             statistics.median(lat), max(lat)))
+             methods.count("event.match_ambiguous"), statistics.median(lat), max(lat)))
     h.check(statistics.median(lat) < 0.6, "latency median %.3f s" % statistics.median(lat))
     c.close()
     w.close()

@@ -494,12 +494,14 @@ static void preview_row(FILE *f, const char *name,
 			const struct synth_preview_score *s)
 {
 	fprintf(f, "| %s | %zu | %zu | %zu (**%.1f %%**) | %zu | %zu | %zu "
-		"(**%.1f %%**) | %zu | %zu (%zu) | %zu (%zu) of %zu | %.3f / "
-		"%.3f s | %.1f | %zu / %zu |\n", name, s->cases, s->n_final,
+		"(**%.1f %%**) | %zu | %zu (%zu) | %zu (%zu) of %zu | %zu "
+		"(%zu / %zu) | %.3f / %.3f s | %.1f | %zu / %zu |\n", name,
+		s->cases, s->n_final,
 		s->n_found, 100 * synth_preview_found(s), s->n_preview,
 		s->n_agree, s->n_contra, 100 * synth_preview_contra(s),
 		s->n_other, s->n_repeat, s->n_repeat_unmatched, s->n_unmatched,
-		s->n_unmatched_right, s->n_final_unmatched,
+		s->n_unmatched_right, s->n_final_unmatched, s->n_ambiguous,
+		s->n_ambiguous_pair, s->n_ambiguous_extra,
 		synth_preview_latency(s, 0.5), synth_preview_latency(s, 0.9),
 		s->samples ? 1e6 * s->push_s / (double)s->samples : 0.0,
 		s->failed, s->refused);
@@ -509,11 +511,13 @@ static void preview_header(FILE *f)
 {
 	fprintf(f, "| pairs | cases | final pairs | found within %d frames | "
 		"preview matches | agree | contradict | other | repeat pairs "
-		"(preview: unmatched) | unmatched events (right) of final "
-		"new-take unmatched | latency median / p90 | µs CPU per sample "
-		"| failed / final refused |\n"
+		"(preview: unmatched or ambiguous) | unmatched events (right) "
+		"of final "
+		"new-take unmatched | ambiguous events (final: that pair / an "
+		"extra) | latency median / p90 | µs CPU per sample | failed / "
+		"final refused |\n"
 		"|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:"
-		"|---:|\n", SYNTH_TOL);
+		"|---:|---:|\n", SYNTH_TOL);
 }
 
 /* Real pairs of $RT_SHARED, one row per scene; into *all. */
@@ -528,7 +532,7 @@ static int preview_real(FILE *f, const struct rt_params *p,
 	snprintf(dir, sizeof(dir), "%s/data/pairs", env && *env ? env : "../shared");
 	if (synth_pairs_scenes(dir, &scenes, &ns) < 0) {
 		fprintf(f, "| real pairs: **skipped**, no %s (set RT_SHARED) "
-			"| | | | | | | | | | | | |\n", dir);
+			"| | | | | | | | | | | | | |\n", dir);
 		return 0;
 	}
 	for (size_t i = 0; i < ns; i++) {
@@ -574,14 +578,19 @@ static int report_preview(FILE *f, const struct opts *o)
 		"of a reference impulse paired twice with neither reported, the "
 		"later pairs; no gesture correspondence, online that gesture has "
 		"no counterpart so far; counted apart (not in *final pairs*), with "
-		"how many the preview reports unmatched (within %d samples); a "
-		"preview match on one agrees. *Latency*: "
+		"how many the preview reports unmatched or ambiguous (within %d "
+		"samples); a preview match on one agrees. *Ambiguous events*: a "
+		"strong gesture that matches a reference impulse only at a pace "
+		"change past the preview's prior (an extra, or a retiming), with "
+		"how many offer a final pair (within %d frames on both axes) and "
+		"how many lie on a final extra (unmatched, or a repeat pair's new "
+		"impulse). *Latency*: "
 		"new-take time at which a found pair's match was emitted, minus "
 		"the final pair's new-take time (target median <= 0.35 s). "
 		"Preview parameters: `rt_preview_params_default()` (band %.0f s, "
 		"candidates |z| >= %.2g), analysis parameters as above.\n\n",
 		o->p.suppress_s, SYNTH_TOL, SYNTH_TOL, SYNTH_TOL,
-		SYNTH_EXTRA_TOL, pp.band_s, pp.cand_z);
+		SYNTH_EXTRA_TOL, SYNTH_TOL, pp.band_s, pp.cand_z);
 	preview_header(f);
 	for (int k = 0; k < SYNTH_N_FAMILIES; k++) {
 		struct synth_preview_score s = { 0 };

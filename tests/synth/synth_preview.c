@@ -134,6 +134,29 @@ static void mark_repeats(const struct rt_corr *c, const double *fr,
 	}
 }
 
+/* An ambiguous event offers a pair: the final correspondence makes it
+ * (a final pair within SYNTH_TOL on both axes, repeat pairs apart), or
+ * leaves its new impulse an extra (unmatched or a repeat pair's). */
+static void score_ambiguous(const struct rt_corr *c, const double *fr,
+			    const double *fn, const char *rep,
+			    const struct rt_preview_event *m,
+			    struct synth_preview_score *acc)
+{
+	size_t np = c ? c->n_pairs : 0;
+	int pair = 0, extra = final_extra(c, (double)m->new_index);
+
+	acc->n_ambiguous++;
+	for (size_t i = 0; i < np; i++) {
+		int b = near((double)m->new_index, fn[i], SYNTH_TOL);
+
+		pair |= !rep[i] && b &&
+			near((double)m->ref_index, fr[i], SYNTH_TOL);
+		extra |= rep[i] && b;
+	}
+	acc->n_ambiguous_pair += (size_t)pair;
+	acc->n_ambiguous_extra += (size_t)(!pair && extra);
+}
+
 static int score(const struct rt_corr *c, const struct rt_series *ref,
 		 const struct rt_series *new_, const struct events *e,
 		 struct synth_preview_score *acc)
@@ -162,7 +185,7 @@ static int score(const struct rt_corr *c, const struct rt_series *ref,
 
 			acc->n_repeat++;
 			for (size_t k = 0; k < e->n; k++)
-				seen |= e->v[k].kind == RT_PREVIEW_UNMATCHED &&
+				seen |= e->v[k].kind != RT_PREVIEW_MATCH &&
 					near((double)e->v[k].new_index, fn[i],
 					     SYNTH_EXTRA_TOL);
 			acc->n_repeat_unmatched += (size_t)seen;
@@ -185,6 +208,10 @@ static int score(const struct rt_corr *c, const struct rt_series *ref,
 		const struct rt_preview_event *m = &e->v[k];
 		int both = 0, one = 0;
 
+		if (m->kind == RT_PREVIEW_AMBIGUOUS) {
+			score_ambiguous(c, fr, fn, rep, m, acc);
+			continue;
+		}
 		if (m->kind == RT_PREVIEW_UNMATCHED) {
 			int right = 0;
 
@@ -321,6 +348,9 @@ void synth_preview_add(struct synth_preview_score *into,
 	into->n_other += s->n_other;
 	into->n_unmatched += s->n_unmatched;
 	into->n_unmatched_right += s->n_unmatched_right;
+	into->n_ambiguous += s->n_ambiguous;
+	into->n_ambiguous_pair += s->n_ambiguous_pair;
+	into->n_ambiguous_extra += s->n_ambiguous_extra;
 	into->n_final_unmatched += s->n_final_unmatched;
 	into->n_repeat += s->n_repeat;
 	into->n_repeat_unmatched += s->n_repeat_unmatched;

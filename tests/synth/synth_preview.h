@@ -12,8 +12,8 @@
  *   of a reference impulse paired twice with neither reported, the later
  *   pairs. Counted apart (no correspondence of gestures; online that
  *   gesture has no counterpart so far), with whether the preview reported
- *   it unmatched; a preview match on it agrees (it does what the final
- *   handling does);
+ *   it unmatched or ambiguous; a preview match on it agrees (it does what
+ *   the final handling does);
  * - a final pair is *found* when a preview match lies within SYNTH_TOL
  *   frames of it on both axes (any match; matches are few and apart);
  * - a preview match *agrees* when it is within SYNTH_TOL of a final pair
@@ -25,7 +25,11 @@
  * - latency of a found pair: the new-take time its match was emitted at
  *   minus the final pair's new-take time;
  * - an unmatched event is *right* when a final new-take unmatched impulse
- *   lies within SYNTH_EXTRA_TOL samples.
+ *   lies within SYNTH_EXTRA_TOL samples;
+ * - an ambiguous event (a match, or an extra) is *a final pair* when the
+ *   match it offers is one (within SYNTH_TOL on both axes, repeat pairs
+ *   apart), else *a final extra* when its new impulse is one (unmatched
+ *   within SYNTH_EXTRA_TOL, or a repeat pair's).
  * Cost: one rt_correspond plus one replay, O(N_ref * N_new). */
 #ifndef RT_TESTS_SYNTH_PREVIEW_H
 #define RT_TESTS_SYNTH_PREVIEW_H
@@ -45,7 +49,8 @@ struct synth_preview_score {
 	size_t	n_final;	/* final pairs, repeat pairs apart */
 	size_t	n_repeat;	/* final pairs on a repeated segment */
 	size_t	n_repeat_unmatched;	/* ... where the preview says
-					 * unmatched (within SYNTH_EXTRA_TOL) */
+					 * unmatched or ambiguous (within
+					 * SYNTH_EXTRA_TOL) */
 	size_t	n_found;
 	size_t	n_preview;	/* preview matches */
 	size_t	n_agree;
@@ -54,6 +59,9 @@ struct synth_preview_score {
 	size_t	n_unmatched;	/* unmatched events */
 	size_t	n_unmatched_right;
 	size_t	n_final_unmatched;	/* final new-take unmatched impulses */
+	size_t	n_ambiguous;	/* ambiguous events */
+	size_t	n_ambiguous_pair;	/* ... offering a final pair */
+	size_t	n_ambiguous_extra;	/* ... on a final extra */
 	size_t	samples;	/* pushed */
 	double	push_s;		/* CPU time in push and finish */
 	double	*lat;		/* latencies of found pairs, s; malloc'd */

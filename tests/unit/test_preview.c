@@ -1,7 +1,8 @@
 /* test_preview.c: the live match preview (core/preview.h): a take against
  * itself matches every reference impulse at its own index; a delayed copy
- * gives ahead_s = -delay; an extra impulse is reported unmatched; a short
- * lead-in is not taken for the tempo; refused samples change nothing;
+ * gives ahead_s = -delay; an extra impulse is reported unmatched; a gesture
+ * matching only at a large pace change is ambiguous; a short lead-in is
+ * not taken for the tempo; refused samples change nothing;
  * nothing is allocated per sample; ΔE equals the naive recomputation with
  * the cell (or its 3x3 square) blocked. */
 #include <errno.h>
@@ -38,6 +39,21 @@ static void take(double *v, size_t n, size_t delay, size_t extra)
 		rt_test_spike(v, n, spikes[i] + delay, 1.0 + 0.1 * (double)(i % 3));
 	if (extra)
 		rt_test_spike(v, n, extra, 1.1);
+}
+
+/* Two takes of N samples, noise seeded seed and seed + 1, and k spikes at
+ * at_ref / at_new, the same heights in both. */
+static void two_takes(double *ref, double *new_, const size_t *at_ref,
+		      const size_t *at_new, size_t k, unsigned seed)
+{
+	rt_test_seed(seed);
+	rt_test_noise(ref, N, 0.1);
+	rt_test_seed(seed + 1);
+	rt_test_noise(new_, N, 0.1);
+	for (size_t i = 0; i < k; i++) {
+		rt_test_spike(ref, N, at_ref[i], 1.0 + 0.1 * (double)(i % 3));
+		rt_test_spike(new_, N, at_new[i], 1.0 + 0.1 * (double)(i % 3));
+	}
 }
 
 struct run {
@@ -152,7 +168,7 @@ static void extra_impulse_is_unmatched(void **state)
 	rt_test_seed(22);
 	take(ref, N, 0, 0);
 	rt_test_seed(23);
-	take(new_, N, 0, 215);
+	take(new_, N, 0, 190);
 	pv = make(ref, N, NULL);
 	replay(pv, new_, N, &r);
 	for (size_t i = 0; i < r.n; i++)
@@ -164,7 +180,7 @@ static void extra_impulse_is_unmatched(void **state)
 			assert_int_equal(r.ev[i].new_index, r.ev[i].ref_index);
 		}
 	assert_int_equal(unmatched, 1);
-	assert_true(at >= 214 && at <= 216);
+	assert_true(at >= 189 && at <= 191);
 	/* The impulse after an extra as high as the others may go unmatched
 	 * (not mismatched): shifting the alignment by one impulse costs
 	 * little there, ΔE is small (method.md §4, "where the global
@@ -210,16 +226,12 @@ static void short_lead_in_is_no_tempo(void **state)
 	static double ref[N], new_[N];
 	static struct run r;
 	const size_t lead = 65;
+	size_t at_new[5];
 	rt_preview *pv;
 
-	rt_test_seed(26);
-	rt_test_noise(ref, N, 0.1);
-	rt_test_seed(27);
-	rt_test_noise(new_, N, 0.1);
-	for (size_t i = 0; i < 5; i++) {
-		rt_test_spike(ref, N, at[i], 1.0 + 0.1 * (double)(i % 3));
-		rt_test_spike(new_, N, at[i] - lead, 1.0 + 0.1 * (double)(i % 3));
-	}
+	for (size_t i = 0; i < 5; i++)
+		at_new[i] = at[i] - lead;
+	two_takes(ref, new_, at, at_new, 5, 26);
 	pv = make(ref, N, NULL);
 	replay(pv, new_, N, &r);
 	for (size_t i = 0; i < r.n; i++) {
@@ -227,6 +239,44 @@ static void short_lead_in_is_no_tempo(void **state)
 		assert_int_equal(r.ev[i].ref_index, r.ev[i].new_index + lead);
 	}
 	assert_int_equal(matches(&r), 5);
+	rt_preview_free(pv);
+}
+
+/* The new take's third gesture comes 2.5x sooner than the reference's
+ * (a retiming, as the authors' real takes do): matching it needs a pace
+ * change past the prior, which an extra gesture would need too. It is
+ * reported ambiguous, offering its own reference impulse; "no
+ * counterpart" was wrong there. */
+static void pace_change_is_ambiguous(void **state)
+{
+	(void)state;
+	static const size_t at_ref[] = { 100, 220, 340 };
+	static const size_t at_new[] = { 100, 220, 268 };
+	static double ref[N], new_[N];
+	static struct run r;
+	size_t amb = 0;
+	rt_preview *pv;
+
+	two_takes(ref, new_, at_ref, at_new, 3, 28);
+	pv = make(ref, N, NULL);
+	replay(pv, new_, N, &r);
+	for (size_t i = 0; i < r.n; i++) {
+		const struct rt_preview_event *e = &r.ev[i];
+
+		assert_int_not_equal(e->kind, RT_PREVIEW_UNMATCHED);
+		if (e->kind == RT_PREVIEW_MATCH) {
+			assert_int_equal(e->ref_index, e->new_index);
+			assert_true(isnan(e->tempo_change));
+			continue;
+		}
+		amb++;
+		assert_true(e->new_index >= 267 && e->new_index <= 269);
+		assert_true(e->ref_index >= 339 && e->ref_index <= 341);
+		assert_true(fabs(e->tempo_change - 120.0 / 48.0) < 0.1);
+		assert_true(e->delta_e > 2 && e->confidence > 0.5);
+	}
+	assert_int_equal(matches(&r), 2);
+	assert_int_equal(amb, 1);
 	rt_preview_free(pv);
 }
 
@@ -413,6 +463,7 @@ int main(void)
 		cmocka_unit_test(identical_take_matches_every_impulse_at_its_index),
 		cmocka_unit_test(delayed_copy_runs_behind_by_the_delay),
 		cmocka_unit_test(extra_impulse_is_unmatched),
+		cmocka_unit_test(pace_change_is_ambiguous),
 		cmocka_unit_test(faint_left_out_impulse_is_passed_over),
 		cmocka_unit_test(short_lead_in_is_no_tempo),
 		cmocka_unit_test(garbage_is_refused_without_harm),

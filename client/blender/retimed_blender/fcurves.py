@@ -318,7 +318,8 @@ def clear_markers(scene, prop=PROP_MARKERS):
 
 
 # The live preview's markers (recording.py) are named rtp1, rtp2, ... for
-# matches and rtp?1, ... for gestures without a reference counterpart, and
+# matches, rtp?1, ... for gestures without a reference counterpart and
+# rtp~1, ... for ambiguous ones (an extra, or a pace change), and
 # remembered apart from the retime's, so that neither clears the other.
 
 def add_preview_marker(scene, name, frame):

@@ -33,7 +33,9 @@ the daemon sends while it records becomes a timeline marker (rtp1, ...)
 at the new impulse's frame (``frame_at_t0 + new_t * fps``, the take's own
 mapping) and a line of the Record panel ("3 of 5 gestures"), each
 ``event.match_unmatched`` a marker rtp?N and a "no reference counterpart"
-line. The preview is a hint: when the take is saved its markers go and a
+line, each ``event.match_ambiguous`` (a gesture that matches a reference
+impulse only if the pace changed that much: a retiming, or an extra) a
+marker rtp~N and a line saying both readings. The preview is a hint: when the take is saved its markers go and a
 ``correspond`` on the whole takes replaces its count (the retime's own
 markers come with the retime, as before). The preview's column is the
 one a retime would use when that is already known (a single ROI and a
@@ -253,6 +255,15 @@ class Recorder:
                      if bpy.context.screen and bpy.context.screen.is_animation_playing else None)
 
 
+def _line(f, kind, p):
+    if kind == "match":
+        return "Frame %d: matched, ahead %+.2f s" % (round(f), float(p.get("ahead_s") or 0))
+    if kind == "ambiguous":
+        return "Frame %d: an extra, or ref %.2f s at pace x%.1f" % (
+            round(f), float(p.get("ref_t") or 0), float(p.get("tempo_change") or 0))
+    return "Frame %d: no reference counterpart" % round(f)
+
+
 def preview_column(st):
     """The column a retime of the scene's bindings would use, when it is
     known before the takes are (one ROI, a chosen signal), else "s"."""
@@ -274,6 +285,7 @@ class Preview:
         self.ref_impulses = 0          # 0: not known
         self.matches = []              # (new frame, event params)
         self.unmatched = []            # (new frame, event params)
+        self.ambiguous = []            # (new frame, event params)
         self.stopped = ""              # why it stopped early ("" = it did not)
         self.final = None              # (pairs, unmatched) of correspond
         self.final_pairs = []          # its pairs
@@ -293,6 +305,10 @@ class Preview:
             f = self.frame(p)
             self.unmatched.append((f, p))
             fcurves.add_preview_marker(scene, "rtp?%d" % len(self.unmatched), f)
+        elif method == "event.match_ambiguous":
+            f = self.frame(p)
+            self.ambiguous.append((f, p))
+            fcurves.add_preview_marker(scene, "rtp~%d" % len(self.ambiguous), f)
         elif method == "event.match_stopped" and p.get("reason") != "ended":
             self.stopped = p.get("message") or p.get("reason") or "stopped"
             print("retimed: the live match preview stopped: %s (the take records on)"
@@ -308,12 +324,11 @@ class Preview:
 
     def lines(self):
         """What the Record panel shows, newest last (at most 4 lines)."""
-        ev = sorted([(f, True, p) for f, p in self.matches[-3:]] +
-                    [(f, False, p) for f, p in self.unmatched[-2:]],
+        ev = sorted([(f, "match", p) for f, p in self.matches[-3:]] +
+                    [(f, "unmatched", p) for f, p in self.unmatched[-2:]] +
+                    [(f, "ambiguous", p) for f, p in self.ambiguous[-2:]],
                     key=lambda x: x[0])[-4:]
-        return ["Frame %d: matched, ahead %+.2f s" % (round(f), float(p.get("ahead_s") or 0))
-                if matched else "Frame %d: no reference counterpart" % round(f)
-                for f, matched, p in ev]
+        return [_line(f, kind, p) for f, kind, p in ev]
 
     def replace(self, sess, scene, take):
         """The take is saved: the markers go, the whole takes' correspondence

@@ -601,7 +601,8 @@ class Client:
         playback's start on CLOCK_MONOTONIC (monotonic_us()).
         preview_ref: a take id to match the new take against while it
         records (the live match preview: subscribe to "match" for its
-        event.match / event.match_unmatched / event.match_stopped);
+        event.match / event.match_unmatched / event.match_ambiguous /
+        event.match_stopped);
         preview_column (default "s") and preview_params as correspond's
         column and params. With it the TakeMeta returned carries the
         result's "preview" too ({ref, column, ref_impulses})."""
@@ -700,8 +701,8 @@ class Client:
     def on(self, kind, fn):
         """Calls fn(params) on the reader thread for every event.<kind>
         ("take", "health", "signal", "match", "match_unmatched",
-        "match_stopped"), subscribing to its topic (the last three are
-        the "match" subscription's). Starts the
+        "match_ambiguous", "match_stopped"), subscribing to its topic
+        (the last four are the "match" subscription's). Starts the
         callback style (start_event_thread) on first use; several
         callbacks per kind are called in the order they were added."""
         if self._reader is not None and self._on_event != self._dispatch:
