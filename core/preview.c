@@ -31,6 +31,12 @@
 #define NB		2048	/* histogram bins, |z| in [0, HZ_MAX) */
 #define HZ_MAX		64.0
 
+/* What a candidate is judged from: the last two matches (n_m made). */
+struct state {
+	size_t	mx[2], my[2], n_m;
+	size_t	last_ref;	/* of the last match, SIZE_MAX none */
+};
+
 struct rt_preview {
 	struct rt_params	p;
 	struct rt_preview_params pp;
@@ -59,8 +65,7 @@ struct rt_preview {
 	size_t		end;		/* the path's end in the last row */
 	double		*G;		/* 2 * W: rows y - 1, y of G, add_row */
 	size_t		jend;		/* the end a judgement's path goes to */
-	size_t		mx[2], my[2];	/* the last two matches, n_m of them */
-	size_t		n_m;
+	struct state	st;		/* the last matches */
 	double		rnoise;		/* the reference's noise level */
 	uint32_t	*rimp;		/* the reference's impulses, n_rimp */
 	double		*rh;		/* ... their |z| */
@@ -72,7 +77,9 @@ struct rt_preview {
 	double		nnoise;		/* the new take's, for one judgement */
 	double		t_first, t_last, v_last;
 	size_t		next_judge;	/* first candidate row not judged */
-	size_t		last_ref;	/* of the last match, SIZE_MAX none */
+	struct state	before;		/* ... before the held match */
+	int		held;		/* a weak match waits in held_ev */
+	struct rt_preview_event held_ev;
 	int		finished;
 	size_t		max_ev;
 	size_t		mem;
@@ -93,6 +100,7 @@ void rt_preview_params_default(struct rt_preview_params *pp)
 		.anchor_skip = 0.2,
 		.anchor_max_prior = 0.35,
 		.first_tempo_weight = 0.25,
+		.hold_rel = 1.3,
 	};
 }
 
@@ -135,7 +143,8 @@ static int check_params(const struct rt_series *ref, const struct rt_params *p,
 	    !(pp->band_s >= 0) || !(pp->norm_prior_s >= 0) ||
 	    !(pp->max_sigmas > 0) || !(pp->anchor_rel >= 0) ||
 	    !(pp->anchor_skip >= 0) || !(pp->anchor_max_prior >= 0) ||
-	    !(pp->first_tempo_weight >= 0) || p->suppress_s * ref->rate_hz > 1e5 ||
+	    !(pp->first_tempo_weight >= 0) || !(pp->hold_rel >= 0) ||
+	    !isfinite(pp->hold_rel) || p->suppress_s * ref->rate_hz > 1e5 ||
 	    pp->max_gap_s * ref->rate_hz > 1e6 || ref->n > UINT32_MAX)
 		return -EINVAL;
 	for (size_t i = 0; i < ref->n; i++)
@@ -204,9 +213,11 @@ int rt_preview_new(const struct rt_series *ref, const struct rt_params *p,
 	pv->W = 2 * pv->R + 1 < ref->n ? 2 * pv->R + 1 : ref->n;
 	pv->L = 3 * pv->w + 8;
 	pv->nbr = pv->w + 2 * RR + 4;
-	pv->last_ref = SIZE_MAX;
+	pv->st.last_ref = SIZE_MAX;
+	/* One event per candidate row (they lie over w apart), and a held
+	 * match sent with the next one. */
 	pv->max_ev = rows_per_push(pv);
-	pv->max_ev = pv->max_ev > pv->w + 1 ? pv->max_ev : pv->w + 1;
+	pv->max_ev = (pv->max_ev > pv->w + 1 ? pv->max_ev : pv->w + 1) + 1;
 
 	pv->a = track(pv, pv->n, sizeof(double));
 	pv->F = track(pv, pv->L * pv->W, sizeof(double));
@@ -849,16 +860,16 @@ static double first_tempo(const rt_preview *pv)
 {
 	double tau;
 
-	if (!pv->n_m)
+	if (!pv->st.n_m)
 		return 0;
-	tau = (double)pv->mx[1] / (double)(pv->my[1] ? pv->my[1] : 1);
+	tau = (double)pv->st.mx[1] / (double)(pv->st.my[1] ? pv->st.my[1] : 1);
 	return tau >= 1 / TEMPO_MAX && tau <= TEMPO_MAX ? tau : 0;
 }
 
 /* The tempo is known from two matches, or from one within the clip. */
 static int tempo_known(const rt_preview *pv)
 {
-	return pv->n_m > 1 || first_tempo(pv) > 0;
+	return pv->st.n_m > 1 || first_tempo(pv) > 0;
 }
 
 /* The tempo so far (reference samples per new-take sample): of the last
@@ -867,9 +878,9 @@ static double tempo(const rt_preview *pv)
 {
 	double tau = 1;
 
-	if (pv->n_m > 1 && pv->my[1] > pv->my[0])
-		tau = (double)(pv->mx[1] - pv->mx[0]) /
-		      (double)(pv->my[1] - pv->my[0]);
+	if (pv->st.n_m > 1 && pv->st.my[1] > pv->st.my[0])
+		tau = (double)(pv->st.mx[1] - pv->st.mx[0]) /
+		      (double)(pv->st.my[1] - pv->st.my[0]);
 	else if (first_tempo(pv) > 0)
 		tau = first_tempo(pv);
 	return fmin(TEMPO_MAX, fmax(1 / TEMPO_MAX, tau));
@@ -903,20 +914,20 @@ static size_t judge_end(const rt_preview *pv, size_t yc)
 	size_t last = pv->rows - 1, br = SIZE_MAX;
 	double tau, run, xc, tol, e, bd = INFINITY;
 
-	if (!pv->n_m) {
+	if (!pv->st.n_m) {
 		/* The first gesture is most likely the reference's first. */
 		if (!pv->n_rimp)
 			return pv->end;
 		return end_short_of(pv, 0, pv->rimp[0] + (last - yc));
 	}
 	tau = tempo(pv);
-	run = tau * ((double)yc - (double)pv->my[1]);
-	xc = (double)pv->mx[1] + run;
+	run = tau * ((double)yc - (double)pv->st.my[1]);
+	xc = (double)pv->st.mx[1] + run;
 	tol = fmax(2.0 * (double)pv->w, 0.5 * run);
 	for (size_t i = 0; i < pv->n_rimp; i++) {
 		double dd = fabs((double)pv->rimp[i] - xc);
 
-		if (pv->rimp[i] > pv->mx[1] && dd <= tol && dd < bd) {
+		if (pv->rimp[i] > pv->st.mx[1] && dd <= tol && dd < bd) {
 			bd = dd;
 			br = i;
 		}
@@ -929,11 +940,11 @@ static size_t judge_end(const rt_preview *pv, size_t yc)
 
 static void note_match(rt_preview *pv, size_t x, size_t y)
 {
-	pv->mx[0] = pv->mx[1];
-	pv->my[0] = pv->my[1];
-	pv->mx[1] = x;
-	pv->my[1] = y;
-	pv->n_m++;
+	pv->st.mx[0] = pv->st.mx[1];
+	pv->st.my[0] = pv->st.my[1];
+	pv->st.mx[1] = x;
+	pv->st.my[1] = y;
+	pv->st.n_m++;
 }
 
 /* Path, B and best cell (best_cell) for one end of the last row. */
@@ -1054,12 +1065,12 @@ static size_t anchors(const rt_preview *pv, size_t yc, struct anchor *an)
 {
 	size_t last = pv->rows - 1, s = slot(pv, last), n = 0, j = 0;
 	double tau = tempo(pv), skip = 0;
-	double bx = pv->n_m ? (double)pv->mx[1] : 0;
-	double by = pv->n_m ? (double)pv->my[1] : 0;
+	double bx = pv->st.n_m ? (double)pv->st.mx[1] : 0;
+	double by = pv->st.n_m ? (double)pv->st.my[1] : 0;
 	double wt = tempo_known(pv) ? 1 : pv->pp.first_tempo_weight;
 
-	while (j < pv->n_rimp && pv->last_ref != SIZE_MAX &&
-	       pv->rimp[j] <= pv->last_ref)
+	while (j < pv->n_rimp && pv->st.last_ref != SIZE_MAX &&
+	       pv->rimp[j] <= pv->st.last_ref)
 		j++;
 	for (; j < pv->n_rimp && n < N_ANCHORS && pv->rimp[j] <= pv->hi[s];
 	     j++) {
@@ -1098,7 +1109,7 @@ static int choose(rt_preview *pv, size_t yc, struct verdict *best,
 		struct verdict v;
 		int lands, likely = an[i].prior <= pv->pp.anchor_max_prior;
 
-		verdict_to(pv, yc, an[i].end, pv->last_ref, &v);
+		verdict_to(pv, yc, an[i].end, pv->st.last_ref, &v);
 		if (i == 0)
 			*first = v;
 		lands = v.ok && dist(v.x, an[i].at) <= pv->ri;
@@ -1113,7 +1124,7 @@ static int choose(rt_preview *pv, size_t yc, struct verdict *best,
 	}
 	if (isfinite(bp))
 		return 1;
-	verdict_to(pv, yc, judge_end(pv, yc), pv->last_ref, best);
+	verdict_to(pv, yc, judge_end(pv, yc), pv->st.last_ref, best);
 	*first = *best;
 	return best->ok;
 }
@@ -1140,7 +1151,7 @@ static struct rt_preview_event matched(const rt_preview *pv,
  * pair at a 2-2.7x pace change, which the generator's extras mimic
  * (make accuracy): "no counterpart" was wrong there. Neither changes the
  * state. */
-static int judge(rt_preview *pv, size_t yc, struct rt_preview_event *ev)
+static int judge_one(rt_preview *pv, size_t yc, struct rt_preview_event *ev)
 {
 	struct verdict best = { 0 }, first = { 0 };
 	struct offer off;
@@ -1156,7 +1167,7 @@ static int judge(rt_preview *pv, size_t yc, struct rt_preview_event *ev)
 		return 0;
 	if (ok) {
 		*ev = matched(pv, RT_PREVIEW_MATCH, &best);
-		pv->last_ref = best.x;
+		pv->st.last_ref = best.x;
 		note_match(pv, best.x, best.y);
 		return 1;
 	}
@@ -1172,6 +1183,54 @@ static int judge(rt_preview *pv, size_t yc, struct rt_preview_event *ev)
 	ev->delta_e = first.de;
 	ev->confidence = 1 - hr / h;
 	return 1;
+}
+
+/* The held match, sent now. */
+static void release(rt_preview *pv, struct rt_preview_event *ev)
+{
+	*ev = pv->held_ev;
+	ev->emitted_at = pv->rows - 1;
+	ev->emitted_t_s = pv->t_first + (double)(pv->rows - 1) / pv->rate;
+	pv->held = 0;
+}
+
+/* Judges candidate row yc (judge_one): 0-2 events into ev. A weak match
+ * (ΔE under hold_rel delta_e_min) is held until the next candidate: when
+ * that one, judged as if the held match had not been made, is a stronger
+ * match to the same reference impulse, it replaces it (the weak one was
+ * noise or the gesture's lead-in; at SNR 4 a weak first match derailed
+ * the rest of the take); else the held match is sent, then the candidate
+ * judged after it. make accuracy: 9 more pairs found, 7 fewer
+ * contradictions (seeds 51-100: 6, 3). */
+static int judge(rt_preview *pv, size_t yc, struct rt_preview_event *ev)
+{
+	struct state now = pv->st;
+	int n;
+
+	if (yc == 0 || yc >= pv->rows - 1 || !is_candidate(pv, yc))
+		return 0;
+	if (!pv->held) {
+		n = judge_one(pv, yc, ev);
+		if (n == 1 && ev->kind == RT_PREVIEW_MATCH &&
+		    ev->delta_e < pv->pp.hold_rel * pv->p.delta_e_min) {
+			pv->before = now;
+			pv->held_ev = *ev;
+			pv->held = 1;
+			return 0;
+		}
+		return n;
+	}
+	pv->st = pv->before;
+	n = judge_one(pv, yc, ev);
+	if (n == 1 && ev->kind == RT_PREVIEW_MATCH &&
+	    dist(ev->ref_index, pv->held_ev.ref_index) <= pv->ri &&
+	    ev->delta_e > pv->held_ev.delta_e) {
+		pv->held = 0;
+		return 1;
+	}
+	pv->st = now;
+	release(pv, ev);
+	return 1 + judge_one(pv, yc, ev + 1);
 }
 
 /* ---- feeding ---- */
@@ -1244,6 +1303,8 @@ int rt_preview_finish(rt_preview *pv, struct rt_preview_event *ev,
 	pv->finished = 1;
 	for (size_t yc = pv->next_judge; yc + 1 < pv->rows; yc++)
 		n_ev += (size_t)judge(pv, yc, ev + n_ev);
+	if (pv->held)
+		release(pv, ev + n_ev++);
 	pv->next_judge = pv->rows;
 	return (int)n_ev;
 }

@@ -49,6 +49,11 @@
  * gestures);
  * else unmatched when it lies where the reference is quiet along the
  * path. Neither changes what later candidates are judged against.
+ * A weak match (ΔE under hold_rel delta_e_min: confidence under 0.26)
+ * waits for the next candidate: a stronger match of that one to the same
+ * reference impulse, judged as if the weak one had not been made,
+ * replaces it; else the weak match is sent then (later than the
+ * suppression window), before that candidate's own event.
  *
  * Normalization: the reference is z-scored over its whole take; the new
  * take by a running mean and variance seeded with the reference's raw
@@ -93,6 +98,9 @@ struct rt_preview_params {
 	double	anchor_max_prior; /* likelier than this or not used, 0.35 */
 	double	first_tempo_weight; /* the tempo term while the tempo is
 				 * unknown, 0.25 */
+	double	hold_rel;	/* a match with ΔE under this many
+				 * delta_e_min waits for the next candidate,
+				 * 1.3; 0 = none */
 };
 
 void rt_preview_params_default(struct rt_preview_params *pp);

@@ -208,6 +208,15 @@ static void send_event(struct rtd *d, struct rtd_preview *pv,
 	rtd_event_match(d, method[e->kind], o);
 }
 
+/* The candidates the end cut short, and a held match, sent. */
+static void finish(struct rtd *d, struct rtd_preview *pv, const char *take_id)
+{
+	int n = rt_preview_finish(pv->pv, pv->ev, pv->cap);
+
+	for (int i = 0; i < n; i++)
+		send_event(d, pv, take_id, &pv->ev[i]);
+}
+
 /* rt_preview_push's refusals, said for people. */
 static const char *refusal(int e)
 {
@@ -245,9 +254,12 @@ void rtd_preview_feed(struct rtd *d, struct rtd_preview *pv,
 		return;
 	n = rt_preview_push(pv->pv, t, &row[pv->col], 1, pv->ev, pv->cap);
 	if (n < 0) {
-		/* The recording goes on without it: a preview is a hint. */
+		/* The recording goes on without it: a preview is a hint. What
+		 * it has seen is decided first (a refused sample changes
+		 * nothing): a held match is not lost. */
 		rt_log(LOG_WARNING, "take %s: the match preview refused the sample at t = %.3f s (%s): preview stopped, the take records on",
 		       take_id, t, refusal(n));
+		finish(d, pv, take_id);
 		send_stopped(d, pv, take_id, "error", n, t);
 		return;
 	}
@@ -258,12 +270,8 @@ void rtd_preview_feed(struct rtd *d, struct rtd_preview *pv,
 void rtd_preview_end(struct rtd *d, struct rtd_preview *pv,
 		     const char *take_id)
 {
-	int n;
-
 	if (pv->stopped)
 		return;
-	n = rt_preview_finish(pv->pv, pv->ev, pv->cap);
-	for (int i = 0; i < n; i++)
-		send_event(d, pv, take_id, &pv->ev[i]);
+	finish(d, pv, take_id);
 	send_stopped(d, pv, take_id, "ended", 0, 0);
 }

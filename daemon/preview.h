@@ -37,8 +37,9 @@ int rtd_preview_bind(struct rtd_preview *pv,
 		     struct rt_rpc_err *err);
 
 /* One row of the new take's table (t on its timeline): pushed, and the
- * matches it settles sent. After a refused sample the preview is stopped
- * (logged once, event.match_stopped "error") and later rows ignored.
+ * matches it settles sent. After a refused sample the preview settles
+ * what it had seen and is stopped (logged once, event.match_stopped
+ * "error"); later rows are ignored.
  * O(band) per sample, O(suppression window x band) when one settles. */
 void rtd_preview_feed(struct rtd *d, struct rtd_preview *pv,
 		      const char *take_id, double t, const double *row);

@@ -88,8 +88,12 @@ def live_take(d, ref, column):
                     not any(u["new_index"] == m["new_index"] for _, m in matches),
                     "%s %r is also a match" % (e.method, u))
         if e.method == "event.match_ambiguous":
-            h.check(0.25 <= e.params["tempo_change"] <= 4 and
-                    e.params["delta_e"] > 0, "ambiguous %r" % e.params)
+            a = e.params
+            h.check(0.25 <= a["tempo_change"] <= 4 and a["delta_e"] > 0,
+                    "ambiguous %r" % a)
+            print("%s: ambiguous new %d offers ref %d at pace x%.2f; the correspondence: %s"
+                  % (column, a["new_index"], a["ref_index"], a["tempo_change"],
+                     [p for p in pairs if abs(p[1] - a["new_index"]) <= TOL] or "unpaired"))
     h.check("event.match_stopped" in methods, "no event.match_stopped: %r" % methods)
     i_stop = methods.index("event.match_stopped")
     i_take = [i for i, (_, e) in enumerate(log) if e.method == "event.take" and
@@ -192,6 +196,11 @@ def preview_fails(tmp, ref_rtv):
     h.check(len(stopped) == 1 and stopped[0][1]["reason"] == "error" and
             stopped[0][1].get("message") and stopped[0][0] < stop_us,
             "event.match_stopped %r" % stopped)
+    methods = [e.method for _, e in log if e.method.startswith("event.match")]
+    h.check(methods[-1] == "event.match_stopped" and
+            stopped[0][1]["matches"] == methods.count("event.match") and
+            stopped[0][1]["ambiguous"] == methods.count("event.match_ambiguous"),
+            "what the preview had seen comes before its stop: %r %r" % (methods, stopped))
     at = stopped[0][1]["t"]
     h.check(new["state"] == "saved" and not new["interrupted"] and
             new["duration_s"] > at + 1, "the take after the preview failed at %.3f s: %r"

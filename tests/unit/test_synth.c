@@ -6,18 +6,22 @@
  * minus a small margin (see docs/accuracy.md for the full report on 50
  * seeds): a change that loses impulses fails here; a change that finds
  * more should raise them. Seeds 1..SEEDS of each family, the same cases as
- * the first seeds of the report. Cost: ~220 correspondences of a few
- * hundred samples squared, well under a second. */
+ * the first seeds of the report. Also the live preview's holding of weak
+ * matches on low-SNR seeds (core/preview.h). Cost: ~220 correspondences
+ * of a few hundred samples squared, well under a second. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
 #include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
 #include <sys/resource.h>
 #include <cmocka.h>
 
 #include "base/rt_cleanup.h"
 #include "core/correspond.h"
 #include "core/params.h"
+#include "core/preview.h"
 #include "synth/synth_eval.h"
 #include "synth/synth_gen.h"
 
@@ -209,6 +213,111 @@ static void rescued_pairs_are_flagged(void **state)
 	assert_true(rescued > 0);
 }
 
+/* Replays case c through the live preview (hold_rel as given) into ev;
+ * returns the event count. */
+static size_t preview_case(const struct synth_case *c, double hold_rel,
+			   struct rt_preview_event *ev, size_t cap)
+{
+	struct rt_series a = { .rate_hz = c->rate_hz, .v = c->ref,
+			       .n = c->n_ref };
+	struct rt_preview_params pp;
+	struct rt_params p;
+	struct rt_preview_event buf[128];
+	rt_preview *pv;
+	size_t n = 0;
+	int k;
+
+	rt_params_default(&p);
+	rt_preview_params_default(&pp);
+	pp.hold_rel = hold_rel;
+	assert_int_equal(rt_preview_new(&a, &p, &pp, &pv), 0);
+	assert_true(rt_preview_max_events(pv) <= 128);
+	for (size_t i = 0; i <= c->n_new; i++) {
+		k = i < c->n_new ?
+			rt_preview_push(pv, (double)i / c->rate_hz, &c->new_[i],
+					1, buf, 128) :
+			rt_preview_finish(pv, buf, 128);
+		assert_true(k >= 0 && n + (size_t)k <= cap);
+		memcpy(ev + n, buf, (size_t)k * sizeof(*buf));
+		n += (size_t)k;
+	}
+	rt_preview_free(pv);
+	return n;
+}
+
+static size_t on_truth(const struct synth_case *c,
+		       const struct rt_preview_event *ev, size_t n)
+{
+	size_t hit = 0;
+
+	for (size_t k = 0; k < n; k++)
+		for (size_t i = 0; ev[k].kind == RT_PREVIEW_MATCH &&
+				   i < c->n_truth; i++)
+			if (labs((long)ev[k].ref_index - (long)c->truth[i].ref_index) <= 2 &&
+			    labs((long)ev[k].new_index - (long)c->truth[i].new_index) <= 2) {
+				hit++;
+				break;
+			}
+	return hit;
+}
+
+/* snr8 seed 46: a noise peak at new 58 passes the tests weakly (ΔE 2.02)
+ * against the first reference impulse; sent at once, it left the gesture
+ * at 90 no impulse to match and the take no match on truth of 8. Held, it
+ * is replaced by that gesture's stronger match, and 5 of 8 are found. */
+static void preview_weak_match_waits(void **state)
+{
+	static struct rt_preview_event ev[256], ev0[256];
+	struct rt_preview_params pp;
+	struct synth_case c;
+	size_t n, n0, weak = 0;
+	struct rt_params p;
+	double hold;
+
+	(void)state;
+	rt_params_default(&p);
+	rt_preview_params_default(&pp);
+	hold = pp.hold_rel;
+	assert_true(hold > 1);
+	assert_int_equal(synth_generate_family(SYNTH_SNR8, 46, &c), 0);
+	n = preview_case(&c, hold, ev, 256);
+	n0 = preview_case(&c, 0, ev0, 256);
+	for (size_t k = 0; k < n; k++)
+		assert_false(ev[k].kind == RT_PREVIEW_MATCH &&
+			     labs((long)ev[k].new_index - 58) <= 2);
+	assert_true(on_truth(&c, ev, n) >= 5);
+	assert_true(on_truth(&c, ev0, n0) <= 1);
+	synth_case_clear(&c);
+	/* A weak match that nothing replaces is sent when the next candidate
+	 * settles: after its own suppression window and the next one's. */
+	for (uint64_t seed = 1; seed <= 2 * SEEDS; seed++) {
+		double w, r;
+
+		assert_int_equal(synth_generate_family(seed % 2 ? SYNTH_SNR8 :
+						       SYNTH_SNR4, seed, &c), 0);
+		w = p.suppress_s * c.rate_hz;
+		r = p.instant_radius_s * c.rate_hz;
+		n = preview_case(&c, hold, ev, 256);
+		for (size_t k = 0; k < n; k++) {
+			double late = (double)ev[k].emitted_at -
+				      (double)ev[k].new_index;
+
+			if (ev[k].kind != RT_PREVIEW_MATCH ||
+			    ev[k].emitted_at + 1 >= c.n_new)
+				continue;
+			if (ev[k].delta_e < hold * p.delta_e_min) {
+				weak++;
+				assert_true(late > 2 * w + 1 - r);
+			} else {
+				assert_true(late <= w + r);
+			}
+		}
+		synth_case_clear(&c);
+	}
+	print_message("preview: %zu weak matches sent late\n", weak);
+	assert_true(weak > 0);
+}
+
 /* A 10-minute pair (36,000 samples each at 60 Hz): the full tables would
  * need ~10 GB; the coarse-to-fine band must keep the memory bounded and
  * find nearly what the full grid finds (the full grid, measured at 7,200
@@ -242,12 +351,14 @@ static void ten_minute_takes(void **state)
 
 int main(void)
 {
-	struct CMUnitTest tests[5 + RT_ARRAY_SIZE(floors)];
+	struct CMUnitTest tests[6 + RT_ARRAY_SIZE(floors)];
 	size_t n = 0;
 
 	tests[n++] = (struct CMUnitTest)cmocka_unit_test(
 		generator_is_deterministic);
 	tests[n++] = (struct CMUnitTest)cmocka_unit_test(extras_where_asked);
+	tests[n++] = (struct CMUnitTest)cmocka_unit_test(
+		preview_weak_match_waits);
 	tests[n++] = (struct CMUnitTest)cmocka_unit_test(ten_minute_takes);
 	tests[n++] = (struct CMUnitTest)cmocka_unit_test(
 		low_snr_shifted_path_is_guided);
