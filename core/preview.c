@@ -1200,7 +1200,7 @@ static void release(rt_preview *pv, struct rt_preview_event *ev)
  * match to the same reference impulse, it replaces it (the weak one was
  * noise or the gesture's lead-in; at SNR 4 a weak first match derailed
  * the rest of the take); else the held match is sent, then the candidate
- * judged after it. make accuracy: 9 more pairs found, 7 fewer
+ * judged after it. make accuracy: 10 more pairs found, 9 fewer
  * contradictions (seeds 51-100: 6, 3). */
 static int judge(rt_preview *pv, size_t yc, struct rt_preview_event *ev)
 {
