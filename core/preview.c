@@ -80,6 +80,9 @@ struct rt_preview {
 	struct state	before;		/* ... before the held match */
 	int		held;		/* a weak match waits in held_ev */
 	struct rt_preview_event held_ev;
+	int		amb;		/* an ambiguous gesture waits in amb_ev */
+	struct state	amb_st;		/* ... the state had it matched */
+	struct rt_preview_event amb_ev;
 	int		finished;
 	size_t		max_ev;
 	size_t		mem;
@@ -101,6 +104,7 @@ void rt_preview_params_default(struct rt_preview_params *pp)
 		.anchor_max_prior = 0.35,
 		.first_tempo_weight = 0.25,
 		.hold_rel = 1.3,
+		.resolve_conf = 0.5,
 	};
 }
 
@@ -214,10 +218,11 @@ int rt_preview_new(const struct rt_series *ref, const struct rt_params *p,
 	pv->L = 3 * pv->w + 8;
 	pv->nbr = pv->w + 2 * RR + 4;
 	pv->st.last_ref = SIZE_MAX;
-	/* One event per candidate row (they lie over w apart), and a held
-	 * match sent with the next one. */
+	/* One event per candidate row (they lie over w apart), a held
+	 * match sent with the next one, and an ambiguous one resolved by
+	 * it. */
 	pv->max_ev = rows_per_push(pv);
-	pv->max_ev = (pv->max_ev > pv->w + 1 ? pv->max_ev : pv->w + 1) + 1;
+	pv->max_ev = (pv->max_ev > pv->w + 1 ? pv->max_ev : pv->w + 1) + 2;
 
 	pv->a = track(pv, pv->n, sizeof(double));
 	pv->F = track(pv, pv->L * pv->W, sizeof(double));
@@ -697,6 +702,7 @@ static int is_candidate(const rt_preview *pv, size_t yc)
 {
 	size_t last = pv->rows - 1, w = pv->w;
 	double h = fabs(z_at(pv, yc));
+
 
 	if (!(h >= pv->pp.cand_z))
 		return 0;
@@ -1202,13 +1208,11 @@ static void release(rt_preview *pv, struct rt_preview_event *ev)
  * the rest of the take); else the held match is sent, then the candidate
  * judged after it. make accuracy: 10 more pairs found, 9 fewer
  * contradictions (seeds 51-100: 6, 3). */
-static int judge(rt_preview *pv, size_t yc, struct rt_preview_event *ev)
+static int judge_held(rt_preview *pv, size_t yc, struct rt_preview_event *ev)
 {
 	struct state now = pv->st;
 	int n;
 
-	if (yc == 0 || yc >= pv->rows - 1 || !is_candidate(pv, yc))
-		return 0;
 	if (!pv->held) {
 		n = judge_one(pv, yc, ev);
 		if (n == 1 && ev->kind == RT_PREVIEW_MATCH &&
@@ -1231,6 +1235,97 @@ static int judge(rt_preview *pv, size_t yc, struct rt_preview_event *ev)
 	pv->st = now;
 	release(pv, ev);
 	return 1 + judge_one(pv, yc, ev + 1);
+}
+
+/* An ambiguous event's gesture, read as matched (the pace changed). */
+static void note_ambiguous(rt_preview *pv, const struct rt_preview_event *ev)
+{
+	struct state now = pv->st;
+
+	pv->amb_ev = *ev;
+	note_match(pv, ev->ref_index, ev->new_index);
+	pv->st.last_ref = ev->ref_index;
+	pv->amb_st = pv->st;
+	pv->st = now;
+	pv->amb = 1;
+}
+
+/* The ambiguous gesture, matched after all: sent now, into ev. */
+static void resolved(const rt_preview *pv, struct rt_preview_event *ev)
+{
+	*ev = pv->amb_ev;
+	ev->kind = RT_PREVIEW_MATCH;
+	ev->tempo_change = NAN;
+	ev->resolved = 1;
+	ev->emitted_at = pv->rows - 1;
+	ev->emitted_t_s = pv->t_first + (double)(pv->rows - 1) / pv->rate;
+}
+
+/* Whether the pace-change reading of the ambiguous gesture explains
+ * candidate yc better than the extra reading, which made ev[0 .. n) of
+ * it: read as a pace change it matches (alt) past the offered reference
+ * impulse, while read as an extra it either matches the same impulse
+ * too, passing over the offered one (that reading then needs a skipped
+ * reference gesture as well as an extra one), or has no match (two
+ * gestures unexplained; both matches then clear resolve_conf, as a
+ * coincidence of weak ones proves little). */
+static int pace_explains(const rt_preview *pv, const struct rt_preview_event *ev,
+			 int n, const struct rt_preview_event *alt)
+{
+	size_t x = pv->amb_ev.ref_index;
+
+	if (alt->kind != RT_PREVIEW_MATCH || alt->ref_index <= x + pv->ri)
+		return 0;
+	if (n == 1 && ev[0].kind == RT_PREVIEW_MATCH)
+		return dist(ev[0].ref_index, alt->ref_index) <= pv->ri;
+	return (n == 0 || ev[0].kind == RT_PREVIEW_UNMATCHED) &&
+	       fmin(alt->confidence, pv->amb_ev.confidence) >=
+		       pv->pp.resolve_conf;
+}
+
+/* Judges candidate row yc (judge_held): 0-3 events into ev. After an
+ * ambiguous gesture the preview goes on from the last match (the extra
+ * reading), but the next candidate that settles is judged under both
+ * readings: when the pace change explains it better (pace_explains),
+ * the ambiguous gesture is matched after all (resolved, sent before the
+ * candidate's event, which is then the pace-change reading's) and the
+ * preview goes on from there. Either way the ambiguity ends with that
+ * candidate; a weak match held ends it too. make accuracy: real pairs
+ * 12 -> 15 of 21 found, contradictions 2 -> 2; seeds 1-50 8 more found,
+ * contradictions 216 -> 216; held-out seeds 51-100 1 more found,
+ * contradictions 203 -> 207 (without resolve_conf on the failing case:
+ * 4 and 5 more found, 5 and 6 more contradictions). */
+static int judge(rt_preview *pv, size_t yc, struct rt_preview_event *ev)
+{
+	struct state now, alt_st;
+	struct rt_preview_event alt;
+	int n, na;
+
+	if (yc == 0 || yc >= pv->rows - 1 || !is_candidate(pv, yc))
+		return 0;
+	if (!pv->amb || pv->held) {
+		n = judge_held(pv, yc, ev);
+	} else {
+		now = pv->st;
+		pv->st = pv->amb_st;
+		na = judge_one(pv, yc, &alt);
+		alt_st = pv->st;
+		pv->st = now;
+		n = judge_held(pv, yc, ev);
+		if (n == 0 && !pv->held && !na)
+			return 0;	/* nothing settled: still ambiguous */
+		pv->amb = 0;
+		if (na && !pv->held && pace_explains(pv, ev, n, &alt)) {
+			resolved(pv, ev);
+			ev[1] = alt;
+			pv->st = alt_st;
+			return 2;
+		}
+	}
+	for (int i = 0; i < n; i++)
+		if (ev[i].kind == RT_PREVIEW_AMBIGUOUS)
+			note_ambiguous(pv, &ev[i]);
+	return n;
 }
 
 /* ---- feeding ---- */

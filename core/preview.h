@@ -48,7 +48,14 @@
  * pace changed that much; the real pairs' retimings do, 2-2.7x between
  * gestures);
  * else unmatched when it lies where the reference is quiet along the
- * path. Neither changes what later candidates are judged against.
+ * path. Neither changes what later candidates are judged against, but
+ * the candidate after an ambiguous one is judged under both readings:
+ * when, read as an extra, it matches past the offered reference impulse
+ * (leaving it unplayed) or fails (both matches of the pace-change
+ * reading then over resolve_conf), and read as the pace change it
+ * matches, the ambiguous gesture is matched after all (a MATCH with
+ * resolved, sent before that candidate's) and the preview goes on from
+ * the pace-change reading.
  * A weak match (ΔE under hold_rel delta_e_min: confidence under 0.26)
  * waits for the next candidate: a stronger match of that one to the same
  * reference impulse, judged as if the weak one had not been made,
@@ -66,7 +73,7 @@
  *
  * Costs: per pushed sample O(W) time, W = min(N_ref, 2 band_s rate + 1);
  * per settled candidate O((w + 8) W) more for each of <= 4 ends (B over
- * its rows, ΔE, detours); memory (4 w + 18) W doubles + O(N_ref) + 8 KiB
+ * its rows, ΔE, detours), twice for the one after an ambiguous one; memory (4 w + 18) W doubles + O(N_ref) + 8 KiB
  * (the noise histogram), all allocated by rt_preview_new
  * (rt_preview_memory says how much): nothing allocated afterwards. */
 #ifndef RT_CORE_PREVIEW_H
@@ -101,6 +108,10 @@ struct rt_preview_params {
 	double	hold_rel;	/* a match with ΔE under this many
 				 * delta_e_min waits for the next candidate,
 				 * 1.3; 0 = none */
+	double	resolve_conf;	/* an ambiguous gesture matched when the
+				 * next one fails unless read as a pace
+				 * change: both matches' confidence at least
+				 * this, 0.5 (preview.c judge) */
 };
 
 void rt_preview_params_default(struct rt_preview_params *pp);
@@ -130,6 +141,9 @@ struct rt_preview_event {
 	double	ahead_s;	/* (ref_t - ref t0) - (new_t - new t0): > 0
 				 * when the new take is early; a copy of the
 				 * reference delayed by d gives -d */
+	int	resolved;	/* MATCH: of a gesture sent AMBIGUOUS
+				 * before (same new_index), settled by the
+				 * next one */
 	size_t	emitted_at;	/* new-take sample fed when it settled */
 	double	emitted_t_s;	/* ... and its time */
 };

@@ -185,6 +185,8 @@ static void send_event(struct rtd *d, struct rtd_preview *pv,
 	json_t *o;
 
 	(*count[e->kind])++;
+	if (e->resolved && pv->ambiguous)
+		pv->ambiguous--;	/* the same gesture, now a match */
 	o = json_pack("{s:s,s:s,s:o,s:o,s:I,s:I,s:o,s:o,s:o,s:I,s:I,s:I,s:I}",
 		      "take", take_id, "ref", pv->ref_id,
 		      "ref_t", rt_json_number(e->ref_t_s),
@@ -205,6 +207,8 @@ static void send_event(struct rtd *d, struct rtd_preview *pv,
 	if (o && e->kind == RT_PREVIEW_AMBIGUOUS)
 		json_object_set_new(o, "tempo_change",
 				    rt_json_number(e->tempo_change));
+	if (o && e->resolved)
+		json_object_set_new(o, "resolved", json_true());
 	rtd_event_match(d, method[e->kind], o);
 }
 

@@ -54,7 +54,10 @@ void ctl_help_record(void)
 	       "  match 3/5 new 1.043 s ref 1.093 s ahead +0.050 s confidence 0.95\n"
 	       "  unmatched new 1.443 s (no reference counterpart)\n"
 	       "  ambiguous new 2.503 s: ref 2.253 s at pace x2.40, or an extra gesture\n"
-	       "(5: the reference's impulses).\n\nOptions:\n");
+	       "  match 4/5 new 2.503 s ref 2.253 s ahead -0.250 s confidence 0.97 (the\n"
+	       "    ambiguous one: a pace change)\n"
+	       "(5: the reference's impulses; the last line when the next gesture\n"
+	       "settles the ambiguous one as a pace change).\n\nOptions:\n");
 	ctl_dprint_options(RECORD_MASK);
 }
 
@@ -108,9 +111,11 @@ static void print_match(const struct ctl_dopts *o, const char *method,
 		fprintf(f, "match %.0f", ctl_jnum(p, "matches"));
 		if (ctl_jnum(p, "ref_impulses") > 0)
 			fprintf(f, "/%.0f", ctl_jnum(p, "ref_impulses"));
-		fprintf(f, " new %.3f s ref %.3f s ahead %+.3f s confidence %.2f\n",
+		fprintf(f, " new %.3f s ref %.3f s ahead %+.3f s confidence %.2f%s\n",
 			ctl_jnum(p, "new_t"), ctl_jnum(p, "ref_t"),
-			ctl_jnum(p, "ahead_s"), ctl_jnum(p, "confidence"));
+			ctl_jnum(p, "ahead_s"), ctl_jnum(p, "confidence"),
+			json_is_true(json_object_get(p, "resolved")) ?
+				" (the ambiguous one: a pace change)" : "");
 	} else if (!strcmp(method, "event.match_unmatched")) {
 		fprintf(f, "unmatched new %.3f s (no reference counterpart)\n",
 			ctl_jnum(p, "new_t"));

@@ -286,6 +286,7 @@ def preview_section(tmp, seconds=60, new_seconds=None):
     matches = [(t, e.params) for t, e in log if e.method == "event.match"]
     unmatched = sum(1 for _, e in log if e.method == "event.match_unmatched")
     ambiguous = sum(1 for _, e in log if e.method == "event.match_ambiguous")
+    resolved = sum(1 for _, m in matches if m.get("resolved"))
     lat = sorted((t - s) / 1e6 - m["new_t"] for t, m in matches)
     corr = c.correspond(ref["id"], new["id"], timeout=600)
     # New-take indices only: with edits (a segment repeated or removed)
@@ -313,8 +314,8 @@ def preview_section(tmp, seconds=60, new_seconds=None):
             % (" --preview-seconds %.0f" % new_seconds if new_seconds else "",
                ref["duration_s"], new["duration_s"]), "",
             "| figure | value |", "|---|---|",
-            "| event.match | %d (%d unmatched, %d ambiguous) |"
-            % (len(matches), unmatched, ambiguous),
+            "| event.match | %d (%d unmatched, %d ambiguous, %d of them resolved as matches) |"
+            % (len(matches), unmatched, ambiguous, resolved),
             "| latency median, s (target <= 0.35) | **%.3f** |"
             % (statistics.median(lat) if lat else nan),
             "| latency p90 / max, s | %.3f / %.3f |" % (pct(0.9), lat[-1] if lat else nan),

@@ -332,7 +332,7 @@ static void preview_table(FILE *f, const struct run *r)
 {
 	fprintf(f, "| N = M | take | band | rows | CPU per sample: median "
 		"| p99 | max | mean | target median <= 0.2 ms | object memory "
-		"| peak memory | matches (unmatched / ambiguous) | on truth / "
+		"| peak memory | matches (unmatched / ambiguous left) | on truth / "
 		"true |\n"
 		"|---:|---:|---|---:|---:|---:|---:|---:|:---:|---:|---:|---:"
 		"|---:|\n");

@@ -38,6 +38,8 @@ static void count(const struct synth_case *c, const struct rt_preview_event *e,
 			continue;
 		}
 		r->matches++;
+		if (e[k].resolved && r->ambiguous)
+			r->ambiguous--;	/* that gesture is a match now */
 		for (size_t i = 0; i < c->n_truth; i++)
 			if (dist(e[k].ref_index, c->truth[i].ref_index) <= SYNTH_TOL &&
 			    dist(e[k].new_index, c->truth[i].new_index) <= SYNTH_TOL) {

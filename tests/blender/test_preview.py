@@ -6,7 +6,8 @@ daemon whose camera (the virtual V4L2 device) replays a generated new take.
 
 The takes are fixtures/demo's ref/new.rtv (four taps, the new take at
 another tempo) with their .json truth: the pair on which the preview
-matches 3 of the 4 gestures live (tests/integration/test_preview.py).
+matches the 4 gestures live, the third ambiguous (a 2.4x pace change)
+until the fourth settles it (tests/integration/test_preview.py).
 gen_pairs' tap/snap/open pair of test_live.py is not used: on it the
 preview settles 1 wrong match today (ref 0.21 s to new 0.84 s, column s;
 none on s_vy), which would test core/preview.c, not the add-on. The
@@ -19,7 +20,8 @@ preview box says "N of 4 gestures matched". After the Stop: the preview's
 markers are gone and the whole takes' correspondence replaces the count,
 its pairs including every previewed one. An event.match_ambiguous (fed
 to the add-on's Preview as the daemon sends it) is a marker rtp~N and a
-panel line with both readings. Then the preview off: take.start goes
+panel line with both readings, and an event.match resolving it turns both
+into a match's. Then the preview off: take.start goes
 without preview_ref and no marker appears.
 
 Simulated as in test_live.py (``blender -b`` has no event loop): the
@@ -122,6 +124,19 @@ def ambiguous(checks, scene):
     checks.ok(pv.lines() == ["Frame %d: an extra, or ref 2.25 s at pace x2.4" % f],
               "ambiguous: the panel says both readings: %s" % pv.lines())
     checks.ok(not pv.matches and not pv.unmatched, "ambiguous: neither a match nor unmatched")
+    # The next gesture settles it as a pace change: an event.match marked
+    # resolved, for the same new impulse, then the next gesture's match.
+    pv.on_event(scene, "event.match", {
+        "take": "t", "ref": "r", "ref_t": 2.2525, "new_t": 2.5025, "ref_index": 135,
+        "new_index": 150, "confidence": 0.97, "ahead_s": -0.25, "delta_e": 9.1,
+        "area_pct": 0.0, "settled_t": 3.5, "matches": 3, "unmatched": 1,
+        "ambiguous": 0, "ref_impulses": 4, "resolved": True})
+    checks.ok(preview_markers(scene) == [("rtp1", f)],
+              "resolved: the marker rtp~1 became rtp1 at frame %d: %s"
+              % (f, preview_markers(scene)))
+    checks.ok(pv.lines() == ["Frame %d: matched, ahead -0.25 s" % f] and
+              not pv.ambiguous and pv.count_text() == "1 of 4 gestures matched",
+              "resolved: the panel says matched: %s, %s" % (pv.lines(), pv.count_text()))
     pv.replace(None, scene, {})
     checks.ok(not any(mk.name.startswith("rtp") for mk in scene.timeline_markers),
               "ambiguous: its marker goes with the preview's")

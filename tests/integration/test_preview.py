@@ -81,11 +81,19 @@ def live_take(d, ref, column):
                 "ahead_s %r for %r" % (m["ahead_s"], m))
         h.check(0 <= m["confidence"] < 1, "confidence %r" % m)
         lat.append((t - s) / 1e6 - m["new_t"])
+    ambiguous = [e.params for _, e in log if e.method == "event.match_ambiguous"]
+    resolved = [m for _, m in matches if m.get("resolved")]
+    for m in resolved:
+        h.check(any((a["new_index"], a["ref_index"]) == (m["new_index"], m["ref_index"]) and
+                    a["settled_t"] < m["settled_t"] for a in ambiguous),
+                "%s: resolved match %r follows no ambiguous event %r" % (column, m, ambiguous))
     for _, e in log:
         if e.method in ("event.match_unmatched", "event.match_ambiguous"):
             u = e.params
             h.check(u["take"] == new["id"] and
-                    not any(u["new_index"] == m["new_index"] for _, m in matches),
+                    not any(u["new_index"] == m["new_index"] and
+                            not (e.method == "event.match_ambiguous" and m.get("resolved"))
+                            for _, m in matches),
                     "%s %r is also a match" % (e.method, u))
         if e.method == "event.match_ambiguous":
             a = e.params
@@ -104,11 +112,12 @@ def live_take(d, ref, column):
     st = log[i_stop][1].params
     h.check(st["reason"] == "ended" and st["matches"] == len(matches) and
             st["unmatched"] == methods.count("event.match_unmatched") and
-            st["ambiguous"] == methods.count("event.match_ambiguous"),
+            st["ambiguous"] == len(ambiguous) - len(resolved),
             "event.match_stopped %r" % st)
-    print("%s: %d of %d pairs previewed, %d unmatched, %d ambiguous, latency median %.3f s, max %.3f s"
+    print("%s: %d of %d pairs previewed, %d unmatched, %d ambiguous (%d resolved), "
+          "latency median %.3f s, max %.3f s"
           % (column, len(matches), len(pairs), methods.count("event.match_unmatched"),
-             methods.count("event.match_ambiguous"), statistics.median(lat), max(lat)))
+             len(ambiguous), len(resolved), statistics.median(lat), max(lat)))
     h.check(statistics.median(lat) < 0.6, "latency median %.3f s" % statistics.median(lat))
     c.close()
     w.close()
@@ -199,7 +208,8 @@ def preview_fails(tmp, ref_rtv):
     methods = [e.method for _, e in log if e.method.startswith("event.match")]
     h.check(methods[-1] == "event.match_stopped" and
             stopped[0][1]["matches"] == methods.count("event.match") and
-            stopped[0][1]["ambiguous"] == methods.count("event.match_ambiguous"),
+            stopped[0][1]["ambiguous"] == methods.count("event.match_ambiguous") -
+            sum(1 for _, e in log if e.method == "event.match" and e.params.get("resolved")),
             "what the preview had seen comes before its stop: %r %r" % (methods, stopped))
     at = stopped[0][1]["t"]
     h.check(new["state"] == "saved" and not new["interrupted"] and

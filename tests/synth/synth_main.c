@@ -495,13 +495,14 @@ static void preview_row(FILE *f, const char *name,
 {
 	fprintf(f, "| %s | %zu | %zu | %zu (**%.1f %%**) | %zu | %zu | %zu "
 		"(**%.1f %%**) | %zu | %zu (%zu) | %zu (%zu) of %zu | %zu "
-		"(%zu / %zu) | %.3f / %.3f s | %.1f | %zu / %zu |\n", name,
+		"(%zu / %zu) | %zu (%zu) | %.3f / %.3f s | %.1f | %zu / %zu |\n", name,
 		s->cases, s->n_final,
 		s->n_found, 100 * synth_preview_found(s), s->n_preview,
 		s->n_agree, s->n_contra, 100 * synth_preview_contra(s),
 		s->n_other, s->n_repeat, s->n_repeat_unmatched, s->n_unmatched,
 		s->n_unmatched_right, s->n_final_unmatched, s->n_ambiguous,
-		s->n_ambiguous_pair, s->n_ambiguous_extra,
+		s->n_ambiguous_pair, s->n_ambiguous_extra, s->n_resolved,
+		s->n_resolved_agree,
 		synth_preview_latency(s, 0.5), synth_preview_latency(s, 0.9),
 		s->samples ? 1e6 * s->push_s / (double)s->samples : 0.0,
 		s->failed, s->refused);
@@ -514,10 +515,10 @@ static void preview_header(FILE *f)
 		"(preview: unmatched or ambiguous) | unmatched events (right) "
 		"of final "
 		"new-take unmatched | ambiguous events (final: that pair / an "
-		"extra) | latency median / p90 | µs CPU per sample | failed / "
-		"final refused |\n"
+		"extra) | resolved as matches (agree) | latency median / p90 | "
+		"µs CPU per sample | failed / final refused |\n"
 		"|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:"
-		"|---:|---:|\n", SYNTH_TOL);
+		"|---:|---:|---:|\n", SYNTH_TOL);
 }
 
 /* Real pairs of $RT_SHARED, one row per scene; into *all. */
@@ -532,7 +533,7 @@ static int preview_real(FILE *f, const struct rt_params *p,
 	snprintf(dir, sizeof(dir), "%s/data/pairs", env && *env ? env : "../shared");
 	if (synth_pairs_scenes(dir, &scenes, &ns) < 0) {
 		fprintf(f, "| real pairs: **skipped**, no %s (set RT_SHARED) "
-			"| | | | | | | | | | | | | |\n", dir);
+			"| | | | | | | | | | | | | | |\n", dir);
 		return 0;
 	}
 	for (size_t i = 0; i < ns; i++) {
@@ -584,7 +585,9 @@ static int report_preview(FILE *f, const struct opts *o)
 		"change past the preview's prior (an extra, or a retiming), with "
 		"how many offer a final pair (within %d frames on both axes) and "
 		"how many lie on a final extra (unmatched, or a repeat pair's new "
-		"impulse). *Latency*: "
+		"impulse); *resolved*: preview matches that settle an ambiguous "
+		"gesture as a pace change when the next one settles (counted in "
+		"*preview matches* too), with how many agree. *Latency*: "
 		"new-take time at which a found pair's match was emitted, minus "
 		"the final pair's new-take time (target median <= 0.35 s). "
 		"Preview parameters: `rt_preview_params_default()` (band %.0f s, "

@@ -235,6 +235,8 @@ static int score(const struct rt_corr *c, const struct rt_series *ref,
 			one |= rep[i] ? b && !a : a != b;
 		}
 		acc->n_agree += (size_t)both;
+		acc->n_resolved += (size_t)m->resolved;
+		acc->n_resolved_agree += (size_t)(m->resolved && both);
 		acc->n_contra += (size_t)(!both && one);
 		acc->n_other += (size_t)(!both && !one);
 	}
@@ -351,6 +353,8 @@ void synth_preview_add(struct synth_preview_score *into,
 	into->n_ambiguous += s->n_ambiguous;
 	into->n_ambiguous_pair += s->n_ambiguous_pair;
 	into->n_ambiguous_extra += s->n_ambiguous_extra;
+	into->n_resolved += s->n_resolved;
+	into->n_resolved_agree += s->n_resolved_agree;
 	into->n_final_unmatched += s->n_final_unmatched;
 	into->n_repeat += s->n_repeat;
 	into->n_repeat_unmatched += s->n_repeat_unmatched;

@@ -29,7 +29,9 @@
  * - an ambiguous event (a match, or an extra) is *a final pair* when the
  *   match it offers is one (within SYNTH_TOL on both axes, repeat pairs
  *   apart), else *a final extra* when its new impulse is one (unmatched
- *   within SYNTH_EXTRA_TOL, or a repeat pair's).
+ *   within SYNTH_EXTRA_TOL, or a repeat pair's); a match resolving one
+ *   later (rt_preview_event.resolved) is scored as any match, and counted
+ *   apart too.
  * Cost: one rt_correspond plus one replay, O(N_ref * N_new). */
 #ifndef RT_TESTS_SYNTH_PREVIEW_H
 #define RT_TESTS_SYNTH_PREVIEW_H
@@ -62,6 +64,9 @@ struct synth_preview_score {
 	size_t	n_ambiguous;	/* ambiguous events */
 	size_t	n_ambiguous_pair;	/* ... offering a final pair */
 	size_t	n_ambiguous_extra;	/* ... on a final extra */
+	size_t	n_resolved;	/* preview matches resolving an ambiguous
+				 * event (in n_preview) */
+	size_t	n_resolved_agree;	/* ... agreeing */
 	size_t	samples;	/* pushed */
 	double	push_s;		/* CPU time in push and finish */
 	double	*lat;		/* latencies of found pairs, s; malloc'd */

@@ -1,7 +1,8 @@
 /* test_preview.c: the live match preview (core/preview.h): a take against
  * itself matches every reference impulse at its own index; a delayed copy
  * gives ahead_s = -delay; an extra impulse is reported unmatched; a gesture
- * matching only at a large pace change is ambiguous; a short lead-in is
+ * matching only at a large pace change is ambiguous, and matched after
+ * all when the next gesture is explained only by it; a short lead-in is
  * not taken for the tempo; refused samples change nothing;
  * nothing is allocated per sample; ΔE equals the naive recomputation with
  * the cell (or its 3x3 square) blocked. */
@@ -93,6 +94,24 @@ static rt_preview *make(const double *ref, size_t n,
 	rt_params_default(&p);
 	assert_int_equal(rt_preview_new(&s, &p, pp, &pv), 0);
 	return pv;
+}
+
+/* two_takes, the new take previewed against the reference into *r. */
+static void preview_takes(const size_t *at_ref, const size_t *at_new,
+			  size_t k, unsigned seed, struct run *r)
+{
+	static double ref[N], new_[N];
+	rt_preview *pv;
+
+	two_takes(ref, new_, at_ref, at_new, k, seed);
+	pv = make(ref, N, NULL);
+	replay(pv, new_, N, r);
+	rt_preview_free(pv);
+}
+
+static int dist_le(size_t a, size_t b, size_t d)
+{
+	return (a > b ? a - b : b - a) <= d;
 }
 
 static size_t matches(const struct run *r)
@@ -223,23 +242,18 @@ static void short_lead_in_is_no_tempo(void **state)
 {
 	(void)state;
 	static const size_t at[] = { 80, 200, 300, 420, 520 };
-	static double ref[N], new_[N];
 	static struct run r;
 	const size_t lead = 65;
 	size_t at_new[5];
-	rt_preview *pv;
 
 	for (size_t i = 0; i < 5; i++)
 		at_new[i] = at[i] - lead;
-	two_takes(ref, new_, at, at_new, 5, 26);
-	pv = make(ref, N, NULL);
-	replay(pv, new_, N, &r);
+	preview_takes(at, at_new, 5, 26, &r);
 	for (size_t i = 0; i < r.n; i++) {
 		assert_int_equal(r.ev[i].kind, RT_PREVIEW_MATCH);
 		assert_int_equal(r.ev[i].ref_index, r.ev[i].new_index + lead);
 	}
 	assert_int_equal(matches(&r), 5);
-	rt_preview_free(pv);
 }
 
 /* The new take's third gesture comes 2.5x sooner than the reference's
@@ -252,14 +266,10 @@ static void pace_change_is_ambiguous(void **state)
 	(void)state;
 	static const size_t at_ref[] = { 100, 220, 340 };
 	static const size_t at_new[] = { 100, 220, 268 };
-	static double ref[N], new_[N];
 	static struct run r;
 	size_t amb = 0;
-	rt_preview *pv;
 
-	two_takes(ref, new_, at_ref, at_new, 3, 28);
-	pv = make(ref, N, NULL);
-	replay(pv, new_, N, &r);
+	preview_takes(at_ref, at_new, 3, 28, &r);
 	for (size_t i = 0; i < r.n; i++) {
 		const struct rt_preview_event *e = &r.ev[i];
 
@@ -277,7 +287,47 @@ static void pace_change_is_ambiguous(void **state)
 	}
 	assert_int_equal(matches(&r), 2);
 	assert_int_equal(amb, 1);
-	rt_preview_free(pv);
+}
+
+/* As above, and the fourth gesture comes back to the reference's pace
+ * (142 samples after the third, 120 in the reference): read as an extra,
+ * the third would leave reference impulse 340 unplayed, the fourth matched
+ * past it; read as the pace change, both match. The third is matched
+ * after all when the fourth settles (resolved, sent just before the
+ * fourth's match, later than the suppression window), and the preview
+ * goes on from it. */
+static void ambiguous_settled_by_next_gesture(void **state)
+{
+	(void)state;
+	static const size_t at_ref[] = { 100, 220, 340, 460 };
+	static const size_t at_new[] = { 100, 220, 268, 410 };
+	static struct run r;
+	size_t m = 0, amb = 0;
+
+	preview_takes(at_ref, at_new, 4, 28, &r);
+	for (size_t i = 0; i < r.n; i++) {
+		const struct rt_preview_event *e = &r.ev[i];
+
+		if (e->kind == RT_PREVIEW_AMBIGUOUS) {
+			amb++;
+			assert_int_equal(m, 2);
+			assert_false(e->resolved);
+			continue;
+		}
+		assert_int_equal(e->kind, RT_PREVIEW_MATCH);
+		assert_true(m < 4);
+		assert_true(dist_le(e->ref_index, at_ref[m], 1));
+		assert_true(dist_le(e->new_index, at_new[m], 1));
+		assert_int_equal(e->resolved, m == 2);
+		if (m == 2) {
+			assert_true(isnan(e->tempo_change));
+			assert_true(e->emitted_at >= at_new[3] + 15);
+			assert_int_equal(r.ev[i + 1].emitted_at, e->emitted_at);
+		}
+		m++;
+	}
+	assert_int_equal(m, 4);
+	assert_int_equal(amb, 1);
 }
 
 static void garbage_is_refused_without_harm(void **state)
@@ -464,6 +514,7 @@ int main(void)
 		cmocka_unit_test(delayed_copy_runs_behind_by_the_delay),
 		cmocka_unit_test(extra_impulse_is_unmatched),
 		cmocka_unit_test(pace_change_is_ambiguous),
+		cmocka_unit_test(ambiguous_settled_by_next_gesture),
 		cmocka_unit_test(faint_left_out_impulse_is_passed_over),
 		cmocka_unit_test(short_lead_in_is_no_tempo),
 		cmocka_unit_test(garbage_is_refused_without_harm),

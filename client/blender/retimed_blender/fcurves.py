@@ -319,14 +319,25 @@ def clear_markers(scene, prop=PROP_MARKERS):
 
 # The live preview's markers (recording.py) are named rtp1, rtp2, ... for
 # matches, rtp?1, ... for gestures without a reference counterpart and
-# rtp~1, ... for ambiguous ones (an extra, or a pace change), and
-# remembered apart from the retime's, so that neither clears the other.
+# rtp~1, ... for ambiguous ones (an extra, or a pace change; one the next
+# gesture settles as a pace change becomes a match), and remembered apart
+# from the retime's, so that neither clears the other.
 
 def add_preview_marker(scene, name, frame):
     """TimelineMarkers.new(name, frame=int): the same call in 3.4, 4.2,
     4.5 and 5.x (checked against each version's API docs; run on 3.4)."""
     scene.timeline_markers.new(name, frame=int(round(frame)))
     scene[PROP_PREVIEW_MARKERS] = list(scene.get(PROP_PREVIEW_MARKERS, [])) + [name]
+
+
+def remove_preview_marker(scene, name):
+    """TimelineMarkers.remove(marker): the same call in 3.4, 4.2, 4.5 and
+    5.x (checked against each version's API docs; run on 3.4)."""
+    for mk in list(scene.timeline_markers):
+        if mk.name == name:
+            scene.timeline_markers.remove(mk)
+    scene[PROP_PREVIEW_MARKERS] = [n for n in scene.get(PROP_PREVIEW_MARKERS, [])
+                                   if n != name]
 
 
 def clear_preview_markers(scene):

@@ -35,7 +35,9 @@ mapping) and a line of the Record panel ("3 of 5 gestures"), each
 ``event.match_unmatched`` a marker rtp?N and a "no reference counterpart"
 line, each ``event.match_ambiguous`` (a gesture that matches a reference
 impulse only if the pace changed that much: a retiming, or an extra) a
-marker rtp~N and a line saying both readings. The preview is a hint: when the take is saved its markers go and a
+marker rtp~N and a line saying both readings; an ``event.match`` marked
+``resolved`` (the next gesture settled it as a pace change) replaces that
+marker and line with a match's. The preview is a hint: when the take is saved its markers go and a
 ``correspond`` on the whole takes replaces its count (the retime's own
 markers come with the retime, as before). The preview's column is the
 one a retime would use when that is already known (a single ROI and a
@@ -285,7 +287,9 @@ class Preview:
         self.ref_impulses = 0          # 0: not known
         self.matches = []              # (new frame, event params)
         self.unmatched = []            # (new frame, event params)
-        self.ambiguous = []            # (new frame, event params)
+        self.ambiguous = []            # (new frame, event params), unresolved
+        self._ambiguous_markers = {}   # new_index: its marker's name
+        self._ambiguous_sent = 0
         self.stopped = ""              # why it stopped early ("" = it did not)
         self.final = None              # (pairs, unmatched) of correspond
         self.final_pairs = []          # its pairs
@@ -299,6 +303,8 @@ class Preview:
             self.ref_impulses = int(p["ref_impulses"])
         if method == "event.match":
             f = self.frame(p)
+            if p.get("resolved"):
+                self._resolve(scene, p.get("new_index"))
             self.matches.append((f, p))
             fcurves.add_preview_marker(scene, "rtp%d" % len(self.matches), f)
         elif method == "event.match_unmatched":
@@ -308,11 +314,23 @@ class Preview:
         elif method == "event.match_ambiguous":
             f = self.frame(p)
             self.ambiguous.append((f, p))
-            fcurves.add_preview_marker(scene, "rtp~%d" % len(self.ambiguous), f)
+            self._ambiguous_sent += 1
+            name = "rtp~%d" % self._ambiguous_sent
+            self._ambiguous_markers[p.get("new_index")] = name
+            fcurves.add_preview_marker(scene, name, f)
         elif method == "event.match_stopped" and p.get("reason") != "ended":
             self.stopped = p.get("message") or p.get("reason") or "stopped"
             print("retimed: the live match preview stopped: %s (the take records on)"
                   % self.stopped)
+
+    def _resolve(self, scene, new_index):
+        """The ambiguous gesture at new_index is a match after all: its
+        marker and line go (the match's come instead)."""
+        self.ambiguous = [(f, q) for f, q in self.ambiguous
+                          if q.get("new_index") != new_index]
+        name = self._ambiguous_markers.pop(new_index, None)
+        if name:
+            fcurves.remove_preview_marker(scene, name)
 
     def count_text(self):
         """ "3 of 5 gestures matched", or "3 gestures matched" when the

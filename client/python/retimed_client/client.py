@@ -602,7 +602,8 @@ class Client:
         preview_ref: a take id to match the new take against while it
         records (the live match preview: subscribe to "match" for its
         event.match / event.match_unmatched / event.match_ambiguous /
-        event.match_stopped);
+        event.match_stopped; an event.match with "resolved" true matches
+        a gesture sent ambiguous before);
         preview_column (default "s") and preview_params as correspond's
         column and params. With it the TakeMeta returned carries the
         result's "preview" too ({ref, column, ref_impulses})."""
