@@ -83,6 +83,9 @@ struct rt_preview {
 	int		amb;		/* an ambiguous gesture waits in amb_ev */
 	struct state	amb_st;		/* ... the state had it matched */
 	struct rt_preview_event amb_ev;
+	int		tie;		/* the next one's match waits in tie_ev */
+	struct rt_preview_event tie_ev;	/* ... read as an extra */
+	struct rt_preview_event tie_alt_ev; /* ... read as a pace change */
 	int		finished;
 	size_t		max_ev;
 	size_t		mem;
@@ -218,11 +221,11 @@ int rt_preview_new(const struct rt_series *ref, const struct rt_params *p,
 	pv->L = 3 * pv->w + 8;
 	pv->nbr = pv->w + 2 * RR + 4;
 	pv->st.last_ref = SIZE_MAX;
-	/* One event per candidate row (they lie over w apart), a held
-	 * match sent with the next one, and an ambiguous one resolved by
-	 * it. */
+	/* One event per candidate row (they lie over w apart), and the
+	 * decisions that waited, one of each at a time: a held match, an
+	 * ambiguous one resolved, a tie's match. */
 	pv->max_ev = rows_per_push(pv);
-	pv->max_ev = (pv->max_ev > pv->w + 1 ? pv->max_ev : pv->w + 1) + 2;
+	pv->max_ev = (pv->max_ev > pv->w + 1 ? pv->max_ev : pv->w + 1) + 3;
 
 	pv->a = track(pv, pv->n, sizeof(double));
 	pv->F = track(pv, pv->L * pv->W, sizeof(double));
@@ -1191,12 +1194,18 @@ static int judge_one(rt_preview *pv, size_t yc, struct rt_preview_event *ev)
 	return 1;
 }
 
+/* A decision sent after its candidate settled: now. */
+static void late(const rt_preview *pv, struct rt_preview_event *ev)
+{
+	ev->emitted_at = pv->rows - 1;
+	ev->emitted_t_s = pv->t_first + (double)(pv->rows - 1) / pv->rate;
+}
+
 /* The held match, sent now. */
 static void release(rt_preview *pv, struct rt_preview_event *ev)
 {
 	*ev = pv->held_ev;
-	ev->emitted_at = pv->rows - 1;
-	ev->emitted_t_s = pv->t_first + (double)(pv->rows - 1) / pv->rate;
+	late(pv, ev);
 	pv->held = 0;
 }
 
@@ -1257,8 +1266,7 @@ static void resolved(const rt_preview *pv, struct rt_preview_event *ev)
 	ev->kind = RT_PREVIEW_MATCH;
 	ev->tempo_change = NAN;
 	ev->resolved = 1;
-	ev->emitted_at = pv->rows - 1;
-	ev->emitted_t_s = pv->t_first + (double)(pv->rows - 1) / pv->rate;
+	late(pv, ev);
 }
 
 /* Whether the pace-change reading of the ambiguous gesture explains
@@ -1283,45 +1291,112 @@ static int pace_explains(const rt_preview *pv, const struct rt_preview_event *ev
 		       pv->pp.resolve_conf;
 }
 
-/* Judges candidate row yc (judge_held): 0-3 events into ev. After an
- * ambiguous gesture the preview goes on from the last match (the extra
- * reading), but the next candidate that settles is judged under both
- * readings: when the pace change explains it better (pace_explains),
- * the ambiguous gesture is matched after all (resolved, sent before the
- * candidate's event, which is then the pace-change reading's) and the
- * preview goes on from there. Either way the ambiguity ends with that
- * candidate; a weak match held ends it too. make accuracy: real pairs
- * 12 -> 15 of 21 found, contradictions 2 -> 2; seeds 1-50 8 more found,
- * contradictions 216 -> 216; held-out seeds 51-100 1 more found,
- * contradictions 203 -> 207 (without resolve_conf on the failing case:
- * 4 and 5 more found, 5 and 6 more contradictions). */
+/* Candidate yc judged under another reading (state *st): 1 and *ev,
+ * *st_after when it is a match there. */
+static int reading(rt_preview *pv, size_t yc, const struct state *st,
+		   struct rt_preview_event *ev, struct state *st_after)
+{
+	struct state now = pv->st;
+	int n;
+
+	pv->st = *st;
+	n = judge_one(pv, yc, ev);
+	*st_after = pv->st;
+	pv->st = now;
+	return n == 1 && ev->kind == RT_PREVIEW_MATCH;
+}
+
+/* The candidate after an ambiguous gesture: judged under both readings
+ * (judge_held for the extra one, the state the preview holds). When the
+ * pace change explains it better (pace_explains), the ambiguous gesture
+ * is matched after all (resolved, sent before the candidate's event,
+ * which is then the pace-change reading's) and the preview goes on from
+ * there (make accuracy: real pairs 12 -> 15 of 21 found, contradictions
+ * 2 -> 2; seeds 1-50 8 more found, contradictions 216 -> 216; held-out
+ * seeds 51-100 1 more found, contradictions 203 -> 207; without
+ * resolve_conf on the failing case 4 and 5 more found, 5 and 6 more
+ * contradictions). When both readings match it, the extra reading to the
+ * offered reference impulse and the pace change to a later one (a tie),
+ * its match waits for the next candidate (judge_tie) or the take's end
+ * (real pairs 15 -> 17 found, contradictions 2 -> 1; seeds 1-50 and
+ * 51-100: found the same and 1 more, contradictions 1 more and the
+ * same). Either way the ambiguity ends with that candidate; a weak match
+ * held ends it too. */
+static int judge_amb(rt_preview *pv, size_t yc, struct rt_preview_event *ev)
+{
+	struct state alt_st;
+	struct rt_preview_event alt;
+	int na = reading(pv, yc, &pv->amb_st, &alt, &alt_st);
+	int n = judge_held(pv, yc, ev);
+
+	if (n == 0 && !pv->held && !na)
+		return 0;	/* nothing settled: still ambiguous */
+	pv->amb = 0;
+	if (!na || pv->held)
+		return n;
+	if (pace_explains(pv, ev, n, &alt)) {
+		resolved(pv, ev);
+		ev[1] = alt;
+		pv->st = alt_st;
+		return 2;
+	}
+	if (n == 1 && ev[0].kind == RT_PREVIEW_MATCH &&
+	    dist(ev[0].ref_index, pv->amb_ev.ref_index) <= pv->ri &&
+	    alt.ref_index > pv->amb_ev.ref_index + pv->ri) {
+		pv->tie = 1;
+		pv->tie_ev = ev[0];
+		pv->tie_alt_ev = alt;
+		return 0;
+	}
+	return n;
+}
+
+/* The candidate after a tie (judge_amb): the take goes on, and the
+ * extra reading stands: its match is sent, then this candidate's events.
+ * (Taking the pace change instead when only that reading matched this
+ * candidate too added 11 contradictions on either seed set of make
+ * accuracy.) At the take's end the tie goes to the pace change
+ * (tie_at_end). */
+static int judge_tie(rt_preview *pv, size_t yc, struct rt_preview_event *ev)
+{
+	int n = judge_held(pv, yc, ev + 1);
+
+	if (n == 0 && !pv->held)
+		return 0;	/* nothing settled: the tie waits on */
+	pv->tie = 0;
+	ev[0] = pv->tie_ev;
+	late(pv, &ev[0]);
+	return 1 + n;
+}
+
+/* A tie when the take ended: read as an extra, the ambiguous gesture
+ * would leave the reference impulse the pace change matched the next
+ * one to unplayed too, two gestures unexplained against none. The pace
+ * change wins: the ambiguous gesture resolved, then the next one's match
+ * as it reads it. */
+static int tie_at_end(rt_preview *pv, struct rt_preview_event *ev)
+{
+	resolved(pv, ev);
+	ev[1] = pv->tie_alt_ev;
+	late(pv, &ev[1]);
+	pv->tie = 0;
+	return 2;
+}
+
+/* Judges candidate row yc: 0-3 events into ev (judge_held, judge_amb
+ * after an ambiguous gesture, judge_tie after a tie). */
 static int judge(rt_preview *pv, size_t yc, struct rt_preview_event *ev)
 {
-	struct state now, alt_st;
-	struct rt_preview_event alt;
-	int n, na;
+	int n;
 
 	if (yc == 0 || yc >= pv->rows - 1 || !is_candidate(pv, yc))
 		return 0;
-	if (!pv->amb || pv->held) {
+	if (pv->tie)
+		n = judge_tie(pv, yc, ev);
+	else if (pv->amb && !pv->held)
+		n = judge_amb(pv, yc, ev);
+	else
 		n = judge_held(pv, yc, ev);
-	} else {
-		now = pv->st;
-		pv->st = pv->amb_st;
-		na = judge_one(pv, yc, &alt);
-		alt_st = pv->st;
-		pv->st = now;
-		n = judge_held(pv, yc, ev);
-		if (n == 0 && !pv->held && !na)
-			return 0;	/* nothing settled: still ambiguous */
-		pv->amb = 0;
-		if (na && !pv->held && pace_explains(pv, ev, n, &alt)) {
-			resolved(pv, ev);
-			ev[1] = alt;
-			pv->st = alt_st;
-			return 2;
-		}
-	}
 	for (int i = 0; i < n; i++)
 		if (ev[i].kind == RT_PREVIEW_AMBIGUOUS)
 			note_ambiguous(pv, &ev[i]);
@@ -1398,6 +1473,8 @@ int rt_preview_finish(rt_preview *pv, struct rt_preview_event *ev,
 	pv->finished = 1;
 	for (size_t yc = pv->next_judge; yc + 1 < pv->rows; yc++)
 		n_ev += (size_t)judge(pv, yc, ev + n_ev);
+	if (pv->tie)
+		n_ev += (size_t)tie_at_end(pv, ev + n_ev);
 	if (pv->held)
 		release(pv, ev + n_ev++);
 	pv->next_judge = pv->rows;

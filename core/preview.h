@@ -55,7 +55,11 @@
  * reading then over resolve_conf), and read as the pace change it
  * matches, the ambiguous gesture is matched after all (a MATCH with
  * resolved, sent before that candidate's) and the preview goes on from
- * the pace-change reading.
+ * the pace-change reading. When both readings match it (the extra one to
+ * the offered impulse, the pace change to a later one), its match waits:
+ * the extra reading's is sent when the next candidate settles; when the
+ * take ends first (rt_preview_finish), the pace change wins, the
+ * ambiguous gesture resolved.
  * A weak match (ΔE under hold_rel delta_e_min: confidence under 0.26)
  * waits for the next candidate: a stronger match of that one to the same
  * reference impulse, judged as if the weak one had not been made,
@@ -143,7 +147,7 @@ struct rt_preview_event {
 				 * reference delayed by d gives -d */
 	int	resolved;	/* MATCH: of a gesture sent AMBIGUOUS
 				 * before (same new_index), settled by the
-				 * next one */
+				 * next one or the take's end */
 	size_t	emitted_at;	/* new-take sample fed when it settled */
 	double	emitted_t_s;	/* ... and its time */
 };

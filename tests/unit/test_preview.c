@@ -2,7 +2,8 @@
  * itself matches every reference impulse at its own index; a delayed copy
  * gives ahead_s = -delay; an extra impulse is reported unmatched; a gesture
  * matching only at a large pace change is ambiguous, and matched after
- * all when the next gesture is explained only by it; a short lead-in is
+ * all when the next gesture is explained only by it, or when the take
+ * ends after a next one that both readings match; a short lead-in is
  * not taken for the tempo; refused samples change nothing;
  * nothing is allocated per sample; ΔE equals the naive recomputation with
  * the cell (or its 3x3 square) blocked. */
@@ -330,6 +331,42 @@ static void ambiguous_settled_by_next_gesture(void **state)
 	assert_int_equal(amb, 1);
 }
 
+/* After the ambiguous third gesture the fourth matches under both
+ * readings: reference impulse 340 read as an extra, 460 read as the pace
+ * change (a tie). Its match waits. When the take ends there, the pace
+ * change wins (the extra reading would leave 460 unplayed too): the third
+ * resolved, then the fourth at 460, both sent at the end. When a fifth
+ * gesture comes, the extra reading stands: the fourth at 340, sent when
+ * the fifth settles. */
+static void tie_waits_for_the_take_end(void **state)
+{
+	(void)state;
+	static const size_t at_ref[] = { 100, 220, 340, 460, 560 };
+	static const size_t at_new[] = { 100, 220, 268, 380, 480 };
+	static struct run r;
+	const struct rt_preview_event *e;
+
+	preview_takes(at_ref, at_new, 4, 28, &r);
+	assert_int_equal(r.n, 5);
+	assert_int_equal(r.ev[2].kind, RT_PREVIEW_AMBIGUOUS);
+	for (size_t i = 3; i < 5; i++) {
+		e = &r.ev[i];
+		assert_int_equal(e->kind, RT_PREVIEW_MATCH);
+		assert_int_equal(e->resolved, i == 3);
+		assert_true(dist_le(e->ref_index, at_ref[i - 1], 1));
+		assert_true(dist_le(e->new_index, at_new[i - 1], 1));
+		assert_int_equal(e->emitted_at, N - 1);
+	}
+	preview_takes(at_ref, at_new, 5, 28, &r);
+	assert_true(r.n >= 4);
+	e = &r.ev[3];
+	assert_int_equal(e->kind, RT_PREVIEW_MATCH);
+	assert_false(e->resolved);
+	assert_true(dist_le(e->new_index, at_new[3], 1));
+	assert_true(dist_le(e->ref_index, at_ref[2], 1));
+	assert_true(e->emitted_at >= at_new[4] + 15);
+}
+
 static void garbage_is_refused_without_harm(void **state)
 {
 	(void)state;
@@ -515,6 +552,7 @@ int main(void)
 		cmocka_unit_test(extra_impulse_is_unmatched),
 		cmocka_unit_test(pace_change_is_ambiguous),
 		cmocka_unit_test(ambiguous_settled_by_next_gesture),
+		cmocka_unit_test(tie_waits_for_the_take_end),
 		cmocka_unit_test(faint_left_out_impulse_is_passed_over),
 		cmocka_unit_test(short_lead_in_is_no_tempo),
 		cmocka_unit_test(garbage_is_refused_without_harm),
