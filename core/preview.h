@@ -176,8 +176,9 @@ size_t rt_preview_max_events(const rt_preview *pv);
 int rt_preview_push(rt_preview *pv, double t_s, const double *v,
 		    size_t n_v, struct rt_preview_event *ev, size_t cap);
 
-/* The take ended: settles the candidates whose window the end cut short.
- * Returns the count written; pushing afterwards is -EINVAL. */
+/* The take ended: settles the candidates whose window the end cut short,
+ * and the decisions still waiting (a tie, then a held match). Returns the
+ * count written; pushing afterwards is -EINVAL. */
 int rt_preview_finish(rt_preview *pv, struct rt_preview_event *ev,
 		      size_t cap);
 
