@@ -151,7 +151,8 @@ static int check_params(const struct rt_series *ref, const struct rt_params *p,
 	    !(pp->max_sigmas > 0) || !(pp->anchor_rel >= 0) ||
 	    !(pp->anchor_skip >= 0) || !(pp->anchor_max_prior >= 0) ||
 	    !(pp->first_tempo_weight >= 0) || !(pp->hold_rel >= 0) ||
-	    !isfinite(pp->hold_rel) || p->suppress_s * ref->rate_hz > 1e5 ||
+	    !isfinite(pp->hold_rel) || !(pp->resolve_conf >= 0) ||
+	    !(pp->resolve_conf <= 1) || p->suppress_s * ref->rate_hz > 1e5 ||
 	    pp->max_gap_s * ref->rate_hz > 1e6 || ref->n > UINT32_MAX)
 		return -EINVAL;
 	for (size_t i = 0; i < ref->n; i++)
@@ -221,11 +222,13 @@ int rt_preview_new(const struct rt_series *ref, const struct rt_params *p,
 	pv->L = 3 * pv->w + 8;
 	pv->nbr = pv->w + 2 * RR + 4;
 	pv->st.last_ref = SIZE_MAX;
-	/* One event per candidate row (they lie over w apart), and the
-	 * decisions that waited, one of each at a time: a held match, an
-	 * ambiguous one resolved, a tie's match. */
+	/* A judged candidate writes at most two events (a decision that
+	 * waited: a held match, a resolved ambiguous one or a tie's match;
+	 * then its own or the pace reading's), and candidates lie over w
+	 * rows apart: R rows give at most 2 ceil(R / (w + 1)) <= R + 1. The
+	 * end adds a tie's two to a candidate that wrote none. */
 	pv->max_ev = rows_per_push(pv);
-	pv->max_ev = (pv->max_ev > pv->w + 1 ? pv->max_ev : pv->w + 1) + 3;
+	pv->max_ev = (pv->max_ev > pv->w + 1 ? pv->max_ev : pv->w + 1) + 1;
 
 	pv->a = track(pv, pv->n, sizeof(double));
 	pv->F = track(pv, pv->L * pv->W, sizeof(double));
@@ -705,7 +708,6 @@ static int is_candidate(const rt_preview *pv, size_t yc)
 {
 	size_t last = pv->rows - 1, w = pv->w;
 	double h = fabs(z_at(pv, yc));
-
 
 	if (!(h >= pv->pp.cand_z))
 		return 0;
@@ -1276,7 +1278,9 @@ static void resolved(const rt_preview *pv, struct rt_preview_event *ev)
  * too, passing over the offered one (that reading then needs a skipped
  * reference gesture as well as an extra one), or has no match (two
  * gestures unexplained; both matches then clear resolve_conf, as a
- * coincidence of weak ones proves little). */
+ * coincidence of weak ones proves little). A weak alt match (under
+ * hold_rel delta_e_min) never does: the extra reading holds such a one
+ * (make accuracy has no such case). */
 static int pace_explains(const rt_preview *pv, const struct rt_preview_event *ev,
 			 int n, const struct rt_preview_event *alt)
 {
@@ -1284,6 +1288,8 @@ static int pace_explains(const rt_preview *pv, const struct rt_preview_event *ev
 
 	if (alt->kind != RT_PREVIEW_MATCH || alt->ref_index <= x + pv->ri)
 		return 0;
+	if (alt->delta_e < pv->pp.hold_rel * pv->p.delta_e_min)
+		return 0;	/* weak: the extra reading would hold it */
 	if (n == 1 && ev[0].kind == RT_PREVIEW_MATCH)
 		return dist(ev[0].ref_index, alt->ref_index) <= pv->ri;
 	return (n == 0 || ev[0].kind == RT_PREVIEW_UNMATCHED) &&
@@ -1383,7 +1389,7 @@ static int tie_at_end(rt_preview *pv, struct rt_preview_event *ev)
 	return 2;
 }
 
-/* Judges candidate row yc: 0-3 events into ev (judge_held, judge_amb
+/* Judges candidate row yc: 0-2 events into ev (judge_held, judge_amb
  * after an ambiguous gesture, judge_tie after a tie). */
 static int judge(rt_preview *pv, size_t yc, struct rt_preview_event *ev)
 {

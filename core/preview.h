@@ -77,8 +77,9 @@
  *
  * Costs: per pushed sample O(W) time, W = min(N_ref, 2 band_s rate + 1);
  * per settled candidate O((w + 8) W) more for each of <= 4 ends (B over
- * its rows, ΔE, detours), twice for the one after an ambiguous one; memory (4 w + 18) W doubles + O(N_ref) + 8 KiB
- * (the noise histogram), all allocated by rt_preview_new
+ * its rows, ΔE, detours), twice for the one after an ambiguous one;
+ * memory (4 w + 18) W doubles + O(N_ref) + 8 KiB (the noise histogram),
+ * all allocated by rt_preview_new
  * (rt_preview_memory says how much): nothing allocated afterwards. */
 #ifndef RT_CORE_PREVIEW_H
 #define RT_CORE_PREVIEW_H
@@ -115,7 +116,8 @@ struct rt_preview_params {
 	double	resolve_conf;	/* an ambiguous gesture matched when the
 				 * next one fails unless read as a pace
 				 * change: both matches' confidence at least
-				 * this, 0.5 (preview.c judge) */
+				 * this, 0.5 (preview.c pace_explains);
+				 * 0 to 1 */
 };
 
 void rt_preview_params_default(struct rt_preview_params *pp);
@@ -177,7 +179,8 @@ int rt_preview_push(rt_preview *pv, double t_s, const double *v,
 		    size_t n_v, struct rt_preview_event *ev, size_t cap);
 
 /* The take ended: settles the candidates whose window the end cut short,
- * and the decisions still waiting (a tie, then a held match). Returns the
+ * and the decisions still waiting (a tie, then a held match; an
+ * ambiguous gesture no later one settled stays ambiguous). Returns the
  * count written; pushing afterwards is -EINVAL. */
 int rt_preview_finish(rt_preview *pv, struct rt_preview_event *ev,
 		      size_t cap);
