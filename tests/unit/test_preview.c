@@ -526,6 +526,7 @@ static void refuses_bad_creation(void **state)
 	double v[4] = { 0, 1, NAN, 0 };
 	struct rt_series s = { .rate_hz = RATE, .v = v, .n = 1 };
 	struct rt_params p;
+	struct rt_preview_params pp;
 	rt_preview *pv = NULL;
 	size_t x;
 	double a;
@@ -538,6 +539,14 @@ static void refuses_bad_creation(void **state)
 	s.rate_hz = 0;
 	assert_int_equal(rt_preview_new(&s, &p, NULL, &pv), -EINVAL);
 	s.rate_hz = RATE;
+	rt_preview_params_default(&pp);
+	pp.resolve_conf = NAN;
+	assert_int_equal(rt_preview_new(&s, &p, &pp, &pv), -EINVAL);
+	pp.resolve_conf = 1.5;
+	assert_int_equal(rt_preview_new(&s, &p, &pp, &pv), -EINVAL);
+	pp.hold_rel = INFINITY;
+	pp.resolve_conf = 0.5;
+	assert_int_equal(rt_preview_new(&s, &p, &pp, &pv), -EINVAL);
 	assert_int_equal(rt_preview_new(&s, &p, NULL, &pv), 0);
 	assert_int_equal(rt_preview_position(pv, &x, &a), -EAGAIN);
 	rt_preview_free(pv);
