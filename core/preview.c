@@ -37,6 +37,22 @@ struct state {
 	size_t	last_ref;	/* of the last match, SIZE_MAX none */
 };
 
+/* READ_EXTRA: an ambiguous gesture read as an extra (the state the
+ * preview holds); READ_PACE: as a pace change. */
+enum { READ_EXTRA, READ_PACE };
+
+/* A tie (preview.c judge_amb): the candidate after an ambiguous one
+ * matched under both readings; its match, and when the candidate after
+ * it matched under neither, that one's events, wait. */
+struct tie {
+	int	on;
+	int	second;		/* the second candidate waits too */
+	struct rt_preview_event ev[2];	/* the first's match, per reading */
+	struct rt_preview_event next[2]; /* the second's event, per reading */
+	int	n_next[2];	/* ... 0 or 1 */
+	struct state pace;	/* the pace reading's state */
+};
+
 struct rt_preview {
 	struct rt_params	p;
 	struct rt_preview_params pp;
@@ -83,9 +99,7 @@ struct rt_preview {
 	int		amb;		/* an ambiguous gesture waits in amb_ev */
 	struct state	amb_st;		/* ... the state had it matched */
 	struct rt_preview_event amb_ev;
-	int		tie;		/* the next one's match waits in tie_ev */
-	struct rt_preview_event tie_ev;	/* ... read as an extra */
-	struct rt_preview_event tie_alt_ev; /* ... read as a pace change */
+	struct tie	tie;
 	int		finished;
 	size_t		max_ev;
 	size_t		mem;
@@ -222,13 +236,14 @@ int rt_preview_new(const struct rt_series *ref, const struct rt_params *p,
 	pv->L = 3 * pv->w + 8;
 	pv->nbr = pv->w + 2 * RR + 4;
 	pv->st.last_ref = SIZE_MAX;
-	/* A judged candidate writes at most two events (a decision that
-	 * waited: a held match, a resolved ambiguous one or a tie's match;
-	 * then its own or the pace reading's), and candidates lie over w
-	 * rows apart: R rows give at most 2 ceil(R / (w + 1)) <= R + 1. The
-	 * end adds a tie's two to a candidate that wrote none. */
+	/* Candidates lie over w rows apart and write two events each at
+	 * most, counting the decisions that waited for them (a held match,
+	 * a resolved ambiguous one, a tie's), which the candidates they
+	 * waited for did not write: R rows give at most 2 ceil(R / (w + 1))
+	 * <= R + 1, and up to 2 more that waited from earlier pushes (a
+	 * tie's two candidates). The end writes a tie's 3. */
 	pv->max_ev = rows_per_push(pv);
-	pv->max_ev = (pv->max_ev > pv->w + 1 ? pv->max_ev : pv->w + 1) + 1;
+	pv->max_ev = (pv->max_ev > pv->w + 1 ? pv->max_ev : pv->w + 1) + 3;
 
 	pv->a = track(pv, pv->n, sizeof(double));
 	pv->F = track(pv, pv->L * pv->W, sizeof(double));
@@ -1297,8 +1312,8 @@ static int pace_explains(const rt_preview *pv, const struct rt_preview_event *ev
 		       pv->pp.resolve_conf;
 }
 
-/* Candidate yc judged under another reading (state *st): 1 and *ev,
- * *st_after when it is a match there. */
+/* Candidate yc judged under another reading (state *st): judge_one's
+ * count and *ev, the state after it in *st_after. */
 static int reading(rt_preview *pv, size_t yc, const struct state *st,
 		   struct rt_preview_event *ev, struct state *st_after)
 {
@@ -1309,6 +1324,11 @@ static int reading(rt_preview *pv, size_t yc, const struct state *st,
 	n = judge_one(pv, yc, ev);
 	*st_after = pv->st;
 	pv->st = now;
+	return n;
+}
+
+static int is_match(int n, const struct rt_preview_event *ev)
+{
 	return n == 1 && ev->kind == RT_PREVIEW_MATCH;
 }
 
@@ -1323,16 +1343,15 @@ static int reading(rt_preview *pv, size_t yc, const struct state *st,
  * resolve_conf on the failing case 4 and 5 more found, 5 and 6 more
  * contradictions). When both readings match it, the extra reading to the
  * offered reference impulse and the pace change to a later one (a tie),
- * its match waits for the next candidate (judge_tie) or the take's end
- * (real pairs 15 -> 17 found, contradictions 2 -> 1; seeds 1-50 and
- * 51-100: found the same and 1 more, contradictions 1 more and the
- * same). Either way the ambiguity ends with that candidate; a weak match
- * held ends it too. */
+ * its match waits (judge_tie; real pairs 15 -> 18 found, contradictions
+ * 2 -> 0; seeds 1-50 3 fewer found, 4 more contradictions, 51-100 1 more
+ * found, 1 more contradiction). Either way the ambiguity ends with that
+ * candidate; a weak match held ends it too. */
 static int judge_amb(rt_preview *pv, size_t yc, struct rt_preview_event *ev)
 {
 	struct state alt_st;
 	struct rt_preview_event alt;
-	int na = reading(pv, yc, &pv->amb_st, &alt, &alt_st);
+	int na = is_match(reading(pv, yc, &pv->amb_st, &alt, &alt_st), &alt);
 	int n = judge_held(pv, yc, ev);
 
 	if (n == 0 && !pv->held && !na)
@@ -1349,63 +1368,98 @@ static int judge_amb(rt_preview *pv, size_t yc, struct rt_preview_event *ev)
 	if (n == 1 && ev[0].kind == RT_PREVIEW_MATCH &&
 	    dist(ev[0].ref_index, pv->amb_ev.ref_index) <= pv->ri &&
 	    alt.ref_index > pv->amb_ev.ref_index + pv->ri) {
-		pv->tie = 1;
-		pv->tie_ev = ev[0];
-		pv->tie_alt_ev = alt;
+		pv->tie = (struct tie){ .on = 1, .ev = { ev[0], alt },
+					.pace = alt_st };
 		return 0;
 	}
 	return n;
 }
 
-/* The candidate after a tie (judge_amb): the take goes on, and the
- * extra reading stands: its match is sent, then this candidate's events.
- * (Taking the pace change instead when only that reading matched this
- * candidate too added 11 contradictions on either seed set of make
- * accuracy.) At the take's end the tie goes to the pace change
- * (tie_at_end). */
+/* The tie decided for reading r: into ev, its match of the tied
+ * candidate and the second candidate's event as that reading made them,
+ * after the ambiguous gesture resolved for the pace change (whose state
+ * the preview then holds). */
+static int tie_to(rt_preview *pv, int r, struct rt_preview_event *ev)
+{
+	struct tie *t = &pv->tie;
+	int k = 0;
+
+	if (r == READ_PACE) {
+		resolved(pv, &ev[k++]);
+		pv->st = t->pace;
+	}
+	ev[k] = t->ev[r];
+	late(pv, &ev[k++]);
+	if (t->second && t->n_next[r]) {
+		ev[k] = t->next[r];
+		late(pv, &ev[k++]);
+	}
+	t->on = 0;
+	return k;
+}
+
+/* A candidate while a tie waits (judge_amb), under both readings. When
+ * the extra reading matches it, that reading stands (the take goes on as
+ * it expects). When neither matches it, it waits too, once: the extra
+ * reading then leaves the ambiguous gesture and it unexplained, the pace
+ * change it alone (bouncing_ball_plus1_pretty's extra tap at its end);
+ * and when only the pace change matches the candidate after it, the
+ * pace change wins. Else the extra reading stands. (Taking the pace
+ * change as soon as only it matched the candidate after the tie added
+ * 11 contradictions on either seed set of make accuracy.) At the take's
+ * end a tie goes to the pace change (rt_preview_finish): read as an
+ * extra, the reference impulse the pace change matched would be left
+ * unplayed too. 0-4 events into ev. */
 static int judge_tie(rt_preview *pv, size_t yc, struct rt_preview_event *ev)
 {
-	int n = judge_held(pv, yc, ev + 1);
+	struct tie *t = &pv->tie;
+	struct state pace_st;
+	struct rt_preview_event pace, own;
+	int np = reading(pv, yc, &t->pace, &pace, &pace_st);
+	int n = judge_held(pv, yc, &own), k;
+	int em = pv->held || is_match(n, &own), pm = is_match(np, &pace);
 
-	if (n == 0 && !pv->held)
+	if (n == 0 && !pv->held && !np)
 		return 0;	/* nothing settled: the tie waits on */
-	pv->tie = 0;
-	ev[0] = pv->tie_ev;
-	late(pv, &ev[0]);
-	return 1 + n;
+	if (!em && !pm && !t->second) {
+		t->second = 1;
+		t->next[READ_EXTRA] = own;
+		t->n_next[READ_EXTRA] = n;
+		t->next[READ_PACE] = pace;
+		t->n_next[READ_PACE] = np;
+		t->pace = pace_st;
+		return 0;
+	}
+	if (t->second && pm && !em) {
+		k = tie_to(pv, READ_PACE, ev);
+		ev[k] = pace;
+		pv->st = pace_st;
+		return k + 1;
+	}
+	k = tie_to(pv, READ_EXTRA, ev);
+	if (n)
+		ev[k++] = own;
+	return k;
 }
 
-/* A tie when the take ended: read as an extra, the ambiguous gesture
- * would leave the reference impulse the pace change matched the next
- * one to unplayed too, two gestures unexplained against none. The pace
- * change wins: the ambiguous gesture resolved, then the next one's match
- * as it reads it. */
-static int tie_at_end(rt_preview *pv, struct rt_preview_event *ev)
-{
-	resolved(pv, ev);
-	ev[1] = pv->tie_alt_ev;
-	late(pv, &ev[1]);
-	pv->tie = 0;
-	return 2;
-}
-
-/* Judges candidate row yc: 0-2 events into ev (judge_held, judge_amb
- * after an ambiguous gesture, judge_tie after a tie). */
+/* Judges candidate row yc: its events and those that waited for it into
+ * ev (judge_held, judge_amb after an ambiguous gesture, judge_tie while
+ * a tie waits). Only this candidate's own ambiguity is taken up. */
 static int judge(rt_preview *pv, size_t yc, struct rt_preview_event *ev)
 {
 	int n;
 
 	if (yc == 0 || yc >= pv->rows - 1 || !is_candidate(pv, yc))
 		return 0;
-	if (pv->tie)
+	if (pv->tie.on)
 		n = judge_tie(pv, yc, ev);
 	else if (pv->amb && !pv->held)
 		n = judge_amb(pv, yc, ev);
 	else
 		n = judge_held(pv, yc, ev);
-	for (int i = 0; i < n; i++)
-		if (ev[i].kind == RT_PREVIEW_AMBIGUOUS)
-			note_ambiguous(pv, &ev[i]);
+	if (n > 0 && ev[n - 1].kind == RT_PREVIEW_AMBIGUOUS &&
+	    dist(ev[n - 1].new_index, yc) <= pv->ri)
+		note_ambiguous(pv, &ev[n - 1]);
 	return n;
 }
 
@@ -1479,8 +1533,8 @@ int rt_preview_finish(rt_preview *pv, struct rt_preview_event *ev,
 	pv->finished = 1;
 	for (size_t yc = pv->next_judge; yc + 1 < pv->rows; yc++)
 		n_ev += (size_t)judge(pv, yc, ev + n_ev);
-	if (pv->tie)
-		n_ev += (size_t)tie_at_end(pv, ev + n_ev);
+	if (pv->tie.on)
+		n_ev += (size_t)tie_to(pv, READ_PACE, ev + n_ev);
 	if (pv->held)
 		release(pv, ev + n_ev++);
 	pv->next_judge = pv->rows;

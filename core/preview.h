@@ -56,10 +56,12 @@
  * matches, the ambiguous gesture is matched after all (a MATCH with
  * resolved, sent before that candidate's) and the preview goes on from
  * the pace-change reading. When both readings match it (the extra one to
- * the offered impulse, the pace change to a later one), its match waits:
- * the extra reading's is sent when the next candidate settles; when the
- * take ends first (rt_preview_finish), the pace change wins, the
- * ambiguous gesture resolved.
+ * the offered impulse, the pace change to a later one: a tie), its match
+ * waits: the extra reading's is sent when the next candidate settles and
+ * that reading matches it; a next one neither matches waits too, once;
+ * when only the pace change matches the one after it, or the take ends
+ * first (rt_preview_finish), the pace change wins, the ambiguous gesture
+ * resolved, the waiting ones sent as it reads them.
  * A weak match (ΔE under hold_rel delta_e_min: confidence under 0.26)
  * waits for the next candidate: a stronger match of that one to the same
  * reference impulse, judged as if the weak one had not been made,

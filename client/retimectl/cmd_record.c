@@ -56,8 +56,8 @@ void ctl_help_record(void)
 	       "  ambiguous new 2.503 s: ref 2.253 s at pace x2.40, or an extra gesture\n"
 	       "  match 4/5 new 2.503 s ref 2.253 s ahead -0.250 s confidence 0.97 (the\n"
 	       "    ambiguous one: a pace change)\n"
-	       "(5: the reference's impulses; the last line when the next gesture, or\n"
-	       "the take ending after it, settles the ambiguous one as a pace change).\n"
+	       "(5: the reference's impulses; the last line when a later gesture, or\n"
+	       "the take's end, settles the ambiguous one as a pace change).\n"
 	       "\nOptions:\n");
 	ctl_dprint_options(RECORD_MASK);
 }

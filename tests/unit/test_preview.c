@@ -43,19 +43,20 @@ static void take(double *v, size_t n, size_t delay, size_t extra)
 		rt_test_spike(v, n, extra, 1.1);
 }
 
-/* Two takes of N samples, noise seeded seed and seed + 1, and k spikes at
- * at_ref / at_new, the same heights in both. */
+/* Two takes of N samples, noise seeded seed and seed + 1, and kr spikes
+ * at at_ref, kn at at_new, the i-th the same height in both. */
 static void two_takes(double *ref, double *new_, const size_t *at_ref,
-		      const size_t *at_new, size_t k, unsigned seed)
+		      size_t kr, const size_t *at_new, size_t kn,
+		      unsigned seed)
 {
 	rt_test_seed(seed);
 	rt_test_noise(ref, N, 0.1);
 	rt_test_seed(seed + 1);
 	rt_test_noise(new_, N, 0.1);
-	for (size_t i = 0; i < k; i++) {
+	for (size_t i = 0; i < kr; i++)
 		rt_test_spike(ref, N, at_ref[i], 1.0 + 0.1 * (double)(i % 3));
+	for (size_t i = 0; i < kn; i++)
 		rt_test_spike(new_, N, at_new[i], 1.0 + 0.1 * (double)(i % 3));
-	}
 }
 
 struct run {
@@ -98,13 +99,14 @@ static rt_preview *make(const double *ref, size_t n,
 }
 
 /* two_takes, the new take previewed against the reference into *r. */
-static void preview_takes(const size_t *at_ref, const size_t *at_new,
-			  size_t k, unsigned seed, struct run *r)
+static void preview_takes(const size_t *at_ref, size_t kr,
+			  const size_t *at_new, size_t kn, unsigned seed,
+			  struct run *r)
 {
 	static double ref[N], new_[N];
 	rt_preview *pv;
 
-	two_takes(ref, new_, at_ref, at_new, k, seed);
+	two_takes(ref, new_, at_ref, kr, at_new, kn, seed);
 	pv = make(ref, N, NULL);
 	replay(pv, new_, N, r);
 	rt_preview_free(pv);
@@ -249,7 +251,7 @@ static void short_lead_in_is_no_tempo(void **state)
 
 	for (size_t i = 0; i < 5; i++)
 		at_new[i] = at[i] - lead;
-	preview_takes(at, at_new, 5, 26, &r);
+	preview_takes(at, 5, at_new, 5, 26, &r);
 	for (size_t i = 0; i < r.n; i++) {
 		assert_int_equal(r.ev[i].kind, RT_PREVIEW_MATCH);
 		assert_int_equal(r.ev[i].ref_index, r.ev[i].new_index + lead);
@@ -270,7 +272,7 @@ static void pace_change_is_ambiguous(void **state)
 	static struct run r;
 	size_t amb = 0;
 
-	preview_takes(at_ref, at_new, 3, 28, &r);
+	preview_takes(at_ref, 3, at_new, 3, 28, &r);
 	for (size_t i = 0; i < r.n; i++) {
 		const struct rt_preview_event *e = &r.ev[i];
 
@@ -305,7 +307,7 @@ static void ambiguous_settled_by_next_gesture(void **state)
 	static struct run r;
 	size_t m = 0, amb = 0;
 
-	preview_takes(at_ref, at_new, 4, 28, &r);
+	preview_takes(at_ref, 4, at_new, 4, 28, &r);
 	for (size_t i = 0; i < r.n; i++) {
 		const struct rt_preview_event *e = &r.ev[i];
 
@@ -333,20 +335,24 @@ static void ambiguous_settled_by_next_gesture(void **state)
 
 /* After the ambiguous third gesture the fourth matches under both
  * readings: reference impulse 340 read as an extra, 460 read as the pace
- * change (a tie). Its match waits. When the take ends there, the pace
- * change wins (the extra reading would leave 460 unplayed too): the third
- * resolved, then the fourth at 460, both sent at the end. When a fifth
- * gesture comes, the extra reading stands: the fourth at 340, sent when
- * the fifth settles. */
+ * change (a tie). Its match waits. The take ends there: the pace change
+ * wins (the extra reading would leave 460 unplayed too), the third
+ * resolved, then the fourth at 460, both sent at the end. A fifth
+ * gesture that the extra reading matches (500 to 460): that reading
+ * stands, the fourth at 340 sent when the fifth settles. A fifth that
+ * neither matches (an extra tap at the end, the reference having no
+ * fifth impulse): it waits too, and the end gives the pace change, the
+ * fifth unmatched. */
 static void tie_waits_for_the_take_end(void **state)
 {
 	(void)state;
 	static const size_t at_ref[] = { 100, 220, 340, 460, 560 };
-	static const size_t at_new[] = { 100, 220, 268, 380, 480 };
+	static const size_t at_new[] = { 100, 220, 268, 380, 500 };
+	static const size_t tap_new[] = { 100, 220, 268, 380, 480 };
 	static struct run r;
 	const struct rt_preview_event *e;
 
-	preview_takes(at_ref, at_new, 4, 28, &r);
+	preview_takes(at_ref, 4, at_new, 4, 28, &r);
 	assert_int_equal(r.n, 5);
 	assert_int_equal(r.ev[2].kind, RT_PREVIEW_AMBIGUOUS);
 	for (size_t i = 3; i < 5; i++) {
@@ -357,14 +363,26 @@ static void tie_waits_for_the_take_end(void **state)
 		assert_true(dist_le(e->new_index, at_new[i - 1], 1));
 		assert_int_equal(e->emitted_at, N - 1);
 	}
-	preview_takes(at_ref, at_new, 5, 28, &r);
-	assert_true(r.n >= 4);
-	e = &r.ev[3];
-	assert_int_equal(e->kind, RT_PREVIEW_MATCH);
-	assert_false(e->resolved);
-	assert_true(dist_le(e->new_index, at_new[3], 1));
-	assert_true(dist_le(e->ref_index, at_ref[2], 1));
-	assert_true(e->emitted_at >= at_new[4] + 15);
+	preview_takes(at_ref, 5, at_new, 5, 28, &r);
+	assert_int_equal(r.n, 5);
+	for (size_t i = 3; i < 5; i++) {
+		e = &r.ev[i];
+		assert_int_equal(e->kind, RT_PREVIEW_MATCH);
+		assert_false(e->resolved);
+		assert_true(dist_le(e->new_index, at_new[i], 1));
+		assert_true(dist_le(e->ref_index, at_ref[i - 1], 1));
+		assert_true(e->emitted_at >= at_new[4] + 15);
+	}
+	preview_takes(at_ref, 4, tap_new, 5, 28, &r);
+	assert_int_equal(r.n, 6);
+	assert_true(r.ev[3].resolved && dist_le(r.ev[3].ref_index, 340, 1));
+	assert_true(r.ev[4].kind == RT_PREVIEW_MATCH &&
+		    dist_le(r.ev[4].ref_index, 460, 1) &&
+		    dist_le(r.ev[4].new_index, 380, 1));
+	assert_true(r.ev[5].kind == RT_PREVIEW_UNMATCHED &&
+		    dist_le(r.ev[5].new_index, 480, 1));
+	for (size_t i = 3; i < 6; i++)
+		assert_int_equal(r.ev[i].emitted_at, N - 1);
 }
 
 static void garbage_is_refused_without_harm(void **state)

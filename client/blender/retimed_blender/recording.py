@@ -36,8 +36,8 @@ mapping) and a line of the Record panel ("3 of 5 gestures"), each
 line, each ``event.match_ambiguous`` (a gesture that matches a reference
 impulse only if the pace changed that much: a retiming, or an extra) a
 marker rtp~N and a line saying both readings; an ``event.match`` marked
-``resolved`` (the next gesture, or the take ending after it, settled it
-as a pace change) replaces that
+``resolved`` (a later gesture, or the take's end, settled it as a pace
+change) replaces that
 marker and line with a match's. The preview is a hint: when the take is saved its markers go and a
 ``correspond`` on the whole takes replaces its count (the retime's own
 markers come with the retime, as before). The preview's column is the
