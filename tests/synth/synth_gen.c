@@ -859,6 +859,18 @@ static void family_extras(enum synth_family f, uint64_t seed,
 		*slot[rng_uint(&r, 0, 3)] = 1;
 }
 
+const char synth_stress_what[] = "tempo_local with speed x e^U(-0.7,0.7) "
+	"per 0.5-1.5 s segment (pace changes up to 2x either way; the "
+	"authors' retimings change pace 2-2.7x between gestures)";
+
+void synth_stress_config(struct synth_config *c)
+{
+	synth_family_config(SYNTH_TEMPO_LOCAL, c);
+	c->local_tempo = 0.7;
+	c->seg_min_s = 0.5;
+	c->seg_max_s = 1.5;
+}
+
 int synth_generate_family(enum synth_family f, uint64_t seed,
 			  struct synth_case *ret)
 {

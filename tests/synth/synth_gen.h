@@ -129,6 +129,13 @@ const char *synth_family_what(enum synth_family f);	/* one line */
 /* SYNTH_N_FAMILIES when the name is unknown. */
 enum synth_family synth_family_by_name(const char *name);
 void synth_family_config(enum synth_family f, struct synth_config *ret);
+/* Not a family (no row of the correspondence tables, not in any
+ * overall): tempo_local with pace changes as large as the authors'
+ * retimings, speed x e^U(-0.7, 0.7) per 0.5-1.5 s segment (up to 2x
+ * either way; theirs 2-2.7x between gestures), for the preview's stress
+ * row. Its case seeds: synth_case_seed(SYNTH_N_FAMILIES, seed). */
+void synth_stress_config(struct synth_config *ret);
+extern const char synth_stress_what[];
 
 /* Draws one case; *ret owns its arrays (synth_case_clear). Gaps that the
  * tempo map would squeeze below gap_min_s in the new take are stretched,

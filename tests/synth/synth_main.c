@@ -553,9 +553,24 @@ static int preview_real(FILE *f, const struct rt_params *p,
 	return (int)rows;
 }
 
+/* The stress row (synth_stress_config), the families' seeds. */
+static int preview_stress(FILE *f, const struct opts *o,
+			  struct synth_preview_score *s)
+{
+	int r = synth_preview_stress(o->seed0, o->seeds, &o->p, NULL, s);
+
+	if (r < 0) {
+		fprintf(stderr, "synth: preview stress: %s\n", rt_strerror(r));
+		return -1;
+	}
+	preview_row(f, "stress: pace changes up to 2x (not in the overall)", s);
+	return 0;
+}
+
 static int report_preview(FILE *f, const struct opts *o)
 {
 	struct synth_preview_score syn = { 0 }, real = { 0 }, all = { 0 };
+	struct synth_preview_score stress = { 0 };
 	struct rt_preview_params pp;
 
 	rt_preview_params_default(&pp);
@@ -619,11 +634,21 @@ static int report_preview(FILE *f, const struct opts *o)
 	synth_preview_add(&all, &syn);
 	synth_preview_add(&all, &real);
 	preview_row(f, "**all**", &all);
+	if (o->family < 0 && preview_stress(f, o, &stress) < 0)
+		return -1;
 	fprintf(f, "\nOverall: %.1f %% of the final pairs found within %d "
 		"frames, %.1f %% of preview matches contradict a final pair, "
 		"latency median %.3f s.\n", 100 * synth_preview_found(&all),
 		SYNTH_TOL, 100 * synth_preview_contra(&all),
 		synth_preview_latency(&all, 0.5));
+	if (stress.cases)
+		fprintf(f, "\n*Stress* (not in any overall): %s. The preview "
+			"expects the tempo so far, and pace changes this large "
+			"mostly send a gesture to the reference impulse after "
+			"its own: matches the final correspondence contradicts, "
+			"sent as matches, without a warning: a known limit.\n",
+			synth_stress_what);
+	synth_preview_clear(&stress);
 	synth_preview_clear(&syn);
 	synth_preview_clear(&real);
 	synth_preview_clear(&all);

@@ -281,15 +281,22 @@ int synth_preview_replay(const struct rt_series *ref,
 	return r;
 }
 
-int synth_preview_family(enum synth_family f, uint64_t seed0, size_t n,
+/* f SYNTH_N_FAMILIES: the stress config. */
+static int preview_cases(enum synth_family f, uint64_t seed0, size_t n,
 			 const struct rt_params *p,
 			 const struct rt_preview_params *pp,
 			 struct synth_preview_score *acc)
 {
+	struct synth_config stress;
+
+	synth_stress_config(&stress);
 	for (size_t i = 0; i < n; i++) {
 		struct synth_case c;
 		struct rt_series a, b;
-		int r = synth_generate_family(f, seed0 + i, &c);
+		int r = f < SYNTH_N_FAMILIES ?
+			synth_generate_family(f, seed0 + i, &c) :
+			synth_generate(&stress, synth_case_seed(f, seed0 + i),
+				       &c);
 
 		if (r < 0)
 			return r;
@@ -305,6 +312,23 @@ int synth_preview_family(enum synth_family f, uint64_t seed0, size_t n,
 			return r;
 	}
 	return 0;
+}
+
+int synth_preview_family(enum synth_family f, uint64_t seed0, size_t n,
+			 const struct rt_params *p,
+			 const struct rt_preview_params *pp,
+			 struct synth_preview_score *acc)
+{
+	if (f >= SYNTH_N_FAMILIES)
+		return -EINVAL;
+	return preview_cases(f, seed0, n, p, pp, acc);
+}
+
+int synth_preview_stress(uint64_t seed0, size_t n, const struct rt_params *p,
+			 const struct rt_preview_params *pp,
+			 struct synth_preview_score *acc)
+{
+	return preview_cases(SYNTH_N_FAMILIES, seed0, n, p, pp, acc);
 }
 
 int synth_preview_scene(const char *dir, const char *scene,

@@ -89,6 +89,11 @@ int synth_preview_family(enum synth_family f, uint64_t seed0, size_t n,
 			 const struct rt_preview_params *pp,
 			 struct synth_preview_score *acc);
 
+/* Seeds seed0 .. seed0 + n - 1 of synth_stress_config. */
+int synth_preview_stress(uint64_t seed0, size_t n, const struct rt_params *p,
+			 const struct rt_preview_params *pp,
+			 struct synth_preview_score *acc);
+
 /* ref.csv / new.csv of one scene of dir (a pairs directory). 0, -ENOENT
  * when the scene has no such files, or the failing call's code. */
 int synth_preview_scene(const char *dir, const char *scene,
