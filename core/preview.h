@@ -79,7 +79,7 @@
  *
  * Costs: per pushed sample O(W) time, W = min(N_ref, 2 band_s rate + 1);
  * per settled candidate O((w + 8) W) more for each of <= 4 ends (B over
- * its rows, ΔE, detours), twice for the one after an ambiguous one;
+ * its rows, ΔE, detours), twice for one judged under both readings;
  * memory (4 w + 18) W doubles + O(N_ref) + 8 KiB (the noise histogram),
  * all allocated by rt_preview_new
  * (rt_preview_memory says how much): nothing allocated afterwards. */
@@ -150,8 +150,9 @@ struct rt_preview_event {
 				 * when the new take is early; a copy of the
 				 * reference delayed by d gives -d */
 	int	resolved;	/* MATCH: of a gesture sent AMBIGUOUS
-				 * before (same new_index), settled by the
-				 * next one or the take's end */
+				 * before (same new_index), settled as a
+				 * pace change by later ones or the take's
+				 * end */
 	size_t	emitted_at;	/* new-take sample fed when it settled */
 	double	emitted_t_s;	/* ... and its time */
 };
