@@ -351,14 +351,15 @@ def long_job(rid, ref, new, k):
 class Replies:
     """Reads reply lines of a raw socket on a thread: (id, time)."""
 
-    def __init__(self, s, n, t0):
+    def __init__(self, s, n, t0, wait_s=120):
         self.s, self.n, self.t0, self.got = s, n, t0, []
+        self.wait_s = wait_s
         self.t = threading.Thread(target=self.loop, daemon=True)
         self.t.start()
 
     def loop(self):
         buf = [b""]
-        self.s.settimeout(120)
+        self.s.settimeout(self.wait_s)
         while len(self.got) < self.n:
             line = h.read_line(self.s, buf)
             if not line:
@@ -376,7 +377,7 @@ def cancel_and_fair(d):
     c.correspond(ref["id"], new["id"], params={"full_max_cells": 16777216})
     one = time.monotonic() - t0
     if os.environ.get("RT_ONLY") == "fair":
-        return fair(d, ref, new)
+        return fair(d, ref, new, one)
     small = {"t": [0, 1, 2, 3], "s": [0, 1, 0, 0]}
     tiny = {"t": [0, 1, 2, 3], "s": [0, 0, 1, 0]}
 
@@ -402,22 +403,25 @@ def cancel_and_fair(d):
     h.check(dropped, "the queued jobs were not dropped")
     h.check(waited < 2.5 * one + 1, "small correspond waited %.1f s "
             "(one long job %.1f s)" % (waited, one))
-    fair(d, ref, new)
+    fair(d, ref, new, one)
     c.close()
 
 
-def fair(d, ref, new):
-    """Two clients: four jobs, then two; they alternate."""
+def fair(d, ref, new, one):
+    """Two clients: four jobs, then two; they alternate. one: a job's
+    duration, measured: the six take about 6 one (21 s each under ASan on
+    a busy machine, 128 s: a fixed 120 s wait cut the last reply off)."""
+    hang = 12 * one + 30
     a, b = h.raw_socket(d.sock), h.raw_socket(d.sock)
     t0 = time.monotonic()
-    ra, rb = Replies(a, 4, t0), Replies(b, 2, t0)
+    ra, rb = Replies(a, 4, t0, hang), Replies(b, 2, t0, hang)
     a.sendall(b"".join(long_job(i, ref["id"], new["id"], 100 + i)
                        for i in range(1, 5)))
     time.sleep(0.2)
     b.sendall(b"".join(long_job(i, ref["id"], new["id"], 200 + i)
                        for i in range(1, 3)))
-    ra.t.join(120)
-    rb.t.join(120)
+    ra.t.join(hang)
+    rb.t.join(hang)
     order = sorted([("a", i, t) for i, t, _ in ra.got] +
                    [("b", i, t) for i, t, _ in rb.got], key=lambda x: x[2])
     who = "".join(o[0] for o in order)
