@@ -69,6 +69,7 @@ struct rt_preview {
 	double		*F;		/* L * W */
 	uint32_t	*lo, *hi;	/* L */
 	double		*z;		/* L */
+	uint8_t		*cand;		/* L: the row is a candidate */
 	double		*zr;		/* L: z of rows ys .. last, in order */
 	double		*B;		/* nbr * W, row j = last row - j */
 	size_t		yb;		/* first row of B */
@@ -254,6 +255,7 @@ int rt_preview_new(const struct rt_series *ref, const struct rt_params *p,
 	pv->lo = track(pv, pv->L, sizeof(uint32_t));
 	pv->hi = track(pv, pv->L, sizeof(uint32_t));
 	pv->z = track(pv, pv->L, sizeof(double));
+	pv->cand = track(pv, pv->L, sizeof(uint8_t));
 	pv->zr = track(pv, pv->L, sizeof(double));
 	pv->B = track(pv, pv->nbr * pv->W, sizeof(double));
 	pv->pmin = track(pv, pv->L, sizeof(uint32_t));
@@ -427,6 +429,7 @@ static void add_row(rt_preview *pv, double v)
 	pv->lo[s] = (uint32_t)lo;
 	pv->hi[s] = (uint32_t)hi;
 	pv->z[s] = zv;
+	pv->cand[s] = 0;
 	pv->hz[hbin(zv)]++;
 	pv->n_hz++;
 	for (size_t x = lo; x <= hi; x++) {
@@ -719,6 +722,15 @@ static double area_pct(rt_preview *pv, size_t x0, size_t y0)
 
 /* ---- candidates ---- */
 
+/* Whether row yc is a candidate: |z| >= cand_z and no larger |z| within
+ * w on either side, where on the left only candidates count (rows are
+ * judged in order: theirs is known). A sample within a larger
+ * candidate's window belongs to that gesture: it is not a candidate and
+ * does not hide the samples after it, as offline only candidates
+ * suppress (correspond.c suppress). semantic_ball's gesture at 354 lies
+ * 4 samples after 350, which lies in the window of 336's: make accuracy,
+ * real pairs 18 -> 19 of 21 found; seeds 1-50 unchanged, 51-100 one more
+ * found, no more contradictions. */
 static int is_candidate(const rt_preview *pv, size_t yc)
 {
 	size_t last = pv->rows - 1, w = pv->w;
@@ -727,12 +739,27 @@ static int is_candidate(const rt_preview *pv, size_t yc)
 	if (!(h >= pv->pp.cand_z))
 		return 0;
 	for (size_t y = yc > w ? yc - w : 0; y < yc; y++)
-		if (fabs(z_at(pv, y)) >= h)
+		if (pv->cand[slot(pv, y)] && fabs(z_at(pv, y)) >= h)
 			return 0;
 	for (size_t y = yc + 1; y <= last && y <= yc + w; y++)
 		if (fabs(z_at(pv, y)) > h)
 			return 0;
 	return 1;
+}
+
+/* The first row candidate yc's instant may lie on: after the larger
+ * samples of the window on its left (is_candidate: an earlier
+ * candidate's gesture; at 354 the instant went to 350's lobe, 4 samples
+ * off the final pair's). */
+static size_t own_from(const rt_preview *pv, size_t yc)
+{
+	size_t from = 0;
+	double h = fabs(z_at(pv, yc));
+
+	for (size_t y = yc > pv->w ? yc - pv->w : 0; y < yc; y++)
+		if (fabs(z_at(pv, y)) >= h)
+			from = y + 1;
+	return from;
 }
 
 /* Largest |a| within instant_radius_s of x. */
@@ -755,16 +782,17 @@ static size_t dist(size_t u, size_t v)
 
 /* The instant, as offline (correspond.c): the path cell near path cell
  * k where both takes peak on one lobe (largest |a| + |b| of one sign),
- * within instant_radius_s on both axes. Offline the search is also kept
+ * within instant_radius_s on both axes, on candidate yc's own rows
+ * (own_from). Offline the search is also kept
  * within the lobes' half-height width of the passage's ΔE maximum; here
  * k is the best cell near the new take's peak instead, and that width
  * around it stopped short of the offline instant on broad and
  * tempo-shifted impulses (make accuracy: 64 final pairs 2-8 frames off
  * became 46, 26 more found). */
-static size_t instant(const rt_preview *pv, size_t k)
+static size_t instant(const rt_preview *pv, size_t k, size_t yc)
 {
 	const struct rt_cell *c0 = &pv->path[k];
-	size_t best = k, r = pv->ri;
+	size_t best = k, r = pv->ri, from = own_from(pv, yc);
 	double score = -1;
 
 	for (size_t j = k > 2 * r ? k - 2 * r : 0;
@@ -774,7 +802,7 @@ static size_t instant(const rt_preview *pv, size_t k)
 		double sc = u * v > 0 ? fabs(u) + fabs(v) : 0;
 
 		if (dist(q->x, c0->x) <= r && dist(q->y, c0->y) <= r &&
-		    sc > score) {
+		    q->y >= from && sc > score) {
 			score = sc;
 			best = j;
 		}
@@ -1037,7 +1065,7 @@ static void verdict_to(rt_preview *pv, size_t yc, size_t e, size_t floor_,
 	if (k == SIZE_MAX)
 		return;
 	v->judged = 1;
-	c = &pv->path[instant(pv, k)];
+	c = &pv->path[instant(pv, k, yc)];
 	x = pv->path[k].x;
 	v->x = c->x;
 	v->y = c->y;
@@ -1451,6 +1479,7 @@ static int judge(rt_preview *pv, size_t yc, struct rt_preview_event *ev)
 
 	if (yc == 0 || yc >= pv->rows - 1 || !is_candidate(pv, yc))
 		return 0;
+	pv->cand[slot(pv, yc)] = 1;
 	if (pv->tie.on)
 		n = judge_tie(pv, yc, ev);
 	else if (pv->amb && !pv->held)

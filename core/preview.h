@@ -14,7 +14,9 @@
  *
  * Impulses: a new-take sample is a candidate when |z| >= cand_z and it is
  * the largest |z| within the suppression window w = suppress_s * rate on
- * both sides; it settles when the window after it has been fed (w samples:
+ * both sides, where on its left only candidates count (a sample in a
+ * larger candidate's window is that gesture's, as offline only
+ * candidates suppress); it settles when the window after it has been fed (w samples:
  * the latency). It is then matched with the method's tests restricted to
  * the settled part, rows [0, y]. The reference impulse it is judged
  * against is an anchor: of the next three reference impulses after the
@@ -39,7 +41,8 @@
  * a detour that leaves the ring of rows is not local (area +inf); the 3x3
  * square's ΔE (square_weight, square_gate) for broad impulses, as
  * offline. The match is placed where both takes peak along the path
- * within instant_radius_s, after the last match. No rescue tier: online,
+ * within instant_radius_s, after the last match and the larger samples
+ * of the window before the candidate. No rescue tier: online,
  * with no later match to keep it off a wrong anchor, it added
  * contradictions.
  * A candidate that fails and is strong (unmatched_z) is reported

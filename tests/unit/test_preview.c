@@ -1,5 +1,6 @@
 /* test_preview.c: the live match preview (core/preview.h): a take against
- * itself matches every reference impulse at its own index; a delayed copy
+ * itself matches every reference impulse at its own index, a spike in a
+ * gesture's suppression window hiding none after it; a delayed copy
  * gives ahead_s = -delay; an extra impulse is reported unmatched; a gesture
  * matching only at a large pace change is ambiguous, and matched after
  * all when the next gesture is explained only by it, or when the take
@@ -150,6 +151,37 @@ static void identical_take_matches_every_impulse_at_its_index(void **state)
 		/* Settled once the suppression window after it has passed. */
 		assert_int_equal(e->emitted_at, spikes[k] + 15);
 		k++;
+	}
+	rt_preview_free(pv);
+}
+
+/* A take against itself whose gesture at 100 has a smaller spike 14
+ * samples after it, in its suppression window, and one more 18 after it
+ * (semantic_ball's 336, 350, 354): the one at 114 is the first gesture's,
+ * so it hides nothing; 118 is a gesture of its own and is matched at its
+ * own index, not on 114's larger lobe. */
+static void spike_in_a_gestures_window_hides_nothing(void **state)
+{
+	(void)state;
+	static const size_t at[] = { 100, 118, 220, 340 };
+	static double ref[N];
+	static struct run r;
+	rt_preview *pv;
+
+	rt_test_seed(23);
+	rt_test_noise(ref, N, 0.1);
+	rt_test_spike(ref, N, 100, 1.2);
+	rt_test_spike(ref, N, 114, 1.0);
+	rt_test_spike(ref, N, 118, 0.9);
+	rt_test_spike(ref, N, 220, 1.1);
+	rt_test_spike(ref, N, 340, 1.0);
+	pv = make(ref, N, NULL);
+	replay(pv, ref, N, &r);
+	assert_int_equal(r.n, 4);
+	for (size_t i = 0; i < r.n; i++) {
+		assert_int_equal(r.ev[i].kind, RT_PREVIEW_MATCH);
+		assert_int_equal(r.ev[i].ref_index, at[i]);
+		assert_int_equal(r.ev[i].new_index, at[i]);
 	}
 	rt_preview_free(pv);
 }
@@ -575,6 +607,7 @@ int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(identical_take_matches_every_impulse_at_its_index),
+		cmocka_unit_test(spike_in_a_gestures_window_hides_nothing),
 		cmocka_unit_test(delayed_copy_runs_behind_by_the_delay),
 		cmocka_unit_test(extra_impulse_is_unmatched),
 		cmocka_unit_test(pace_change_is_ambiguous),
