@@ -783,9 +783,9 @@ static size_t dist(size_t u, size_t v)
 /* The instant, as offline (correspond.c): the path cell near path cell
  * k where both takes peak on one lobe (largest |a| + |b| of one sign),
  * within instant_radius_s on both axes, on candidate yc's own rows
- * (own_from). Offline the search is also kept
- * within the lobes' half-height width of the passage's ΔE maximum; here
- * k is the best cell near the new take's peak instead, and that width
+ * (own_from). Offline the search is also kept within the lobes'
+ * half-height width of the passage's ΔE maximum; here k is the best
+ * cell near the new take's peak instead, and that width
  * around it stopped short of the offline instant on broad and
  * tempo-shifted impulses (make accuracy: 64 final pairs 2-8 frames off
  * became 46, 26 more found). */

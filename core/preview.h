@@ -42,9 +42,8 @@
  * square's ΔE (square_weight, square_gate) for broad impulses, as
  * offline. The match is placed where both takes peak along the path
  * within instant_radius_s, after the last match and the larger samples
- * of the window before the candidate. No rescue tier: online,
- * with no later match to keep it off a wrong anchor, it added
- * contradictions.
+ * of the window before the candidate. No rescue tier: online, with no
+ * later match to keep it off a wrong anchor, it added contradictions.
  * A candidate that fails and is strong (unmatched_z) is reported
  * ambiguous when an anchor's match lands and passes every test but the
  * prior, up to ln 4 (the likeliest such anchor: an extra gesture, or the
