@@ -161,6 +161,23 @@ void ctl_progress_end(struct ctl_progress *p);
 int ctl_usage(const char *cmd, const char *fmt, ...)
 	__attribute__((format(printf, 2, 3)));
 
+/* ---- the matched impulses' table ---- */
+
+/* One row of the table "retimectl correspond" prints, from a local
+ * correspondence or from a daemon's result. */
+struct ctl_pair_row {
+	double	ref_t, new_t;	/* s; ref_t on the original reference */
+	double	ref_fr, new_fr;	/* sample indices */
+	double	delta_e, area_pct;
+	int	rescued;	/* marked "*" after ΔE */
+	double	ref_t_edited;	/* NAN: the edits did not move it */
+};
+
+/* The header; edited adds the "ref t (edited)" column. */
+void ctl_print_pair_header(int edited);
+/* Row i (from 0) of the table. */
+void ctl_print_pair_row(size_t i, const struct ctl_pair_row *r);
+
 /* ---- the pipeline ---- */
 
 /* How an edit of the reference signal maps onto the curves' timeline. */

@@ -61,24 +61,41 @@ static void print_warnings(const struct rt_corr *c)
 		printf("  %s\n", w[i]);
 }
 
+void ctl_print_pair_header(int edited)
+{
+	printf("   #      ref t      new t  ref fr  new fr        ΔE    area %%%s\n",
+	       edited ? "   ref t (edited)" : "");
+}
+
+void ctl_print_pair_row(size_t i, const struct ctl_pair_row *r)
+{
+	printf("%4zu %10.4f %10.4f %7.0f %7.0f %9.3f%s%8.4f", i + 1, r->ref_t,
+	       r->new_t, r->ref_fr, r->new_fr, r->delta_e,
+	       r->rescued ? "*" : " ", r->area_pct);
+	if (!isnan(r->ref_t_edited))
+		printf(" %17.4f", r->ref_t_edited);
+	printf("\n");
+}
+
 /* Reference times are the original reference's; where edits moved one,
  * the edited timeline's time is its own column. */
 static void print_pairs(const struct rt_corr *c)
 {
 	if (!c->n_pairs)
 		return;
-	printf("   #      ref t      new t  ref fr  new fr        ΔE    area %%%s\n",
-	       c->n_edits ? "   ref t (edited)" : "");
+	ctl_print_pair_header(c->n_edits > 0);
 	for (size_t i = 0; i < c->n_pairs; i++) {
 		const struct rt_match *m = &c->pairs[i];
 		double t = rt_corr_ref_time_original(c, m->ref_t_s, c->n_edits);
+		int moved = c->n_edits && fabs(t - m->ref_t_s) > 1e-9;
 
-		printf("%4zu %10.4f %10.4f %7zu %7zu %9.3f%s%8.4f", i + 1, t,
-		       m->new_t_s, m->ref_index, m->new_index, m->delta_e,
-		       m->rescued ? "*" : " ", m->area_pct);
-		if (c->n_edits && fabs(t - m->ref_t_s) > 1e-9)
-			printf(" %17.4f", m->ref_t_s);
-		printf("\n");
+		ctl_print_pair_row(i, &(struct ctl_pair_row){
+			.ref_t = t, .new_t = m->new_t_s,
+			.ref_fr = (double)m->ref_index,
+			.new_fr = (double)m->new_index,
+			.delta_e = m->delta_e, .area_pct = m->area_pct,
+			.rescued = m->rescued,
+			.ref_t_edited = moved ? m->ref_t_s : NAN });
 	}
 }
 

@@ -131,14 +131,17 @@ static void print_corr(const json_t *res)
 	       ctl_jnum(res, "dtw_cost"), ctl_jnum(res, "n_ref"),
 	       ctl_jnum(res, "n_new"));
 	if (json_array_size(pairs))
-		printf("   #      ref t      new t  ref fr  new fr        ΔE    area %%\n");
+		ctl_print_pair_header(0);
 	json_array_foreach(pairs, i, p)
-		printf("%4zu %10.4f %10.4f %7.0f %7.0f %9.3f%s%8.4f\n", i + 1,
-		       ctl_jnum(p, "ref_t"), ctl_jnum(p, "new_t"),
-		       ctl_jnum(p, "ref_index"), ctl_jnum(p, "new_index"),
-		       ctl_jnum(p, "delta_e"),
-		       json_is_true(json_object_get(p, "rescued")) ? "*" : " ",
-		       ctl_jnum(p, "area_pct"));
+		ctl_print_pair_row(i, &(struct ctl_pair_row){
+			.ref_t = ctl_jnum(p, "ref_t"),
+			.new_t = ctl_jnum(p, "new_t"),
+			.ref_fr = ctl_jnum(p, "ref_index"),
+			.new_fr = ctl_jnum(p, "new_index"),
+			.delta_e = ctl_jnum(p, "delta_e"),
+			.area_pct = ctl_jnum(p, "area_pct"),
+			.rescued = json_is_true(json_object_get(p, "rescued")),
+			.ref_t_edited = NAN });
 	if (json_array_size(um))
 		printf("\nunmatched impulses:\n  take      t (s)  action\n");
 	json_array_foreach(um, i, p)
