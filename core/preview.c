@@ -139,6 +139,7 @@ void rt_preview_free(rt_preview *pv)
 	free(pv->lo);
 	free(pv->hi);
 	free(pv->z);
+	free(pv->cand);
 	free(pv->zr);
 	free(pv->B);
 	free(pv->pmin);
@@ -263,7 +264,8 @@ int rt_preview_new(const struct rt_series *ref, const struct rt_params *p,
 	pv->dmin = track(pv, pv->L, sizeof(uint32_t));
 	pv->dmax = track(pv, pv->L, sizeof(uint32_t));
 	pv->path = track(pv, pv->L + pv->W + 1, sizeof(struct rt_cell));
-	if (!pv->a || !pv->F || !pv->G || !pv->rimp || !pv->rh || !pv->hz || !pv->lo || !pv->hi || !pv->z || !pv->zr || !pv->B ||
+	if (!pv->a || !pv->F || !pv->G || !pv->rimp || !pv->rh || !pv->hz ||
+	    !pv->lo || !pv->hi || !pv->z || !pv->cand || !pv->zr || !pv->B ||
 	    !pv->pmin || !pv->pmax || !pv->dmin || !pv->dmax || !pv->path) {
 		rt_preview_free(pv);
 		return -ENOMEM;
