@@ -787,10 +787,10 @@ static size_t dist(size_t u, size_t v)
  * within instant_radius_s on both axes, on candidate yc's own rows
  * (own_from). Offline the search is also kept within the lobes'
  * half-height width of the passage's ΔE maximum; here k is the best
- * cell near the new take's peak instead, and that width
- * around it stopped short of the offline instant on broad and
- * tempo-shifted impulses (make accuracy: 64 final pairs 2-8 frames off
- * became 46, 26 more found). */
+ * cell near the new take's peak instead, and that width around it
+ * stopped short of the offline instant on broad and tempo-shifted
+ * impulses (make accuracy: 64 final pairs 2-8 frames off became 46, 26
+ * more found). */
 static size_t instant(const rt_preview *pv, size_t k, size_t yc)
 {
 	const struct rt_cell *c0 = &pv->path[k];

@@ -15,8 +15,8 @@
  * Impulses: a new-take sample is a candidate when |z| >= cand_z and it is
  * the largest |z| within the suppression window w = suppress_s * rate on
  * both sides, where on its left only candidates count (a sample in a
- * larger candidate's window is that gesture's, as offline only
- * candidates suppress); it settles when the window after it has been fed (w samples:
+ * larger candidate's window is that gesture's, as offline only candidates
+ * suppress); it settles when the window after it has been fed (w samples:
  * the latency). It is then matched with the method's tests restricted to
  * the settled part, rows [0, y]. The reference impulse it is judged
  * against is an anchor: of the next three reference impulses after the
