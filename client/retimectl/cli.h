@@ -166,7 +166,9 @@ int ctl_usage(const char *cmd, const char *fmt, ...)
 /* One row of the table "retimectl correspond" prints, from a local
  * correspondence or from a daemon's result. */
 struct ctl_pair_row {
-	double	ref_t, new_t;	/* s; ref_t on the original reference */
+	double	ref_t, new_t;	/* s; ref_t offline on the original
+				 * reference, from a daemon's result on
+				 * the edited timeline (all it carries) */
 	double	ref_fr, new_fr;	/* sample indices */
 	double	delta_e, area_pct;
 	int	rescued;	/* marked "*" after ΔE */
